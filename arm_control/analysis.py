@@ -1,0 +1,111 @@
+"""
+The numbers and plots of the source's section 7 from a run (`simulate.Run`, offline or from a bag).
+"""
+
+import numpy as np
+
+METRICS = {   # key: (heading, unit)
+    'max_abs_error': ('max |e|', 'rad'),
+    'rms_error': ('RMS e', 'rad'),
+    'steady_state_error': ('steady-state |e|', 'rad'),
+    'settling_time': ('2% settling', 's'),
+    'overshoot': ('overshoot', '%'),
+    'saturation_fraction': ('saturated', 'fraction'),
+    'max_abs_torque': ('max |tau|', 'N m'),
+}
+
+
+def metrics(run, start=0.0):
+    """
+    Per-joint metrics of `run` over t >= start, each a list with one value per joint.
+
+    max_abs_error, rms_error: of e = q_d - q. steady_state_error: mean |e| over the last 10 % of
+    the window. saturation_fraction: share of steps with the applied torque at the limit.
+    settling_time (2 % band, from the window's start) and overshoot (% of the step) apply when the
+    reference is constant over the window, a step; they are None otherwise, and settling_time is
+    None when the run ends outside the band.
+    """
+    w = run.t >= start
+    if not w.any():
+        raise ValueError(f'no samples at or after t = {start} s (the run ends at {run.t[-1]} s)')
+    t, q, q_d, e, tau = run.t[w], run.q[w], run.q_d[w], run.e[w], run.tau[w]
+    tail = e[int(0.9 * len(e)):]
+    out = {
+        'max_abs_error': np.max(np.abs(e), axis=0).tolist(),
+        'rms_error': np.sqrt(np.mean(e**2, axis=0)).tolist(),
+        'steady_state_error': np.mean(np.abs(tail), axis=0).tolist(),
+        'settling_time': [], 'overshoot': [],
+        'saturation_fraction': np.mean(np.abs(tau) >= run.tau_max * (1 - 1e-9), axis=0).tolist(),
+        'max_abs_torque': np.max(np.abs(tau), axis=0).tolist(),
+    }
+    for j in range(q.shape[1]):
+        size = q_d[-1, j] - q[0, j]
+        if np.ptp(q_d[:, j]) > 0 or size == 0:
+            out['settling_time'].append(None)
+            out['overshoot'].append(None)
+            continue
+        outside = np.flatnonzero(np.abs(e[:, j]) > 0.02 * abs(size))
+        settled = outside.size == 0 or outside[-1] < len(t) - 1
+        out['settling_time'].append(
+            (float(t[outside[-1] + 1] - t[0]) if outside.size else 0.0) if settled else None)
+        out['overshoot'].append(float(max(0.0, np.max((q[:, j] - q_d[-1, j]) / size)) * 100))
+    return out
+
+
+def table(results):
+    """
+    A plain-text table of metrics: one column per (run, joint).
+
+    `results` maps a run's name to its `metrics` dict.
+    """
+    heads = [f'{name} q{j + 1}' for name, m in results.items()
+             for j in range(len(m['max_abs_error']))]
+    cells = [[_fmt(v) for m in results.values() for v in m[key]] for key in METRICS]
+    rows = [f'{h} ({u})' for h, u in METRICS.values()]
+    w0 = max(map(len, rows))
+    wc = [max(len(h), *(len(c[i]) for c in cells)) for i, h in enumerate(heads)]
+    lines = [' | '.join([' ' * w0] + [h.rjust(w) for h, w in zip(heads, wc)])]
+    lines.append('-+-'.join(['-' * w0] + ['-' * w for w in wc]))
+    lines += [' | '.join([r.ljust(w0)] + [c.rjust(w) for c, w in zip(cs, wc)])
+              for r, cs in zip(rows, cells)]
+    return '\n'.join(lines)
+
+
+def _fmt(v):
+    return '-' if v is None else f'{v:.4g}'
+
+
+def plot(runs, path, title=None):
+    """
+    Write a figure of one or more runs: positions against the reference, tracking errors, and
+    torques with the saturation limits (the source's Figures 6-11). `runs` maps names to runs.
+    """
+    import matplotlib
+    matplotlib.use('Agg')
+    from matplotlib import pyplot as plt
+    fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
+    for name, run in runs.items():
+        label = f'{name} ' if len(runs) > 1 else ''
+        for j in range(2):
+            line, = axes[0, j].plot(run.t, run.q[:, j], label=f'{label}q{j + 1}')
+            axes[0, j].plot(run.t, run.q_d[:, j], '--', color=line.get_color(), alpha=0.6,
+                            label=f'{label}q_d{j + 1}')
+            axes[1, j].plot(run.t, run.e[:, j], color=line.get_color(), label=f'{label}e{j + 1}')
+            axes[2, j].plot(run.t, run.tau[:, j], color=line.get_color(),
+                            label=f'{label}tau{j + 1}')
+    tau_max = max(run.tau_max for run in runs.values())
+    for j in range(2):
+        for limit in (-tau_max, tau_max):
+            axes[2, j].axhline(limit, color='k', ls=':', lw=1)
+        axes[0, j].set_title(f'joint {j + 1}')
+        axes[2, j].set_xlabel('t (s)')
+    for row, unit in zip(axes, ('position (rad)', 'error q_d - q (rad)', 'torque (N m)')):
+        row[0].set_ylabel(unit)
+        for ax in row:
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=7, loc='best')
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -1,0 +1,244 @@
+"""
+Every parameter of the package, declared once, and the objects built from them.
+
+The tables below are the only place a parameter is defined (name, default, description, check).
+The ROS nodes declare their parameters from them and validate runtime changes with `validate`;
+the offline command reads the same params files with `load`. A params file is the ROS 2 format:
+node name (or `/**`) -> `ros__parameters` -> nested maps, which become dotted names (`pd.wn`).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import yaml
+
+from . import control_laws, design, reference
+from .model import ArmModel
+
+TYPES = ('pd', 'pid', 'pdg', 'ctc')
+
+
+class ConfigError(ValueError):
+    """A parameter file or value that cannot be used; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter: its default fixes the type (float, int, bool, str, or a list of them)."""
+
+    name: str
+    default: object
+    description: str
+    low: float = None       # inclusive bound on the value (on each element of a list)
+    high: float = None
+    one_of: tuple = None
+    length: int = None      # required length of a list
+    read_only: bool = False
+
+    def check(self, value):
+        """Return why `value` is not acceptable, or None."""
+        kind = type(self.default[0] if isinstance(self.default, list) else self.default)
+        items = value if isinstance(self.default, list) else [value]
+        if isinstance(self.default, list) and not isinstance(value, (list, tuple)):
+            return f'{self.name}: expected a list of {kind.__name__}, got {value!r}'
+        for v in items:
+            if kind is float and isinstance(v, int) and not isinstance(v, bool):
+                return f'{self.name}: expected a floating-point value, got the integer {v} ' \
+                       f'(write {v}.0)'
+            if type(v) is not kind:
+                return f'{self.name}: expected {kind.__name__}, got {v!r}'
+            if kind is float and not np.isfinite(v):
+                return f'{self.name}: must be finite, got {v}'
+            if self.low is not None and v < self.low or self.high is not None and v > self.high:
+                return f'{self.name}: {v} is outside [{self.low}, {self.high}]'
+            if self.one_of is not None and v not in self.one_of:
+                return f'{self.name}: {v!r} is not one of {", ".join(self.one_of)}'
+        if self.length is not None and len(items) != self.length:
+            return f'{self.name}: expected {self.length} values, got {len(items)}'
+        return None
+
+
+J = 2  # joints of the arm
+SHARED = (
+    Param('joints', ['joint1', 'joint2'], 'joint names, in the order of every per-joint list',
+          length=J, read_only=True),
+    Param('arm.L', [0.095, 0.1], 'link lengths L1, L2 (m), source 7.1', low=1e-9, length=J),
+    Param('arm.m', [0.095, 0.37], 'link masses m1, m2 (kg), source 7.1', low=1e-9, length=J),
+    Param('arm.lc', [0.0475, 0.05], 'centre of mass from its joint (m), L/2', low=1e-9,
+          length=J),
+    Param('arm.I', [2.27e-2, 2.27e-2], 'link inertias about the centre of mass (kg m^2), '
+          'source 7.1', low=1e-12, length=J),
+    Param('arm.b', [0.24, 0.16], 'viscous friction b1, b2 (N m s/rad), source 7.1', low=0.0,
+          length=J),
+    Param('arm.fc', [0.0, 0.0], 'Coulomb friction torques (N m)', low=0.0, length=J),
+    Param('arm.g', 9.81, 'gravitational acceleration (m/s^2)', low=0.0),
+    Param('arm.tau_max', 1.18, 'actuator torque limit (N m), source 7.1', low=1e-9),
+)
+PLANT = SHARED + (
+    Param('mode', 'lockstep', 'lockstep: one step per command, publishes /clock; '
+          'realtime: a wall-clock timer', one_of=('lockstep', 'realtime'), read_only=True),
+    Param('rate_hz', 1000.0, 'integration and publication rate (Hz)', low=1.0, high=100000.0,
+          read_only=True),
+    Param('substeps', 1, 'RK4 steps per control step', low=1, high=1000),
+    Param('initial_position', [0.0, 0.0], 'q at start and on ~/reset (rad)', length=J),
+    Param('initial_velocity', [0.0, 0.0], "q' at start and on ~/reset (rad/s)", length=J),
+    Param('command_timeout', 0.1, 'realtime: a command older than this is replaced by zero '
+          'torque (s)', low=1e-6),
+    Param('lockstep_timeout', 1.0, 'lockstep: wall time to wait for a command before stepping '
+          'with zero torque (s)', low=1e-6),
+)
+CONTROLLER = SHARED + (
+    Param('type', 'pd', 'control law: pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs. 42, 47)',
+          one_of=TYPES),
+    Param('torque_limit', 1.18, 'commands are clipped to +-torque_limit (N m)', low=1e-9),
+    Param('pd.zeta', [1.0, 1.0], 'damping ratio per joint, eq. 38', low=1e-9, length=J),
+    Param('pd.wn', [12.0, 12.0], 'natural frequency per joint (rad/s), eq. 38', low=1e-9,
+          length=J),
+    Param('pd.Jp', [0.0263, 0.0236], 'inertia seen by each joint (kg m^2), eq. 34', low=1e-12,
+          length=J),
+    Param('pd.B', 0.0, 'joint model damping B (N m s/rad), eq. 34', low=0.0),
+    Param('pd.K', 1.0, 'joint model input gain K, eq. 34', low=1e-12),
+    Param('pid.ki', [4.0, 4.0], 'integral gains Ki (N m/(rad s)), eq. 39', low=0.0, length=J),
+    Param('ctc.poles', [-4.0, -4.0, -9.0, -9.0], 'closed-loop poles of A - B K, eq. 46 '
+          '(real, negative)', length=2 * J),
+    Param('ctc.ki', [0.6, 0.6], 'outer-loop integral gains Ki, eq. 47', low=0.0, length=J),
+    Param('antiwindup', 'conditional_integration', 'integrator anti-windup of pid and ctc',
+          one_of=control_laws.ANTIWINDUP),
+)
+REFERENCE = SHARED + (
+    Param('kind', 'step', 'reference: step, sine or waypoints', one_of=('step', 'sine',
+                                                                          'waypoints')),
+    Param('step.target', [1.0, 1.0], 'step target q_d (rad)', length=J),
+    Param('sine.amplitude', [1.0, 1.0], 'A of q_d = A sin(w t + phi) + offset (rad)', length=J),
+    Param('sine.omega', [1.0, 1.0], 'w (rad/s)', low=0.0, length=J),
+    Param('sine.phase', [0.0, 0.0], 'phi (rad)', length=J),
+    Param('sine.offset', [0.0, 0.0], 'offset (rad)', length=J),
+    Param('sine.duration', 60.0, 'length of the published sine trajectory (s)', low=1e-3),
+    Param('sine.dt', 0.01, 'spacing of the published sine points (s)', low=1e-4),
+    Param('waypoints.times', [2.0, 4.0], 'time_from_start of each waypoint (s)'),
+    Param('waypoints.positions', [1.0, 1.0, 0.0, 0.0], 'waypoint positions, one row of joint '
+          'values per time (rad)'),
+)
+NODES = {'plant': PLANT, 'controller': CONTROLLER, 'reference': REFERENCE}
+ROS_OWN = ('use_sim_time',)   # declared by rclpy itself
+
+
+def defaults(specs):
+    """The default value of every parameter in `specs`, by name."""
+    return {p.name: p.default for p in specs}
+
+
+def validate(specs, values):
+    """
+    Check every value and then the whole set (model, design stability); raise ConfigError.
+
+    Returns the values unchanged, so `validate(specs, {**old, **new})` reads as an assignment.
+    """
+    known = {p.name: p for p in specs}
+    for name, value in values.items():
+        if name not in known:
+            raise ConfigError(f'unknown parameter {name!r}')
+        reason = known[name].check(value)
+        if reason:
+            raise ConfigError(reason)
+    try:
+        if 'arm.L' in values:
+            model = build_model(values)
+            if 'type' in values:
+                build_law(values, model)
+        if 'kind' in values:
+            build_trajectory(values)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
+    return values
+
+
+def _flatten(tree, prefix=''):
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            yield from _flatten(value, f'{prefix}{key}.')
+        else:
+            yield f'{prefix}{key}', value
+
+
+def load(path, node):
+    """
+    Read a ROS 2 params file the way rcl does for node `node`: `/**` first, then `node`.
+
+    Returns every parameter of that node (defaults for those not in the file). Raises
+    ConfigError for a missing or unreadable file, a key no node declares, or a bad value.
+    """
+    try:
+        with open(path) as f:
+            tree = yaml.safe_load(f)
+    except OSError as err:
+        raise ConfigError(f'cannot read params file {path}: {err.strerror}') from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f'{path} is not valid YAML: {str(err).splitlines()[0]}') from None
+    if not isinstance(tree, dict):
+        raise ConfigError(f'{path}: expected a map of node names to ros__parameters')
+    specs = NODES[node]
+    values = defaults(specs)
+    everyone = {p.name for s in NODES.values() for p in s} | set(ROS_OWN)
+    for section in ('/**', node, '/' + node):
+        entry = tree.get(section)
+        if entry is None:
+            continue
+        if not isinstance(entry, dict) or 'ros__parameters' not in entry:
+            raise ConfigError(f'{path}: section {section!r} has no ros__parameters map')
+        for name, value in _flatten(entry['ros__parameters'] or {}):
+            if name in ROS_OWN or (section == '/**' and name in everyone and
+                                   name not in values):
+                continue
+            if name not in values:
+                raise ConfigError(f'{path}: unknown parameter {name!r} for node {node!r}')
+            values[name] = value
+    return validate(specs, values)
+
+
+def build_model(p):
+    """The arm model of the parameters `arm.*`."""
+    return ArmModel(L=tuple(p['arm.L']), m=tuple(p['arm.m']), lc=tuple(p['arm.lc']),
+                    I=tuple(p['arm.I']), b=tuple(p['arm.b']), fc=tuple(p['arm.fc']),
+                    g=p['arm.g'], tau_max=p['arm.tau_max'])
+
+
+def build_law(p, model):
+    """
+    The control law selected by `type`, its gains designed and its closed loop checked stable.
+
+    Raises design.UnstableDesign (a ValueError) naming the offending poles.
+    """
+    kind, limit, aw = p['type'], p['torque_limit'], p['antiwindup']
+    if kind == 'ctc':
+        K = design.ctc_state_feedback(p['ctc.poles'])
+        design.check_stable(design.ctc_poles(K, p['ctc.ki']), 'CTC with its integrator')
+        return control_laws.CTC(model, K, p['ctc.ki'], limit, aw)
+    B, K = p['pd.B'], p['pd.K']
+    Kp, Kd = design.pd_gains(p['pd.zeta'], p['pd.wn'], p['pd.Jp'], B, K)
+    Ki = p['pid.ki'] if kind == 'pid' else None
+    for i, poles in enumerate(design.independent_joint_poles(Kp, Kd, p['pd.Jp'], B, K, Ki)):
+        design.check_stable(poles, f'{kind.upper()} on joint {i + 1}')
+    if kind == 'pid':
+        return control_laws.PID(Kp, Kd, Ki, limit, aw)
+    return control_laws.PDG(Kp, Kd, model) if kind == 'pdg' else control_laws.PD(Kp, Kd)
+
+
+def trajectory_points(p):
+    """The reference of `kind` as JointTrajectory points: times, positions[, velocities, acc.]."""
+    if p['kind'] == 'step':
+        return np.zeros(1), np.array([p['step.target']]), None, None
+    if p['kind'] == 'sine':
+        return reference.sine_points(p['sine.amplitude'], p['sine.omega'], p['sine.phase'],
+                                     p['sine.offset'], p['sine.duration'], p['sine.dt'])
+    times, flat = np.asarray(p['waypoints.times'], float), np.asarray(p['waypoints.positions'])
+    if flat.size != J * times.size:
+        raise ConfigError(f'waypoints.positions needs {J} values per time, {J * times.size} in '
+                          f'all, got {flat.size}')
+    return times, flat.reshape(-1, J), None, None
+
+
+def build_trajectory(p, t0=0.0, start=None):
+    """The reference of `kind` as the controller samples it (joint_trajectory_controller rules)."""
+    times, positions, velocities, accelerations = trajectory_points(p)
+    return reference.Trajectory(times, positions, velocities, accelerations, t0=t0, start=start)

@@ -1,0 +1,119 @@
+"""
+The controllers of the source's sections 5-7, each a plain object with no ROS in it.
+
+Every law has `reset()` and `update(t, q, dq, reference) -> tau`, where `reference` is a
+`reference.Sample` (q_d, q_d', q_d'') and tau is the torque before saturation. dt is taken from
+successive values of t; the first update after `reset()` integrates nothing.
+"""
+
+import numpy as np
+
+ANTIWINDUP = ('conditional_integration', 'none')
+
+
+class PD:
+    """Independent-joint PD, eq. 35: tau = Kd e' + Kp e, e = q_d - q."""
+
+    def __init__(self, Kp, Kd):
+        self.Kp, self.Kd = np.asarray(Kp, float), np.asarray(Kd, float)
+
+    def reset(self):
+        """PD has no state."""
+
+    def update(self, t, q, dq, reference):
+        return self.Kd * (reference.dq - dq) + self.Kp * (reference.q - q)
+
+
+class PDG(PD):
+    """PD plus gravity compensation, eq. 40: tau = Kd e' + Kp e + G(q)."""
+
+    def __init__(self, Kp, Kd, model):
+        super().__init__(Kp, Kd)
+        self.model = model
+
+    def update(self, t, q, dq, reference):
+        return super().update(t, q, dq, reference) + self.model.G(q)
+
+
+class Integral:
+    """
+    epsilon = integral of e dt (rectangle rule, dt from successive t) with anti-windup.
+
+    With 'conditional_integration' a joint's integral is frozen for a step in which integrating
+    would drive its saturated torque further into saturation; 'none' always integrates.
+    """
+
+    def __init__(self, n, tau_max, antiwindup='conditional_integration'):
+        if antiwindup not in ANTIWINDUP:
+            raise ValueError(f'antiwindup must be one of {ANTIWINDUP}, got {antiwindup!r}')
+        self.n, self.tau_max, self.antiwindup = n, tau_max, antiwindup
+        self.reset()
+
+    def reset(self):
+        self.value, self._t = np.zeros(self.n), None
+
+    def update(self, t, e, torque):
+        """
+        Integrate e up to t, where torque(epsilon) is the law's command for an integral value.
+
+        Returns the command for the integral kept.
+        """
+        dt = 0.0 if self._t is None else t - self._t
+        if dt < 0:
+            raise ValueError(f'time went back from {self._t} to {t}: reset the controller')
+        self._t = t
+        candidate = self.value + e * dt
+        tau = torque(candidate)
+        if self.antiwindup == 'conditional_integration':
+            winding = (np.abs(tau) > self.tau_max) & (np.sign(tau) == np.sign(e * dt))
+            if winding.any():
+                candidate = np.where(winding, self.value, candidate)
+                tau = torque(candidate)
+        self.value = candidate
+        return tau
+
+
+class PID(PD):
+    """PID, eq. 39: tau = Kd e' + Kp e + Ki integral(e), with anti-windup under saturation."""
+
+    def __init__(self, Kp, Kd, Ki, tau_max, antiwindup='conditional_integration'):
+        super().__init__(Kp, Kd)
+        self.Ki = np.asarray(Ki, float)
+        self.integral = Integral(len(self.Ki), tau_max, antiwindup)
+
+    def reset(self):
+        self.integral.reset()
+
+    def update(self, t, q, dq, reference):
+        tau_pd = super().update(t, q, dq, reference)
+        return self.integral.update(t, reference.q - q, lambda eps: tau_pd + self.Ki * eps)
+
+
+class CTC:
+    """
+    Computed-torque control, eqs. 42 and 47.
+
+    Inner loop tau = D(q) (q_d'' - u) + V(q, q') (the controller model's inverse dynamics at
+    q'' = q_d'' - u) linearizes the arm to e'' = u (eq. 44); the outer
+    loop is u = -K x - Ki epsilon with x = (e, e'), epsilon = integral of e. The source writes
+    +Ki epsilon in eq. 47; with epsilon' = e and a positive Ki that sign gives the characteristic
+    polynomial s^3 + Kd s^2 + Kp s - Ki, unstable, so the integral enters with the sign of the
+    state feedback and the source's Ki = 0.6 is stable (`design.ctc_poles` checks it).
+
+    `model` is the controller's model of the arm, which may differ from the plant's.
+    """
+
+    def __init__(self, model, K, Ki, tau_max, antiwindup='conditional_integration'):
+        self.model, self.K, self.Ki = model, np.asarray(K, float), np.asarray(Ki, float)
+        self.integral = Integral(len(self.Ki), tau_max, antiwindup)
+
+    def reset(self):
+        self.integral.reset()
+
+    def update(self, t, q, dq, reference):
+        e = reference.q - q
+        Kx = self.K @ np.concatenate([e, reference.dq - dq])
+
+        def torque(eps):
+            return self.model.inverse_dynamics(q, dq, reference.ddq + Kx + self.Ki * eps)
+        return self.integral.update(t, e, torque)

@@ -1,0 +1,106 @@
+"""
+Gain design of the source's sections 5-7 and the stability checks every design passes before use.
+"""
+
+import control
+import numpy as np
+
+
+class UnstableDesign(ValueError):
+    """A design whose closed loop has poles with non-negative real part."""
+
+
+def pd_gains(zeta, wn, Jp, B=0.0, K=1.0):
+    """
+    Independent-joint PD gains from damping ratio and natural frequency, eq. 38.
+
+        Kp_i = Jp_i wn_i^2 / K,    Kd_i = (2 zeta_i wn_i Jp_i - B) / K
+
+    Parameters
+    ----------
+    zeta, wn, Jp : per joint (scalars broadcast): damping ratio, natural frequency (rad/s) and the
+        inertia the joint's motor sees (kg m^2)
+    B, K : the joint model's damping (N m s/rad) and input gain of eq. 34
+
+    Returns
+    -------
+    Kp, Kd : arrays, one gain per joint
+    """
+    zeta, wn, Jp = np.broadcast_arrays(*(np.asarray(v, float) for v in (zeta, wn, Jp)))
+    if np.any(~(wn > 0)) or np.any(~(zeta > 0)) or np.any(~(Jp > 0)) or not K > 0:
+        raise ValueError(f'eq. 38 needs zeta, wn, Jp, K > 0; got zeta={zeta.tolist()}, '
+                         f'wn={wn.tolist()}, Jp={Jp.tolist()}, K={K}')
+    return Jp * wn**2 / K, (2 * zeta * wn * Jp - B) / K
+
+
+def independent_joint_poles(Kp, Kd, Jp, B=0.0, K=1.0, Ki=None):
+    """
+    Closed-loop poles of each joint's linear model (eqs. 34, 36) under PD or PID (eq. 39).
+
+    PD: Jp s^2 + (B + K Kd) s + K Kp;  PID: Jp s^3 + (B + K Kd) s^2 + K Kp s + K Ki.
+    Returns one array of poles per joint.
+    """
+    Kp, Kd, Jp = np.broadcast_arrays(*(np.asarray(v, float) for v in (Kp, Kd, Jp)))
+    Ki = np.zeros_like(Kp) if Ki is None else np.broadcast_to(np.asarray(Ki, float), Kp.shape)
+    return [np.roots([Jp[i], B + K * Kd[i], K * Kp[i], K * Ki[i]] if Ki[i] else
+                     [Jp[i], B + K * Kd[i], K * Kp[i]]) for i in range(len(Kp))]
+
+
+def double_integrator(n=2):
+    """A, B of the linearized error dynamics e'' = u with x = (e, e'), eq. 46."""
+    Z, I = np.zeros((n, n)), np.eye(n)
+    return np.block([[Z, I], [Z, Z]]), np.vstack([Z, I])
+
+
+def ctc_state_feedback(poles):
+    """
+    State feedback K placing the eigenvalues of A - B K of eq. 46 at `poles` (control.place).
+
+    The source's poles (-4, -4, -9, -9) give K = [[36, 0, 13, 0], [0, 36, 0, 13]].
+    """
+    poles = np.asarray(poles, complex if np.iscomplexobj(poles) else float)
+    check_stable(poles, 'CTC state feedback')
+    A, B = double_integrator(len(poles) // 2)
+    if len(poles) != A.shape[0]:
+        raise ValueError(f'need {A.shape[0]} poles for the double integrator, got {len(poles)}')
+    return np.real(control.place(A, B, poles))
+
+
+def ctc_state_feedback_per_joint(poles_per_joint):
+    """
+    The same design joint by joint with Ackermann's formula (eq. 48, control.acker).
+
+    `poles_per_joint[i]` are the two poles of joint i's double integrator e_i'' = u_i; the gains
+    are assembled into the 2 x 4 K of x = (e1, e2, e1', e2').
+    """
+    n = len(poles_per_joint)
+    A, B = double_integrator(1)
+    K = np.zeros((n, 2 * n))
+    for i, poles in enumerate(poles_per_joint):
+        check_stable(poles, f'CTC joint {i + 1}')
+        k = np.real(np.asarray(control.acker(A, B, poles))).ravel()
+        K[i, i], K[i, n + i] = k
+    return K
+
+
+def ctc_poles(K, Ki):
+    """
+    Closed-loop poles of the CTC outer loop with its integrator, state (epsilon, e, e').
+
+        epsilon' = e,  e'' = u = -K (e, e') - Ki epsilon   (eqs. 44, 47)
+    """
+    K = np.asarray(K, float)
+    n = K.shape[0]
+    Z, I = np.zeros((n, n)), np.eye(n)
+    A = np.block([[Z, I, Z], [Z, Z, I], [-np.diag(np.broadcast_to(Ki, n)), -K]])
+    return np.linalg.eigvals(A)
+
+
+def check_stable(poles, what):
+    """Raise UnstableDesign naming the poles of `what` whose real part is not negative."""
+    poles = np.asarray(poles)
+    bad = poles[~(np.real(poles) < 0)]
+    if bad.size:
+        listed = ', '.join(f'{p:.4g}' for p in np.real_if_close(bad))
+        raise UnstableDesign(f'{what} is not stable: pole(s) {listed} not in the left half-plane')
+    return poles

@@ -1,0 +1,58 @@
+"""
+The runs of the source's section 7, named once for the offline comparison and the ROS demo.
+"""
+
+from dataclasses import dataclass
+
+from . import config, reference, simulate
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A controller, a reference and an initial state; metrics are taken from `metrics_from` s."""
+
+    name: str
+    controller: str
+    reference: str          # 'step' or 'sine', with the reference parameters of the config
+    duration: float
+    figures: str            # the source's figures the run stands for
+    initial_position: tuple = (0.0, 0.0)
+    initial_velocity: tuple = (0.0, 0.0)
+    metrics_from: float = 0.0
+
+
+SECTION_7 = (
+    Scenario('pd_step', 'pd', 'step', 10.0, 'Figures 6, 7'),
+    Scenario('pdg_step', 'pdg', 'step', 10.0, 'Figure 8'),
+    Scenario('pdg_sine', 'pdg', 'sine', 20.0, 'Figures 9, 10', metrics_from=2.0),
+    Scenario('ctc_sine', 'ctc', 'sine', 20.0, 'Figure 11', initial_velocity=(1.0, 1.0),
+             metrics_from=2.0),
+)
+
+
+def offline_reference(p):
+    """The exact reference of `kind` (step or sine) from the reference parameters `p`."""
+    if p['kind'] == 'step':
+        return reference.Step(p['step.target'])
+    if p['kind'] == 'sine':
+        return reference.Sine(p['sine.amplitude'], p['sine.omega'], p['sine.phase'],
+                              p['sine.offset'])
+    return config.build_trajectory(p)
+
+
+def run_offline(plant_p, controller_p, reference_p, rate=None, duration=None):
+    """Simulate with the three nodes' parameters (as `config.load` returns them)."""
+    model = config.build_model(plant_p)
+    law = config.build_law(controller_p, config.build_model(controller_p))
+    plant = simulate.Plant(model, plant_p['initial_position'], plant_p['initial_velocity'],
+                           plant_p['substeps'])
+    return simulate.simulate(plant, law, offline_reference(reference_p), duration,
+                             rate or plant_p['rate_hz'])
+
+
+def parameters(scenario, plant_p, controller_p, reference_p):
+    """The three nodes' parameters with the scenario's controller, reference and start."""
+    return ({**plant_p, 'initial_position': list(scenario.initial_position),
+             'initial_velocity': list(scenario.initial_velocity)},
+            {**controller_p, 'type': scenario.controller},
+            {**reference_p, 'kind': scenario.reference})

@@ -1,0 +1,67 @@
+# Parameters of arm_control, ROS 2 params-file format:
+#   ros2 run arm_control plant --ros-args --params-file config/arm.yaml
+# Nested maps become dotted parameter names (arm.L, pd.wn). Write floats with a decimal point:
+# a YAML 1 is an integer and a double parameter refuses it.
+# Every value here is the package's built-in default (a test checks it); the numbers are those
+# of the source document, section 7.1 unless stated.
+
+/**:
+  ros__parameters:
+    joints: [joint1, joint2]      # joint names; every per-joint list below is in this order
+    arm:                          # the plant's arm; a controller's model of it (pdg, ctc)
+      L: [0.095, 0.1]             # link lengths L1, L2 (m)
+      m: [0.095, 0.37]            # link masses m1, m2 (kg)
+      lc: [0.0475, 0.05]          # centre of mass from its joint (m): L / 2 (DESIGN 1)
+      I: [0.0227, 0.0227]         # inertia about the centre of mass, normal to the plane (kg m^2)
+      b: [0.24, 0.16]             # viscous friction b1, b2 (N m s/rad)
+      fc: [0.0, 0.0]              # Coulomb friction torque (N m); the source has none
+      g: 9.81                     # gravity (m/s^2), along -y of the arm's plane
+      tau_max: 1.18               # actuator limit |tau_i| <= tau_max (N m)
+
+plant:
+  ros__parameters:
+    mode: lockstep                # lockstep: one step per command, /clock published;
+                                  # realtime: a wall-clock timer at rate_hz
+    rate_hz: 1000.0               # control and integration rate (Hz)
+    substeps: 1                   # RK4 steps per control step (torque held over the step)
+    initial_position: [0.0, 0.0]  # q at start and on ~/reset (rad)
+    initial_velocity: [0.0, 0.0]  # q' at start and on ~/reset (rad/s)
+    command_timeout: 0.1          # realtime: older command -> zero torque (s)
+    lockstep_timeout: 1.0         # lockstep: wall time to wait for a command, then zero torque (s)
+
+controller:
+  ros__parameters:
+    type: pd                      # pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs. 42, 47)
+    torque_limit: 1.18            # commands clipped to +-torque_limit (N m)
+    pd:                           # independent-joint design, eq. 38 (pd, pid and pdg use it)
+      zeta: [1.0, 1.0]            # damping ratio (critical)
+      wn: [12.0, 12.0]            # natural frequency (rad/s), the source's choice
+      Jp: [0.0263, 0.0236]        # inertia each joint sees (kg m^2), source 7.2
+      B: 0.0                      # joint model damping of eq. 34 (source: 0)
+      K: 1.0                      # joint model input gain of eq. 34 (r Km / Ra; source: 1)
+                                  # -> Kp = (3.7872, 3.3984), Kd = (0.6312, 0.5664)
+    pid:
+      ki: [4.0, 4.0]              # integral gain of eq. 39 (N m / (rad s)); not in the source:
+                                  # removes PD's steady-state error of a 1 rad step in ~2 s
+    ctc:
+      poles: [-4.0, -4.0, -9.0, -9.0]  # eigenvalues of A - B K of eq. 46, source 7.3
+                                  # -> K = [[36, 0, 13, 0], [0, 36, 0, 13]]
+      ki: [0.6, 0.6]              # outer-loop integral gain of eq. 47, source 7.3
+    antiwindup: conditional_integration  # pid and ctc integrators: conditional_integration | none
+
+reference:
+  ros__parameters:
+    kind: step                    # step | sine | waypoints
+    step:
+      target: [1.0, 1.0]          # q_d (rad), source 7.2
+    sine:                         # q_d = amplitude sin(omega t + phase) + offset, source 7.2
+      amplitude: [1.0, 1.0]       # (rad)
+      omega: [1.0, 1.0]           # (rad/s)
+      phase: [0.0, 0.0]           # (rad)
+      offset: [0.0, 0.0]          # (rad)
+      duration: 60.0              # length of the published trajectory (s)
+      dt: 0.01                    # spacing of its points (s); with velocities and accelerations
+                                  # the controller interpolates quintically (error < 1e-9 rad)
+    waypoints:
+      times: [2.0, 4.0]           # time_from_start of each point (s), strictly increasing
+      positions: [1.0, 1.0, 0.0, 0.0]  # one row of joint positions per time (rad)

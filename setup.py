@@ -1,0 +1,27 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'arm_control'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='arm_control maintainers',
+    maintainer_email='maintainers@arm-control.dev',
+    description='Simulation and control of a 2-DOF robot arm (PD, PID, PD+G, CTC) for ROS 2',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'arm-control = arm_control.cli:main',
+        ],
+    },
+)
