@@ -12,6 +12,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -22,6 +23,13 @@ setup(
     entry_points={
         'console_scripts': [
             'arm-control = arm_control.cli:main',
+            'plant = arm_control.nodes.plant:main',
+            'controller = arm_control.nodes.controller:main',
+            'pd_controller = arm_control.nodes.controller:pd_main',
+            'pid_controller = arm_control.nodes.controller:pid_main',
+            'pdg_controller = arm_control.nodes.controller:pdg_main',
+            'ctc_controller = arm_control.nodes.controller:ctc_main',
+            'reference = arm_control.nodes.reference:main',
         ],
     },
 )

@@ -49,8 +49,10 @@ class Param:
                 return f'{self.name}: expected {kind.__name__}, got {v!r}'
             if kind is float and not np.isfinite(v):
                 return f'{self.name}: must be finite, got {v}'
-            if self.low is not None and v < self.low or self.high is not None and v > self.high:
-                return f'{self.name}: {v} is outside [{self.low}, {self.high}]'
+            if self.low is not None and v < self.low:
+                return f'{self.name}: {v} is below its minimum {self.low}'
+            if self.high is not None and v > self.high:
+                return f'{self.name}: {v} is above its maximum {self.high}'
             if self.one_of is not None and v not in self.one_of:
                 return f'{self.name}: {v!r} is not one of {", ".join(self.one_of)}'
         if self.length is not None and len(items) != self.length:
@@ -144,8 +146,9 @@ def validate(specs, values):
     try:
         if 'arm.L' in values:
             model = build_model(values)
-            if 'type' in values:
-                build_law(values, model)
+            if 'type' in values:    # every law, so a later switch of type cannot fail
+                for kind in TYPES:
+                    build_law({**values, 'type': kind}, model)
         if 'kind' in values:
             build_trajectory(values)
     except ValueError as err:

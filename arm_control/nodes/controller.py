@@ -1,0 +1,128 @@
+"""
+Controller node: any law of `control_laws`, chosen by the parameter `type` and swappable at runtime.
+
+Subscribes `joint_states` and `joint_trajectory` (joint_trajectory_controller semantics), publishes
+`effort_controller/commands` and, for plotting and analysis, `~/reference` (the reference sampled
+at each state) and `~/error` (e, e' and the torque before saturation).
+"""
+
+import sys
+
+import numpy as np
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory
+
+from . import convert, ros_params, run
+from .. import config, reference
+
+
+class ControllerNode(Node):
+
+    def __init__(self, law_type=None, **kwargs):
+        super().__init__('controller', **kwargs)
+        self.p = ros_params.declare(self, config.CONTROLLER, self.configure,
+                                    start={'type': law_type} if law_type else None)
+        self.joints = self.p['joints']
+        self.configure(self.p)
+        self.command_pub = self.create_publisher(Float64MultiArray, 'effort_controller/commands',
+                                                 QoSProfile(depth=10))
+        self.reference_pub = self.create_publisher(JointTrajectory, '~/reference',
+                                                   QoSProfile(depth=10))
+        self.error_pub = self.create_publisher(JointState, '~/error', QoSProfile(depth=10))
+        self.create_subscription(JointState, 'joint_states', self.on_state, QoSProfile(depth=10))
+        self.create_subscription(
+            JointTrajectory, 'joint_trajectory', self.on_trajectory,
+            QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self.epoch_ns, self.last_ns, self.reference, self.pending = None, None, None, None
+        self.order = (None, None)
+        self.get_logger().info(f'{self.p["type"]} on joints {self.joints}, torque limit '
+                               f'{self.p["torque_limit"]} N m')
+
+    def configure(self, p):
+        """Build the law of `type`; the new one takes over at the next state, integrators reset."""
+        changed = getattr(self, 'p', p)['type'] != p['type']
+        self.p, self.law = p, config.build_law(p, config.build_model(p))
+        if changed:
+            self.get_logger().info(f'switched to {p["type"]}')
+
+    def on_trajectory(self, msg):
+        try:
+            arrays = convert.trajectory_arrays(msg, self.joints)
+            reference.Trajectory(*arrays)       # checks times and values before accepting
+        except ValueError as err:
+            self.get_logger().error(f'trajectory refused, keeping the current one: {err}')
+            return
+        self.pending = (convert.ns(msg.header.stamp), arrays)
+
+    def joint_arrays(self, msg):
+        """q and q' in the order of `joints`, whatever order the message lists them in."""
+        names, index = self.order
+        if names != msg.name:
+            if not set(self.joints) <= set(msg.name):
+                raise ValueError(f'joint_states names {list(msg.name)} lack some of {self.joints}')
+            index = [msg.name.index(j) for j in self.joints]
+            self.order = (list(msg.name), index)
+        if len(msg.position) != len(msg.name) or len(msg.velocity) != len(msg.name):
+            raise ValueError(f'joint_states with {len(msg.name)} names, {len(msg.position)} '
+                             f'positions, {len(msg.velocity)} velocities')
+        return np.array(msg.position)[index], np.array(msg.velocity)[index]
+
+    def start_pending(self, t, q, dq):
+        """Take the latest trajectory: a zero stamp starts now, from the measured state."""
+        stamp_ns, (times, positions, velocities, accelerations) = self.pending
+        self.pending = None
+        t0 = t if stamp_ns == 0 else (stamp_ns - self.epoch_ns) * 1e-9
+        if t0 + times[-1] < t:
+            self.get_logger().error('trajectory refused: it ends in the past')
+            return
+        start = reference.Sample(q, dq, np.zeros_like(q))
+        self.reference = reference.Trajectory(times, positions, velocities, accelerations,
+                                              t0=t0, start=start)
+
+    def on_state(self, msg):
+        try:
+            q, dq = self.joint_arrays(msg)
+        except ValueError as err:
+            self.get_logger().warning(f'state skipped: {err}', throttle_duration_sec=1.0)
+            return
+        t_ns = convert.ns(msg.header.stamp)
+        if self.last_ns is not None and t_ns <= self.last_ns:
+            self.get_logger().warning('state skipped: stamp not after the last one',
+                                      throttle_duration_sec=1.0)
+            return
+        self.last_ns = t_ns
+        if self.epoch_ns is None:
+            self.epoch_ns, self.reference = t_ns, reference.Step(q)   # hold the first position
+        t = (t_ns - self.epoch_ns) * 1e-9
+        if self.pending is not None:
+            self.start_pending(t, q, dq)
+        ref = self.reference.sample(t)
+        tau = self.law.update(t, q, dq, ref)
+        limit = self.p['torque_limit']
+        self.command_pub.publish(Float64MultiArray(data=np.clip(tau, -limit, limit).tolist()))
+        self.reference_pub.publish(convert.trajectory(self.joints, [0.0], [ref.q], [ref.dq],
+                                                      [ref.ddq], t_ns))
+        self.error_pub.publish(convert.joint_state(self.joints, t_ns, ref.q - q, ref.dq - dq, tau))
+
+
+def main(args=None, law_type=None):
+    sys.exit(run.main(lambda: ControllerNode(law_type), args))
+
+
+def pd_main(args=None):
+    main(args, 'pd')
+
+
+def pid_main(args=None):
+    main(args, 'pid')
+
+
+def pdg_main(args=None):
+    main(args, 'pdg')
+
+
+def ctc_main(args=None):
+    main(args, 'ctc')

@@ -1,0 +1,66 @@
+"""Messages to and from the core's arrays; no control or physics here."""
+
+import numpy as np
+from builtin_interfaces.msg import Duration, Time
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+
+def ns(stamp):
+    """Nanoseconds of a builtin_interfaces Time or Duration."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def time_msg(t_ns):
+    return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+
+
+def joint_state(names, t_ns, position, velocity, effort):
+    msg = JointState(name=list(names), position=position.tolist(), velocity=velocity.tolist(),
+                     effort=effort.tolist())
+    msg.header.stamp = time_msg(t_ns)
+    return msg
+
+
+def trajectory(names, times, positions, velocities=None, accelerations=None, t_ns=0):
+    """A JointTrajectory; a zero stamp means 'start now' (joint_trajectory_controller)."""
+    msg = JointTrajectory(joint_names=list(names))
+    msg.header.stamp = time_msg(t_ns)
+    for k, t in enumerate(times):
+        t_int = int(round(t * 1e9))
+        point = JointTrajectoryPoint(
+            positions=positions[k].tolist(),
+            time_from_start=Duration(sec=t_int // 1_000_000_000, nanosec=t_int % 1_000_000_000))
+        if velocities is not None:
+            point.velocities = velocities[k].tolist()
+        if accelerations is not None:
+            point.accelerations = accelerations[k].tolist()
+        msg.points.append(point)
+    return msg
+
+
+def trajectory_arrays(msg, joints):
+    """
+    times, positions[, velocities, accelerations] of a JointTrajectory in the order of `joints`.
+
+    Raises ValueError for missing joints or points whose fields differ in length.
+    """
+    missing = [j for j in joints if j not in msg.joint_names]
+    if missing or len(set(msg.joint_names)) != len(msg.joint_names):
+        raise ValueError(f'trajectory joints {list(msg.joint_names)} do not name each of '
+                         f'{list(joints)} once')
+    if not msg.points:
+        raise ValueError('trajectory has no points')
+    order = [list(msg.joint_names).index(j) for j in joints]
+    n = len(msg.joint_names)
+    times = np.array([ns(p.time_from_start) * 1e-9 for p in msg.points])
+    fields = []
+    for field in ('positions', 'velocities', 'accelerations'):
+        lengths = {len(getattr(p, field)) for p in msg.points}
+        if lengths == {0} and field != 'positions':
+            fields.append(None)
+            continue
+        if lengths != {n}:
+            raise ValueError(f'every point needs {n} {field}, got lengths {sorted(lengths)}')
+        fields.append(np.array([getattr(p, field) for p in msg.points])[:, order])
+    return (times, *fields)

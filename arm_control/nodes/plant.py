@@ -1,0 +1,119 @@
+"""
+Plant node: the simulated arm (`simulate.Plant`) behind ROS topics.
+
+Publishes `joint_states` (effort = torque applied after saturation), takes
+`effort_controller/commands` (std_msgs/Float64MultiArray in `joints` order). In `lockstep` mode it
+publishes `/clock` and advances one step per command; in `realtime` mode a wall-clock timer steps
+it at `rate_hz`.
+"""
+
+import sys
+
+import numpy as np
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+
+from . import convert, ros_params, run
+from .. import config, simulate
+
+
+class PlantNode(Node):
+
+    def __init__(self, **kwargs):
+        super().__init__('plant', **kwargs)
+        self.p = ros_params.declare(self, config.PLANT, self.configure)
+        self.dt_ns = int(round(1e9 / self.p['rate_hz']))
+        self.plant = None
+        self.configure(self.p)
+        self.state_pub = self.create_publisher(JointState, 'joint_states', QoSProfile(depth=10))
+        self.command_sub = self.create_subscription(
+            Float64MultiArray, 'effort_controller/commands', self.on_command, QoSProfile(depth=10))
+        self.create_service(Trigger, '~/reset', self.on_reset)
+        self.k, self.misses, self.command, self.command_ns = 0, 0, None, None
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)   # timeouts, whatever the ROS time
+        self.lockstep = self.p['mode'] == 'lockstep'
+        if self.lockstep:
+            self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=10))
+            self.started, self.waiting_since = False, None
+            self.create_timer(0.005, self.watch_lockstep, clock=self.steady)
+        else:
+            self.create_timer(self.dt_ns * 1e-9, self.tick, clock=self.steady)
+        self.get_logger().info(
+            f'{self.p["mode"]} at {self.p["rate_hz"]:g} Hz, joints {self.p["joints"]}, '
+            f'q0 {self.p["initial_position"]}, tau_max {self.p["arm.tau_max"]} N m')
+
+    def configure(self, p):
+        """(Re)build the arm from the parameters, keeping its state."""
+        old, self.p = self.plant, p
+        self.plant = simulate.Plant(config.build_model(p), p['initial_position'],
+                                    p['initial_velocity'], p['substeps'])
+        if old is not None:
+            self.plant.q, self.plant.dq, self.plant.tau = old.q, old.dq, old.tau
+
+    def now_ns(self):
+        return self.k * self.dt_ns if self.lockstep else self.get_clock().now().nanoseconds
+
+    def publish_state(self):
+        t_ns = self.now_ns()
+        if self.lockstep:
+            self.clock_pub.publish(ClockMsg(clock=convert.time_msg(t_ns)))
+            self.waiting_since = self.steady.now().nanoseconds
+        self.state_pub.publish(convert.joint_state(self.p['joints'], t_ns, self.plant.q,
+                                                   self.plant.dq, self.plant.tau))
+
+    def on_command(self, msg):
+        if len(msg.data) != len(self.p['joints']):
+            self.get_logger().error(f'command of {len(msg.data)} values refused: '
+                                    f'{len(self.p["joints"])} joints', throttle_duration_sec=1.0)
+            return
+        self.command = np.array(msg.data)
+        self.command_ns = self.steady.now().nanoseconds
+        if self.lockstep and self.started:
+            self.advance(self.command)
+
+    def advance(self, tau):
+        self.plant.step(tau, self.dt_ns * 1e-9)
+        self.k += 1
+        self.publish_state()
+
+    def watch_lockstep(self):
+        """Start once a controller listens; step with zero torque when no command comes."""
+        if not self.started:
+            if self.state_pub.get_subscription_count() and self.command_sub.get_publisher_count():
+                self.started = True
+                self.publish_state()
+            return
+        waited = (self.steady.now().nanoseconds - self.waiting_since) * 1e-9
+        if waited > self.p['lockstep_timeout']:
+            self.misses += 1
+            self.get_logger().warning(f'no command within {self.p["lockstep_timeout"]} s at '
+                                      f'step {self.k}: zero torque ({self.misses} missed)',
+                                      throttle_duration_sec=1.0)
+            self.advance(np.zeros(len(self.p['joints'])))
+
+    def tick(self):
+        """Realtime: step with the latest command, zero once it is older than the timeout."""
+        age = None if self.command_ns is None else \
+            (self.steady.now().nanoseconds - self.command_ns) * 1e-9
+        if age is None or age > self.p['command_timeout']:
+            if age is not None:
+                self.get_logger().warning(f'last command {age:.3f} s old: zero torque',
+                                          throttle_duration_sec=1.0)
+            tau = np.zeros(len(self.p['joints']))
+        else:
+            tau = self.command
+        self.advance(tau)
+
+    def on_reset(self, request, response):
+        self.plant.reset()
+        response.success, response.message = True, f'state reset to {self.p["initial_position"]}'
+        return response
+
+
+def main(args=None):
+    sys.exit(run.main(PlantNode, args))

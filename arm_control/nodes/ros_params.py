@@ -1,0 +1,70 @@
+"""Declare a node's parameters from the core's tables and validate changes with the core."""
+
+import array
+import sys
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+
+from .. import config
+
+ROS_OWN = ('use_sim_time', 'start_type_description_service')
+
+
+def _python(value):
+    return list(value) if isinstance(value, (array.array, tuple)) else value
+
+
+def _descriptor(p):
+    extra = []
+    if p.one_of:
+        extra.append('one of: ' + ', '.join(p.one_of))
+    if p.length:
+        extra.append(f'{p.length} values')
+    d = ParameterDescriptor(description=p.description, read_only=p.read_only,
+                            additional_constraints='; '.join(extra))
+    if not isinstance(p.default, list) and (p.low is not None or p.high is not None):
+        if isinstance(p.default, float):
+            d.floating_point_range = [FloatingPointRange(
+                from_value=p.low if p.low is not None else -sys.float_info.max,
+                to_value=p.high if p.high is not None else sys.float_info.max, step=0.0)]
+        elif isinstance(p.default, int):
+            d.integer_range = [IntegerRange(from_value=int(p.low), to_value=int(p.high), step=1)]
+    return d
+
+
+def declare(node, specs, on_change, start=None):
+    """
+    Declare `specs` on `node` with the values of its params file, checked by the core.
+
+    Raises config.ConfigError naming the first bad or unknown key. Runtime changes are refused
+    with a reason unless `config.validate` accepts the whole new set; accepted ones call
+    `on_change(values)` with every parameter's value. `start` values take precedence over the
+    file's (an executable's own controller type).
+    """
+    values = config.defaults(specs)
+    for name, override in node._parameter_overrides.items():
+        if name in ROS_OWN or name.startswith('qos_overrides.'):
+            continue
+        if name not in values:
+            raise config.ConfigError(f'unknown parameter {name!r} for node {node.get_name()!r}')
+        values[name] = _python(override.value)
+    values.update(start or {})
+    config.validate(specs, values)
+    node.declare_parameters('', [(p.name, values[p.name], _descriptor(p)) for p in specs],
+                            ignore_override=True)
+
+    def check(params):
+        try:
+            config.validate(specs, {**values, **{p.name: _python(p.value) for p in params}})
+        except config.ConfigError as err:
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    def apply(params):
+        values.update({p.name: _python(p.value) for p in params})
+        on_change(dict(values))
+
+    node.add_on_set_parameters_callback(check)
+    node.add_post_set_parameters_callback(apply)
+    return dict(values)

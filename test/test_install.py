@@ -1,0 +1,93 @@
+"""`colcon build` installs what `ros2 run` needs; installed nodes close the loop as processes."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import JointState
+
+from arm_control import analysis, config, scenarios
+from conftest import subprocess_env
+
+EXECUTABLES = ('plant', 'controller', 'pd_controller', 'pid_controller', 'pdg_controller',
+               'ctc_controller', 'reference', 'arm-control')
+CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'arm.yaml'
+
+
+def test_colcon_install_layout_is_what_ros2_run_uses(colcon_install):
+    """ament_index finds the package; every executable is in lib/arm_control; config in share."""
+    probe = ('from ament_index_python.packages import get_package_prefix, '
+             'get_package_share_directory as share\n'
+             'print(get_package_prefix("arm_control")); print(share("arm_control"))')
+    out = subprocess.run([sys.executable, '-c', probe], capture_output=True, text=True, check=True,
+                         env={**os.environ, 'AMENT_PREFIX_PATH': str(colcon_install)}).stdout
+    prefix, share = out.split()
+    assert Path(prefix) == colcon_install
+    for name in EXECUTABLES:
+        exe = Path(prefix) / 'lib' / 'arm_control' / name
+        assert exe.is_file() and os.access(exe, os.X_OK), name
+    assert config.load(Path(share) / 'config' / 'arm.yaml', 'plant') == config.load(CONFIG,
+                                                                                     'plant')
+    assert (Path(share) / 'launch' / 'arm.launch.py').is_file()
+
+
+def start(colcon_install, name, domain_id, *ros_args):
+    exe = colcon_install / 'lib' / 'arm_control' / name
+    return subprocess.Popen([str(exe), '--ros-args', '--params-file', str(CONFIG), *ros_args],
+                            env=subprocess_env(domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def test_installed_node_refuses_a_bad_params_file_in_one_line(colcon_install, tmp_path):
+    """A params file with an unknown key stops the node at start with one line, exit code 2."""
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('controller:\n  ros__parameters:\n    pd:\n      wm: [12.0, 12.0]\n')
+    exe = colcon_install / 'lib' / 'arm_control' / 'controller'
+    done = subprocess.run([str(exe), '--ros-args', '--params-file', str(bad)], timeout=60,
+                          env=subprocess_env(0), capture_output=True, text=True)
+    assert done.returncode == 2
+    assert done.stderr.strip().count('\n') == 0 and "'pd.wm'" in done.stderr
+    assert 'Traceback' not in done.stderr + done.stdout
+
+
+def test_realtime_loop_as_separate_processes(ros, colcon_install, tmp_path):
+    """Plant and controller processes at 500 Hz track the sine within twice the offline error."""
+    # A second params file overrides the first node by node; `-p name:=value` would not: it is
+    # a /** entry, and rcl lets a node's own entry in a params file win over it.
+    overlay = tmp_path / 'realtime.yaml'
+    overlay.write_text('plant:\n  ros__parameters:\n    mode: realtime\n    rate_hz: 500.0\n'
+                       'reference:\n  ros__parameters:\n    kind: sine\n')
+    more = ('--params-file', str(overlay))
+    errors, states = [], []
+    probe = ros.node('probe')
+    probe.create_subscription(JointState, '/controller/error', errors.append, QoSProfile(depth=1000))
+    probe.create_subscription(JointState, 'joint_states', states.append, QoSProfile(depth=1000))
+    procs = [start(colcon_install, name, ros.domain_id, *more)
+             for name in ('reference', 'pdg_controller', 'plant')]
+    try:
+        ros.spin_until(lambda: errors, timeout=30)
+        first = len(states)
+        ros.spin_until(lambda: len(states) - first >= 2500, timeout=30)   # 5 s at 500 Hz
+    finally:
+        for p in procs:
+            p.send_signal(signal.SIGINT)
+        logs = [p.communicate(timeout=20)[0] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0, 0], "\n".join(logs)
+    assert not any('Traceback' in log for log in logs), logs
+    stamps = np.array([e.header.stamp.sec + e.header.stamp.nanosec * 1e-9 for e in errors])
+    e = np.array([m.position for m in errors])
+    late = stamps >= stamps[0] + 2.0                  # past the start-up transient
+    realtime = np.max(np.abs(e[late]))
+
+    base = [config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE)]
+    scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_sine')
+    run = scenarios.run_offline(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
+    offline = max(analysis.metrics(run, start=2.0)['max_abs_error'])
+    assert realtime < 2 * offline, (realtime, offline)
+    dt = np.diff([s.header.stamp.sec + s.header.stamp.nanosec * 1e-9 for s in states[first:]])
+    assert abs(np.median(dt) - 0.002) < 2e-4          # the plant really ran at 500 Hz

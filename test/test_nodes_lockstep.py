@@ -1,0 +1,133 @@
+"""The closed loop over ROS in lockstep: the same numbers as the offline simulator, swappable laws."""
+
+import time
+
+import numpy as np
+import pytest
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import JointState
+
+from arm_control import config, control_laws, scenarios, simulate
+from arm_control.nodes.controller import ControllerNode
+from arm_control.nodes.plant import PlantNode
+from arm_control.nodes.reference import ReferenceNode
+
+
+def overrides(values):
+    return [Parameter(k, value=v) for k, v in values.items()]
+
+
+def start_loop(ros, law_type, reference_p, plant_p=None):
+    """Reference, controller, a probe on joint_states, then the plant once all are matched."""
+    ref = ros.add(ReferenceNode(context=ros.context, parameter_overrides=overrides(reference_p)))
+    ctl = ros.add(ControllerNode(law_type, context=ros.context))
+    ros.spin_until(lambda: ctl.pending is not None)
+    states = []
+    ros.node('probe').create_subscription(JointState, 'joint_states', states.append,
+                                          QoSProfile(depth=10000))
+    plant = PlantNode(context=ros.context, parameter_overrides=overrides(plant_p or {}))
+    ros.nodes.append(plant)
+    end = time.monotonic() + 10
+    while plant.state_pub.get_subscription_count() < 2 and time.monotonic() < end:
+        time.sleep(0.01)       # the plant starts when it is spun: let the probe match first
+    ros.executor.add_node(plant)
+    return ref, ctl, plant, states
+
+
+@pytest.mark.parametrize('name', ['pd_step', 'pdg_step', 'ctc_sine'])
+def test_lockstep_reproduces_offline_simulation(ros, name):
+    """Every step of a lockstep run over ROS equals the offline simulation to 1e-9 rad."""
+    scenario = next(s for s in scenarios.SECTION_7 if s.name == name)
+    base = [config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE)]
+    plant_p, ctrl_p, ref_p = scenarios.parameters(scenario, *base)
+    n = 1500
+    _, _, plant, states = start_loop(
+        ros, scenario.controller, {'kind': ref_p['kind']},
+        {'initial_position': plant_p['initial_position'],
+         'initial_velocity': plant_p['initial_velocity']})
+    ros.spin_until(lambda: len(states) > n, timeout=60)
+    assert plant.misses == 0
+
+    model = config.build_model(plant_p)
+    run = simulate.simulate(
+        simulate.Plant(model, plant_p['initial_position'], plant_p['initial_velocity']),
+        config.build_law(ctrl_p, model), config.build_trajectory(ref_p), n / 1000.0)
+    stamps = np.array([s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states])
+    assert np.array_equal(stamps[:n + 1], np.arange(n + 1) * 10**6)
+    q = np.array([s.position for s in states[:n]])
+    dq = np.array([s.velocity for s in states[:n]])
+    tau = np.array([s.effort for s in states[1:n + 1]])    # effort: torque applied before it
+    assert np.max(np.abs(q - run.q)) < 1e-9
+    assert np.max(np.abs(dq - run.dq)) < 1e-9
+    assert np.max(np.abs(tau - run.tau)) < 1e-9
+    assert np.max(np.abs(run.q[-1] - run.q[0])) > 0.5     # the arm did move
+
+
+def set_parameters(ros, client, **values):
+    """Call the node's SetParameters service as `ros2 param set` does; return the results."""
+    request = SetParameters.Request(
+        parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
+    future = client.call_async(request)
+    ros.spin_until(future.done)
+    return future.result().results
+
+
+def test_switch_pd_to_ctc_while_running_and_refuse_bad_values(ros):
+    """PD's steady-state error vanishes after `type` is set to ctc mid-run; bad values are refused."""
+    _, ctl, plant, states = start_loop(ros, 'pd', {'kind': 'step'})
+    client = ros.node('param_client').create_client(SetParameters, '/controller/set_parameters')
+    assert client.wait_for_service(timeout_sec=5.0)
+    ros.spin_until(lambda: plant.k >= 3000, timeout=60)
+    e_pd = np.abs(1.0 - np.array(states[-1].position))
+    assert e_pd[0] > 0.01                                  # PD leaves a steady-state error
+
+    pd_law = ctl.law
+    for bad, words in [({'type': 'foo'}, 'foo'),
+                       ({'ctc.poles': [1.0, -4.0, -9.0, -9.0]}, 'pole'),
+                       ({'pd.wn': [-1.0, 12.0]}, 'pd.wn'),
+                       ({'ctc.ki': [0.6]}, 'ctc.ki'),
+                       ({'pid.ki': [500.0, 500.0]}, 'PID')]:
+        result, = set_parameters(ros, client, **bad)
+        assert not result.successful and words in result.reason, (bad, result.reason)
+    assert ctl.law is pd_law and ctl.get_parameter('type').value == 'pd'
+    k = plant.k
+    ros.spin_until(lambda: plant.k >= k + 100)             # still running, same law
+
+    result, = set_parameters(ros, client, type='ctc')
+    assert result.successful, result.reason
+    assert isinstance(ctl.law, control_laws.CTC)
+    k = plant.k
+    ros.spin_until(lambda: plant.k >= k + 3000, timeout=60)
+    assert plant.misses == 0
+    assert np.max(np.abs(1.0 - np.array(states[-1].position))) < 1e-3
+
+
+def test_controller_matches_joints_by_name(ros):
+    """States and trajectories listing the joints in another order, or with extras, work."""
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+    from std_msgs.msg import Float64MultiArray
+    from rclpy.qos import DurabilityPolicy
+    ctl = ros.add(ControllerNode('pd', context=ros.context))
+    test = ros.node('test')
+    commands = []
+    test.create_subscription(Float64MultiArray, 'effort_controller/commands', commands.append, 10)
+    state_pub = test.create_publisher(JointState, 'joint_states', 10)
+    traj_pub = test.create_publisher(JointTrajectory, 'joint_trajectory', QoSProfile(
+        depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    traj_pub.publish(JointTrajectory(joint_names=['joint2', 'joint1'], points=[
+        JointTrajectoryPoint(positions=[0.5, 0.2])]))
+    ros.spin_until(lambda: ctl.pending is not None)
+    ros.spin_until(lambda: state_pub.get_subscription_count() > 0)
+    q, dq = np.array([0.1, -0.3]), np.array([0.7, 0.4])    # in the order joint1, joint2
+    msg = JointState(name=['joint2', 'extra', 'joint1'], position=[q[1], 9.0, q[0]],
+                     velocity=[dq[1], 9.0, dq[0]], effort=[0.0, 0.0, 0.0])
+    msg.header.stamp.sec = 5
+    state_pub.publish(msg)
+    ros.spin_until(lambda: commands)
+    p = config.defaults(config.CONTROLLER)
+    law = config.build_law(p, config.build_model(p))
+    ref = type('R', (), {'q': np.array([0.2, 0.5]), 'dq': np.zeros(2)})
+    expected = np.clip(law.update(0.0, q, dq, ref), -1.18, 1.18)
+    assert np.allclose(commands[0].data, expected, atol=1e-12)
