@@ -2,7 +2,6 @@
 Gain design of the source's sections 5-7 and the stability checks every design passes before use.
 """
 
-import control
 import numpy as np
 
 
@@ -58,12 +57,17 @@ def ctc_state_feedback(poles):
 
     The source's poles (-4, -4, -9, -9) give K = [[36, 0, 13, 0], [0, 36, 0, 13]].
     """
+    import control      # imported here: it takes a second, and only designs need it
     poles = np.asarray(poles, complex if np.iscomplexobj(poles) else float)
-    check_stable(poles, 'CTC state feedback')
+    check_stable(poles, 'CTC state feedback (ctc.poles)')
     A, B = double_integrator(len(poles) // 2)
     if len(poles) != A.shape[0]:
         raise ValueError(f'need {A.shape[0]} poles for the double integrator, got {len(poles)}')
-    return np.real(control.place(A, B, poles))
+    try:
+        return np.real(control.place(A, B, poles))
+    except ValueError as err:   # e.g. a pole repeated more than rank(B) = 2 times
+        raise ValueError(f'cannot place poles {poles.tolist()} with control.place: {err}; '
+                         f'each pole may appear at most {B.shape[1]} times') from None
 
 
 def ctc_state_feedback_per_joint(poles_per_joint):
@@ -73,6 +77,7 @@ def ctc_state_feedback_per_joint(poles_per_joint):
     `poles_per_joint[i]` are the two poles of joint i's double integrator e_i'' = u_i; the gains
     are assembled into the 2 x 4 K of x = (e1, e2, e1', e2').
     """
+    import control
     n = len(poles_per_joint)
     A, B = double_integrator(1)
     K = np.zeros((n, 2 * n))

@@ -57,7 +57,7 @@ class ArmModel:
     _p: dict = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        lc = self.lc if self.lc is not None else tuple(np.asarray(self.L, float) / 2)
+        lc = tuple(float(v) for v in (self.lc if self.lc is not None else np.asarray(self.L) / 2))
         object.__setattr__(self, 'lc', lc)
         for name in ('L', 'm', 'I', 'lc'):
             if np.any(~(np.asarray(getattr(self, name), float) > 0)):
@@ -171,7 +171,7 @@ class ArmModel:
         links, joint_tags = ['  <link name="base_link"/>'], []
         parent, origin = 'base_link', 0.0
         for i in range(2):
-            m, lc, inertia = self.m[i], self.lc[i], self.I[i]
+            m, lc, inertia = float(self.m[i]), float(self.lc[i]), float(self.I[i])
             links.append(
                 f'  <link name="link{i + 1}">\n'
                 f'    <inertial>\n'
@@ -187,9 +187,9 @@ class ArmModel:
                 f'    <child link="link{i + 1}"/>\n'
                 f'    <origin xyz="{origin!r} 0 0" rpy="0 0 0"/>\n'
                 f'    <axis xyz="0 -1 0"/>\n'
-                f'    <limit effort="{self.tau_max!r}" velocity="100.0"/>\n'
-                f'    <dynamics damping="{self.b[i]!r}" friction="{self.fc[i]!r}"/>\n'
+                f'    <limit effort="{float(self.tau_max)!r}" velocity="100.0"/>\n'
+                f'    <dynamics damping="{float(self.b[i])!r}" friction="{float(self.fc[i])!r}"/>\n'
                 f'  </joint>')
-            parent, origin = f'link{i + 1}', self.L[i]
+            parent, origin = f'link{i + 1}', float(self.L[i])
         body = '\n'.join(links + joint_tags)
         return f'<?xml version="1.0"?>\n<robot name="{name}">\n{body}\n</robot>\n'

@@ -47,7 +47,7 @@ def run_offline(plant_p, controller_p, reference_p, rate=None, duration=None):
     plant = simulate.Plant(model, plant_p['initial_position'], plant_p['initial_velocity'],
                            plant_p['substeps'])
     return simulate.simulate(plant, law, offline_reference(reference_p), duration,
-                             rate or plant_p['rate_hz'])
+                             plant_p['rate_hz'] if rate is None else rate)
 
 
 def parameters(scenario, plant_p, controller_p, reference_p):

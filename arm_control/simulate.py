@@ -85,6 +85,8 @@ def simulate(plant, law, reference, duration, rate=1000.0):
     if not (rate > 0 and duration > 0):
         raise ValueError(f'need rate > 0 and duration > 0, got rate={rate}, duration={duration}')
     n, dt = int(round(duration * rate)), 1.0 / rate
+    if n == 0:
+        raise ValueError(f'duration {duration} s is less than one control step at {rate} Hz')
     out = {k: np.empty((n, 2)) for k in ('q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')}
     t = np.arange(n) * dt
     law.reset()

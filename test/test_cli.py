@@ -1,0 +1,220 @@
+import csv
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from arm_control import cli
+
+ROOT = Path(__file__).resolve().parents[1]
+ARM_YAML = ROOT / 'config' / 'arm.yaml'
+KEYS = ('max_abs_error', 'rms_error', 'steady_state_error', 'saturation_fraction',
+        'max_abs_torque')
+PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
+
+
+def executable():
+    """The installed arm-control command of this interpreter's environment."""
+    here = Path(sys.executable).parent / 'arm-control'
+    return str(here) if here.exists() else shutil.which('arm-control')
+
+
+def run_main(argv, capsys):
+    """cli.main(argv) as the command runs it: exit code, stdout, stderr."""
+    try:
+        code = cli.main(argv)
+    except SystemExit as exc:
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def assert_metrics(metrics):
+    """Each metric a list of two finite numbers."""
+    for key in KEYS:
+        assert len(metrics[key]) == 2, key
+        assert all(isinstance(v, (int, float)) and math.isfinite(v) for v in metrics[key]), key
+
+
+def test_simulate_json_prints_only_metrics(capsys):
+    """simulate --json prints one JSON object of the metrics, two numbers per metric."""
+    code, out, err = run_main(['simulate', '--json', '--duration', '2'], capsys)
+    assert code == 0
+    metrics = json.loads(out)
+    assert set(KEYS) <= set(metrics)
+    assert_metrics(metrics)
+    # the default run is PD on the 1 rad step: it starts 1 rad away and never beats the limit
+    assert metrics['max_abs_error'][1] == pytest.approx(1.0, abs=1e-9)
+    assert all(v <= 1.18 + 1e-12 for v in metrics['max_abs_torque'])
+
+
+@pytest.mark.parametrize('controller', ['pd', 'pid', 'pdg', 'ctc'])
+def test_simulate_each_controller(capsys, controller):
+    """simulate --controller X runs X on a sine; CTC started on the reference tracks closest."""
+    code, out, _ = run_main(['simulate', '--json', '--controller', controller, '--reference',
+                             'sine', '--duration', '3', '--initial-velocity', '1', '1',
+                             '--metrics-from', '1'], capsys)
+    assert code == 0
+    metrics = json.loads(out)
+    assert_metrics(metrics)
+    if controller == 'ctc':
+        assert max(metrics['max_abs_error']) < 0.01
+    else:
+        assert max(metrics['max_abs_error']) > 0.01
+
+
+def test_simulate_csv(tmp_path, capsys):
+    """--csv writes the header t,q1,...,tau2 and one row per control step, |tau| <= 1.18."""
+    path = tmp_path / 'run.csv'
+    code, _, _ = run_main(['simulate', '--duration', '1.5', '--rate', '200', '--csv',
+                           str(path)], capsys)
+    assert code == 0
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    assert ','.join(rows[0]) == 't,q1,q2,dq1,dq2,qd1,qd2,tau1,tau2'
+    data = np.array(rows[1:], float)
+    assert data.shape == (round(1.5 * 200), 9)
+    np.testing.assert_allclose(data[:, 0], np.arange(300) / 200, rtol=0, atol=1e-12)
+    assert np.all(np.abs(data[:, 7:]) <= 1.18)
+    assert np.max(np.abs(data[:, 7:])) == pytest.approx(1.18)     # the step saturates
+    np.testing.assert_allclose(data[:, 5:7], 1.0)                  # the step target
+    np.testing.assert_allclose(data[0, 1:5], 0.0)                  # starts at rest
+
+
+def test_simulate_plot_writes_png(tmp_path, capsys):
+    """--plot FILE.png writes a PNG image."""
+    path = tmp_path / 'run.png'
+    code, _, _ = run_main(['simulate', '--duration', '0.5', '--plot', str(path)], capsys)
+    assert code == 0
+    assert path.read_bytes()[:8] == PNG_SIGNATURE
+
+
+def params_file(tmp_path, controller_body):
+    """A params file with the given controller ros__parameters lines."""
+    lines = ''.join(f'    {line}\n' for line in controller_body.splitlines())
+    path = tmp_path / 'bad.yaml'
+    path.write_text(f'controller:\n  ros__parameters:\n{lines}')
+    return str(path)
+
+
+def write(tmp_path, content):
+    """A file bad.yaml with `content` (text or bytes)."""
+    path = tmp_path / 'bad.yaml'
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(content)
+    return str(path)
+
+
+BAD_INPUTS = {
+    'missing_config': (lambda tmp: ['--config', str(tmp / 'missing.yaml')], ['missing.yaml']),
+    'directory_config': (lambda tmp: ['--config', str(tmp)], [None]),
+    'invalid_yaml': (lambda tmp: ['--config', write(tmp, 'controller: [1, 2\n')], ['YAML']),
+    'not_a_map': (lambda tmp: ['--config', write(tmp, '- 1\n- 2\n')], ['map']),
+    'not_utf8': (lambda tmp: ['--config', write(tmp, b'\x89PNG\r\n\x1a\n\x00')], ['bad.yaml']),
+    'unknown_key': (lambda tmp: ['--config', params_file(tmp, 'pd:\n  wm: [1.0, 1.0]')],
+                    ['pd.wm']),
+    'wrong_length': (lambda tmp: ['--config', params_file(tmp, 'pd:\n  wn: [12.0]')],
+                     ['pd.wn']),
+    'integer_for_float': (lambda tmp: ['--config', params_file(tmp, 'arm:\n  g: 10')],
+                          ['arm.g']),
+    'non_positive_mass': (lambda tmp: ['--config', params_file(tmp, 'arm:\n  m: [0.0, 0.37]')],
+                          ['arm.m']),
+    'parameters_not_a_map': (lambda tmp: ['--config', write(
+        tmp, 'controller:\n  ros__parameters: [1, 2]\n')], ['controller']),
+    'unstable_ctc': (lambda tmp: ['--controller', 'ctc', '--config', params_file(
+        tmp, 'ctc:\n  poles: [-4.0, -4.0, 2.0, -9.0]')], ['CTC']),
+    'unknown_controller': (lambda tmp: ['--controller', 'lqr'], ['lqr']),
+    'unknown_reference': (lambda tmp: ['--reference', 'square'], ['square']),
+    'bad_number': (lambda tmp: ['--duration', 'ten'], ['ten']),
+    'negative_duration': (lambda tmp: ['--duration', '-1'], ['duration']),
+    'zero_rate': (lambda tmp: ['--rate', '0'], ['rate']),
+    'duration_below_one_step': (lambda tmp: ['--duration', '0.0001'], ['duration']),
+    'metrics_after_end': (lambda tmp: ['--duration', '1', '--metrics-from', '5'], ['5']),
+}
+
+
+@pytest.mark.parametrize('case', BAD_INPUTS)
+def test_bad_input_exits_2_with_one_line(tmp_path, capsys, case):
+    """Bad input ends with exit code 2 and one stderr line naming the problem, no traceback."""
+    args, words = BAD_INPUTS[case]
+    argv = ['simulate', '--json', '--duration', '0.5'] + args(tmp_path)
+    code, out, err = run_main(argv, capsys)
+    assert code == 2
+    assert out == ''
+    assert 'Traceback' not in err
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert 'error' in lines[0]
+    for word in words:
+        assert (word or tmp_path.name) in lines[0]
+
+
+def test_installed_command_simulates():
+    """The installed arm-control executable runs simulate --json and exits 0."""
+    exe = executable()
+    assert exe, 'arm-control is not installed'
+    result = subprocess.run([exe, 'simulate', '--json', '--duration', '1', '--controller',
+                             'pdg'], capture_output=True, text=True, timeout=120,
+                            env={**os.environ, 'MPLBACKEND': 'Agg'})
+    assert result.returncode == 0, result.stderr
+    assert_metrics(json.loads(result.stdout))
+
+
+def test_installed_command_bad_config_exits_2(tmp_path):
+    """The installed executable exits 2 with one line on stderr for a bad params file."""
+    exe = executable()
+    assert exe, 'arm-control is not installed'
+    path = params_file(tmp_path, 'arm:\n  m: [-1.0, 0.37]')
+    result = subprocess.run([exe, 'simulate', '--config', path], capture_output=True,
+                            text=True, timeout=120)
+    assert result.returncode == 2
+    assert result.stdout == ''
+    assert len(result.stderr.splitlines()) == 1 and 'arm.m' in result.stderr
+    assert 'Traceback' not in result.stderr
+
+
+def test_urdf_prints_xml(capsys):
+    """urdf prints a URDF robot with the two joints of the params file."""
+    code, out, _ = run_main(['urdf', '--config', str(ARM_YAML)], capsys)
+    assert code == 0
+    root = ET.fromstring(out)
+    assert root.tag == 'robot'
+    assert [j.get('name') for j in root.findall('joint')] == ['joint1', 'joint2']
+    for element in root.iter():
+        for name, value in element.attrib.items():
+            if name in ('xyz', 'value', 'ixx', 'iyy', 'izz', 'effort'):
+                assert all(math.isfinite(float(v)) for v in value.split()), value
+
+
+def test_urdf_joint_names_from_config(tmp_path, capsys):
+    """urdf names the joints after the params file's joints parameter."""
+    path = tmp_path / 'names.yaml'
+    path.write_text('/**:\n  ros__parameters:\n    joints: [shoulder, elbow]\n')
+    code, out, _ = run_main(['urdf', '--config', str(path)], capsys)
+    assert code == 0
+    assert [j.get('name') for j in ET.fromstring(out).findall('joint')] == ['shoulder', 'elbow']
+
+
+def test_compare_json_runs_the_four_scenarios(tmp_path, capsys):
+    """compare --json gives the source's four runs; CTC beats PD+G on the sine, PD+G the step."""
+    code, out, err = run_main(['compare', '--json'], capsys)
+    assert code == 0
+    results = json.loads(out)
+    assert list(results) == ['pd_step', 'pdg_step', 'pdg_sine', 'ctc_sine']
+    for metrics in results.values():
+        assert_metrics(metrics)
+    assert max(results['ctc_sine']['max_abs_error']) <= 0.01
+    assert 5 * max(results['ctc_sine']['max_abs_error']) <= max(
+        results['pdg_sine']['max_abs_error'])
+    assert max(results['pdg_step']['steady_state_error']) < 1e-6
+    assert min(results['pd_step']['steady_state_error']) > 1e-3
+    assert 'Traceback' not in err

@@ -1,0 +1,217 @@
+import ast
+import copy
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from arm_control import config
+from arm_control.config import ConfigError
+
+ROOT = Path(__file__).resolve().parents[1]
+ARM_YAML = ROOT / 'config' / 'arm.yaml'
+CORE = sorted(p.stem for p in (ROOT / 'arm_control').glob('*.py'))
+
+
+@pytest.mark.parametrize('node', list(config.NODES))
+def test_arm_yaml_is_the_defaults(node):
+    """config/arm.yaml loaded for each node gives exactly config's defaults, as it claims."""
+    values = config.load(ARM_YAML, node)
+    want = config.defaults(config.NODES[node])
+    assert {'plant', 'controller', 'reference'} <= set(config.NODES)
+    assert values == want
+    for name, value in values.items():
+        assert type(value) is type(want[name]), name
+
+
+def test_arm_yaml_as_rcl_reads_it(monkeypatch):
+    """The values rcl's YAML reader gives node 'controller' from arm.yaml are config.load's."""
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    monkeypatch.setenv('ROS_DOMAIN_ID', os.environ.get('ROS_DOMAIN_ID', '61'))
+    rclpy_parameter = pytest.importorskip('rclpy.parameter')
+    if not hasattr(rclpy_parameter, 'parameter_dict_from_yaml_file'):
+        pytest.skip('rclpy has no parameter_dict_from_yaml_file')
+    msgs = rclpy_parameter.parameter_dict_from_yaml_file(str(ARM_YAML), use_wildcard=True,
+                                                         target_nodes=['controller'])
+    seen = {name: rclpy_parameter.Parameter.from_parameter_msg(msg).value
+            for name, msg in msgs.items()}
+    loaded = config.load(ARM_YAML, 'controller')
+    assert seen
+    assert set(seen) <= set(loaded)
+    # the controller's own section and the shared /** section both reach it
+    assert {'type', 'pd.wn', 'ctc.poles', 'arm.m', 'joints'} <= set(seen)
+    for name, value in seen.items():
+        value = list(value) if not isinstance(value, (str, bool, int, float)) else value
+        assert value == loaded[name], name
+        want = loaded[name][0] if isinstance(loaded[name], list) else loaded[name]
+        got = value[0] if isinstance(value, list) else value
+        assert type(got) is type(want), name
+
+
+def write(tmp_path, text, name='params.yaml'):
+    """A params file with `text`."""
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def controller_file(tmp_path, body):
+    """A params file whose controller section has `body` (indented under ros__parameters)."""
+    lines = ''.join(f'    {line}\n' for line in body.splitlines())
+    return write(tmp_path, f'controller:\n  ros__parameters:\n{lines}')
+
+
+BAD_VALUES = [
+    ('wm: [12.0, 12.0]', ['wm']),
+    ('pd:\n  wm: [12.0, 12.0]', ['pd.wm']),
+    ('arm:\n  g: 10', ['arm.g', 'integer']),
+    ('pd:\n  B: 0', ['pd.B', 'integer']),
+    ('pd:\n  wn: [12.0, 12]', ['pd.wn', 'integer']),
+    ('pd:\n  wn: [12.0]', ['pd.wn', '2']),
+    ('ctc:\n  poles: [-4.0, -4.0, -9.0]', ['ctc.poles', '4']),
+    ('arm:\n  m: [0.0, 0.37]', ['arm.m']),
+    ('arm:\n  m: [0.095, -0.37]', ['arm.m']),
+    ('arm:\n  L: [0.095, 0.0]', ['arm.L']),
+    ('type: lqr', ['type', 'lqr']),
+    ('type: ctc\nctc:\n  poles: [-4.0, -4.0, 1.5, -9.0]', ['CTC', '1.5']),
+    ('type: ctc\nctc:\n  ki: [-0.6, 0.6]', ['ctc.ki']),
+    ('type: pid\npid:\n  ki: [200.0, 4.0]', ['PID', 'joint 1']),
+    ('joints: joint1', ['joints']),
+    ('type: 3', ['type']),
+    ('antiwindup: clamp', ['antiwindup', 'clamp']),
+    ('plant_only:\n  rate_hz: 10.0', ['plant_only']),
+    ('rate_hz: 500.0', ['rate_hz']),
+]
+
+
+@pytest.mark.parametrize('body, words', BAD_VALUES,
+                         ids=[f'{k}-{words[0]}' for k, (_, words) in enumerate(BAD_VALUES)])
+def test_load_refuses_bad_values(tmp_path, body, words):
+    """A bad value in the controller's section raises ConfigError naming the problem."""
+    path = controller_file(tmp_path, body)
+    with pytest.raises(ConfigError) as err:
+        config.load(path, 'controller')
+    message = str(err.value)
+    assert '\n' not in message
+    for word in words:
+        assert word in message
+
+
+def test_load_refuses_missing_file(tmp_path):
+    """A params file that does not exist raises ConfigError naming the file."""
+    with pytest.raises(ConfigError, match='nowhere.yaml'):
+        config.load(tmp_path / 'nowhere.yaml', 'controller')
+
+
+def test_load_refuses_a_directory(tmp_path):
+    """A path that cannot be read as a file raises ConfigError naming it."""
+    with pytest.raises(ConfigError, match=tmp_path.name):
+        config.load(tmp_path, 'controller')
+
+
+@pytest.mark.parametrize('text', ['controller: [1, 2\n', 'a: b: c\n', '{\n', '\tcontroller:\n'],
+                         ids=['open_list', 'nested_colon', 'open_brace', 'tab'])
+def test_load_refuses_invalid_yaml(tmp_path, text):
+    """A file that is not YAML raises ConfigError saying so."""
+    with pytest.raises(ConfigError, match='YAML'):
+        config.load(write(tmp_path, text), 'controller')
+
+
+def test_load_refuses_non_utf8_file(tmp_path):
+    """A binary file (not UTF-8 text) raises ConfigError naming the file."""
+    path = tmp_path / 'image.yaml'
+    path.write_bytes(b'\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR')
+    with pytest.raises(ConfigError, match='image.yaml'):
+        config.load(path, 'controller')
+
+
+@pytest.mark.parametrize('text', ['- controller\n- plant\n', '42\n', '', 'just text\n'],
+                         ids=['list', 'number', 'empty', 'string'])
+def test_load_refuses_non_map(tmp_path, text):
+    """A YAML document that is not a map of node names raises ConfigError saying so."""
+    with pytest.raises(ConfigError, match='map'):
+        config.load(write(tmp_path, text), 'controller')
+
+
+@pytest.mark.parametrize('text', [
+    'controller: 5\n',
+    'controller:\n  pd:\n    wn: [1.0, 1.0]\n',
+    'controller:\n  ros__parameters: [1, 2]\n',
+    'controller:\n  ros__parameters: 7\n',
+], ids=['scalar', 'no_ros__parameters', 'list', 'integer'])
+def test_load_refuses_section_without_parameter_map(tmp_path, text):
+    """A node section that is not a ros__parameters map raises ConfigError naming the section."""
+    with pytest.raises(ConfigError, match='controller'):
+        config.load(write(tmp_path, text), 'controller')
+
+
+def test_load_node_section_overrides_wildcard(tmp_path):
+    """The node's own section overrides /**, other nodes' sections are ignored."""
+    path = write(tmp_path, '/**:\n  ros__parameters:\n    arm:\n      g: 1.62\n'
+                           '    type: pdg\n    rate_hz: 200.0\n'
+                           'controller:\n  ros__parameters:\n    type: ctc\n'
+                           'plant:\n  ros__parameters:\n    substeps: 3\n')
+    controller = config.load(path, 'controller')
+    assert controller['type'] == 'ctc' and controller['arm.g'] == 1.62
+    assert 'rate_hz' not in controller
+    plant = config.load(path, 'plant')
+    assert plant['substeps'] == 3 and plant['rate_hz'] == 200.0 and plant['arm.g'] == 1.62
+
+
+def test_load_refuses_unknown_wildcard_parameter(tmp_path):
+    """A /** parameter that no node declares is refused."""
+    path = write(tmp_path, '/**:\n  ros__parameters:\n    arm:\n      gee: 9.81\n')
+    with pytest.raises(ConfigError, match='arm.gee'):
+        config.load(path, 'plant')
+
+
+@pytest.mark.parametrize('text', ['controller:\n  ros__parameters: {}\n', None],
+                         ids=['defaults_only', 'arm_yaml'])
+def test_load_does_not_share_lists_between_calls(tmp_path, text):
+    """Changing a loaded list changes neither the defaults nor the next load."""
+    path = ARM_YAML if text is None else write(tmp_path, text)
+    saved = {p.name: copy.deepcopy(p.default) for p in config.CONTROLLER}
+    try:
+        values = config.load(path, 'controller')
+        values['pd.wn'][0] = 99.0
+        values['arm.m'].append(1.0)
+        assert config.defaults(config.CONTROLLER)['pd.wn'] == [12.0, 12.0]
+        assert config.defaults(config.CONTROLLER)['arm.m'] == [0.095, 0.37]
+        assert config.load(path, 'controller')['pd.wn'] == [12.0, 12.0]
+    finally:
+        # leave the tables as they were for the other tests, whatever happened above
+        for p in config.CONTROLLER:
+            if isinstance(p.default, list):
+                p.default[:] = saved[p.name]
+
+
+@pytest.mark.parametrize('module', CORE)
+def test_core_module_does_not_import_rclpy(module):
+    """Importing arm_control.<module> in a fresh interpreter leaves rclpy unimported."""
+    name = 'arm_control' if module == '__init__' else f'arm_control.{module}'
+    code = f"import {name}, sys; assert 'rclpy' not in sys.modules, 'rclpy imported'"
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=60, cwd=ROOT)
+    assert result.returncode == 0, result.stderr
+
+
+@pytest.mark.parametrize('module', CORE)
+def test_core_source_has_no_rclpy_import(module):
+    """The core module's source has no import of rclpy, static or by name."""
+    tree = ast.parse((ROOT / 'arm_control' / f'{module}.py').read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            assert not any(a.name.split('.')[0] == 'rclpy' for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            assert (node.module or '').split('.')[0] != 'rclpy'
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
+            assert node.value.split('.')[0] != 'rclpy'
+
+
+def test_core_list_is_complete():
+    """The core modules checked are those the design names, nodes/ excluded."""
+    assert {'model', 'control_laws', 'design', 'reference', 'simulate', 'analysis', 'config',
+            'cli', 'scenarios'} <= set(CORE)
+    assert 'nodes' not in CORE
