@@ -7,6 +7,8 @@ the offline command reads the same params files with `load`. A params file is th
 node name (or `/**`) -> `ros__parameters` -> nested maps, which become dotted names (`pd.wn`).
 """
 
+import copy
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -121,13 +123,21 @@ REFERENCE = SHARED + (
     Param('waypoints.positions', [1.0, 1.0, 0.0, 0.0], 'waypoint positions, one row of joint '
           'values per time (rad)'),
 )
-NODES = {'plant': PLANT, 'controller': CONTROLLER, 'reference': REFERENCE}
+RECORDER = (
+    Param('topics', ['joint_states', 'effort_controller/commands', 'joint_trajectory',
+                     'controller/reference', 'controller/error'], 'topics to record',
+          read_only=True),
+    Param('output_dir', 'runs', 'directory the bag is written in', read_only=True),
+    Param('bag_name', '', 'name of the bag directory; empty: arm_control_<date>_<time>',
+          read_only=True),
+)
+NODES = {'plant': PLANT, 'controller': CONTROLLER, 'reference': REFERENCE, 'recorder': RECORDER}
 ROS_OWN = ('use_sim_time',)   # declared by rclpy itself
 
 
 def defaults(specs):
     """The default value of every parameter in `specs`, by name."""
-    return {p.name: p.default for p in specs}
+    return {p.name: copy.deepcopy(p.default) for p in specs}
 
 
 def validate(specs, values):
@@ -156,6 +166,15 @@ def validate(specs, values):
     return values
 
 
+class _Loader(yaml.SafeLoader):
+    """YAML as rcl reads it: 1e-3 is a float (PyYAML's YAML 1.1 rules would make it a string)."""
+
+
+_Loader.add_implicit_resolver(
+    'tag:yaml.org,2002:float',
+    re.compile(r'^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$'), list('-+0123456789.'))
+
+
 def _flatten(tree, prefix=''):
     for key, value in tree.items():
         if isinstance(value, dict):
@@ -173,9 +192,11 @@ def load(path, node):
     """
     try:
         with open(path) as f:
-            tree = yaml.safe_load(f)
+            tree = yaml.load(f, Loader=_Loader)
     except OSError as err:
         raise ConfigError(f'cannot read params file {path}: {err.strerror}') from None
+    except UnicodeDecodeError:
+        raise ConfigError(f'{path} is not UTF-8 text') from None
     except yaml.YAMLError as err:
         raise ConfigError(f'{path} is not valid YAML: {str(err).splitlines()[0]}') from None
     if not isinstance(tree, dict):
@@ -187,7 +208,8 @@ def load(path, node):
         entry = tree.get(section)
         if entry is None:
             continue
-        if not isinstance(entry, dict) or 'ros__parameters' not in entry:
+        if not isinstance(entry, dict) or not isinstance(entry.get('ros__parameters', 0),
+                                                         (dict, type(None))):
             raise ConfigError(f'{path}: section {section!r} has no ros__parameters map')
         for name, value in _flatten(entry['ros__parameters'] or {}):
             if name in ROS_OWN or (section == '/**' and name in everyone and
@@ -215,13 +237,14 @@ def build_law(p, model):
     kind, limit, aw = p['type'], p['torque_limit'], p['antiwindup']
     if kind == 'ctc':
         K = design.ctc_state_feedback(p['ctc.poles'])
-        design.check_stable(design.ctc_poles(K, p['ctc.ki']), 'CTC with its integrator')
+        design.check_stable(design.ctc_poles(K, p['ctc.ki']),
+                            'CTC with its integrator (ctc.poles, ctc.ki)')
         return control_laws.CTC(model, K, p['ctc.ki'], limit, aw)
     B, K = p['pd.B'], p['pd.K']
     Kp, Kd = design.pd_gains(p['pd.zeta'], p['pd.wn'], p['pd.Jp'], B, K)
     Ki = p['pid.ki'] if kind == 'pid' else None
     for i, poles in enumerate(design.independent_joint_poles(Kp, Kd, p['pd.Jp'], B, K, Ki)):
-        design.check_stable(poles, f'{kind.upper()} on joint {i + 1}')
+        design.check_stable(poles, f'{kind.upper()} on joint {i + 1} (pd.*, pid.ki)')
     if kind == 'pid':
         return control_laws.PID(Kp, Kd, Ki, limit, aw)
     return control_laws.PDG(Kp, Kd, model) if kind == 'pdg' else control_laws.PD(Kp, Kd)
