@@ -1,7 +1,5 @@
 """The closed loop over ROS in lockstep: the same numbers as the offline simulator, swappable laws."""
 
-import time
-
 import numpy as np
 import pytest
 from rcl_interfaces.srv import SetParameters
@@ -11,29 +9,7 @@ from sensor_msgs.msg import JointState
 
 from arm_control import config, control_laws, scenarios, simulate
 from arm_control.nodes.controller import ControllerNode
-from arm_control.nodes.plant import PlantNode
-from arm_control.nodes.reference import ReferenceNode
-
-
-def overrides(values):
-    return [Parameter(k, value=v) for k, v in values.items()]
-
-
-def start_loop(ros, law_type, reference_p, plant_p=None):
-    """Reference, controller, a probe on joint_states, then the plant once all are matched."""
-    ref = ros.add(ReferenceNode(context=ros.context, parameter_overrides=overrides(reference_p)))
-    ctl = ros.add(ControllerNode(law_type, context=ros.context))
-    ros.spin_until(lambda: ctl.pending is not None)
-    states = []
-    ros.node('probe').create_subscription(JointState, 'joint_states', states.append,
-                                          QoSProfile(depth=10000))
-    plant = PlantNode(context=ros.context, parameter_overrides=overrides(plant_p or {}))
-    ros.nodes.append(plant)
-    end = time.monotonic() + 10
-    while plant.state_pub.get_subscription_count() < 2 and time.monotonic() < end:
-        time.sleep(0.01)       # the plant starts when it is spun: let the probe match first
-    ros.executor.add_node(plant)
-    return ref, ctl, plant, states
+from conftest import start_loop
 
 
 @pytest.mark.parametrize('name', ['pd_step', 'pdg_step', 'ctc_sine'])
@@ -131,3 +107,35 @@ def test_controller_matches_joints_by_name(ros):
     ref = type('R', (), {'q': np.array([0.2, 0.5]), 'dq': np.zeros(2)})
     expected = np.clip(law.update(0.0, q, dq, ref), -1.18, 1.18)
     assert np.allclose(commands[0].data, expected, atol=1e-12)
+
+
+def test_lockstep_drops_a_late_command_and_stays_in_step(ros):
+    """A command that misses the timeout is counted, and dropped when it comes: no extra step."""
+    from std_msgs.msg import Float64MultiArray
+    from arm_control.nodes import convert
+    from arm_control.nodes.plant import PlantNode
+    from conftest import overrides
+    test = ros.node('fake_controller')
+    pub = test.create_publisher(Float64MultiArray, 'effort_controller/commands', 10)
+    states, held = [], []
+
+    def answer(msg):
+        states.append(msg)
+        k = len(states) - 1
+        reply = convert.command(np.array([1e-3 * k, 0.0]), convert.ns(msg.header.stamp))
+        if k == 5:
+            held.append(reply)          # too late: sent only after the plant moved on
+        else:
+            pub.publish(reply)
+        if k == 6:
+            pub.publish(held[0])
+
+    test.create_subscription(JointState, 'joint_states', answer, QoSProfile(depth=100))
+    plant = ros.add(PlantNode(context=ros.context,
+                              parameter_overrides=overrides({'lockstep_timeout': 0.3})))
+    ros.spin_until(lambda: len(states) >= 20, timeout=30)
+    assert plant.misses == 1
+    effort = [s.effort[0] for s in states[:20]]
+    for k in range(19):                # state k + 1 carries the torque that answered state k
+        assert effort[k + 1] == (0.0 if k == 5 else pytest.approx(1e-3 * k)), k
+    assert plant.k == len(states) - 1

@@ -102,7 +102,7 @@ class ControllerNode(Node):
         ref = self.reference.sample(t)
         tau = self.law.update(t, q, dq, ref)
         limit = self.p['torque_limit']
-        self.command_pub.publish(Float64MultiArray(data=np.clip(tau, -limit, limit).tolist()))
+        self.command_pub.publish(convert.command(np.clip(tau, -limit, limit), t_ns))
         self.reference_pub.publish(convert.trajectory(self.joints, [0.0], [ref.q], [ref.dq],
                                                       [ref.ddq], t_ns))
         self.error_pub.publish(convert.joint_state(self.joints, t_ns, ref.q - q, ref.dq - dq, tau))

@@ -3,6 +3,7 @@
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 
@@ -13,6 +14,26 @@ def ns(stamp):
 
 def time_msg(t_ns):
     return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+
+
+ANSWERS = 'answers_stamp_ns='
+
+
+def command(tau, t_ns):
+    """
+    The torques as ros2_control's forward effort controller takes them.
+
+    The one dimension's label names the stamp of the state they answer, which ros2_control
+    ignores and the lockstep plant uses to drop a command that comes too late.
+    """
+    return Float64MultiArray(data=tau.tolist(), layout=MultiArrayLayout(dim=[
+        MultiArrayDimension(label=f'{ANSWERS}{t_ns}', size=len(tau), stride=len(tau))]))
+
+
+def answered_ns(msg):
+    """The stamp a command answers, or None for a command that does not say."""
+    label = msg.layout.dim[0].label if msg.layout.dim else ''
+    return int(label[len(ANSWERS):]) if label.startswith(ANSWERS) else None
 
 
 def joint_state(names, t_ns, position, velocity, effort):

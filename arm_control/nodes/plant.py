@@ -71,6 +71,12 @@ class PlantNode(Node):
             self.get_logger().error(f'command of {len(msg.data)} values refused: '
                                     f'{len(self.p["joints"])} joints', throttle_duration_sec=1.0)
             return
+        if self.lockstep:
+            answered = convert.answered_ns(msg)
+            if answered is not None and answered != self.now_ns():
+                self.get_logger().warning(f'late command for t = {answered * 1e-9:.3f} s dropped',
+                                          throttle_duration_sec=1.0)
+                return
         self.command = np.array(msg.data)
         self.command_ns = self.steady.now().nanoseconds
         if self.lockstep and self.started:

@@ -27,8 +27,8 @@ class ReferenceNode(Node):
         times, positions, velocities, accelerations = config.trajectory_points(p)
         self.pub.publish(convert.trajectory(p['joints'], times, positions, velocities,
                                             accelerations))
-        self.get_logger().info(f'published {p["kind"]} reference: {len(times)} points over '
-                               f'{times[-1]:g} s')
+        self.get_logger().info(f'published {p["kind"]} reference: {len(times)} point(s), the '
+                               f'last at time_from_start {times[-1]:g} s')
 
 
 def main(args=None):
