@@ -19,7 +19,7 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/arm-control compare --plot-dir runs/offline
+	$(VENV)/bin/arm-control demo --out runs
 
 test: $(STAMP)
 	$(PY) -m pytest -q

@@ -30,6 +30,7 @@ setup(
             'pdg_controller = arm_control.nodes.controller:pdg_main',
             'ctc_controller = arm_control.nodes.controller:ctc_main',
             'reference = arm_control.nodes.reference:main',
+            'recorder = arm_control.nodes.recorder:main',
         ],
     },
 )

@@ -1,5 +1,5 @@
 """
-The `arm-control` command: simulate, compare, urdf.
+The `arm-control` command: simulate, compare, demo, analyze, urdf.
 
 Bad input (config, options) ends with one line naming the problem and exit code 2.
 """
@@ -7,11 +7,12 @@ Bad input (config, options) ends with one line naming the problem and exit code 
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
-from . import analysis, config, scenarios
+from . import analysis, bag, config, scenarios
 
 
 class _Parser(argparse.ArgumentParser):
@@ -82,6 +83,75 @@ def cmd_compare(args):
                       Path(args.plot_dir) / 'pdg_vs_ctc.png', title='PD+G against CTC, q_d = sin t')
 
 
+def _metrics_markdown(results):
+    keys = list(analysis.METRICS)
+    head = '| run | joint | ' + ' | '.join(
+        f'{h} ({u})'.replace('|', '\\|') for h, u in analysis.METRICS.values()) + ' |'
+    lines = [head, '|' + ' --- |' * (len(keys) + 2)]
+    for name, m in results.items():
+        for j in range(len(m[keys[0]])):
+            lines.append(f'| {name} | q{j + 1} | ' + ' | '.join(
+                analysis._fmt(m[k][j]) for k in keys) + ' |')
+    return '\n'.join(lines)
+
+
+def cmd_analyze(args):
+    """Metrics and plots of recorded runs, several side by side."""
+    tau_max = _load_all(args.config)[0]['arm.tau_max']
+    runs = {Path(b).name: bag.read_run(b, tau_max) for b in args.bags}
+    _print_metrics({k: analysis.metrics(r, args.metrics_from) for k, r in runs.items()},
+                   args.json)
+    if args.plot_dir:
+        Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
+        for name, run in runs.items():
+            analysis.plot({name: run}, Path(args.plot_dir) / f'{name}.png', title=name)
+        if len(runs) > 1:
+            analysis.plot(runs, Path(args.plot_dir) / 'runs.png', title=' vs '.join(runs))
+
+
+def cmd_demo(args):
+    """The source's section 7 over ROS: record each run, analyse the bags, write a report."""
+    from .nodes import demo
+    base = _load_all(args.config)
+    out = Path(args.out) / time.strftime('%Y%m%d_%H%M%S')
+    print(f'recording to {out}', file=sys.stderr)
+    results, offline, runs = {}, {}, {}
+    for s in scenarios.SECTION_7:
+        params = scenarios.parameters(s, *base)
+        path = demo.run_scenario(s, *params, out, realtime=args.realtime)
+        runs[s.name] = bag.read_run(path, params[0]['arm.tau_max'])
+        results[s.name] = analysis.metrics(runs[s.name], s.metrics_from)
+        ref = run_offline_like(s, params, len(runs[s.name].t))
+        offline[s.name] = analysis.metrics(ref, s.metrics_from)
+        analysis.plot({s.name: runs[s.name]}, out / f'{s.name}.png',
+                      title=f'{s.name} over ROS: the source\'s {s.figures}')
+    analysis.plot({k: runs[k] for k in ('pdg_sine', 'ctc_sine')}, out / 'pdg_vs_ctc.png',
+                  title='PD+G against CTC, q_d = sin t (the source\'s section 7.3)')
+    gap = max(abs(a - b) for name in results for key in ('max_abs_error', 'rms_error')
+              for a, b in zip(results[name][key], offline[name][key]))
+    pdg, ctc = (max(results[k]['max_abs_error']) for k in ('pdg_sine', 'ctc_sine'))
+    report = [f'# arm_control demo, {out.name}', '',
+              f'{"Realtime" if args.realtime else "Lockstep"} runs over ROS, one bag each '
+              f'in this directory (`arm-control analyze {out}/<run>`).', '',
+              _metrics_markdown(results), '',
+              f'Largest difference in max |e| or RMS e from `arm-control simulate` of the same '
+              f'scenarios: {gap:.3g} rad.', '']
+    for s in scenarios.SECTION_7:
+        report += [f'## {s.name} ({s.figures})', '', f'![{s.name}]({s.name}.png)', '']
+    report += ['## PD+G against CTC (section 7.3)', '',
+               f'Sine tracking after 2 s: max |e| {pdg:.4f} rad with PD+G, {ctc:.2e} rad with '
+               f'CTC, {pdg / ctc:.0f} times smaller (the source: about 0.05 against 0.01 rad).',
+               '', '![PD+G against CTC](pdg_vs_ctc.png)', '']
+    (out / 'report.md').write_text('\n'.join(report))
+    print(analysis.table(results))
+    print(f'\nreport: {out / "report.md"}')
+
+
+def run_offline_like(scenario, params, n):
+    """The offline simulation of a scenario with as many steps as a recorded run."""
+    return scenarios.run_offline(*params, duration=n / params[0]['rate_hz'])
+
+
 def cmd_urdf(args):
     plant_p = _load_all(args.config)[0]
     print(config.build_model(plant_p).urdf(joints=plant_p['joints']), end='')
@@ -114,6 +184,20 @@ def parser():
     c.add_argument('--plot-dir', metavar='DIR')
     c.add_argument('--json', action='store_true')
     c.set_defaults(func=cmd_compare)
+
+    d = sub.add_parser('demo', help="the section 7 runs over ROS, recorded, with a report")
+    d.add_argument('--config', **conf)
+    d.add_argument('--out', default='runs', metavar='DIR', help='where runs/<timestamp> goes')
+    d.add_argument('--realtime', action='store_true', help='wall-clock time, not lockstep')
+    d.set_defaults(func=cmd_demo)
+
+    a = sub.add_parser('analyze', help='metrics and plots of recorded bags')
+    a.add_argument('bags', nargs='+', metavar='BAG')
+    a.add_argument('--config', **conf)
+    a.add_argument('--plot-dir', metavar='DIR')
+    a.add_argument('--metrics-from', type=float, default=0.0, metavar='S')
+    a.add_argument('--json', action='store_true')
+    a.set_defaults(func=cmd_analyze)
 
     u = sub.add_parser('urdf', help='print the arm as URDF')
     u.add_argument('--config', **conf)

@@ -65,3 +65,11 @@ reference:
     waypoints:
       times: [2.0, 4.0]           # time_from_start of each point (s), strictly increasing
       positions: [1.0, 1.0, 0.0, 0.0]  # one row of joint positions per time (rad)
+
+recorder:
+  ros__parameters:
+    topics: [joint_states, effort_controller/commands, joint_trajectory,
+             controller/reference, controller/error]   # recorded as they arrive
+    output_dir: runs              # the bag is written under this directory
+    bag_name: ''                  # bag directory name; '' -> arm_control_<date>_<time>;
+                                  # an existing bag is never overwritten

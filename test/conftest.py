@@ -64,6 +64,35 @@ def subprocess_env(domain_id):
             'ROS_DOMAIN_ID': str(domain_id), 'PYTHONUNBUFFERED': '1'}
 
 
+def overrides(values):
+    from rclpy.parameter import Parameter
+    return [Parameter(k, value=v) for k, v in values.items()]
+
+
+def start_loop(ros, law_type, reference_p, plant_p=None, listeners=2, ready=lambda: True):
+    """
+    Reference, controller, a probe on joint_states, then the plant, which starts stepping once it
+    is spun: that is done when `listeners` (controller, probe, any other) subscribe to
+    joint_states and `ready()` holds.
+    """
+    from rclpy.qos import QoSProfile
+    from sensor_msgs.msg import JointState
+    from arm_control.nodes.controller import ControllerNode
+    from arm_control.nodes.plant import PlantNode
+    from arm_control.nodes.reference import ReferenceNode
+    ref = ros.add(ReferenceNode(context=ros.context, parameter_overrides=overrides(reference_p)))
+    ctl = ros.add(ControllerNode(law_type, context=ros.context))
+    ros.spin_until(lambda: ctl.pending is not None)
+    states = []
+    ros.node('probe').create_subscription(JointState, 'joint_states', states.append,
+                                          QoSProfile(depth=10000))
+    plant = PlantNode(context=ros.context, parameter_overrides=overrides(plant_p or {}))
+    ros.nodes.append(plant)
+    ros.spin_until(lambda: plant.state_pub.get_subscription_count() >= listeners and ready())
+    ros.executor.add_node(plant)
+    return ref, ctl, plant, states
+
+
 @pytest.fixture(scope='session')
 def colcon_install(tmp_path_factory):
     """`colcon build` of this package in a fresh workspace; returns the install/arm_control path."""

@@ -9,6 +9,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from .. import config
 
 ROS_OWN = ('use_sim_time', 'start_type_description_service')
+SHARED = {p.name for p in config.SHARED}
 
 
 def _python(value):
@@ -44,7 +45,8 @@ def declare(node, specs, on_change, start=None):
     """
     values = config.defaults(specs)
     for name, override in node._parameter_overrides.items():
-        if name in ROS_OWN or name.startswith('qos_overrides.'):
+        if name in ROS_OWN or name.startswith('qos_overrides.') or (
+                name in SHARED and name not in values):     # /** entries for the other nodes
             continue
         if name not in values:
             raise config.ConfigError(f'unknown parameter {name!r} for node {node.get_name()!r}')

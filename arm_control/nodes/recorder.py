@@ -1,0 +1,68 @@
+"""
+Recorder node: writes the loop's topics to a rosbag2 bag (MCAP) as they arrive.
+
+Subscribes each topic of `topics` once its type shows up in the graph, with the durability its
+publisher offers (so a latched trajectory is recorded too), and stores the serialized messages
+as received. Ctrl-C or SIGTERM ends the spin and the bag is closed: nothing received is lost.
+"""
+
+import sys
+import time
+from pathlib import Path
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile
+
+from . import ros_params, run
+from .. import bag, config
+
+
+class RecorderNode(Node):
+
+    def __init__(self, **kwargs):
+        super().__init__('recorder', **kwargs)
+        self.p = ros_params.declare(self, config.RECORDER, lambda p: None)
+        name = self.p['bag_name'] or time.strftime('arm_control_%Y%m%d_%H%M%S')
+        try:
+            self.bag = bag.BagWriter(Path(self.p['output_dir']) / name)
+        except bag.BagError as err:
+            raise config.ConfigError(str(err)) from None
+        self.wanted = [self.resolve_topic_name(t) for t in self.p['topics']]
+        self.create_timer(0.1, self.discover)
+        self.discover()
+        self.get_logger().info(f'recording {self.wanted} to {self.bag.path}')
+
+    def discover(self):
+        """Subscribe to the wanted topics whose publishers have appeared."""
+        types = dict(self.get_topic_names_and_types())
+        for topic in [t for t in self.wanted if t in types and t not in self.bag.connections]:
+            msgtype = types[topic][0]
+            self.bag.add_topic(topic, msgtype)
+            latched = any(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                          for i in self.get_publishers_info_by_topic(topic))
+            qos = QoSProfile(depth=1000, durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
+                             else DurabilityPolicy.VOLATILE)
+            self.create_subscription(self.message_class(msgtype), topic,
+                                     lambda data, topic=topic: self.record(topic, data), qos,
+                                     raw=True)
+
+    @staticmethod
+    def message_class(msgtype):
+        package, _, name = msgtype.split('/')
+        return getattr(__import__(f'{package}.msg', fromlist=[name]), name)
+
+    def record(self, topic, data):
+        self.bag.write(topic, self.get_clock().now().nanoseconds, data)
+
+    def destroy_node(self):
+        self.bag.close()
+        done = f'closed {self.bag.path} with {self.bag.count} messages'
+        if self.context.ok():
+            self.get_logger().info(done)
+        else:           # after a signal the context is gone, and with it /rosout
+            print(f'[recorder] {done}', file=sys.stderr)
+        super().destroy_node()
+
+
+def main(args=None):
+    sys.exit(run.main(RecorderNode, args))

@@ -1,0 +1,156 @@
+"""Recording runs to rosbag2 bags, reading them back, and analysing them."""
+
+import shutil
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import StoragePlugin, Writer
+
+from arm_control import analysis, bag, cli, config, scenarios, simulate
+from arm_control.nodes.recorder import RecorderNode
+from conftest import overrides, start_loop, subprocess_env
+
+TYPES = {'/joint_states': 'sensor_msgs/msg/JointState',
+         '/effort_controller/commands': 'std_msgs/msg/Float64MultiArray',
+         '/joint_trajectory': 'trajectory_msgs/msg/JointTrajectory',
+         '/controller/reference': 'trajectory_msgs/msg/JointTrajectory',
+         '/controller/error': 'sensor_msgs/msg/JointState'}
+
+
+@pytest.fixture
+def recorded(ros, tmp_path):
+    """A 1.5 s PD+G step in lockstep, recorded in-process; returns (bag path, states seen)."""
+    rec = ros.add(RecorderNode(context=ros.context, parameter_overrides=overrides(
+        {'output_dir': str(tmp_path), 'bag_name': 'run'})))
+    _, _, plant, states = start_loop(ros, 'pdg', {'kind': 'step'}, listeners=3,
+                                     ready=lambda: len(rec.bag.connections) == 5)
+    ros.spin_until(lambda: plant.k >= 1500, timeout=60)
+    ros.nodes.remove(rec)
+    ros.executor.remove_node(rec)
+    rec.destroy_node()                      # closes the bag
+    return tmp_path / 'run', list(states)
+
+
+def mcap_messages(path):
+    with open(next(Path(path).glob('*.mcap')), 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        return [(schema.name, channel.topic, message.log_time, decoded)
+                for schema, channel, message, decoded in reader.iter_decoded_messages()]
+
+
+def test_bag_holds_every_message_in_order_with_types_and_stamps(recorded):
+    """An independent reader (mcap) finds each published state, in order, with its stamp."""
+    path, states = recorded
+    assert (path / 'metadata.yaml').exists()
+    messages = mcap_messages(path)
+    for schema, topic, _, _ in messages:
+        assert TYPES[topic] == schema.replace('/msg/', '/msg/')
+    assert {t for _, t, _, _ in messages} == set(TYPES)
+    recorded_states = [m for _, t, _, m in messages if t == '/joint_states']
+    stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in recorded_states]
+    seen = [s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states]
+    assert stamps == seen[:len(stamps)] and len(stamps) >= 1500
+    assert stamps == list(range(0, 10**6 * len(stamps), 10**6))    # none lost, in order
+    assert [list(m.position) for m in recorded_states] == [list(s.position) for s in
+                                                          states[:len(stamps)]]
+    log_times = [lt for _, _, lt, _ in messages]
+    assert log_times == sorted(log_times)
+    commands = [m for _, t, _, m in messages if t == '/effort_controller/commands']
+    assert len(commands) >= len(stamps) - 1                        # one answer per state
+
+
+def test_metrics_from_bag_equal_the_offline_run(recorded):
+    """Metrics of the recorded run equal those of the offline simulation of the same run."""
+    path, _ = recorded
+    run = bag.read_run(path, 1.18)
+    base = [config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE)]
+    scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_step')
+    offline = scenarios.run_offline(*scenarios.parameters(scenario, *base),
+                                    duration=len(run.t) / 1000.0)
+    assert np.max(np.abs(run.q - offline.q)) < 1e-9
+    assert np.max(np.abs(run.tau - offline.tau)) < 1e-9
+    got, want = analysis.metrics(run), analysis.metrics(offline)
+    for key in want:
+        assert np.allclose(np.array(got[key], float), np.array(want[key], float), atol=1e-9,
+                           equal_nan=True), key
+
+
+def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path, capsys):
+    """A sqlite3 copy (as `ros2 bag record -s sqlite3` writes) analyses the same; bad bags fail
+    with one clear line."""
+    path, _ = recorded
+    sqlite = tmp_path / 'sqlite_run'
+    with AnyReader([path]) as reader:
+        writer = Writer(sqlite, version=9, storage_plugin=StoragePlugin.SQLITE3)
+        writer.open()
+        conns = {c.id: writer.add_connection(c.topic, c.msgtype, typestore=bag.TYPESTORE)
+                 for c in reader.connections}
+        for c, t, raw in reader.messages():
+            writer.write(conns[c.id], t, raw)
+        writer.close()
+    assert cli.main(['analyze', str(path), str(sqlite), '--json']) == 0
+    import json
+    both = json.loads(capsys.readouterr().out)
+    assert both['run'] == both['sqlite_run']
+
+    unfinished = tmp_path / 'unfinished'
+    shutil.copytree(path, unfinished)
+    (unfinished / 'metadata.yaml').unlink()
+    assert cli.main(['analyze', str(unfinished)]) == 2
+    assert 'metadata.yaml' in capsys.readouterr().err
+
+    partial = tmp_path / 'partial'
+    with AnyReader([path]) as reader:
+        writer = Writer(partial, version=9, storage_plugin=StoragePlugin.MCAP)
+        writer.open()
+        keep = [c for c in reader.connections if c.topic == '/joint_states']
+        out = writer.add_connection('/joint_states', keep[0].msgtype, typestore=bag.TYPESTORE)
+        for _, t, raw in reader.messages(connections=keep):
+            writer.write(out, t, raw)
+        writer.close()
+    assert cli.main(['analyze', str(partial)]) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and '<controller>/reference' in err
+
+
+def test_recorder_refuses_to_overwrite(ros, recorded):
+    """A bag that exists is never overwritten: the recorder stops with a ConfigError."""
+    path, _ = recorded
+    with pytest.raises(config.ConfigError, match='exists'):
+        RecorderNode(context=ros.context, parameter_overrides=overrides(
+            {'output_dir': str(path.parent), 'bag_name': path.name}))
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_recorder_stopped_by_a_signal_leaves_a_complete_bag(ros, tmp_path, sig):
+    """SIGINT or SIGTERM mid-run: the bag is closed, readable, and holds every message received."""
+    overlay = tmp_path / 'rec.yaml'
+    overlay.write_text(f'recorder:\n  ros__parameters:\n    output_dir: {tmp_path}\n'
+                       f'    bag_name: signalled\n')
+    exe = Path(sys.executable).with_name('recorder')
+    proc = subprocess.Popen([str(exe), '--ros-args', '--params-file', str(overlay)],
+                            env=subprocess_env(ros.domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        _, _, plant, states = start_loop(ros, 'pd', {'kind': 'step'}, listeners=3)
+        ros.spin_until(lambda: plant.k >= 1000, timeout=60)
+        proc.send_signal(sig)
+        ros.spin_until(lambda: proc.poll() is not None, timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    log = proc.communicate()[0]
+    assert proc.returncode == 0 and 'Traceback' not in log, log
+    written = int(log.split(' with ')[-1].split()[0])
+    messages = mcap_messages(tmp_path / 'signalled')
+    assert len(messages) == written > 2000
+    stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+              for _, t, _, m in messages if t == '/joint_states']
+    assert stamps == list(range(stamps[0], stamps[0] + 10**6 * len(stamps), 10**6))
