@@ -139,3 +139,55 @@ def test_lockstep_drops_a_late_command_and_stays_in_step(ros):
     for k in range(19):                # state k + 1 carries the torque that answered state k
         assert effort[k + 1] == (0.0 if k == 5 else pytest.approx(1e-3 * k)), k
     assert plant.k == len(states) - 1
+
+
+def test_gains_reset_service_and_hold_before_any_trajectory(ros):
+    """Without a trajectory the controller holds the first position; pd.wn changes the gains
+    at runtime; ~/reset puts the arm back to its initial state."""
+    from std_srvs.srv import Trigger
+    from arm_control.nodes.plant import PlantNode
+    from conftest import overrides
+    ctl = ros.add(ControllerNode('pd', context=ros.context))
+    states = []
+    ros.node('probe').create_subscription(JointState, 'joint_states', states.append,
+                                          QoSProfile(depth=10000))
+    plant = ros.add(PlantNode(context=ros.context, parameter_overrides=overrides(
+        {'initial_position': [0.3, -0.2]})))
+    ros.spin_until(lambda: plant.k >= 2000, timeout=60)
+    assert ctl.pending is None and np.allclose(ctl.reference.sample(1.0).q, [0.3, -0.2])
+    q = np.array(states[-1].position)            # at rest, PD's Kp e balances gravity
+    G = config.build_model(ctl.p).G(q)
+    assert np.allclose(ctl.law.Kp * ([0.3, -0.2] - q), G, rtol=1e-2)
+
+    client = ros.node('client').create_client(SetParameters, '/controller/set_parameters')
+    Kp = ctl.law.Kp
+    result, = set_parameters(ros, client, **{'pd.wn': [6.0, 6.0]})
+    assert result.successful and np.allclose(ctl.law.Kp, Kp / 4)    # Kp ~ wn^2, eq. 38
+
+    reset = ros.nodes[-1].create_client(Trigger, '/plant/reset')
+    future = reset.call_async(Trigger.Request())
+    ros.spin_until(future.done)
+    assert future.result().success
+    # back at q0 (the loop ran on for a few steps while the response travelled)
+    assert np.allclose(plant.plant.q, [0.3, -0.2], atol=1e-3) and np.max(np.abs(q - [0.3, -0.2])) > 0.1
+
+
+def test_reference_republishes_when_its_parameters_change(ros):
+    """Setting kind on the reference node publishes the new trajectory (transient local)."""
+    from rclpy.qos import DurabilityPolicy
+    from trajectory_msgs.msg import JointTrajectory
+    from arm_control.nodes.reference import ReferenceNode
+    ros.add(ReferenceNode(context=ros.context))
+    got = []
+    ros.node('listener').create_subscription(JointTrajectory, 'joint_trajectory', got.append,
+                                             QoSProfile(depth=5,
+                                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    ros.spin_until(lambda: got)
+    assert len(got[0].points) == 1 and list(got[0].points[0].positions) == [1.0, 1.0]
+    client = ros.node('client').create_client(SetParameters, '/reference/set_parameters')
+    result, = set_parameters(ros, client, kind='sine')
+    assert result.successful
+    ros.spin_until(lambda: len(got) == 2)
+    assert len(got[1].points) == 6001 and len(got[1].points[10].accelerations) == 2
+    result, = set_parameters(ros, client, kind='ramp')
+    assert not result.successful and 'ramp' in result.reason

@@ -1,0 +1,41 @@
+"""`arm-control demo`: the section 7 runs over ROS, recorded, analysed and reported."""
+
+import dataclasses
+import os
+import re
+
+from arm_control import analysis, bag, cli, scenarios
+from conftest import new_domain_id
+
+
+def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path, monkeypatch,
+                                                                        capfd):
+    """Short versions of the four runs: a bag and a plot each, report.md, offline agreement."""
+    short = tuple(dataclasses.replace(s, duration=1.0 if 'step' in s.name else 2.5,
+                                      metrics_from=0.5) for s in scenarios.SECTION_7)
+    monkeypatch.setattr(scenarios, 'SECTION_7', short)
+    monkeypatch.setenv('ARM_CONTROL_DEMO_DOMAIN', str(new_domain_id()))
+    assert cli.main(['demo', '--out', str(tmp_path)]) == 0
+    out, err = capfd.readouterr()
+    assert '100 %' in err                                    # progress was shown
+    run_dir, = tmp_path.iterdir()
+    report = (run_dir / 'report.md').read_text()
+    for s in short:
+        run = bag.read_run(run_dir / s.name, 1.18)
+        assert len(run.t) >= s.duration * 1000 - 1
+        assert (run_dir / f'{s.name}.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+        assert f'| {s.name} | q1 |' in report
+        offline = scenarios.run_offline(*scenarios.parameters(s, *cli._load_all(None)),
+                                        duration=len(run.t) / 1000)
+        got, want = (analysis.metrics(r, s.metrics_from)['max_abs_error'] for r in (run, offline))
+        assert max(abs(a - b) for a, b in zip(got, want)) < 1e-9
+    gap = float(re.search(r'scenarios: ([0-9.e+-]+) rad', report).group(1))
+    assert gap < 1e-9
+    assert (run_dir / 'pdg_vs_ctc.png').exists() and 'times smaller' in report
+    assert 'ctc_sine q2' in out                              # the table on stdout
+
+    plots = tmp_path / 'plots'
+    assert cli.main(['analyze', str(run_dir / 'pdg_sine'), str(run_dir / 'ctc_sine'),
+                     '--plot-dir', str(plots)]) == 0
+    assert sorted(os.listdir(plots)) == ['ctc_sine.png', 'pdg_sine.png', 'runs.png']
+    assert 'pdg_sine q1' in capfd.readouterr().out
