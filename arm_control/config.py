@@ -95,6 +95,8 @@ CONTROLLER = SHARED + (
     Param('type', 'pd', 'control law: pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs. 42, 47)',
           one_of=TYPES),
     Param('torque_limit', 1.18, 'commands are clipped to +-torque_limit (N m)', low=1e-9),
+    Param('state_timeout', 0.5, 'no joint_states for this long (wall time): publish zero torque '
+          'once, reset the integrators and wait (s)', low=1e-3),
     Param('pd.zeta', [1.0, 1.0], 'damping ratio per joint, eq. 38', low=1e-9, length=J),
     Param('pd.wn', [12.0, 12.0], 'natural frequency per joint (rad/s), eq. 38', low=1e-9,
           length=J),

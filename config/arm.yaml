@@ -33,6 +33,8 @@ controller:
   ros__parameters:
     type: pd                      # pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs. 42, 47)
     torque_limit: 1.18            # commands clipped to +-torque_limit (N m)
+    state_timeout: 0.5            # no joint_states for this long (wall time): zero torque once,
+                                  # integrators reset, wait for states (s)
     pd:                           # independent-joint design, eq. 38 (pd, pid and pdg use it)
       zeta: [1.0, 1.0]            # damping ratio (critical)
       wn: [12.0, 12.0]            # natural frequency (rad/s), the source's choice

@@ -58,6 +58,19 @@ def ros():
     rclpy.shutdown(context=r.context)
 
 
+CONFIG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config',
+                      'arm.yaml')
+
+
+def start(colcon_install, name, domain_id, *ros_args):
+    """Start an installed executable with config/arm.yaml and more ROS arguments."""
+    import subprocess
+    exe = colcon_install / 'lib' / 'arm_control' / name
+    return subprocess.Popen([str(exe), '--ros-args', '--params-file', str(CONFIG), *ros_args],
+                            env=subprocess_env(domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
 def subprocess_env(domain_id):
     """The environment for a node started as a process: loopback DDS in its own domain."""
     return {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',

@@ -12,11 +12,10 @@ from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
 from arm_control import analysis, config, scenarios
-from conftest import subprocess_env
+from conftest import CONFIG, start, subprocess_env
 
 EXECUTABLES = ('plant', 'controller', 'pd_controller', 'pid_controller', 'pdg_controller',
                'ctc_controller', 'reference', 'arm-control')
-CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'arm.yaml'
 
 
 def test_colcon_install_layout_is_what_ros2_run_uses(colcon_install):
@@ -34,13 +33,6 @@ def test_colcon_install_layout_is_what_ros2_run_uses(colcon_install):
     assert config.load(Path(share) / 'config' / 'arm.yaml', 'plant') == config.load(CONFIG,
                                                                                      'plant')
     assert (Path(share) / 'launch' / 'arm.launch.py').is_file()
-
-
-def start(colcon_install, name, domain_id, *ros_args):
-    exe = colcon_install / 'lib' / 'arm_control' / name
-    return subprocess.Popen([str(exe), '--ros-args', '--params-file', str(CONFIG), *ros_args],
-                            env=subprocess_env(domain_id), stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
 
 
 def test_installed_node_refuses_a_bad_params_file_in_one_line(colcon_install, tmp_path):

@@ -9,6 +9,7 @@ at each state) and `~/error` (e, e' and the torque before saturation).
 import sys
 
 import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import JointState
@@ -17,6 +18,9 @@ from trajectory_msgs.msg import JointTrajectory
 
 from . import convert, ros_params, run
 from .. import config, reference
+
+
+RESTART_AFTER = 10   # consecutive states older than the last one: the plant was restarted
 
 
 class ControllerNode(Node):
@@ -36,8 +40,10 @@ class ControllerNode(Node):
         self.create_subscription(
             JointTrajectory, 'joint_trajectory', self.on_trajectory,
             QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        self.epoch_ns, self.last_ns, self.reference, self.pending = None, None, None, None
-        self.order = (None, None)
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.05, self.watch_states, clock=self.steady)
+        self.trajectory, self.order = None, (None, None)
+        self.restart()
         self.get_logger().info(f'{self.p["type"]} on joints {self.joints}, torque limit '
                                f'{self.p["torque_limit"]} N m')
 
@@ -48,27 +54,37 @@ class ControllerNode(Node):
         if changed:
             self.get_logger().info(f'switched to {p["type"]}')
 
+    def restart(self):
+        """Take the next state as the start of a new stream: new time origin, law reset."""
+        self.epoch_ns = self.last_ns = self.reference = None
+        self.pending, self.behind, self.waiting = self.trajectory, 0, False
+        self.law.reset()
+
     def on_trajectory(self, msg):
         try:
             arrays = convert.trajectory_arrays(msg, self.joints)
             reference.Trajectory(*arrays)       # checks times and values before accepting
         except ValueError as err:
-            self.get_logger().error(f'trajectory refused, keeping the current one: {err}')
+            self.get_logger().error(f'trajectory refused, keeping the current one: {err}',
+                                    throttle_duration_sec=1.0)
             return
-        self.pending = (convert.ns(msg.header.stamp), arrays)
+        self.pending = self.trajectory = (convert.ns(msg.header.stamp), arrays)
 
     def joint_arrays(self, msg):
         """q and q' in the order of `joints`, whatever order the message lists them in."""
         names, index = self.order
         if names != msg.name:
-            if not set(self.joints) <= set(msg.name):
-                raise ValueError(f'joint_states names {list(msg.name)} lack some of {self.joints}')
+            if not set(self.joints) <= set(msg.name) or len(set(msg.name)) != len(msg.name):
+                raise ValueError(f'names {list(msg.name)} do not list each of {self.joints} once')
             index = [msg.name.index(j) for j in self.joints]
             self.order = (list(msg.name), index)
         if len(msg.position) != len(msg.name) or len(msg.velocity) != len(msg.name):
-            raise ValueError(f'joint_states with {len(msg.name)} names, {len(msg.position)} '
-                             f'positions, {len(msg.velocity)} velocities')
-        return np.array(msg.position)[index], np.array(msg.velocity)[index]
+            raise ValueError(f'{len(msg.name)} names, {len(msg.position)} positions, '
+                             f'{len(msg.velocity)} velocities')
+        q, dq = np.array(msg.position)[index], np.array(msg.velocity)[index]
+        if not (np.isfinite(q).all() and np.isfinite(dq).all()):
+            raise ValueError(f'non-finite position or velocity {q.tolist()}, {dq.tolist()}')
+        return q, dq
 
     def start_pending(self, t, q, dq):
         """Take the latest trajectory: a zero stamp starts now, from the measured state."""
@@ -82,18 +98,33 @@ class ControllerNode(Node):
         self.reference = reference.Trajectory(times, positions, velocities, accelerations,
                                               t0=t0, start=start)
 
+    def fresh(self, t_ns):
+        """
+        Whether a state's stamp moves time on. A stamp at or before the stream's first one, or a
+        stream that stays behind, is a restarted plant: the controller starts over.
+        """
+        if self.last_ns is None or t_ns > self.last_ns:
+            self.behind = 0
+            return True
+        self.behind += 1
+        if self.behind < RESTART_AFTER and not t_ns <= self.epoch_ns < self.last_ns:
+            self.get_logger().warning('state skipped: stamp not after the last one',
+                                      throttle_duration_sec=1.0)
+            return False
+        self.get_logger().warning('joint_states went back in time: plant restarted, starting over')
+        self.restart()
+        return True
+
     def on_state(self, msg):
         try:
             q, dq = self.joint_arrays(msg)
         except ValueError as err:
-            self.get_logger().warning(f'state skipped: {err}', throttle_duration_sec=1.0)
+            self.get_logger().warning(f'joint_states skipped: {err}', throttle_duration_sec=1.0)
             return
         t_ns = convert.ns(msg.header.stamp)
-        if self.last_ns is not None and t_ns <= self.last_ns:
-            self.get_logger().warning('state skipped: stamp not after the last one',
-                                      throttle_duration_sec=1.0)
+        if not self.fresh(t_ns):
             return
-        self.last_ns = t_ns
+        self.last_ns, self.last_state_wall, self.waiting = t_ns, self.steady.now(), False
         if self.epoch_ns is None:
             self.epoch_ns, self.reference = t_ns, reference.Step(q)   # hold the first position
         t = (t_ns - self.epoch_ns) * 1e-9
@@ -101,11 +132,26 @@ class ControllerNode(Node):
             self.start_pending(t, q, dq)
         ref = self.reference.sample(t)
         tau = self.law.update(t, q, dq, ref)
+        if not np.isfinite(tau).all():
+            self.get_logger().error(f'{self.p["type"]} computed {tau.tolist()}: zero torque',
+                                    throttle_duration_sec=1.0)
+            tau = np.zeros_like(q)
         limit = self.p['torque_limit']
         self.command_pub.publish(convert.command(np.clip(tau, -limit, limit), t_ns))
         self.reference_pub.publish(convert.trajectory(self.joints, [0.0], [ref.q], [ref.dq],
                                                       [ref.ddq], t_ns))
         self.error_pub.publish(convert.joint_state(self.joints, t_ns, ref.q - q, ref.dq - dq, tau))
+
+    def watch_states(self):
+        """No state for state_timeout: zero torque once, integrators reset, wait."""
+        if self.last_ns is None or self.waiting:
+            return
+        if (self.steady.now() - self.last_state_wall).nanoseconds * 1e-9 > self.p['state_timeout']:
+            self.waiting = True
+            self.law.reset()
+            self.command_pub.publish(convert.command(np.zeros(len(self.joints)), self.last_ns))
+            self.get_logger().warning(f'no joint_states for {self.p["state_timeout"]} s: '
+                                      f'zero torque, waiting')
 
 
 def main(args=None, law_type=None):

@@ -64,10 +64,10 @@ def trajectory_arrays(msg, joints):
     """
     times, positions[, velocities, accelerations] of a JointTrajectory in the order of `joints`.
 
-    Raises ValueError for missing joints or points whose fields differ in length.
+    Raises ValueError unless the names are `joints` (in any order), or for points whose
+    fields differ in length.
     """
-    missing = [j for j in joints if j not in msg.joint_names]
-    if missing or len(set(msg.joint_names)) != len(msg.joint_names):
+    if sorted(msg.joint_names) != sorted(joints):
         raise ValueError(f'trajectory joints {list(msg.joint_names)} do not name each of '
                          f'{list(joints)} once')
     if not msg.points:

@@ -35,6 +35,7 @@ class PlantNode(Node):
             Float64MultiArray, 'effort_controller/commands', self.on_command, QoSProfile(depth=10))
         self.create_service(Trigger, '~/reset', self.on_reset)
         self.k, self.misses, self.command, self.command_ns = 0, 0, None, None
+        self.diverged = False
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)   # timeouts, whatever the ROS time
         self.lockstep = self.p['mode'] == 'lockstep'
         if self.lockstep:
@@ -67,9 +68,14 @@ class PlantNode(Node):
                                                    self.plant.dq, self.plant.tau))
 
     def on_command(self, msg):
-        if len(msg.data) != len(self.p['joints']):
-            self.get_logger().error(f'command of {len(msg.data)} values refused: '
-                                    f'{len(self.p["joints"])} joints', throttle_duration_sec=1.0)
+        """Take a command as ros2_control's forward controller does: refuse wrong sizes and
+        non-finite values (the last valid command stays), all-NaN is "no command yet"."""
+        tau = np.asarray(msg.data, float)
+        if tau.size != len(self.p['joints']) or not (np.isfinite(tau).all() or
+                                                     np.isnan(tau).all()):
+            self.get_logger().error(f'command refused: {tau.size} values for '
+                                    f'{len(self.p["joints"])} joints, or a NaN/inf among them: '
+                                    f'{tau.tolist()}', throttle_duration_sec=1.0)
             return
         if self.lockstep:
             answered = convert.answered_ns(msg)
@@ -77,18 +83,30 @@ class PlantNode(Node):
                 self.get_logger().warning(f'late command for t = {answered * 1e-9:.3f} s dropped',
                                           throttle_duration_sec=1.0)
                 return
-        self.command = np.array(msg.data)
+        self.command = np.nan_to_num(tau, nan=0.0)
         self.command_ns = self.steady.now().nanoseconds
         if self.lockstep and self.started:
             self.advance(self.command)
 
     def advance(self, tau):
+        """One step; a state that is not finite is not taken: the plant holds and says so."""
+        if self.diverged:
+            return
+        q, dq = self.plant.q, self.plant.dq
         self.plant.step(tau, self.dt_ns * 1e-9)
+        if not (np.isfinite(self.plant.q).all() and np.isfinite(self.plant.dq).all()):
+            self.plant.q, self.plant.dq, self.diverged = q, dq, True
+            self.get_logger().error(f'integration diverged at step {self.k} (torque '
+                                    f'{tau.tolist()}): holding the last finite state; '
+                                    f'call ~/reset to go on')
+            return
         self.k += 1
         self.publish_state()
 
     def watch_lockstep(self):
         """Start once a controller listens; step with zero torque when no command comes."""
+        if self.diverged:
+            return
         if not self.started:
             if self.state_pub.get_subscription_count() and self.command_sub.get_publisher_count():
                 self.started = True
@@ -117,6 +135,7 @@ class PlantNode(Node):
 
     def on_reset(self, request, response):
         self.plant.reset()
+        self.diverged = False
         response.success, response.message = True, f'state reset to {self.p["initial_position"]}'
         return response
 

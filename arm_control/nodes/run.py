@@ -1,9 +1,11 @@
 """Start, spin and stop a node the same way for every executable."""
 
 import os
+import re
 import sys
 
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException
 
 from .. import config
@@ -15,7 +17,13 @@ def main(make_node, args=None):
 
     Returns the exit status: 0, or 2 for a configuration error.
     """
-    rclpy.init(args=args)
+    name = os.path.basename(sys.argv[0])
+    try:
+        rclpy.init(args=args)
+    except RCLError as err:     # e.g. a params file that is missing or not YAML
+        reason = re.sub(r',? at /\S+', '', ' '.join(str(err).split()))
+        print(f'{name}: error: {reason}', file=sys.stderr)
+        return 2
     node, status = None, 0
     try:
         node = make_node()
@@ -26,7 +34,7 @@ def main(make_node, args=None):
         if rclpy.ok():      # not the Ctrl-C race: the signal shut the context down mid-take
             raise
     except config.ConfigError as err:
-        print(f'{os.path.basename(sys.argv[0])}: error: {err}', file=sys.stderr)
+        print(f'{name}: error: {err}', file=sys.stderr)
         status = 2
     finally:
         if node is not None:

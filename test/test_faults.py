@@ -1,0 +1,129 @@
+"""Faults the loop survives, with the nodes started from their installed executables."""
+
+import random
+import signal
+import time
+
+import numpy as np
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from arm_control import analysis, config, scenarios
+from conftest import start
+
+
+def overlay(tmp_path, text):
+    path = tmp_path / 'overlay.yaml'
+    path.write_text(text)
+    return ('--params-file', str(path))
+
+
+REALTIME = 'plant:\n  ros__parameters:\n    mode: realtime\n    rate_hz: 500.0\n'
+
+
+def stop(procs):
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    return [p.communicate(timeout=20)[0] for p in procs]
+
+
+def test_controller_killed_then_replaced(ros, colcon_install, tmp_path):
+    """Controller SIGKILLed: zero torque within command_timeout; a new one picks the loop up."""
+    more = overlay(tmp_path, REALTIME)
+    states = []
+    ros.node('probe').create_subscription(JointState, 'joint_states',
+                                          lambda m: states.append((time.monotonic(), m)),
+                                          QoSProfile(depth=1000))
+    procs = [start(colcon_install, n, ros.domain_id, *more) for n in ('reference', 'plant')]
+    procs.append(start(colcon_install, 'pdg_controller', ros.domain_id, *more))
+    try:
+        ros.spin_until(lambda: states and np.max(np.abs(np.array(states[-1][1].position) - 1))
+                       < 1e-3, timeout=60)                 # PD+G holds the 1 rad step
+        procs[2].kill()
+        killed = time.monotonic()
+        ros.spin_until(lambda: states[-1][1].effort.tolist() == [0.0, 0.0]
+                       if hasattr(states[-1][1].effort, 'tolist') else
+                       list(states[-1][1].effort) == [0.0, 0.0], timeout=10)
+        zero_after = states[-1][0] - killed
+        assert zero_after < 0.1 + 0.15                     # command_timeout, plus delivery
+        ros.spin_until(lambda: time.monotonic() > killed + 1.0)
+        sagged = np.max(np.abs(np.array(states[-1][1].position) - 1))
+        assert sagged > 0.05                               # the arm fell without a controller
+        procs.append(start(colcon_install, 'pdg_controller', ros.domain_id, *more))
+        ros.spin_until(lambda: np.max(np.abs(np.array(states[-1][1].position) - 1)) < 1e-3,
+                       timeout=60)
+    finally:
+        logs = stop(procs)
+    assert not any('Traceback' in log for log in logs), logs
+
+
+def test_controller_resumes_after_the_plant_restarts(ros, colcon_install):
+    """A lockstep plant restarted (its stamps start again at 0): the controller carries on."""
+    states = []
+    ros.node('probe').create_subscription(JointState, 'joint_states', states.append,
+                                          QoSProfile(depth=10000))
+    procs = [start(colcon_install, n, ros.domain_id) for n in ('reference', 'pdg_controller')]
+    procs.append(start(colcon_install, 'plant', ros.domain_id))
+    try:
+        ros.spin_until(lambda: states and states[-1].header.stamp.sec >= 2, timeout=60)
+        logs = stop(procs[2:])
+        first_run = len(states)
+        procs[2] = start(colcon_install, 'plant', ros.domain_id)
+        ros.spin_until(lambda: len(states) > first_run and states[-1].header.stamp.sec >= 2 and
+                       any(m.header.stamp.sec == 0 for m in states[first_run:]), timeout=60)
+    finally:
+        logs += stop(procs)
+    t = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in states]
+    back = [k for k in range(1, len(t)) if t[k] < t[k - 1]]
+    assert len(back) == 1 and t[back[0]] == 0.0          # time went back to 0, once
+    restarted = states[back[0]:]
+    assert restarted[-1].header.stamp.sec >= 2           # the new plant was answered for 2 s
+    assert np.max(np.abs(np.array(restarted[-1].position) - 1)) < 0.01   # and it tracks again
+    assert not any('Traceback' in log for log in logs), logs
+    assert 'no command within' not in logs[-1]          # the new plant was answered at once
+
+
+def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path):
+    """10 % of states and commands dropped by a relay: stable, within 3x the loss-free error."""
+    more = overlay(tmp_path, REALTIME + 'reference:\n  ros__parameters:\n    kind: sine\n')
+    relay = ros.node('relay')
+    rng = random.Random(7)
+    best_effort = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+    to_controller = relay.create_publisher(JointState, 'joint_states', 10)
+    to_plant = relay.create_publisher(Float64MultiArray, 'plant_in/commands', 10)
+    dropped, errors = [0], []
+
+    def forward(pub):
+        def cb(msg):
+            if rng.random() < 0.1:
+                dropped[0] += 1
+            else:
+                pub.publish(msg)
+        return cb
+    relay.create_subscription(JointState, 'plant_out/joint_states', forward(to_controller),
+                              best_effort)
+    relay.create_subscription(Float64MultiArray, 'effort_controller/commands', forward(to_plant),
+                              best_effort)
+    relay.create_subscription(JointState, '/controller/error', errors.append,
+                              QoSProfile(depth=1000))
+    procs = [start(colcon_install, 'reference', ros.domain_id, *more),
+             start(colcon_install, 'pdg_controller', ros.domain_id, *more),
+             start(colcon_install, 'plant', ros.domain_id, *more,
+                   '-r', 'joint_states:=plant_out/joint_states',
+                   '-r', 'effort_controller/commands:=plant_in/commands')]
+    try:
+        ros.spin_until(lambda: len(errors) > 2500, timeout=60)   # ~5.5 s of 500 Hz states
+    finally:
+        logs = stop(procs)
+    assert not any('Traceback' in log for log in logs), logs
+    stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in errors])
+    e = np.array([m.position for m in errors])
+    lossy = np.max(np.abs(e[stamps >= stamps[0] + 2.0]))
+    base = [config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE)]
+    scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_sine')
+    run = scenarios.run_offline(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
+    loss_free = max(analysis.metrics(run, start=2.0)['max_abs_error'])
+    assert dropped[0] > 0.15 * len(errors)          # both directions really lost messages
+    assert lossy < 3 * loss_free, (lossy, loss_free)

@@ -1,0 +1,96 @@
+"""What the nodes do with bad input: refuse it, say so, keep going, never command garbage."""
+
+import time
+
+import numpy as np
+from std_msgs.msg import Float64MultiArray
+
+from arm_control.nodes.controller import ControllerNode
+from arm_control.nodes.plant import PlantNode
+from conftest import overrides
+from test_fuzz import state
+
+
+def test_plant_refuses_bad_commands_and_keeps_the_last_valid_one(ros):
+    """Wrong size and NaN/inf are refused (last valid command kept); all-NaN means no command."""
+    plant = ros.add(PlantNode(context=ros.context,
+                              parameter_overrides=overrides({'mode': 'realtime'})))
+    plant.on_command(Float64MultiArray(data=[0.5, -0.5]))
+    for bad in ([1.0], [1.0, 2.0, 3.0], [float('nan'), 1.0], [float('inf'), 0.0]):
+        plant.on_command(Float64MultiArray(data=bad))
+        assert plant.command.tolist() == [0.5, -0.5], bad
+    plant.on_command(Float64MultiArray(data=[float('nan'), float('nan')]))
+    assert plant.command.tolist() == [0.0, 0.0]
+
+
+def test_plant_holds_instead_of_publishing_a_diverged_state(ros):
+    """A step that would leave a non-finite state is not taken; ~/reset clears the hold."""
+    plant = ros.add(PlantNode(context=ros.context))
+    published = []
+    plant.state_pub.publish = published.append
+    q, k = plant.plant.q.copy(), plant.k
+
+    def blow_up(tau, dt):
+        plant.plant.q = np.array([np.nan, 0.0])
+    plant.plant.step = blow_up
+    plant.advance(np.zeros(2))
+    assert plant.diverged and plant.k == k and not published
+    assert np.array_equal(plant.plant.q, q)
+    del plant.plant.step
+    plant.on_reset(None, type('R', (), {})())
+    plant.advance(np.zeros(2))
+    assert not plant.diverged and plant.k == k + 1 and published
+
+
+def test_controller_without_states_sends_zero_torque_once(ros):
+    """No joint_states for state_timeout: one zero command, integrators reset, then silence."""
+    ctl = ros.add(ControllerNode('pid', context=ros.context,
+                                 parameter_overrides=overrides({'state_timeout': 0.2})))
+    sent = []
+    ctl.command_pub.publish = sent.append
+    ctl.on_state(state(['joint1', 'joint2'], [0.0, 0.0], [0.0, 0.0], (1, 0)))
+    ctl.on_state(state(['joint1', 'joint2'], [0.1, 0.1], [0.0, 0.0], (1, 1_000_000)))
+    assert len(sent) == 2 and np.any(ctl.law.integral.value != 0)
+    ros.spin_until(lambda: len(sent) == 3, timeout=5)
+    assert list(sent[2].data) == [0.0, 0.0] and np.all(ctl.law.integral.value == 0)
+    end = time.monotonic() + 0.5
+    while time.monotonic() < end:
+        ros.executor.spin_once(timeout_sec=0.05)
+    assert len(sent) == 3
+
+
+def test_controller_skips_old_stamps_and_bad_states(ros):
+    """Older stamps, NaN, missing joints and length mismatches are skipped: no command."""
+    ctl = ros.add(ControllerNode('pd', context=ros.context))
+    sent = []
+    ctl.command_pub.publish = sent.append
+    ctl.on_state(state(['joint1', 'joint2'], [0.0, 0.0], [0.0, 0.0], (5, 0)))
+    for bad in (state(['joint1', 'joint2'], [0.0, 0.0], [0.0, 0.0], (4, 0)),      # older
+                state(['joint1', 'joint2'], [np.nan, 0.0], [0.0, 0.0], (6, 0)),   # NaN
+                state(['joint1'], [0.0], [0.0], (6, 0)),                          # missing
+                state(['joint1', 'joint2'], [0.0], [0.0, 0.0], (6, 0)),           # lengths
+                state(['joint1', 'joint1'], [0.0, 0.0], [0.0, 0.0], (6, 0))):     # duplicate
+        ctl.on_state(bad)
+    assert len(sent) == 1
+
+
+def test_controller_refuses_bad_trajectories_and_keeps_the_current_one(ros):
+    """Unknown joints, non-increasing times, wrong lengths, NaN: refused, the current kept."""
+    from builtin_interfaces.msg import Duration
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+    def traj(names, *points):
+        return JointTrajectory(joint_names=names, points=[
+            JointTrajectoryPoint(positions=p, time_from_start=Duration(sec=t))
+            for t, p in points])
+    ctl = ros.add(ControllerNode('pd', context=ros.context))
+    ctl.on_trajectory(traj(['joint1', 'joint2'], (1, [0.5, 0.5])))
+    good = ctl.trajectory
+    for bad in (traj(['joint1', 'elbow'], (1, [0.5, 0.5])),
+                traj(['joint1', 'joint2', 'extra'], (1, [0.5, 0.5, 0.0])),
+                traj(['joint1', 'joint2'], (2, [0.5, 0.5]), (1, [0.0, 0.0])),
+                traj(['joint1', 'joint2'], (1, [0.5])),
+                traj(['joint1', 'joint2'], (1, [float('nan'), 0.5])),
+                traj(['joint1', 'joint2'])):
+        ctl.on_trajectory(bad)
+        assert ctl.trajectory is good
