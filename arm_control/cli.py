@@ -32,6 +32,21 @@ def _load_all(path):
     return tuple(config.load(path, node) for node in ('plant', 'controller', 'reference'))
 
 
+def _mismatch(plant_p, args):
+    """Plant-only values the controller's model does not know (--payload, --coulomb)."""
+    if args.payload is not None:
+        plant_p['arm.payload'] = args.payload
+    if args.coulomb is not None:
+        plant_p['arm.fc'] = args.coulomb
+    config.validate(config.PLANT, plant_p)
+
+
+def _mismatch_options(p):
+    p.add_argument('--payload', type=float, metavar='KG',
+                   help="point mass at link 2's tip, on the plant only (a model error)")
+    p.add_argument('--coulomb', **_pair('FC'), help='Coulomb friction (N m) of the plant only')
+
+
 def _print_metrics(results, as_json):
     if as_json:
         print(json.dumps(results if len(results) > 1 else next(iter(results.values()))))
@@ -49,6 +64,7 @@ def cmd_simulate(args):
             plant_p[key] = value
     if args.step_target is not None:
         ref_p['step.target'] = args.step_target
+    _mismatch(plant_p, args)
     config.validate(config.CONTROLLER, ctrl_p)
     run = scenarios.run_offline(plant_p, ctrl_p, ref_p, args.rate, args.duration)
     name = f'{ctrl_p["type"]} {args.reference}'
@@ -177,6 +193,7 @@ def parser():
     s.add_argument('--csv', metavar='FILE')
     s.add_argument('--json', action='store_true', help='print the metrics as JSON only')
     s.add_argument('--plot', metavar='FILE.png')
+    _mismatch_options(s)
     s.set_defaults(func=cmd_simulate)
 
     c = sub.add_parser('compare', help="the source's section 7 runs, offline")

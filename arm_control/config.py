@@ -77,6 +77,8 @@ SHARED = (
     Param('arm.fc', [0.0, 0.0], 'Coulomb friction torques (N m)', low=0.0, length=J),
     Param('arm.g', 9.81, 'gravitational acceleration (m/s^2)', low=0.0),
     Param('arm.tau_max', 1.18, 'actuator torque limit (N m), source 7.1', low=1e-9),
+    Param('arm.payload', 0.0, 'point mass at the tip of link 2 (kg); set it in the plant\'s '
+          'section only for a load the controller does not know', low=0.0),
 )
 PLANT = SHARED + (
     Param('mode', 'lockstep', 'lockstep: one step per command, publishes /clock; '
@@ -224,10 +226,11 @@ def load(path, node):
 
 
 def build_model(p):
-    """The arm model of the parameters `arm.*`."""
+    """The arm of the parameters `arm.*`; a node's own section may give it other values than
+    `/**` does (a controller's model that differs from the plant)."""
     return ArmModel(L=tuple(p['arm.L']), m=tuple(p['arm.m']), lc=tuple(p['arm.lc']),
                     I=tuple(p['arm.I']), b=tuple(p['arm.b']), fc=tuple(p['arm.fc']),
-                    g=p['arm.g'], tau_max=p['arm.tau_max'])
+                    g=p['arm.g'], tau_max=p['arm.tau_max']).with_payload(p['arm.payload'])
 
 
 def build_law(p, model):

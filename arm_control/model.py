@@ -15,7 +15,7 @@ leading shape too.
 """
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -81,6 +81,21 @@ class ArmModel:
             'b1': np.asarray(self.b, float)[0], 'b2': np.asarray(self.b, float)[1],
             'fc1': np.asarray(self.fc, float)[0], 'fc2': np.asarray(self.fc, float)[1],
         })
+
+    def with_payload(self, mass):
+        """
+        The arm carrying a point mass `mass` (kg) at the tip of link 2: link 2's mass, centre
+        of mass and inertia about it (parallel-axis theorem) change; mass 0 is the arm itself.
+        """
+        if not mass >= 0:
+            raise ValueError(f'payload mass must be non-negative, got {mass}')
+        if mass == 0:
+            return self
+        (m1, m2), (lc1, lc2), (I1, I2), L2 = self.m, self.lc, self.I, self.L[1]
+        m2p = m2 + mass
+        lc2p = (m2 * lc2 + mass * L2) / m2p
+        I2p = I2 + m2 * (lc2 - lc2p) ** 2 + mass * (L2 - lc2p) ** 2
+        return replace(self, m=(m1, m2p), lc=(lc1, lc2p), I=(I1, I2p))
 
     def D(self, q):
         """Inertia matrix D(q), shape (..., 2, 2)."""

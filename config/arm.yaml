@@ -17,6 +17,9 @@
       fc: [0.0, 0.0]              # Coulomb friction torque (N m); the source has none
       g: 9.81                     # gravity (m/s^2), along -y of the arm's plane
       tau_max: 1.18               # actuator limit |tau_i| <= tau_max (N m)
+      payload: 0.0                # point mass at the tip of link 2 (kg)
+    # Any arm.* value set again under a node's own section below holds for that node only:
+    # e.g. plant: arm.payload: 0.1 is a load the controllers' model does not know.
 
 plant:
   ros__parameters:

@@ -330,3 +330,25 @@ def test_urdf_positive_angle_raises_the_link():
     com = rpy_matrix(j['rpy']) @ rotation(j['axis'], 0.3) @ j['com'] + j['xyz']
     assert com[2] > 0
     assert com[2] == pytest.approx(0.0475 * np.sin(0.3), rel=1e-12)
+
+
+def test_payload_is_a_point_mass_at_the_tip_of_link_2():
+    """with_payload(mp): G and the kinetic energy grow by those of a point mass at the tip."""
+    rng = np.random.default_rng(11)
+    arm = ArmModel()
+    loaded = arm.with_payload(0.2)
+    L1, L2 = arm.L
+    for _ in range(20):
+        q, dq = rng.uniform(-3, 3, 2), rng.uniform(-2, 2, 2)
+        c1, c12 = np.cos(q[0]), np.cos(q[0] + q[1])
+        np.testing.assert_allclose(loaded.G(q) - arm.G(q),
+                                   0.2 * arm.g * np.array([L1 * c1 + L2 * c12, L2 * c12]),
+                                   atol=1e-12)
+        J = np.array([[-L1 * np.sin(q[0]) - L2 * np.sin(q[0] + q[1]), -L2 * np.sin(q[0] + q[1])],
+                      [L1 * c1 + L2 * c12, L2 * c12]])
+        v = J @ dq
+        np.testing.assert_allclose(loaded.kinetic_energy(q, dq) - arm.kinetic_energy(q, dq),
+                                   0.5 * 0.2 * v @ v, atol=1e-12)
+    assert arm.with_payload(0.0) is arm
+    with pytest.raises(ValueError, match='payload'):
+        arm.with_payload(-0.1)
