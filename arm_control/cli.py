@@ -96,7 +96,8 @@ def cmd_compare(args):
               f'({pdg / ctc:.0f} times smaller; the source: 0.05 against 0.01 rad)')
     if args.plot_dir:
         analysis.plot({k: runs[k] for k in ('pdg_sine', 'ctc_sine')},
-                      Path(args.plot_dir) / 'pdg_vs_ctc.png', title='PD+G against CTC, q_d = sin t')
+                      Path(args.plot_dir) / 'pdg_vs_ctc.png',
+                      title='PD+G against CTC, q_d = sin t')
 
 
 def _metrics_markdown(results):

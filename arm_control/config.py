@@ -114,8 +114,8 @@ CONTROLLER = SHARED + (
           one_of=control_laws.ANTIWINDUP),
 )
 REFERENCE = SHARED + (
-    Param('kind', 'step', 'reference: step, sine or waypoints', one_of=('step', 'sine',
-                                                                          'waypoints')),
+    Param('kind', 'step', 'reference: step, sine or waypoints',
+          one_of=('step', 'sine', 'waypoints')),
     Param('step.target', [1.0, 1.0], 'step target q_d (rad)', length=J),
     Param('sine.amplitude', [1.0, 1.0], 'A of q_d = A sin(w t + phi) + offset (rad)', length=J),
     Param('sine.omega', [1.0, 1.0], 'w (rad/s)', low=0.0, length=J),

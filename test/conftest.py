@@ -108,7 +108,7 @@ def start_loop(ros, law_type, reference_p, plant_p=None, listeners=2, ready=lamb
 
 @pytest.fixture(scope='session')
 def colcon_install(tmp_path_factory):
-    """`colcon build` of this package in a fresh workspace; returns the install/arm_control path."""
+    """`colcon build` of this package in a fresh workspace; returns install/arm_control."""
     import shutil
     import subprocess
     import sys

@@ -13,7 +13,7 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from arm_control import analysis, bag, cli, config, scenarios, simulate
+from arm_control import analysis, bag, cli, config, scenarios
 from arm_control.nodes.recorder import RecorderNode
 from conftest import overrides, start_loop, subprocess_env
 
@@ -58,8 +58,8 @@ def test_bag_holds_every_message_in_order_with_types_and_stamps(recorded):
     seen = [s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states]
     assert stamps == seen[:len(stamps)] and len(stamps) >= 1500
     assert stamps == list(range(0, 10**6 * len(stamps), 10**6))    # none lost, in order
-    assert [list(m.position) for m in recorded_states] == [list(s.position) for s in
-                                                          states[:len(stamps)]]
+    assert [list(m.position) for m in recorded_states] == [
+        list(s.position) for s in states[:len(stamps)]]
     log_times = [lt for _, _, lt, _ in messages]
     assert log_times == sorted(log_times)
     commands = [m for _, t, _, m in messages if t == '/effort_controller/commands']

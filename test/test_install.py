@@ -4,7 +4,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -30,8 +29,8 @@ def test_colcon_install_layout_is_what_ros2_run_uses(colcon_install):
     for name in EXECUTABLES:
         exe = Path(prefix) / 'lib' / 'arm_control' / name
         assert exe.is_file() and os.access(exe, os.X_OK), name
-    assert config.load(Path(share) / 'config' / 'arm.yaml', 'plant') == config.load(CONFIG,
-                                                                                     'plant')
+    installed = config.load(Path(share) / 'config' / 'arm.yaml', 'plant')
+    assert installed == config.load(CONFIG, 'plant')
     assert (Path(share) / 'launch' / 'arm.launch.py').is_file()
 
 
@@ -57,7 +56,8 @@ def test_realtime_loop_as_separate_processes(ros, colcon_install, tmp_path):
     more = ('--params-file', str(overlay))
     errors, states = [], []
     probe = ros.node('probe')
-    probe.create_subscription(JointState, '/controller/error', errors.append, QoSProfile(depth=1000))
+    probe.create_subscription(JointState, '/controller/error', errors.append,
+                              QoSProfile(depth=1000))
     probe.create_subscription(JointState, 'joint_states', states.append, QoSProfile(depth=1000))
     procs = [start(colcon_install, name, ros.domain_id, *more)
              for name in ('reference', 'pdg_controller', 'plant')]

@@ -1,4 +1,4 @@
-"""The closed loop over ROS in lockstep: the same numbers as the offline simulator, swappable laws."""
+"""The loop over ROS in lockstep: the offline simulator's numbers, swappable laws, joint names."""
 
 import numpy as np
 import pytest
@@ -51,7 +51,7 @@ def set_parameters(ros, client, **values):
 
 
 def test_switch_pd_to_ctc_while_running_and_refuse_bad_values(ros):
-    """PD's steady-state error vanishes after `type` is set to ctc mid-run; bad values are refused."""
+    """PD's steady-state error goes once `type` is set to ctc mid-run; bad values are refused."""
     _, ctl, plant, states = start_loop(ros, 'pd', {'kind': 'step'})
     client = ros.node('param_client').create_client(SetParameters, '/controller/set_parameters')
     assert client.wait_for_service(timeout_sec=5.0)
@@ -169,7 +169,8 @@ def test_gains_reset_service_and_hold_before_any_trajectory(ros):
     ros.spin_until(future.done)
     assert future.result().success
     # back at q0 (the loop ran on for a few steps while the response travelled)
-    assert np.allclose(plant.plant.q, [0.3, -0.2], atol=1e-3) and np.max(np.abs(q - [0.3, -0.2])) > 0.1
+    assert np.allclose(plant.plant.q, [0.3, -0.2], atol=1e-3)
+    assert np.max(np.abs(q - [0.3, -0.2])) > 0.1
 
 
 def test_reference_republishes_when_its_parameters_change(ros):
@@ -179,9 +180,9 @@ def test_reference_republishes_when_its_parameters_change(ros):
     from arm_control.nodes.reference import ReferenceNode
     ros.add(ReferenceNode(context=ros.context))
     got = []
+    latched = QoSProfile(depth=5, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     ros.node('listener').create_subscription(JointTrajectory, 'joint_trajectory', got.append,
-                                             QoSProfile(depth=5,
-                                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+                                             latched)
     ros.spin_until(lambda: got)
     assert len(got[0].points) == 1 and list(got[0].points[0].positions) == [1.0, 1.0]
     client = ros.node('client').create_client(SetParameters, '/reference/set_parameters')

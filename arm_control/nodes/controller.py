@@ -1,5 +1,5 @@
 """
-Controller node: any law of `control_laws`, chosen by the parameter `type` and swappable at runtime.
+Controller node: any law of `control_laws`, chosen by the parameter `type`, swappable at runtime.
 
 Subscribes `joint_states` and `joint_trajectory` (joint_trajectory_controller semantics), publishes
 `effort_controller/commands` and, for plotting and analysis, `~/reference` (the reference sampled
