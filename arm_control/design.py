@@ -93,12 +93,16 @@ def ctc_poles(K, Ki):
     Closed-loop poles of the CTC outer loop with its integrator, state (epsilon, e, e').
 
         epsilon' = e,  e'' = u = -K (e, e') - Ki epsilon   (eqs. 44, 47)
+
+    A joint with Ki = 0 has no integrator in the loop (its epsilon drives nothing), so its
+    epsilon is left out rather than counted as a pole at 0.
     """
     K = np.asarray(K, float)
     n = K.shape[0]
     Z, I = np.zeros((n, n)), np.eye(n)
     A = np.block([[Z, I, Z], [Z, Z, I], [-np.diag(np.broadcast_to(Ki, n)), -K]])
-    return np.linalg.eigvals(A)
+    keep = np.concatenate([np.broadcast_to(Ki, n) != 0, np.ones(2 * n, bool)])
+    return np.linalg.eigvals(A[np.ix_(keep, keep)])
 
 
 def check_stable(poles, what):

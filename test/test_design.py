@@ -204,3 +204,12 @@ def test_ctc_unstable_poles_are_refused_by_build_law():
         config.build_law(controller_params(**{'type': 'ctc', 'ctc.poles': [-4.0, -4.0, 3.0,
                                                                             -9.0]}), None)
     assert 3.0 in numbers(str(err.value))
+
+
+def test_ctc_without_integral_gain_is_stable_and_accepted():
+    """Ki = 0 (no integrator) leaves the placed poles; build_law accepts it."""
+    K = design.ctc_state_feedback([-4, -4, -9, -9])
+    np.testing.assert_allclose(np.sort(design.ctc_poles(K, 0.0).real), [-9, -9, -4, -4],
+                               atol=1e-6)
+    p = config.defaults(config.CONTROLLER)
+    config.build_law({**p, 'type': 'ctc', 'ctc.ki': [0.0, 0.6]}, config.build_model(p))
