@@ -4,6 +4,11 @@ The controllers of the source's sections 5-7, each a plain object with no ROS in
 Every law has `reset()` and `update(t, q, dq, reference) -> tau`, where `reference` is a
 `reference.Sample` (q_d, q_d', q_d'') and tau is the torque before saturation. dt is taken from
 successive values of t; the first update after `reset()` integrates nothing.
+
+A law may be a batch of B laws: gains of shape (B, n) (CTC's K of shape (B, n, 2n)), a batched
+model, tau_max of shape (B,). It then takes states and references of shape (B, n) and returns
+torques of shape (B, n), each row the law of its own scenario. Gains of shape (n,) are shared by
+every state of a batch. `batch_shape` is () for a single law and (B,) for a batch.
 """
 
 import numpy as np
@@ -11,11 +16,30 @@ import numpy as np
 ANTIWINDUP = ('conditional_integration', 'none')
 
 
+def _batch_shape(**shapes):
+    """The common batch shape of named batch shapes (each () or (B,)); ValueError names them."""
+    try:
+        batch = np.broadcast_shapes(*shapes.values())
+    except ValueError:
+        batch = None
+    if batch is None or len(batch) > 1:
+        listed = ', '.join(f'{name} {shape}' for name, shape in shapes.items() if shape)
+        raise ValueError(f'batch sizes differ (each must be () or one (B,)): {listed}')
+    return batch
+
+
+def _limit(tau_max):
+    """tau_max as a bound on torques of shape (n,) or (B, n): a scalar, or (B, 1)."""
+    tau_max = np.asarray(tau_max, float)
+    return float(tau_max) if tau_max.ndim == 0 else tau_max[:, np.newaxis]
+
+
 class PD:
     """Independent-joint PD, eq. 35: tau = Kd e' + Kp e, e = q_d - q."""
 
     def __init__(self, Kp, Kd):
         self.Kp, self.Kd = np.asarray(Kp, float), np.asarray(Kd, float)
+        self.batch_shape = _batch_shape(Kp=self.Kp.shape[:-1], Kd=self.Kd.shape[:-1])
 
     def reset(self):
         """PD has no state."""
@@ -30,6 +54,8 @@ class PDG(PD):
     def __init__(self, Kp, Kd, model):
         super().__init__(Kp, Kd)
         self.model = model
+        self.batch_shape = _batch_shape(gains=self.batch_shape,
+                                        model=getattr(model, 'batch_shape', ()))
 
     def update(self, t, q, dq, reference):
         return super().update(t, q, dq, reference) + self.model.G(q)
@@ -41,12 +67,16 @@ class Integral:
 
     With 'conditional_integration' a joint's integral is frozen for a step in which integrating
     would drive its saturated torque further into saturation; 'none' always integrates.
+
+    `n` is the joint count, or the shape (B, n) of a batch; `tau_max` a scalar or one limit per
+    scenario, shape (B,). An integral of shape (n,) grows to the shape of a batch of errors.
     """
 
     def __init__(self, n, tau_max, antiwindup='conditional_integration'):
         if antiwindup not in ANTIWINDUP:
             raise ValueError(f'antiwindup must be one of {ANTIWINDUP}, got {antiwindup!r}')
         self.n, self.tau_max, self.antiwindup = n, tau_max, antiwindup
+        self._limit = _limit(tau_max)
         self.reset()
 
     def reset(self):
@@ -65,7 +95,7 @@ class Integral:
         candidate = self.value + e * dt
         tau = torque(candidate)
         if self.antiwindup == 'conditional_integration':
-            winding = (np.abs(tau) > self.tau_max) & (np.sign(tau) == np.sign(e * dt))
+            winding = (np.abs(tau) > self._limit) & (np.sign(tau) == np.sign(e * dt))
             if winding.any():
                 candidate = np.where(winding, self.value, candidate)
                 tau = torque(candidate)
@@ -79,7 +109,9 @@ class PID(PD):
     def __init__(self, Kp, Kd, Ki, tau_max, antiwindup='conditional_integration'):
         super().__init__(Kp, Kd)
         self.Ki = np.asarray(Ki, float)
-        self.integral = Integral(len(self.Ki), tau_max, antiwindup)
+        self.batch_shape = _batch_shape(gains=self.batch_shape, Ki=self.Ki.shape[:-1],
+                                        tau_max=np.shape(tau_max))
+        self.integral = Integral(self.Ki.shape, tau_max, antiwindup)
 
     def reset(self):
         self.integral.reset()
@@ -100,19 +132,24 @@ class CTC:
     polynomial s^3 + Kd s^2 + Kp s - Ki, unstable, so the integral enters with the sign of the
     state feedback and the source's Ki = 0.6 is stable (`design.ctc_poles` checks it).
 
-    `model` is the controller's model of the arm, which may differ from the plant's.
+    `model` is the controller's model of the arm, which may differ from the plant's. K has
+    shape (n, 2n), or (B, n, 2n) for a batch.
     """
 
     def __init__(self, model, K, Ki, tau_max, antiwindup='conditional_integration'):
         self.model, self.K, self.Ki = model, np.asarray(K, float), np.asarray(Ki, float)
-        self.integral = Integral(len(self.Ki), tau_max, antiwindup)
+        self.batch_shape = _batch_shape(model=getattr(model, 'batch_shape', ()),
+                                        K=self.K.shape[:-2], Ki=self.Ki.shape[:-1],
+                                        tau_max=np.shape(tau_max))
+        self.integral = Integral(self.Ki.shape, tau_max, antiwindup)
 
     def reset(self):
         self.integral.reset()
 
     def update(self, t, q, dq, reference):
         e = reference.q - q
-        Kx = self.K @ np.concatenate([e, reference.dq - dq])
+        x = np.concatenate([e, reference.dq - dq], -1)
+        Kx = (self.K @ x[..., np.newaxis])[..., 0]    # K x for each scenario of a batch
 
         def torque(eps):
             return self.model.inverse_dynamics(q, dq, reference.ddq + Kx + self.Ki * eps)

@@ -10,8 +10,9 @@ link 2's angle relative to link 1 (the URDF convention), so q = (0, 0) is the ar
 horizontally.
 
 Every function takes q and dq with the joint index on the last axis, so one call serves a single
-state of shape (2,) or a batch of shape (..., 2); the parameters may be arrays of matching
-leading shape too.
+state of shape (2,) or a batch of shape (..., 2). A model may itself be a batch of B arms (each
+parameter of its own, see `ArmModel`), which then answers states of shape (B, 2) or (..., B, 2)
+with each arm's own dynamics: `simulate` runs B scenarios in one vectorized loop that way.
 """
 
 import math
@@ -24,9 +25,21 @@ def _sign(x):
     return float((x > 0) - (x < 0))
 
 
-def _pack(x1, x2):
+def split_joints(x):
+    """
+    The two joint components of x (2,) or (..., 2): Python floats for a single state (several
+    times faster than numpy scalars in the inner loops), views of shape (...,) for a batch.
+    """
+    return x.tolist() if x.ndim == 1 else (x[..., 0], x[..., 1])
+
+
+def join_joints(x1, x2):
     """The two joint components back into one array, (2,) or (..., 2)."""
-    return np.stack([x1, x2], -1) if np.ndim(x1) else np.array([x1, x2])
+    return np.stack([x1, x2], -1) if getattr(x1, 'ndim', 0) else np.array([x1, x2])
+
+
+JOINT_PARAMETERS = ('L', 'm', 'I', 'b', 'lc', 'fc')   # one value per joint: shape (2,) or (B, 2)
+SCALAR_PARAMETERS = ('g', 'tau_max')                 # shared by the joints: scalar or (B,)
 
 
 @dataclass(frozen=True)
@@ -44,6 +57,16 @@ class ArmModel:
     fc : Coulomb friction torques (N m); default 0
     g : gravitational acceleration (m/s^2)
     tau_max : actuator torque limit, |tau_i| <= tau_max (N m)
+
+    Notes
+    -----
+    A batch of B arms: give any per-joint parameter as an array of shape (B, 2) (the joint on
+    the last axis, as for q) and `g`, `tau_max` as scalars or arrays of shape (B,); parameters
+    given once are shared by the B arms. `ArmModel.stack(models)` builds the same from B single
+    models, `unstack()` gives them back. Every method then takes states of shape (B, 2) (or
+    (..., B, 2)) and answers for each arm its own dynamics (`urdf` excepted). A single model
+    keeps its parameters as tuples of floats; a batched one as read-only arrays of shape (B, 2)
+    and (B,). `batch_shape` is () or (B,).
     """
 
     L: tuple = (0.095, 0.1)
@@ -57,45 +80,117 @@ class ArmModel:
     _p: dict = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        lc = tuple(float(v) for v in (self.lc if self.lc is not None else np.asarray(self.L) / 2))
-        object.__setattr__(self, 'lc', lc)
+        given = {name: np.asarray(np.asarray(self.L) / 2 if name == 'lc' and self.lc is None
+                                  else getattr(self, name), float)
+                 for name in JOINT_PARAMETERS + SCALAR_PARAMETERS}
+        for name in JOINT_PARAMETERS:
+            if given[name].ndim not in (1, 2) or given[name].shape[-1] != 2:
+                raise ValueError(f'arm.{name} must have shape (2,) or (B, 2), got shape '
+                                 f'{given[name].shape}')
+        for name in SCALAR_PARAMETERS:
+            if given[name].ndim > 1:
+                raise ValueError(f'arm.{name} must be a scalar or of shape (B,), got shape '
+                                 f'{given[name].shape}')
+        shapes = {name: x.shape[:-1] if name in JOINT_PARAMETERS else x.shape
+                  for name, x in given.items()}
+        try:
+            batch = np.broadcast_shapes(*shapes.values())
+        except ValueError:
+            listed = ', '.join(f'{name} {x.shape}' for name, x in given.items() if x.ndim > (
+                name in JOINT_PARAMETERS))
+            raise ValueError(f'arm parameters of different batch sizes: {listed}') from None
         for name in ('L', 'm', 'I', 'lc'):
-            if np.any(~(np.asarray(getattr(self, name), float) > 0)):
-                raise ValueError(f'arm.{name} must be positive, got {getattr(self, name)}')
+            if np.any(~(given[name] > 0)):
+                raise ValueError(f'arm.{name} must be positive, got {given[name].tolist()}')
         for name in ('b', 'fc'):
-            if np.any(~(np.asarray(getattr(self, name), float) >= 0)):
-                raise ValueError(f'arm.{name} must be non-negative, got {getattr(self, name)}')
-        if not (self.g >= 0 and self.tau_max > 0):
+            if np.any(~(given[name] >= 0)):
+                raise ValueError(f'arm.{name} must be non-negative, got '
+                                 f'{given[name].tolist()}')
+        if np.any(~(given['g'] >= 0)) or np.any(~(given['tau_max'] > 0)):
             raise ValueError(f'need g >= 0 and tau_max > 0, got g={self.g}, tau_max={self.tau_max}')
-        L1, _ = np.asarray(self.L, float)
-        m1, m2 = np.asarray(self.m, float)
-        lc1, lc2 = np.asarray(lc, float)
-        I1, I2 = np.asarray(self.I, float)
-        object.__setattr__(self, '_p', {
-            # the constant groups of D, C and G, computed once
+        for name, x in given.items():
+            if batch:   # read-only arrays of the full batch shape
+                x = np.broadcast_to(x, batch + x.shape[len(shapes[name]):]).copy()
+                x.flags.writeable = False
+            else:
+                x = tuple(x.tolist()) if x.ndim else float(x)
+            object.__setattr__(self, name, x)
+        (L1, _), (m1, m2), (lc1, lc2), (I1, I2), (b1, b2), (fc1, fc2) = (
+            np.moveaxis(given[name], -1, 0) for name in ('L', 'm', 'lc', 'I', 'b', 'fc'))
+        g, tau_max = given['g'], given['tau_max']
+        p = {   # the constant groups of D, C and G, computed once
             'a11': m1 * lc1**2 + m2 * (L1**2 + lc2**2) + I1 + I2,
             'a12': m2 * lc2**2 + I2,
             'a2': m2 * L1 * lc2,
-            'g1': (m1 * lc1 + m2 * L1) * self.g,
-            'g2': m2 * lc2 * self.g,
-            'b1': np.asarray(self.b, float)[0], 'b2': np.asarray(self.b, float)[1],
-            'fc1': np.asarray(self.fc, float)[0], 'fc2': np.asarray(self.fc, float)[1],
-        })
+            'g1': (m1 * lc1 + m2 * L1) * g,
+            'g2': m2 * lc2 * g,
+            'b1': b1, 'b2': b2, 'fc1': fc1, 'fc2': fc2,
+        }
+        # a single arm computes with Python floats (faster than numpy scalars), a batch with
+        # arrays of shape (B,); 'tau_limit' broadcasts against torques of shape (2,) or (B, 2)
+        p = ({k: float(v) for k, v in p.items()} if not batch else
+             {k: np.broadcast_to(v, batch).copy() for k, v in p.items()})
+        p['tau_limit'] = self.tau_max if not batch else self.tau_max[:, np.newaxis]
+        p['coulomb'] = bool(np.any(given['fc']))
+        object.__setattr__(self, '_p', p)
+
+    def __eq__(self, other):
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        return all(np.array_equal(getattr(self, name), getattr(other, name))
+                   for name in JOINT_PARAMETERS + SCALAR_PARAMETERS)
+
+    @property
+    def batch_shape(self):
+        """() for a single arm, (B,) for a batch of B arms."""
+        return np.shape(self.g)
+
+    @property
+    def torque_limit(self):
+        """tau_max shaped to bound torques of shape (2,) (a float) or (B, 2) (shape (B, 1))."""
+        return self._p['tau_limit']
+
+    @classmethod
+    def stack(cls, models):
+        """
+        One batched model of B single models: parameters of shape (B, 2) and (B,).
+
+        `models[i]` is scenario i of the batch; `unstack` gives them back.
+        """
+        models = list(models)
+        if not models or any(model.batch_shape for model in models):
+            raise ValueError('ArmModel.stack takes a non-empty sequence of single ArmModels')
+        return cls(**{name: np.array([getattr(model, name) for model in models])
+                      for name in JOINT_PARAMETERS + SCALAR_PARAMETERS})
+
+    def unstack(self):
+        """The single models of a batch, in order (a single model gives [self])."""
+        if not self.batch_shape:
+            return [self]
+        return [ArmModel(**{name: getattr(self, name)[i]
+                            for name in JOINT_PARAMETERS + SCALAR_PARAMETERS})
+                for i in range(self.batch_shape[0])]
 
     def with_payload(self, mass):
         """
         The arm carrying a point mass `mass` (kg) at the tip of link 2: link 2's mass, centre
         of mass and inertia about it (parallel-axis theorem) change; mass 0 is the arm itself.
+
+        `mass` may be an array of shape (B,) (one payload per arm of a batch).
         """
-        if not mass >= 0:
+        mass = np.asarray(mass, float)
+        if np.any(~(mass >= 0)):
             raise ValueError(f'payload mass must be non-negative, got {mass}')
-        if mass == 0:
+        if not np.any(mass):
             return self
-        (m1, m2), (lc1, lc2), (I1, I2), L2 = self.m, self.lc, self.I, self.L[1]
+        (m1, m2), (lc1, lc2), (I1, I2), (_, L2) = (
+            np.moveaxis(np.asarray(x, float), -1, 0) for x in (self.m, self.lc, self.I, self.L))
         m2p = m2 + mass
         lc2p = (m2 * lc2 + mass * L2) / m2p
         I2p = I2 + m2 * (lc2 - lc2p) ** 2 + mass * (L2 - lc2p) ** 2
-        return replace(self, m=(m1, m2p), lc=(lc1, lc2p), I=(I1, I2p))
+        return replace(self, m=join_joints(*np.broadcast_arrays(m1, m2p)),
+                       lc=join_joints(*np.broadcast_arrays(lc1, lc2p)),
+                       I=join_joints(*np.broadcast_arrays(I1, I2p)))
 
     def D(self, q):
         """Inertia matrix D(q), shape (..., 2, 2)."""
@@ -120,8 +215,10 @@ class ArmModel:
 
     def G(self, q):
         """Gravity torques G(q) = dP/dq."""
-        c1, c12 = np.cos(q[..., 0]), np.cos(q[..., 0] + q[..., 1])
-        return np.stack([self._p['g1'] * c1 + self._p['g2'] * c12, self._p['g2'] * c12], -1)
+        (q1, q2), p = split_joints(q), self._p
+        cos = math.cos if type(q1) is float else np.cos
+        g12 = p['g2'] * cos(q1 + q2)
+        return join_joints(p['g1'] * cos(q1) + g12, g12)
 
     def F(self, dq):
         """Friction torques: viscous b q' plus Coulomb fc sign(q')."""
@@ -131,22 +228,23 @@ class ArmModel:
         """V(q, q') = C(q, q') q' + F(q') + G(q), the source's eq. 41."""
         return self.Cdq(q, dq) + self.F(dq) + self.G(q)
 
-    def _terms(self, q, dq):
+    def _terms(self, q1, q2, dq1, dq2):
         """
         d11, d12, d22 of D(q) and the components of V(q, q') = C q' + F + G, written out.
 
-        A single state is unpacked to Python floats (several times faster than numpy scalars);
-        a batch stays in arrays.
+        The joint components are Python floats for a single state (see `split_joints`), arrays
+        of shape (...,) or (..., B) for a batch of states or of arms.
         """
-        p, single = self._p, q.ndim == 1
-        cos, sin, sign = (math.cos, math.sin, _sign) if single else (np.cos, np.sin, np.sign)
-        (q1, q2), (dq1, dq2) = (q.tolist(), dq.tolist()) if single else (
-            (q[..., 0], q[..., 1]), (dq[..., 0], dq[..., 1]))
+        p = self._p
+        cos, sin, sign = (math.cos, math.sin, _sign) if type(q1) is float else (
+            np.cos, np.sin, np.sign)
         c2, h = cos(q2), -p['a2'] * sin(q2)
         g12 = p['g2'] * cos(q1 + q2)
-        v1 = (h * (2 * dq1 * dq2 + dq2 * dq2) + p['b1'] * dq1 + p['fc1'] * sign(dq1)
-              + p['g1'] * cos(q1) + g12)
-        v2 = -h * dq1 * dq1 + p['b2'] * dq2 + p['fc2'] * sign(dq2) + g12
+        v1 = h * (2 * dq1 * dq2 + dq2 * dq2) + p['b1'] * dq1
+        v2 = -h * dq1 * dq1 + p['b2'] * dq2
+        if p['coulomb']:    # Coulomb friction is optional: no work for it when it is zero
+            v1, v2 = v1 + p['fc1'] * sign(dq1), v2 + p['fc2'] * sign(dq2)
+        v1, v2 = v1 + p['g1'] * cos(q1) + g12, v2 + g12
         return p['a11'] + 2 * p['a2'] * c2, p['a12'] + p['a2'] * c2, p['a12'], v1, v2
 
     def forward_dynamics(self, q, dq, tau):
@@ -157,16 +255,26 @@ class ArmModel:
         terms are written out once in `_terms` rather than built from D, C, F, G (tests check
         that they agree).
         """
-        d11, d12, d22, v1, v2 = self._terms(q, dq)
-        r1, r2 = tau[..., 0] - v1, tau[..., 1] - v2
+        return join_joints(*self.accelerations(*split_joints(q), *split_joints(dq),
+                                               *split_joints(tau)))
+
+    def accelerations(self, q1, q2, dq1, dq2, tau1, tau2):
+        """
+        `forward_dynamics` on joint components (floats, or arrays of a batch): (q1'', q2'').
+
+        The integrator steps the components, so a single state stays in Python floats and a
+        batch in arrays of shape (B,), with no packing into (..., 2) arrays between stages.
+        """
+        d11, d12, d22, v1, v2 = self._terms(q1, q2, dq1, dq2)
+        r1, r2 = tau1 - v1, tau2 - v2
         det = d11 * d22 - d12 * d12
-        return _pack((d22 * r1 - d12 * r2) / det, (d11 * r2 - d12 * r1) / det)
+        return (d22 * r1 - d12 * r2) / det, (d11 * r2 - d12 * r1) / det
 
     def inverse_dynamics(self, q, dq, ddq):
         """tau = D(q) q'' + V(q, q'), eq. 41."""
-        d11, d12, d22, v1, v2 = self._terms(q, dq)
-        a1, a2 = ddq[..., 0], ddq[..., 1]
-        return _pack(d11 * a1 + d12 * a2 + v1, d12 * a1 + d22 * a2 + v2)
+        d11, d12, d22, v1, v2 = self._terms(*split_joints(q), *split_joints(dq))
+        a1, a2 = split_joints(ddq)
+        return join_joints(d11 * a1 + d12 * a2 + v1, d12 * a1 + d22 * a2 + v2)
 
     def kinetic_energy(self, q, dq):
         """T = q'^T D(q) q' / 2."""
@@ -183,6 +291,9 @@ class ArmModel:
         The model's plane (x, y) with gravity along -y is the URDF's x-z plane with gravity along
         -z; both joints turn about -y, so a positive angle raises the link as in the model.
         """
+        if self.batch_shape:
+            raise ValueError(f'urdf describes one arm, this model is a batch of '
+                             f'{self.batch_shape[0]}: take one of unstack()')
         links, joint_tags = ['  <link name="base_link"/>'], []
         parent, origin = 'base_link', 0.0
         for i in range(2):

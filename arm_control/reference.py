@@ -1,7 +1,9 @@
 """
 Joint-space references q_d(t), q_d'(t), q_d''(t) for the arm controllers.
 
-Step, Sine and Trajectory all expose ``sample(t) -> Sample``, t in seconds. Trajectory samples a
+Step, Sine and Trajectory all expose ``sample(t) -> Sample``, t in seconds. Step and Sine may
+be a batch of B references (parameters of shape (B, n)) sampling to arrays of shape (B, n), one
+row per scenario of a batched simulation; `batch_shape` is () or (B,). Trajectory samples a
 list of waypoints by the rules of the ros2_controllers joint_trajectory_controller: the
 interpolation degree follows the fields given (positions only: linear; with velocities: cubic
 Hermite; with accelerations too: quintic), time is absolute (point k is reached at
@@ -16,7 +18,7 @@ import numpy as np
 
 
 class Sample(NamedTuple):
-    """Reference at one instant: q_d, q_d', q_d'' (each a float ndarray of shape (n,))."""
+    """Reference at one instant: q_d, q_d', q_d'' (float ndarrays of shape (n,) or (B, n))."""
 
     q: np.ndarray
     dq: np.ndarray
@@ -42,6 +44,16 @@ def _vector(name, value, n=None):
     return x
 
 
+def _rows(name, value):
+    """Return value as a finite float array of shape (), (n,) or (B, n)."""
+    x = np.asarray(value, dtype=float)
+    if x.ndim > 2 or x.size == 0:
+        raise ValueError(f'{name} has shape {x.shape}, expected a scalar, (n,) or (B, n)')
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f'{name} contains non-finite values: {x}')
+    return x
+
+
 def _points(name, value, m, n=None):
     """Return value as a finite (m, n) float array: one row per trajectory point."""
     x = np.asarray(value, dtype=float)
@@ -57,27 +69,49 @@ def _points(name, value, m, n=None):
     return x
 
 
+def _common_shape(**shapes):
+    """The broadcast of named shapes, (n,) or (B, n); ValueError names them otherwise."""
+    try:
+        shape = np.broadcast_shapes(*shapes.values())
+    except ValueError:
+        shape = None
+    if shape is None or len(shape) > 2:
+        listed = ', '.join(f'{name} {s}' for name, s in shapes.items())
+        raise ValueError(f'batch sizes differ: {listed}')
+    return shape
+
+
 class Step:
     """
     Step reference: q_d = initial before t0 and target from t0 on, q_d' = q_d'' = 0.
 
     Parameters
     ----------
-    target : q_d from t0 on, scalar or shape (n,)
-    t0 : time of the step (s)
-    initial : q_d before t0, shape (n,); default target (constant reference)
+    target : q_d from t0 on, scalar or shape (n,); shape (B, n) for a batch
+    t0 : time of the step (s), shared by a batch
+    initial : q_d before t0, shape (n,) (or (B, n)); default target (constant reference)
     """
 
     def __init__(self, target, t0=0.0, initial=None):
-        self.target = _vector('target', target)
-        self.n = self.target.size
+        self.target = np.atleast_1d(_rows('target', target))
+        self.n = self.target.shape[-1]
         self.t0 = _finite('t0', t0)
-        self.initial = self.target if initial is None else _vector('initial', initial, self.n)
+        if initial is None:
+            self.initial = self.target
+        else:
+            initial = np.atleast_1d(_rows('initial', initial))
+            if initial.shape[-1] != self.n:
+                raise ValueError(f'initial has shape {initial.shape}, expected ({self.n},) '
+                                 f'like target')
+            shape = _common_shape(target=self.target.shape, initial=initial.shape)
+            self.target, self.initial = (np.broadcast_to(x, shape).copy()
+                                         for x in (self.target, initial))
+        self.batch_shape = self.target.shape[:-1]
 
     def sample(self, t):
         """Return the reference at time t (s)."""
         q = self.target if t >= self.t0 else self.initial
-        return Sample(q.copy(), np.zeros(self.n), np.zeros(self.n))
+        return Sample(q.copy(), np.zeros(q.shape), np.zeros(q.shape))
 
 
 class Sine:
@@ -85,7 +119,8 @@ class Sine:
     Sine reference q_d = A sin(w t + phi) + offset, with its exact derivatives.
 
     Each parameter is a scalar or a per-joint sequence; all sequences must have the same length,
-    which is the joint count n (n = 1 if every parameter is a scalar).
+    which is the joint count n (n = 1 if every parameter is a scalar). For a batch of B sines
+    give any parameter as an array of shape (B, n); the others are shared.
 
     Parameters
     ----------
@@ -97,24 +132,29 @@ class Sine:
 
     def __init__(self, amplitude, omega, phase=0.0, offset=0.0):
         raw = {'amplitude': amplitude, 'omega': omega, 'phase': phase, 'offset': offset}
-        given = {name: _vector(name, value) for name, value in raw.items()}
-        per_joint = {name: given[name].size for name, value in raw.items() if np.ndim(value)}
+        given = {name: _rows(name, value) for name, value in raw.items()}
+        per_joint = {name: x.shape[-1] for name, x in given.items() if x.ndim}
         if len(set(per_joint.values())) > 1:
             raise ValueError(f'per-joint parameters differ in length: {per_joint}')
         self.n = next(iter(per_joint.values()), 1)
+        shape = _common_shape(**{name: x.shape for name, x in given.items() if x.ndim}) \
+            if per_joint else (self.n,)
+        self.batch_shape = shape[:-1]
         self.amplitude, self.omega, self.phase, self.offset = (
-            np.broadcast_to(x, (self.n,)).copy() for x in given.values())
+            np.broadcast_to(x, shape).copy() for x in given.values())
+        self._a_omega, self._minus_omega2 = self.amplitude * self.omega, -self.omega ** 2
 
     def sample(self, t):
         """
         Return the reference at time t (s).
 
-        t may also be an array of shape (m, 1), giving a Sample of (m, n) arrays.
+        t may also be an array of shape (m, 1), giving a Sample of (m, n) arrays (of a batch:
+        t of shape (m, 1, 1) gives (m, B, n)).
         """
         angle = self.omega * t + self.phase
         a_sin = self.amplitude * np.sin(angle)
-        return Sample(a_sin + self.offset, self.amplitude * self.omega * np.cos(angle),
-                      -self.omega ** 2 * a_sin)
+        return Sample(a_sin + self.offset, self._a_omega * np.cos(angle),
+                      self._minus_omega2 * a_sin)
 
 
 def sine_points(amplitude, omega, phase=0.0, offset=0.0, duration=10.0, dt=0.01):
@@ -165,6 +205,8 @@ class Trajectory:
     q and the derivatives given are that point's values; a derivative not given comes from the
     segment that starts there (zero at the last point).
     """
+
+    batch_shape = ()    # one trajectory; a batch of B scenarios shares it
 
     def __init__(self, times, positions, velocities=None, accelerations=None, t0=0.0,
                  start=None):

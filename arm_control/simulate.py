@@ -4,23 +4,48 @@ the step (zero-order hold), the arm integrated by classical RK4.
 
 `Plant` is the one integrator of the package: the ROS plant node steps the same object, so a
 lockstep run over ROS reproduces `simulate` exactly.
+
+Batches: B scenarios run as one vectorized loop when the plant holds B states (q0 of shape
+(B, 2), or a batched `ArmModel`). The law, the model and the reference may each be batched
+(parameters of shape (B, ...), see their modules) or single (shared by the B scenarios), and the
+`Run` then holds arrays of shape (N, B, 2) (`Run.scenario(i)` takes one out). It is one code
+path: the integrator steps the joint components, Python floats for one arm and arrays of shape
+(B,) for a batch, so a batch of one gives the single run's numbers (the tests check 1e-12; here
+they agree to the last bit).
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from .model import join_joints, split_joints
+
 
 def rk4_step(model, q, dq, tau, dt):
     """One classical Runge-Kutta step of x = (q, q') under a constant torque."""
-    def f(q, dq):
-        return dq, model.forward_dynamics(q, dq, tau)
-    k1q, k1v = f(q, dq)
-    k2q, k2v = f(q + 0.5 * dt * k1q, dq + 0.5 * dt * k1v)
-    k3q, k3v = f(q + 0.5 * dt * k2q, dq + 0.5 * dt * k2v)
-    k4q, k4v = f(q + dt * k3q, dq + dt * k3v)
-    return (q + dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q),
-            dq + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v))
+    x = _rk4(model, [*split_joints(q), *split_joints(dq)], split_joints(tau), dt)
+    return join_joints(x[0], x[1]), join_joints(x[2], x[3])
+
+
+def _rk4(model, x, tau, dt):
+    """
+    `rk4_step` on the components x = [q1, q2, q1', q2'] and tau = (tau1, tau2): Python floats
+    for one arm, arrays of shape (B,) for a batch (`model.accelerations` takes both). Written
+    out per component: this is the innermost loop of every simulation.
+    """
+    acc, (tau1, tau2), h = model.accelerations, tau, 0.5 * dt
+    q1, q2, v1, v2 = x
+    # stage i: k_i = (velocity, acceleration) at the stage's state
+    a11, a12 = acc(q1, q2, v1, v2, tau1, tau2)
+    v21, v22 = v1 + h * a11, v2 + h * a12
+    a21, a22 = acc(q1 + h * v1, q2 + h * v2, v21, v22, tau1, tau2)
+    v31, v32 = v1 + h * a21, v2 + h * a22
+    a31, a32 = acc(q1 + h * v21, q2 + h * v22, v31, v32, tau1, tau2)
+    v41, v42 = v1 + dt * a31, v2 + dt * a32
+    a41, a42 = acc(q1 + dt * v31, q2 + dt * v32, v41, v42, tau1, tau2)
+    s = dt / 6
+    return [q1 + s * (v1 + 2 * v21 + 2 * v31 + v41), q2 + s * (v2 + 2 * v22 + 2 * v32 + v42),
+            v1 + s * (a11 + 2 * a21 + 2 * a31 + a41), v2 + s * (a12 + 2 * a22 + 2 * a32 + a42)]
 
 
 class Plant:
@@ -29,16 +54,32 @@ class Plant:
 
     Parameters
     ----------
-    model : ArmModel
-    q0, dq0 : initial joint positions (rad) and velocities (rad/s)
+    model : ArmModel, single or a batch of B arms (each saturated to its own tau_max)
+    q0, dq0 : initial joint positions (rad) and velocities (rad/s), shape (2,), or (B, 2) for
+        a batch of B scenarios (a single q0 is shared by a batched model's arms)
     substeps : RK4 steps per control step (1 = one RK4 step per zero-order-hold interval)
+
+    Attributes
+    ----------
+    batch_shape : () for one arm, (B,) for a batch
     """
 
     def __init__(self, model, q0=(0.0, 0.0), dq0=(0.0, 0.0), substeps=1):
         if int(substeps) < 1:
             raise ValueError(f'substeps must be at least 1, got {substeps}')
         self.model, self.substeps = model, int(substeps)
-        self.q0, self.dq0 = np.array(q0, float), np.array(dq0, float)
+        q0, dq0 = np.array(q0, float), np.array(dq0, float)
+        shapes = {'q0': q0.shape, 'dq0': dq0.shape, 'model': model.batch_shape + (2,)}
+        try:
+            shape = np.broadcast_shapes(*shapes.values())
+        except ValueError:
+            shape = None
+        if shape is None or len(shape) > 2 or shape[-1] != 2:
+            listed = ', '.join(f'{name} {s}' for name, s in shapes.items())
+            raise ValueError(f'the plant needs q0, dq0 and the model of shape (2,) or one (B, 2):'
+                             f' got {listed}')
+        self.q0, self.dq0 = np.broadcast_to(q0, shape).copy(), np.broadcast_to(dq0, shape).copy()
+        self.batch_shape = shape[:-1]
         self.reset()
 
     def reset(self):
@@ -48,16 +89,22 @@ class Plant:
 
     def step(self, tau_command, dt):
         """Apply the saturated command for dt seconds; return the torque applied."""
-        self.tau = np.clip(tau_command, -self.model.tau_max, self.model.tau_max)
-        h = dt / self.substeps
+        limit = self.model.torque_limit    # np.clip, without its wrapper's overhead
+        self.tau = np.minimum(np.maximum(tau_command, -limit), limit)
+        h, tau = dt / self.substeps, split_joints(self.tau)
+        x = [*split_joints(self.q), *split_joints(self.dq)]
         for _ in range(self.substeps):
-            self.q, self.dq = rk4_step(self.model, self.q, self.dq, self.tau, h)
+            x = _rk4(self.model, x, tau, h)
+        self.q, self.dq = join_joints(x[0], x[1]), join_joints(x[2], x[3])
         return self.tau
 
 
 @dataclass
 class Run:
-    """Time series of a closed-loop run, one row per control step (arrays of shape (N, 2))."""
+    """
+    Time series of a closed-loop run, one row per control step: arrays of shape (N, 2), or
+    (N, B, 2) for a batch of B scenarios (then tau_max is a float or has shape (B,)).
+    """
 
     t: np.ndarray
     q: np.ndarray
@@ -73,6 +120,31 @@ class Run:
         """Tracking error e = q_d - q (eq. 43)."""
         return self.q_d - self.q
 
+    @property
+    def batch_shape(self):
+        """() for a single run, (B,) for a batch."""
+        return self.q.shape[1:-1]
+
+    def scenario(self, i):
+        """Scenario i of a batched run as a single Run (for `analysis.metrics`, plots)."""
+        if not self.batch_shape:
+            raise ValueError('scenario(i) needs a batched run; this one is single')
+        return Run(t=self.t, **{k: getattr(self, k)[:, i] for k in (
+            'q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')},
+            tau_max=self.tau_max[i] if np.ndim(self.tau_max) else self.tau_max)
+
+
+def _check_batch(plant, law, reference):
+    """Law and reference are single or of the plant's batch; ValueError names the misfit."""
+    shapes = {'law': getattr(law, 'batch_shape', ()),
+              'reference': getattr(reference, 'batch_shape', ())}
+    batch = getattr(plant, 'batch_shape', ())
+    misfits = {name: s for name, s in shapes.items() if s and s != batch}
+    if misfits:
+        listed = ', '.join(f'{name} {s}' for name, s in misfits.items())
+        raise ValueError(f'batch sizes differ: the plant has batch shape {batch}, '
+                         f'{listed} (give q0 of shape (B, 2) for a batch of B)')
+
 
 def simulate(plant, law, reference, duration, rate=1000.0):
     """
@@ -81,13 +153,18 @@ def simulate(plant, law, reference, duration, rate=1000.0):
     At step k (t = k / rate) the law sees the state and the reference sampled at t; its command is
     saturated and held until t + 1 / rate. Returns a `Run` of the N = round(duration * rate)
     steps.
+
+    With a batched plant (B states) the B scenarios advance together, each with its own arm,
+    law and reference where those are batched, and the Run's arrays have shape (N, B, 2).
     """
     if not (rate > 0 and duration > 0):
         raise ValueError(f'need rate > 0 and duration > 0, got rate={rate}, duration={duration}')
     n, dt = int(round(duration * rate)), 1.0 / rate
     if n == 0:
         raise ValueError(f'duration {duration} s is less than one control step at {rate} Hz')
-    out = {k: np.empty((n, 2)) for k in ('q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')}
+    _check_batch(plant, law, reference)
+    out = {k: np.empty((n,) + plant.q.shape) for k in ('q', 'dq', 'q_d', 'dq_d', 'tau_command',
+                                                       'tau')}
     t = np.arange(n) * dt
     law.reset()
     for k in range(n):
