@@ -15,6 +15,19 @@ METRICS = {   # key: (heading, unit)
 }
 
 
+def settling_time(t, y, final, size, band=0.02):
+    """
+    Time from t[0] after which |y - final| stays within band |size|, NaN if the run ends outside.
+
+    y has time on its first axis; final and size broadcast against y[0], so one call serves a
+    joint, or every joint of every scenario of a batch.
+    """
+    outside = np.abs(y - final) > band * np.abs(size)
+    last = len(t) - 1 - np.argmax(outside[::-1], axis=0)       # the last sample outside
+    settle = np.where(outside.any(axis=0), t[np.minimum(last + 1, len(t) - 1)] - t[0], 0.0)
+    return np.where(outside[-1], np.nan, settle)
+
+
 def metrics(run, start=0.0):
     """
     Per-joint metrics of `run` over t >= start, each a list with one value per joint.
@@ -44,10 +57,8 @@ def metrics(run, start=0.0):
             out['settling_time'].append(None)
             out['overshoot'].append(None)
             continue
-        outside = np.flatnonzero(np.abs(e[:, j]) > 0.02 * abs(size))
-        settled = outside.size == 0 or outside[-1] < len(t) - 1
-        out['settling_time'].append(
-            (float(t[outside[-1] + 1] - t[0]) if outside.size else 0.0) if settled else None)
+        settle = float(settling_time(t, q[:, j], q_d[-1, j], size))
+        out['settling_time'].append(None if np.isnan(settle) else settle)
         out['overshoot'].append(float(max(0.0, np.max((q[:, j] - q_d[-1, j]) / size)) * 100))
     return out
 

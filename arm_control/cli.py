@@ -169,6 +169,39 @@ def run_offline_like(scenario, params, n):
     return scenarios.run_offline(*params, duration=n / params[0]['rate_hz'])
 
 
+def cmd_tune(args):
+    """wn (section 7.2) or the CTC Ki (section 7.3) by the source's rule, on a batch."""
+    from . import tune
+    plant_p, ctrl_p, ref_p = _load_all(args.config)
+    if args.what == 'ki':
+        if args.payload is None and args.coulomb is None:
+            args.payload = 0.05     # an integrator needs a model error to act on
+        _mismatch(plant_p, args)
+    values = np.arange(args.start, args.stop + args.step / 2, args.step)
+    print(f'simulating {len(values)} candidates in one batch ...', file=sys.stderr)
+    if args.what == 'wn':
+        sweep = tune.sweep_wn(plant_p, ctrl_p, ref_p, values, args.settle, args.max_saturation,
+                              args.duration, args.controller)
+        limits = {'settling (s)': args.settle, 'saturated': args.max_saturation}
+        key, tree = 'pd.wn', {'pd': {'wn': [sweep.value] * 2}}
+    else:
+        sweep = tune.sweep_ki(plant_p, ctrl_p, ref_p, values, args.duration, args.reference)
+        limits = None
+        key, tree = 'ctc.ki', {'ctc': {'ki': [sweep.value] * 2}}
+    print(sweep.table())
+    print(f'\nchosen {key} = {sweep.value:.4g}')
+    if args.what == 'ki' and sweep.chosen == len(values) - 1:
+        print('the steady-state error still fell at the last value: raise --to', file=sys.stderr)
+    if args.plot:
+        sweep.plot(args.plot, limits)
+    if args.write:
+        import yaml
+        Path(args.write).write_text(
+            f'# arm-control tune {args.what}: {key} = {sweep.value:.6g}; give it after arm.yaml:\n'
+            f'#   --ros-args --params-file config/arm.yaml --params-file {args.write}\n' +
+            yaml.safe_dump({'controller': {'ros__parameters': tree}}, default_flow_style=None))
+
+
 def cmd_urdf(args):
     plant_p = _load_all(args.config)[0]
     print(config.build_model(plant_p).urdf(joints=plant_p['joints']), end='')
@@ -217,6 +250,25 @@ def parser():
     a.add_argument('--json', action='store_true')
     a.set_defaults(func=cmd_analyze)
 
+    t = sub.add_parser('tune', help="the source's tuning of wn or the CTC Ki, automated")
+    t.add_argument('what', choices=('wn', 'ki'))
+    t.add_argument('--config', **conf)
+    t.add_argument('--from', dest='start', type=float, default=0.1, help='first value (0.1)')
+    t.add_argument('--to', dest='stop', type=float, help='last value (wn: 30, ki: 3)')
+    t.add_argument('--step', type=float, default=0.1, help='increment (0.1)')
+    t.add_argument('--duration', type=float, help='seconds per run (wn: 5, ki: 30)')
+    t.add_argument('--settle', type=float, default=1.0,
+                   help='wn: settle within this many seconds, 2 %% of its final value (1.0)')
+    t.add_argument('--max-saturation', type=float, default=0.1,
+                   help='wn: the largest share of the run a torque may saturate (0.1)')
+    t.add_argument('--controller', choices=('pd', 'pdg'), default='pd', help='wn: the law (pd)')
+    t.add_argument('--reference', choices=('step', 'sine'), default='step',
+                   help='ki: the reference of the runs (step)')
+    _mismatch_options(t)
+    t.add_argument('--plot', metavar='FILE.png', help='the sweep as a plot')
+    t.add_argument('--write', metavar='FILE.yaml', help='the result as a params file')
+    t.set_defaults(func=cmd_tune)
+
     u = sub.add_parser('urdf', help='print the arm as URDF')
     u.add_argument('--config', **conf)
     u.set_defaults(func=cmd_urdf)
@@ -225,6 +277,9 @@ def parser():
 
 def main(argv=None):
     args = parser().parse_args(argv)
+    if args.command == 'tune':
+        args.stop = args.stop if args.stop is not None else (30.0 if args.what == 'wn' else 3.0)
+        args.duration = args.duration or (5.0 if args.what == 'wn' else 30.0)
     try:
         args.func(args)
     except (config.ConfigError, ValueError) as err:

@@ -1,0 +1,131 @@
+"""
+The source's trial-and-error tuning, automated on the batched simulator.
+
+- `sweep_wn` (section 7.2): "we started from wn = 0.1 and increased it until the step response
+  of the closed loop is fast enough, and the control torques reach saturation for a small time
+  interval". Every candidate wn is simulated in one batch; the first that settles within
+  `settle` seconds while saturating for at most `max_saturation` of the run is chosen.
+- `sweep_ki` (section 7.3): "we increase the gain starting from 0.1 until the maximum steady
+  state error starts to increase. We keep the previous iterated value." An integrator only acts
+  on a model error, so the plant's parameters should differ from the controller's (payload,
+  friction).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import analysis, config, control_laws, design, scenarios, simulate
+
+
+@dataclass
+class Sweep:
+    """A sweep: the candidate values, their figures by name, and the index chosen."""
+
+    parameter: str
+    values: np.ndarray
+    figures: dict
+    chosen: int
+
+    @property
+    def value(self):
+        return float(self.values[self.chosen])
+
+    def table(self):
+        names = list(self.figures)
+        lines = [f'{self.parameter:>8} | ' + ' | '.join(f'{n:>16}' for n in names)]
+        lines.append('-' * len(lines[0]))
+        for i, v in enumerate(self.values):
+            mark = '  <- chosen' if i == self.chosen else ''
+            lines.append(f'{v:8.3g} | ' + ' | '.join(
+                f'{self.figures[n][i]:16.4g}' for n in names) + mark)
+        return '\n'.join(lines)
+
+    def plot(self, path, limits=None):
+        """The figures against the swept value, the choice marked, bounds dotted."""
+        import matplotlib
+        matplotlib.use('Agg')
+        from matplotlib import pyplot as plt
+        fig, axes = plt.subplots(len(self.figures), 1, figsize=(8, 2.6 * len(self.figures)),
+                                 sharex=True, squeeze=False)
+        for ax, (name, y) in zip(axes[:, 0], self.figures.items()):
+            ax.plot(self.values, y, '.-')
+            chosen = f'chosen {self.parameter} = {self.value:.3g}'
+            ax.axvline(self.value, color='r', lw=1, label=chosen)
+            if limits and name in limits:
+                ax.axhline(limits[name], color='k', ls=':', lw=1, label='bound')
+            ax.set_ylabel(name)
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=8)
+        axes[-1, 0].set_xlabel(self.parameter)
+        fig.tight_layout()
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+
+
+def _batch(plant_p, count):
+    """The plant of `plant_p` with its initial state repeated for `count` scenarios."""
+    q0 = np.tile(plant_p['initial_position'], (count, 1))
+    dq0 = np.tile(plant_p['initial_velocity'], (count, 1))
+    return simulate.Plant(config.build_model(plant_p), q0, dq0, plant_p['substeps'])
+
+
+def sweep_wn(plant_p, ctrl_p, ref_p, values, settle=1.0, max_saturation=0.1, duration=5.0,
+             law='pd'):
+    """
+    Step responses for each wn (both joints), eq. 38 gains; choose as the source did.
+
+    Settling is to within 2 % of the response's own final value (a PD keeps a steady-state
+    error, so it never enters a band around the reference); saturation is the largest share of
+    steps a joint's torque spends at the limit.
+    """
+    values = np.asarray(values, float)
+    wn = np.repeat(values[:, np.newaxis], 2, axis=1)
+    Kp, Kd = design.pd_gains(np.asarray(ctrl_p['pd.zeta']), wn, np.asarray(ctrl_p['pd.Jp']),
+                             ctrl_p['pd.B'], ctrl_p['pd.K'])
+    model = config.build_model(ctrl_p)
+    laws = {'pd': lambda: control_laws.PD(Kp, Kd), 'pdg': lambda: control_laws.PDG(Kp, Kd, model)}
+    if law not in laws:
+        raise ValueError(f'tune wn sweeps pd or pdg, not {law!r}')
+    run = simulate.simulate(_batch(plant_p, len(values)), laws[law](),
+                            scenarios.offline_reference({**ref_p, 'kind': 'step'}), duration,
+                            plant_p['rate_hz'])
+    size = run.q[-1] - run.q[0]
+    settling = np.max(analysis.settling_time(run.t, run.q, run.q[-1], size), axis=-1)
+    saturated = np.max(np.mean(np.abs(run.tau) >= run.tau_max * (1 - 1e-9), axis=0), axis=-1)
+    ok = np.flatnonzero((settling <= settle) & (saturated <= max_saturation))
+    if not ok.size:
+        raise ValueError(f'no wn in {values[0]:g} .. {values[-1]:g} settles within {settle} s '
+                         f'with at most {max_saturation:.0%} of the run saturated')
+    return Sweep('wn', values, {'settling (s)': settling, 'saturated': saturated}, int(ok[0]))
+
+
+def sweep_ki(plant_p, ctrl_p, ref_p, values, duration=30.0, reference='step'):
+    """
+    CTC runs for each Ki (both joints); the steady-state error is the larger joint's mean |e|
+    over the last 10 % of the run. The chosen value is the one before the error first grows
+    (`before_increase`).
+    """
+    values = np.asarray(values, float)
+    K = design.ctc_state_feedback(ctrl_p['ctc.poles'])
+    Ki = np.repeat(values[:, np.newaxis], 2, axis=1)
+    for v in values:
+        design.check_stable(design.ctc_poles(K, v), f'CTC with Ki = {v:g}')
+    law = control_laws.CTC(config.build_model(ctrl_p), np.broadcast_to(K, (len(values), 2, 4)),
+                           Ki, ctrl_p['torque_limit'], ctrl_p['antiwindup'])
+    run = simulate.simulate(_batch(plant_p, len(values)), law,
+                            scenarios.offline_reference({**ref_p, 'kind': reference}), duration,
+                            plant_p['rate_hz'])
+    tail = np.abs(run.e[int(0.9 * len(run.t)):])
+    error = np.max(np.mean(tail, axis=0), axis=-1)
+    return Sweep('Ki', values, {'steady-state |e| (rad)': error}, before_increase(error))
+
+
+def before_increase(error, rtol=0.01, floor=1e-9):
+    """
+    The index before the first step at which `error` grows by more than rtol and floor (growth
+    within rounding noise is not growth); the last index if it never grows.
+    """
+    error = np.asarray(error, float)
+    grows = np.flatnonzero(error[1:] > error[:-1] * (1 + rtol) + floor)
+    return int(grows[0]) if grows.size else len(error) - 1
