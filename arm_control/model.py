@@ -107,7 +107,8 @@ class ArmModel:
                 raise ValueError(f'arm.{name} must be non-negative, got '
                                  f'{given[name].tolist()}')
         if np.any(~(given['g'] >= 0)) or np.any(~(given['tau_max'] > 0)):
-            raise ValueError(f'need g >= 0 and tau_max > 0, got g={self.g}, tau_max={self.tau_max}')
+            raise ValueError(f'need g >= 0 and tau_max > 0, got g={self.g}, '
+                             f'tau_max={self.tau_max}')
         for name, x in given.items():
             if batch:   # read-only arrays of the full batch shape
                 x = np.broadcast_to(x, batch + x.shape[len(shapes[name]):]).copy()
@@ -117,7 +118,7 @@ class ArmModel:
             object.__setattr__(self, name, x)
         (L1, _), (m1, m2), (lc1, lc2), (I1, I2), (b1, b2), (fc1, fc2) = (
             np.moveaxis(given[name], -1, 0) for name in ('L', 'm', 'lc', 'I', 'b', 'fc'))
-        g, tau_max = given['g'], given['tau_max']
+        g = given['g']
         p = {   # the constant groups of D, C and G, computed once
             'a11': m1 * lc1**2 + m2 * (L1**2 + lc2**2) + I1 + I2,
             'a12': m2 * lc2**2 + I2,
@@ -314,7 +315,8 @@ class ArmModel:
                 f'    <origin xyz="{origin!r} 0 0" rpy="0 0 0"/>\n'
                 f'    <axis xyz="0 -1 0"/>\n'
                 f'    <limit effort="{float(self.tau_max)!r}" velocity="100.0"/>\n'
-                f'    <dynamics damping="{float(self.b[i])!r}" friction="{float(self.fc[i])!r}"/>\n'
+                f'    <dynamics damping="{float(self.b[i])!r}"'
+                f' friction="{float(self.fc[i])!r}"/>\n'
                 f'  </joint>')
             parent, origin = f'link{i + 1}', float(self.L[i])
         body = '\n'.join(links + joint_tags)
