@@ -21,6 +21,16 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 
+def _cos(x):
+    """math.cos, but NaN for an infinite angle as numpy gives, not a ValueError."""
+    return math.cos(x) if math.isfinite(x) else math.nan
+
+
+def _sin(x):
+    """math.sin, but NaN for an infinite angle as numpy gives, not a ValueError."""
+    return math.sin(x) if math.isfinite(x) else math.nan
+
+
 def _sign(x):
     return float((x > 0) - (x < 0))
 
@@ -217,7 +227,7 @@ class ArmModel:
     def G(self, q):
         """Gravity torques G(q) = dP/dq."""
         (q1, q2), p = split_joints(q), self._p
-        cos = math.cos if type(q1) is float else np.cos
+        cos = _cos if type(q1) is float else np.cos
         g12 = p['g2'] * cos(q1 + q2)
         return join_joints(p['g1'] * cos(q1) + g12, g12)
 
@@ -237,7 +247,7 @@ class ArmModel:
         of shape (...,) or (..., B) for a batch of states or of arms.
         """
         p = self._p
-        cos, sin, sign = (math.cos, math.sin, _sign) if type(q1) is float else (
+        cos, sin, sign = (_cos, _sin, _sign) if type(q1) is float else (
             np.cos, np.sin, np.sign)
         c2, h = cos(q2), -p['a2'] * sin(q2)
         g12 = p['g2'] * cos(q1 + q2)

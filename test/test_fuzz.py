@@ -41,7 +41,8 @@ def controller(ros, request):
     node = ros.add(ControllerNode(request.param, context=ros.context))
     node.sent = []
     node.command_pub.publish = node.sent.append
-    node.reference_pub.publish = node.error_pub.publish = lambda msg: None
+    for pub in (node.reference_pub, node.error_pub):     # as if listened to: built, dropped
+        pub.get_subscription_count, pub.publish = (lambda: 1), (lambda msg: None)
     return node
 
 

@@ -131,16 +131,23 @@ class ControllerNode(Node):
         if self.pending is not None:
             self.start_pending(t, q, dq)
         ref = self.reference.sample(t)
-        tau = self.law.update(t, q, dq, ref)
+        try:
+            tau = self.law.update(t, q, dq, ref)
+        except (ValueError, ArithmeticError) as err:
+            tau = np.full_like(q, np.nan)
+            self.get_logger().error(f'{self.p["type"]} failed: {err}', throttle_duration_sec=1.0)
         if not np.isfinite(tau).all():
             self.get_logger().error(f'{self.p["type"]} computed {tau.tolist()}: zero torque',
                                     throttle_duration_sec=1.0)
             tau = np.zeros_like(q)
         limit = self.p['torque_limit']
         self.command_pub.publish(convert.command(np.clip(tau, -limit, limit), t_ns))
-        self.reference_pub.publish(convert.trajectory(self.joints, [0.0], [ref.q], [ref.dq],
-                                                      [ref.ddq], t_ns))
-        self.error_pub.publish(convert.joint_state(self.joints, t_ns, ref.q - q, ref.dq - dq, tau))
+        if self.reference_pub.get_subscription_count():     # built only for a listener
+            self.reference_pub.publish(convert.trajectory(self.joints, [0.0], [ref.q], [ref.dq],
+                                                          [ref.ddq], t_ns))
+        if self.error_pub.get_subscription_count():
+            self.error_pub.publish(convert.joint_state(self.joints, t_ns, ref.q - q, ref.dq - dq,
+                                                       tau))
 
     def watch_states(self):
         """No state for state_timeout: zero torque once, integrators reset, wait."""

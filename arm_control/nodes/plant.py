@@ -62,7 +62,8 @@ class PlantNode(Node):
     def publish_state(self):
         t_ns = self.now_ns()
         if self.lockstep:
-            self.clock_pub.publish(ClockMsg(clock=convert.time_msg(t_ns)))
+            if self.clock_pub.get_subscription_count():
+                self.clock_pub.publish(ClockMsg(clock=convert.time_msg(t_ns)))
             self.waiting_since = self.steady.now().nanoseconds
         self.state_pub.publish(convert.joint_state(self.p['joints'], t_ns, self.plant.q,
                                                    self.plant.dq, self.plant.tau))
@@ -83,7 +84,7 @@ class PlantNode(Node):
                 self.get_logger().warning(f'late command for t = {answered * 1e-9:.3f} s dropped',
                                           throttle_duration_sec=1.0)
                 return
-        self.command = np.nan_to_num(tau, nan=0.0)
+        self.command = tau if np.isfinite(tau).all() else np.zeros_like(tau)   # all-NaN: none
         self.command_ns = self.steady.now().nanoseconds
         if self.lockstep and self.started:
             self.advance(self.command)

@@ -3,6 +3,7 @@
 import os
 import re
 import sys
+import time
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
@@ -31,7 +32,12 @@ def main(make_node, args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RuntimeError:
-        if rclpy.ok():      # not the Ctrl-C race: the signal shut the context down mid-take
+        # Ctrl-C can land while the executor takes a message: the take fails as the signal
+        # shuts the context down, a moment before rclpy.ok() says so. Anything else is raised.
+        end = time.monotonic() + 0.5
+        while rclpy.ok() and time.monotonic() < end:
+            time.sleep(0.01)
+        if rclpy.ok():
             raise
     except config.ConfigError as err:
         print(f'{name}: error: {err}', file=sys.stderr)
