@@ -13,19 +13,14 @@ every state of a batch. `batch_shape` is () for a single law and (B,) for a batc
 
 import numpy as np
 
+from . import batch
+
 ANTIWINDUP = ('conditional_integration', 'none')
 
 
 def _batch_shape(**shapes):
     """The common batch shape of named batch shapes (each () or (B,)); ValueError names them."""
-    try:
-        batch = np.broadcast_shapes(*shapes.values())
-    except ValueError:
-        batch = None
-    if batch is None or len(batch) > 1:
-        listed = ', '.join(f'{name} {shape}' for name, shape in shapes.items() if shape)
-        raise ValueError(f'batch sizes differ (each must be () or one (B,)): {listed}')
-    return batch
+    return batch.common_shape('batch sizes differ (each must be () or one (B,))', 1, **shapes)
 
 
 def _limit(tau_max):

@@ -20,6 +20,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .batch import common_shape
+
 
 def _cos(x):
     """math.cos, but NaN for an infinite angle as numpy gives, not a ValueError."""
@@ -103,12 +105,8 @@ class ArmModel:
                                  f'{given[name].shape}')
         shapes = {name: x.shape[:-1] if name in JOINT_PARAMETERS else x.shape
                   for name, x in given.items()}
-        try:
-            batch = np.broadcast_shapes(*shapes.values())
-        except ValueError:
-            listed = ', '.join(f'{name} {x.shape}' for name, x in given.items() if x.ndim > (
-                name in JOINT_PARAMETERS))
-            raise ValueError(f'arm parameters of different batch sizes: {listed}') from None
+        batch = common_shape('arm parameters of different batch sizes', 1,
+                             **{name: s for name, s in shapes.items() if s})
         for name in ('L', 'm', 'I', 'lc'):
             if np.any(~(given[name] > 0)):
                 raise ValueError(f'arm.{name} must be positive, got {given[name].tolist()}')

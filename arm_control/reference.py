@@ -16,6 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import batch
+
 
 class Sample(NamedTuple):
     """Reference at one instant: q_d, q_d', q_d'' (float ndarrays of shape (n,) or (B, n))."""
@@ -71,14 +73,7 @@ def _points(name, value, m, n=None):
 
 def _common_shape(**shapes):
     """The broadcast of named shapes, (n,) or (B, n); ValueError names them otherwise."""
-    try:
-        shape = np.broadcast_shapes(*shapes.values())
-    except ValueError:
-        shape = None
-    if shape is None or len(shape) > 2:
-        listed = ', '.join(f'{name} {s}' for name, s in shapes.items())
-        raise ValueError(f'batch sizes differ: {listed}')
-    return shape
+    return batch.common_shape('batch sizes differ', 2, **shapes)
 
 
 class Step:

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import batch
 from .model import join_joints, split_joints
 
 
@@ -70,14 +71,10 @@ class Plant:
         self.model, self.substeps = model, int(substeps)
         q0, dq0 = np.array(q0, float), np.array(dq0, float)
         shapes = {'q0': q0.shape, 'dq0': dq0.shape, 'model': model.batch_shape + (2,)}
-        try:
-            shape = np.broadcast_shapes(*shapes.values())
-        except ValueError:
-            shape = None
-        if shape is None or len(shape) > 2 or shape[-1] != 2:
-            listed = ', '.join(f'{name} {s}' for name, s in shapes.items())
-            raise ValueError(f'the plant needs q0, dq0 and the model of shape (2,) or one (B, 2):'
-                             f' got {listed}')
+        what = 'the plant needs q0, dq0 and the model of shape (2,) or one (B, 2), got'
+        shape = batch.common_shape(what, 2, **shapes)
+        if shape[-1] != 2:
+            batch.common_shape(what, 0, **shapes)       # raises, naming the shapes
         self.q0, self.dq0 = np.broadcast_to(q0, shape).copy(), np.broadcast_to(dq0, shape).copy()
         self.batch_shape = shape[:-1]
         self.reset()
