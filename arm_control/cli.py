@@ -138,8 +138,8 @@ def cmd_demo(args):
         path = demo.run_scenario(s, *params, out, realtime=args.realtime)
         runs[s.name] = bag.read_run(path, params[0]['arm.tau_max'])
         results[s.name] = analysis.metrics(runs[s.name], s.metrics_from)
-        ref = run_offline_like(s, params, len(runs[s.name].t))
-        offline[s.name] = analysis.metrics(ref, s.metrics_from)
+        same = scenarios.run_offline(*params, duration=len(runs[s.name].t) / params[0]['rate_hz'])
+        offline[s.name] = analysis.metrics(same, s.metrics_from)
         analysis.plot({s.name: runs[s.name]}, out / f'{s.name}.png',
                       title=f'{s.name} over ROS: the source\'s {s.figures}')
     analysis.plot({k: runs[k] for k in ('pdg_sine', 'ctc_sine')}, out / 'pdg_vs_ctc.png',
@@ -162,11 +162,6 @@ def cmd_demo(args):
     (out / 'report.md').write_text('\n'.join(report))
     print(analysis.table(results))
     print(f'\nreport: {out / "report.md"}')
-
-
-def run_offline_like(scenario, params, n):
-    """The offline simulation of a scenario with as many steps as a recorded run."""
-    return scenarios.run_offline(*params, duration=n / params[0]['rate_hz'])
 
 
 def cmd_tune(args):
