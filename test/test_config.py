@@ -111,11 +111,15 @@ def test_load_refuses_a_directory(tmp_path):
         config.load(tmp_path, 'controller')
 
 
-@pytest.mark.parametrize('text', ['controller: [1, 2\n', 'a: b: c\n', '{\n', '\tcontroller:\n'],
-                         ids=['open_list', 'nested_colon', 'open_brace', 'tab'])
-def test_load_refuses_invalid_yaml(tmp_path, text):
-    """A file that is not YAML raises ConfigError saying so."""
-    with pytest.raises(ConfigError, match='YAML'):
+@pytest.mark.parametrize('text, words', [
+    ('controller: [1, 2\n', 'YAML'), ('a: b: c\n', 'YAML'), ('{\n', 'YAML'),
+    ('\tcontroller:\n', 'YAML'),
+    ('- controller\n- plant\n', 'map'), ('42\n', 'map'), ('', 'map'), ('just text\n', 'map')],
+    ids=['open_list', 'nested_colon', 'open_brace', 'tab', 'list', 'number', 'empty', 'string'])
+def test_load_refuses_what_is_not_a_yaml_map(tmp_path, text, words):
+    """A file that is not YAML, or a YAML document that is not a map of node names, raises
+    ConfigError saying which."""
+    with pytest.raises(ConfigError, match=words):
         config.load(write(tmp_path, text), 'controller')
 
 
@@ -125,14 +129,6 @@ def test_load_refuses_non_utf8_file(tmp_path):
     path.write_bytes(b'\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR')
     with pytest.raises(ConfigError, match='image.yaml'):
         config.load(path, 'controller')
-
-
-@pytest.mark.parametrize('text', ['- controller\n- plant\n', '42\n', '', 'just text\n'],
-                         ids=['list', 'number', 'empty', 'string'])
-def test_load_refuses_non_map(tmp_path, text):
-    """A YAML document that is not a map of node names raises ConfigError saying so."""
-    with pytest.raises(ConfigError, match='map'):
-        config.load(write(tmp_path, text), 'controller')
 
 
 @pytest.mark.parametrize('text', [

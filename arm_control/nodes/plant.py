@@ -72,8 +72,8 @@ class PlantNode(Node):
         """Take a command as ros2_control's forward controller does: refuse wrong sizes and
         non-finite values (the last valid command stays), all-NaN is "no command yet"."""
         tau = np.asarray(msg.data, float)
-        if tau.size != len(self.p['joints']) or not (np.isfinite(tau).all() or
-                                                     np.isnan(tau).all()):
+        finite = np.isfinite(tau).all()
+        if tau.size != len(self.p['joints']) or not (finite or np.isnan(tau).all()):
             self.get_logger().error(f'command refused: {tau.size} values for '
                                     f'{len(self.p["joints"])} joints, or a NaN/inf among them: '
                                     f'{tau.tolist()}', throttle_duration_sec=1.0)
@@ -84,7 +84,7 @@ class PlantNode(Node):
                 self.get_logger().warning(f'late command for t = {answered * 1e-9:.3f} s dropped',
                                           throttle_duration_sec=1.0)
                 return
-        self.command = tau if np.isfinite(tau).all() else np.zeros_like(tau)   # all-NaN: none
+        self.command = tau if finite else np.zeros_like(tau)   # all-NaN: no command yet
         self.command_ns = self.steady.now().nanoseconds
         if self.lockstep and self.started:
             self.advance(self.command)
