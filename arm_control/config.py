@@ -90,6 +90,8 @@ PLANT = SHARED + (
     Param('initial_velocity', [0.0, 0.0], "q' at start and on ~/reset (rad/s)", length=J),
     Param('command_timeout', 0.1, 'realtime: a command older than this is replaced by zero '
           'torque (s)', low=1e-6),
+    Param('lockstep_listeners', 1, 'lockstep: joint_states subscribers (controller, recorder, '
+          'probe) to wait for before the first state, so none misses it', low=1, high=1000),
     Param('lockstep_timeout', 1.0, 'lockstep: wall time to wait for a command before stepping '
           'with zero torque (s)', low=1e-6),
 )

@@ -30,6 +30,8 @@ plant:
     initial_position: [0.0, 0.0]  # q at start and on ~/reset (rad)
     initial_velocity: [0.0, 0.0]  # q' at start and on ~/reset (rad/s)
     command_timeout: 0.1          # realtime: older command -> zero torque (s)
+    lockstep_listeners: 1         # lockstep: joint_states subscribers to wait for before the
+                                  # first state (2 with a recorder, so it gets t = 0 too)
     lockstep_timeout: 1.0         # lockstep: wall time to wait for a command, then zero torque (s)
 
 controller:

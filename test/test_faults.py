@@ -59,22 +59,25 @@ def test_controller_killed_then_replaced(ros, colcon_install, tmp_path):
     assert not any('Traceback' in log for log in logs), logs
 
 
-def test_controller_resumes_after_the_plant_restarts(ros, colcon_install):
+def test_controller_resumes_after_the_plant_restarts(ros, colcon_install, tmp_path):
     """A lockstep plant restarted (its stamps start again at 0): the controller carries on."""
     states = []
     ros.node('probe').create_subscription(JointState, 'joint_states', states.append,
                                           QoSProfile(depth=10000))
+    both = overlay(tmp_path, 'plant:\n  ros__parameters:\n    lockstep_listeners: 2\n')
     procs = [start(colcon_install, n, ros.domain_id) for n in ('reference', 'pdg_controller')]
-    procs.append(start(colcon_install, 'plant', ros.domain_id))
+    procs.append(start(colcon_install, 'plant', ros.domain_id, *both))   # probe and controller
+    logs = []
     try:
         ros.spin_until(lambda: states and states[-1].header.stamp.sec >= 2, timeout=60)
-        logs = stop(procs[2:])
+        logs += stop(procs[2:])
         first_run = len(states)
-        procs[2] = start(colcon_install, 'plant', ros.domain_id)
+        procs[2] = start(colcon_install, 'plant', ros.domain_id, *both)
         ros.spin_until(lambda: len(states) > first_run and states[-1].header.stamp.sec >= 2 and
                        any(m.header.stamp.sec == 0 for m in states[first_run:]), timeout=60)
     finally:
         logs += stop(procs)
+        print(*logs, sep='\n')                            # shown by pytest on a failure
     t = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in states]
     back = [k for k in range(1, len(t)) if t[k] < t[k - 1]]
     assert len(back) == 1 and t[back[0]] == 0.0          # time went back to 0, once

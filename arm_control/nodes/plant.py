@@ -109,7 +109,8 @@ class PlantNode(Node):
         if self.diverged:
             return
         if not self.started:
-            if self.state_pub.get_subscription_count() and self.command_sub.get_publisher_count():
+            if (self.state_pub.get_subscription_count() >= self.p['lockstep_listeners'] and
+                    self.command_sub.get_publisher_count()):
                 self.started = True
                 self.publish_state()
             return
