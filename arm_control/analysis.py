@@ -42,11 +42,10 @@ def metrics(run, start=0.0):
     if not w.any():
         raise ValueError(f'no samples at or after t = {start} s (the run ends at {run.t[-1]} s)')
     t, q, q_d, e, tau = run.t[w], run.q[w], run.q_d[w], run.e[w], run.tau[w]
-    tail = e[int(0.9 * len(e)):]
     out = {
         'max_abs_error': np.max(np.abs(e), axis=0).tolist(),
         'rms_error': np.sqrt(np.mean(e**2, axis=0)).tolist(),
-        'steady_state_error': np.mean(np.abs(tail), axis=0).tolist(),
+        'steady_state_error': residual(e)[0].tolist(),
         'settling_time': [], 'overshoot': [],
         'saturation_fraction': np.mean(np.abs(tau) >= run.tau_max * (1 - 1e-9), axis=0).tolist(),
         'max_abs_torque': np.max(np.abs(tau), axis=0).tolist(),
@@ -61,6 +60,16 @@ def metrics(run, start=0.0):
         out['settling_time'].append(None if np.isnan(settle) else settle)
         out['overshoot'].append(float(max(0.0, np.max((q[:, j] - q_d[-1, j]) / size)) * 100))
     return out
+
+
+def residual(e):
+    """
+    (steady-state |e|, oscillation) per joint over the last 10 % of the errors e (time on the
+    first axis): the mean |e| and half the peak-to-peak of e, so that a residual error and a
+    limit cycle read apart.
+    """
+    tail = e[int(0.9 * len(e)):]
+    return np.mean(np.abs(tail), axis=0), 0.5 * np.ptp(tail, axis=0)
 
 
 def table(results):

@@ -1,5 +1,5 @@
 """
-The `arm-control` command: simulate, compare, demo, analyze, urdf.
+The `arm-control` command: simulate, compare, demo, analyze, tune, effects, urdf.
 
 Bad input (config, options) ends with one line naming the problem and exit code 2.
 """
@@ -33,7 +33,8 @@ def _load_all(path):
 
 
 def _mismatch(plant_p, args):
-    """Plant-only values the controller's model does not know (--payload, --coulomb)."""
+    """Plant-only values the controller's model does not know (--payload, --coulomb, --effect)."""
+    plant_p.update(scenarios.EFFECTS[args.effect or 'ideal'])
     if args.payload is not None:
         plant_p['arm.payload'] = args.payload
     if args.coulomb is not None:
@@ -45,6 +46,8 @@ def _mismatch_options(p):
     p.add_argument('--payload', type=float, metavar='KG',
                    help="point mass at link 2's tip, on the plant only (a model error)")
     p.add_argument('--coulomb', **_pair('FC'), help='Coulomb friction (N m) of the plant only')
+    p.add_argument('--effect', choices=list(scenarios.EFFECTS),
+                   help='a non-ideal plant of `arm-control effects` (plant only)')
 
 
 def _print_metrics(results, as_json):
@@ -169,7 +172,7 @@ def cmd_tune(args):
     from . import tune
     plant_p, ctrl_p, ref_p = _load_all(args.config)
     if args.what == 'ki':
-        if args.payload is None and args.coulomb is None:
+        if args.payload is None and args.coulomb is None and args.effect in (None, 'ideal'):
             args.payload = 0.05     # an integrator needs a model error to act on
         _mismatch(plant_p, args)
     values = np.arange(args.start, args.stop + args.step / 2, args.step)
@@ -195,6 +198,39 @@ def cmd_tune(args):
             f'# arm-control tune {args.what}: {key} = {sweep.value:.6g}; give it after arm.yaml:\n'
             f'#   --ros-args --params-file config/arm.yaml --params-file {args.write}\n' +
             yaml.safe_dump({'controller': {'ros__parameters': tree}}, default_flow_style=None))
+
+
+def cmd_effects(args):
+    """Each plant effect under PD+G, PID and CTC: residual error and limit cycle (issue 7)."""
+    plant_p, ctrl_p, ref_p = _load_all(args.config)
+    ref_p = {**ref_p, 'step.target': scenarios.UPRIGHT}
+    out = Path(args.out) / time.strftime('effects_%Y%m%d_%H%M%S') if args.ros else None
+    rows, runs = [], {}
+    for s, overrides in scenarios.effect_runs(args.duration):
+        params = scenarios.parameters(s, {**plant_p, **overrides}, ctrl_p, ref_p)
+        print(f'simulating {s.name} ...', file=sys.stderr)
+        run = runs[s.name] = scenarios.run_offline(*params, duration=s.duration)
+        row = [s.name.split('_')[0], s.controller, *analysis.residual(run.e)]
+        if args.ros:
+            from .nodes import demo
+            recorded = bag.read_run(demo.run_scenario(s, *params, out), run.tau_max)
+            row += analysis.residual(recorded.e)
+        rows.append(row)
+    heads = ['effect', 'law', 'steady-state \\|e\\| q1, q2 (rad)', 'oscillation q1, q2 (rad)']
+    if args.ros:
+        heads += ['over ROS: steady-state', 'over ROS: oscillation']
+    print(f'step from rest to q_d = ({scenarios.UPRIGHT[0]:.4f}, 0) rad, {args.duration:g} s; '
+          f'figures over the last 10 %\n')
+    print('| ' + ' | '.join(heads) + ' |\n|' + ' --- |' * len(heads))
+    for effect, law, *pairs in rows:
+        print(f'| {effect} | {law} | ' + ' | '.join(
+            ', '.join(f'{x:.2g}' for x in pair) for pair in pairs) + ' |')
+    if args.plot_dir:
+        Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
+        for effect in scenarios.EFFECTS:
+            analysis.plot({law: runs[f'{effect}_{law}'] for law in scenarios.EFFECT_LAWS},
+                          Path(args.plot_dir) / f'effect_{effect}.png',
+                          title=f'{effect}: PD+G, PID and CTC, step to the upright')
 
 
 def cmd_urdf(args):
@@ -263,6 +299,15 @@ def parser():
     t.add_argument('--plot', metavar='FILE.png', help='the sweep as a plot')
     t.add_argument('--write', metavar='FILE.yaml', help='the result as a params file')
     t.set_defaults(func=cmd_tune)
+
+    e = sub.add_parser('effects', help='dead-zone, backlash, stiction under PD+G, PID, CTC')
+    e.add_argument('--config', **conf)
+    e.add_argument('--duration', type=float, default=20.0, help='seconds per run (20)')
+    e.add_argument('--ros', action='store_true',
+                   help='run each over ROS in lockstep too, recorded under --out')
+    e.add_argument('--out', default='runs', metavar='DIR', help='where the bags go (runs)')
+    e.add_argument('--plot-dir', metavar='DIR', help='one figure per effect')
+    e.set_defaults(func=cmd_effects)
 
     u = sub.add_parser('urdf', help='print the arm as URDF')
     u.add_argument('--config', **conf)

@@ -14,8 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 import yaml
 
-from . import control_laws, design, reference
-from .model import ArmModel
+from . import control_laws, design, effects, reference, simulate
+from .model import COULOMB, ArmModel
+from .motor import Motor
 
 TYPES = ('pd', 'pid', 'pdg', 'ctc')
 
@@ -75,10 +76,24 @@ SHARED = (
     Param('arm.b', [0.24, 0.16], 'viscous friction b1, b2 (N m s/rad), source 7.1', low=0.0,
           length=J),
     Param('arm.fc', [0.0, 0.0], 'Coulomb friction torques (N m)', low=0.0, length=J),
+    Param('arm.coulomb', 'sign', "Coulomb friction near q' = 0: sign, smooth (tanh over "
+          'coulomb_band) or stiction (sticks below coulomb_band up to arm.fs)', one_of=COULOMB),
+    Param('arm.coulomb_band', 0.01, 'velocity band of smooth and stiction (rad/s)', low=1e-9),
+    Param('arm.fs', [0.0, 0.0], 'breakaway torques of stiction (N m); below arm.fc counts as '
+          'arm.fc', low=0.0, length=J),
     Param('arm.g', 9.81, 'gravitational acceleration (m/s^2)', low=0.0),
     Param('arm.tau_max', 1.18, 'actuator torque limit (N m), source 7.1', low=1e-9),
     Param('arm.payload', 0.0, 'point mass at the tip of link 2 (kg); set it in the plant\'s '
           'section only for a load the controller does not know', low=0.0),
+    Param('command_interface', 'effort', 'what the commands are: effort (joint torques, N m) '
+          'or voltage (the DC motors of eqs. 33-34, motor.*; V)', one_of=('effort', 'voltage')),
+    Param('motor.Jm', 1e-4, 'rotor inertia J_m (kg m^2), eq. 33', low=0.0),
+    Param('motor.Bm', 1e-4, 'rotor viscous friction B_m (N m s/rad), eq. 33', low=0.0),
+    Param('motor.Km', 0.05, 'torque and back-EMF constant K_m (N m/A = V s/rad), eq. 33',
+          low=1e-12),
+    Param('motor.Ra', 2.0, 'armature resistance R_a (ohm), eq. 33', low=1e-12),
+    Param('motor.r', 0.2, 'gear ratio r, link angle / motor angle, eq. 33', low=1e-12),
+    Param('motor.v_max', 12.0, 'voltage limit (V)', low=1e-9),
 )
 PLANT = SHARED + (
     Param('mode', 'lockstep', 'lockstep: one step per command, publishes /clock; '
@@ -90,6 +105,21 @@ PLANT = SHARED + (
     Param('initial_velocity', [0.0, 0.0], "q' at start and on ~/reset (rad/s)", length=J),
     Param('command_timeout', 0.1, 'realtime: a command older than this is replaced by zero '
           'torque (s)', low=1e-6),
+    Param('deadzone', [0.0, 0.0], "actuator dead-zone width per joint, in the commands' unit",
+          low=0.0, length=J),
+    Param('backlash.gap', [0.0, 0.0], 'total play between actuator and link per joint (rad); '
+          '0: a rigid gear', low=0.0, length=J),
+    Param('backlash.stiffness', 100.0, 'stiffness of the gear contact (N m/rad)', low=1e-9),
+    Param('backlash.damping', 0.3, 'damping of the gear contact (N m s/rad)', low=0.0),
+    Param('backlash.inertia', 1e-3, 'inertia on the actuator side of the gap, at the joint '
+          '(kg m^2); a motor adds J_m / r^2', low=1e-12),
+    Param('sensor.resolution', 0.0, 'encoder resolution: published q rounded to it (rad); 0: '
+          'exact', low=0.0),
+    Param('sensor.position_noise', 0.0, 'standard deviation of the noise on published q (rad)',
+          low=0.0),
+    Param('sensor.velocity_noise', 0.0, "standard deviation of the noise on published q' "
+          '(rad/s)', low=0.0),
+    Param('sensor.seed', 0, 'seed of the sensor noise (same seed, same noise)', low=0),
     Param('lockstep_listeners', 1, 'lockstep: joint_states subscribers (controller, recorder, '
           'probe) to wait for before the first state, so none misses it', low=1, high=1000),
     Param('lockstep_timeout', 1.0, 'lockstep: wall time to wait for a command before stepping '
@@ -98,7 +128,8 @@ PLANT = SHARED + (
 CONTROLLER = SHARED + (
     Param('type', 'pd', 'control law: pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs. 42, 47)',
           one_of=TYPES),
-    Param('torque_limit', 1.18, 'commands are clipped to +-torque_limit (N m)', low=1e-9),
+    Param('torque_limit', 1.18, 'effort commands are clipped to +-torque_limit (N m); voltage '
+          'commands to +-motor.v_max', low=1e-9),
     Param('state_timeout', 0.5, 'no joint_states for this long (wall time): publish zero torque '
           'once, reset the integrators and wait (s)', low=1e-3),
     Param('pd.zeta', [1.0, 1.0], 'damping ratio per joint, eq. 38', low=1e-9, length=J),
@@ -232,7 +263,63 @@ def build_model(p):
     `/**` does (a controller's model that differs from the plant)."""
     return ArmModel(L=tuple(p['arm.L']), m=tuple(p['arm.m']), lc=tuple(p['arm.lc']),
                     I=tuple(p['arm.I']), b=tuple(p['arm.b']), fc=tuple(p['arm.fc']),
-                    g=p['arm.g'], tau_max=p['arm.tau_max']).with_payload(p['arm.payload'])
+                    fs=tuple(p['arm.fs']), coulomb=p['arm.coulomb'],
+                    coulomb_band=p['arm.coulomb_band'], g=p['arm.g'],
+                    tau_max=p['arm.tau_max']).with_payload(p['arm.payload'])
+
+
+def build_motor(p):
+    """The joints' DC motor (`motor.*`) with voltage commands, None with effort commands."""
+    if p['command_interface'] != 'voltage':
+        return None
+    return Motor(*(p[f'motor.{k}'] for k in ('Jm', 'Bm', 'Km', 'Ra', 'r', 'v_max')))
+
+
+def build_plant(p, q0=None, dq0=None):
+    """The simulated arm of the plant's parameters, each effect on only where it is set."""
+    gap, noise = p['backlash.gap'], (p['sensor.resolution'], p['sensor.position_noise'],
+                                     p['sensor.velocity_noise'])
+    return simulate.Plant(
+        build_model(p), p['initial_position'] if q0 is None else q0,
+        p['initial_velocity'] if dq0 is None else dq0, p['substeps'], motor=build_motor(p),
+        deadzone=np.array(p['deadzone']) if any(p['deadzone']) else None,
+        backlash=effects.Backlash(tuple(gap), p['backlash.stiffness'], p['backlash.damping'],
+                                  p['backlash.inertia']) if any(gap) else None,
+        sensor=effects.Sensor(*noise, p['sensor.seed']) if any(noise) else None)
+
+
+def describe_plant(p):
+    """One line on what the plant's commands are and which effects are on, for its log."""
+    on = [f'{k} {p[k]}' for k in ('deadzone', 'backlash.gap', 'arm.fc', 'sensor.resolution',
+                                  'sensor.position_noise', 'sensor.velocity_noise') if any(
+        np.atleast_1d(p[k]))]
+    if any(p['arm.fc']) or (p['arm.coulomb'] == 'stiction' and any(p['arm.fs'])):
+        on.append(f'coulomb {p["arm.coulomb"]}')
+    limit = (f'|tau| <= {p["arm.tau_max"]} N m' if p['command_interface'] != 'voltage' else
+             f'|v| <= {p["motor.v_max"]} V to DC motors (eqs. 33-34)')
+    return f'{p["command_interface"]} commands, {limit}; ' + (
+        ', '.join(on) if on else 'no dead-zone, backlash, Coulomb friction or sensor effects')
+
+
+def command_limit(p):
+    """The controller's bound on its commands: torque_limit (N m), or motor.v_max (V)."""
+    return p['torque_limit'] if p['command_interface'] != 'voltage' else p['motor.v_max']
+
+
+def joint_design(p):
+    """(Jp, B, K) of eq. 34 for eq. 38: pd.Jp, pd.B, pd.K with effort commands; with voltage
+    commands the motor's (`Motor.joint_model` of pd.Jp and pd.B; pd.K is not used)."""
+    motor = build_motor(p)
+    if motor is None:
+        return np.asarray(p['pd.Jp'], float), p['pd.B'], p['pd.K']
+    return motor.joint_model(p['pd.Jp'], p['pd.B'])
+
+
+def controller_model(p, model):
+    """(the arm as CTC and PD+G see it, joint torque per unit of command): the arm itself and
+    1 with effort commands, with the motor's rotor and damping and its gain with voltage."""
+    motor = build_motor(p)
+    return (model, 1.0) if motor is None else (motor.arm(model), motor.gain)
 
 
 def build_law(p, model):
@@ -241,20 +328,21 @@ def build_law(p, model):
 
     Raises design.UnstableDesign (a ValueError) naming the offending poles.
     """
-    kind, limit, aw = p['type'], p['torque_limit'], p['antiwindup']
+    kind, limit, aw = p['type'], command_limit(p), p['antiwindup']
+    model, gain = controller_model(p, model)
     if kind == 'ctc':
         K = design.ctc_state_feedback(p['ctc.poles'])
         design.check_stable(design.ctc_poles(K, p['ctc.ki']),
                             'CTC with its integrator (ctc.poles, ctc.ki)')
-        return control_laws.CTC(model, K, p['ctc.ki'], limit, aw)
-    B, K = p['pd.B'], p['pd.K']
-    Kp, Kd = design.pd_gains(p['pd.zeta'], p['pd.wn'], p['pd.Jp'], B, K)
+        return control_laws.CTC(model, K, p['ctc.ki'], limit, aw, gain)
+    Jp, B, K = joint_design(p)
+    Kp, Kd = design.pd_gains(p['pd.zeta'], p['pd.wn'], Jp, B, K)
     Ki = p['pid.ki'] if kind == 'pid' else None
-    for i, poles in enumerate(design.independent_joint_poles(Kp, Kd, p['pd.Jp'], B, K, Ki)):
+    for i, poles in enumerate(design.independent_joint_poles(Kp, Kd, Jp, B, K, Ki)):
         design.check_stable(poles, f'{kind.upper()} on joint {i + 1} (pd.*, pid.ki)')
     if kind == 'pid':
         return control_laws.PID(Kp, Kd, Ki, limit, aw)
-    return control_laws.PDG(Kp, Kd, model) if kind == 'pdg' else control_laws.PD(Kp, Kd)
+    return control_laws.PDG(Kp, Kd, model, gain) if kind == 'pdg' else control_laws.PD(Kp, Kd)
 
 
 def trajectory_points(p):

@@ -44,16 +44,21 @@ class PD:
 
 
 class PDG(PD):
-    """PD plus gravity compensation, eq. 40: tau = Kd e' + Kp e + G(q)."""
+    """
+    PD plus gravity compensation, eq. 40: tau = Kd e' + Kp e + G(q).
 
-    def __init__(self, Kp, Kd, model):
+    `gain` is the joint torque per unit of command: with voltage commands (`motor`) the
+    gravity term is G(q) / gain, the voltage that holds G at rest (the G' of eq. 40).
+    """
+
+    def __init__(self, Kp, Kd, model, gain=1.0):
         super().__init__(Kp, Kd)
-        self.model = model
+        self.model, self.gain = model, gain
         self.batch_shape = _batch_shape(gains=self.batch_shape,
                                         model=getattr(model, 'batch_shape', ()))
 
     def update(self, t, q, dq, reference):
-        return super().update(t, q, dq, reference) + self.model.G(q)
+        return super().update(t, q, dq, reference) + self.model.G(q) / self.gain
 
 
 class Integral:
@@ -128,11 +133,13 @@ class CTC:
     state feedback and the source's Ki = 0.6 is stable (`design.ctc_poles` checks it).
 
     `model` is the controller's model of the arm, which may differ from the plant's. K has
-    shape (n, 2n), or (B, n, 2n) for a batch.
+    shape (n, 2n), or (B, n, 2n) for a batch. With voltage commands `model` is the arm with its
+    motors (`Motor.arm`) and `gain` their joint torque per volt: the command is tau / gain.
     """
 
-    def __init__(self, model, K, Ki, tau_max, antiwindup='conditional_integration'):
+    def __init__(self, model, K, Ki, tau_max, antiwindup='conditional_integration', gain=1.0):
         self.model, self.K, self.Ki = model, np.asarray(K, float), np.asarray(Ki, float)
+        self.gain = gain
         self.batch_shape = _batch_shape(model=getattr(model, 'batch_shape', ()),
                                         K=self.K.shape[:-2], Ki=self.Ki.shape[:-1],
                                         tau_max=np.shape(tau_max))
@@ -147,5 +154,6 @@ class CTC:
         Kx = (self.K @ x[..., np.newaxis])[..., 0]    # K x for each scenario of a batch
 
         def torque(eps):
-            return self.model.inverse_dynamics(q, dq, reference.ddq + Kx + self.Ki * eps)
+            return self.model.inverse_dynamics(q, dq, reference.ddq + Kx + self.Ki * eps) / \
+                self.gain
         return self.integral.update(t, e, torque)

@@ -5,7 +5,8 @@ Dynamics of the planar two-link arm of the source document (DESIGN.md section 1)
 
 Assumptions, as in the source's section 7.1: two revolute joints in a vertical plane, rigid links,
 the arm driven directly in torque (motor dynamics neglected, gear ratio r = 1), viscous friction
-plus optional Coulomb friction, gravity g along -y. q1 is link 1's angle from the horizontal, q2
+plus optional Coulomb friction, gravity g along -y. A motor behind a gear adds its rotor inertia
+J_m / r^2 to D's diagonal (`Jr`, eq. 33; see `motor`). q1 is link 1's angle from the horizontal, q2
 link 2's angle relative to link 1 (the URDF convention), so q = (0, 0) is the arm stretched out
 horizontally.
 
@@ -50,8 +51,10 @@ def join_joints(x1, x2):
     return np.stack([x1, x2], -1) if getattr(x1, 'ndim', 0) else np.array([x1, x2])
 
 
-JOINT_PARAMETERS = ('L', 'm', 'I', 'b', 'lc', 'fc')   # one value per joint: shape (2,) or (B, 2)
-SCALAR_PARAMETERS = ('g', 'tau_max')                 # shared by the joints: scalar or (B,)
+JOINT_PARAMETERS = ('L', 'm', 'I', 'b', 'lc', 'fc', 'fs', 'Jr')   # per joint: (2,) or (B, 2)
+SCALAR_PARAMETERS = ('g', 'tau_max', 'coulomb_band')     # shared by the joints: scalar or (B,)
+COULOMB = ('sign', 'smooth', 'stiction')
+STICK_TIME = 0.01   # s: a stuck joint's residual velocity (below coulomb_band) decays this fast
 
 
 @dataclass(frozen=True)
@@ -67,8 +70,14 @@ class ArmModel:
     b : viscous friction coefficients b1, b2 (N m s/rad)
     lc : distance of each centre of mass from its joint (m); default L / 2
     fc : Coulomb friction torques (N m); default 0
+    fs : breakaway (static) friction torques of 'stiction' (N m); below fc counts as fc
+    Jr : rotor inertia reflected to each joint, J_m / r^2 (kg m^2), added to D's diagonal
     g : gravitational acceleration (m/s^2)
     tau_max : actuator torque limit, |tau_i| <= tau_max (N m)
+    coulomb : how Coulomb friction behaves near q' = 0: 'sign' (fc sign(q')), 'smooth'
+        (fc tanh(q' / coulomb_band)) or 'stiction' (Karnopp: a joint slower than coulomb_band
+        sticks while the torque needed to hold it is within fs, and slides against fc beyond)
+    coulomb_band : the velocity band of 'smooth' and 'stiction' (rad/s)
 
     Notes
     -----
@@ -87,8 +96,12 @@ class ArmModel:
     b: tuple = (0.24, 0.16)
     lc: tuple = None
     fc: tuple = (0.0, 0.0)
+    fs: tuple = (0.0, 0.0)
+    Jr: tuple = (0.0, 0.0)
     g: float = 9.81
     tau_max: float = 1.18
+    coulomb_band: float = 0.01
+    coulomb: str = 'sign'
     _p: dict = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -110,13 +123,16 @@ class ArmModel:
         for name in ('L', 'm', 'I', 'lc'):
             if np.any(~(given[name] > 0)):
                 raise ValueError(f'arm.{name} must be positive, got {given[name].tolist()}')
-        for name in ('b', 'fc'):
+        for name in ('b', 'fc', 'fs', 'Jr'):
             if np.any(~(given[name] >= 0)):
                 raise ValueError(f'arm.{name} must be non-negative, got '
                                  f'{given[name].tolist()}')
         if np.any(~(given['g'] >= 0)) or np.any(~(given['tau_max'] > 0)):
             raise ValueError(f'need g >= 0 and tau_max > 0, got g={self.g}, '
                              f'tau_max={self.tau_max}')
+        if self.coulomb not in COULOMB or np.any(~(given['coulomb_band'] > 0)):
+            raise ValueError(f'coulomb must be one of {COULOMB} with coulomb_band > 0, got '
+                             f'{self.coulomb!r}, {self.coulomb_band}')
         for name, x in given.items():
             if batch:   # read-only arrays of the full batch shape
                 x = np.broadcast_to(x, batch + x.shape[len(shapes[name]):]).copy()
@@ -124,8 +140,9 @@ class ArmModel:
             else:
                 x = tuple(x.tolist()) if x.ndim else float(x)
             object.__setattr__(self, name, x)
-        (L1, _), (m1, m2), (lc1, lc2), (I1, I2), (b1, b2), (fc1, fc2) = (
-            np.moveaxis(given[name], -1, 0) for name in ('L', 'm', 'lc', 'I', 'b', 'fc'))
+        (L1, _), (m1, m2), (lc1, lc2), (I1, I2), (b1, b2), (fc1, fc2), (fs1, fs2), (j1, j2) = (
+            np.moveaxis(given[name], -1, 0) for name in ('L', 'm', 'lc', 'I', 'b', 'fc', 'fs',
+                                                         'Jr'))
         g = given['g']
         p = {   # the constant groups of D, C and G, computed once
             'a11': m1 * lc1**2 + m2 * (L1**2 + lc2**2) + I1 + I2,
@@ -134,20 +151,25 @@ class ArmModel:
             'g1': (m1 * lc1 + m2 * L1) * g,
             'g2': m2 * lc2 * g,
             'b1': b1, 'b2': b2, 'fc1': fc1, 'fc2': fc2,
+            'fs1': np.maximum(fs1, fc1), 'fs2': np.maximum(fs2, fc2),
+            'band': given['coulomb_band'],
         }
+        p['d11'], p['d22'] = p['a11'] + j1, p['a12'] + j2    # + 0.0 leaves them as they were
         # a single arm computes with Python floats (faster than numpy scalars), a batch with
         # arrays of shape (B,); 'tau_limit' broadcasts against torques of shape (2,) or (B, 2)
         p = ({k: float(v) for k, v in p.items()} if not batch else
              {k: np.broadcast_to(v, batch).copy() for k, v in p.items()})
         p['tau_limit'] = self.tau_max if not batch else self.tau_max[:, np.newaxis]
-        p['coulomb'] = bool(np.any(given['fc']))
+        sticks = self.coulomb == 'stiction' and np.any(given['fs'])
+        p['coulomb'] = self.coulomb if np.any(given['fc']) or sticks else False   # off: no work
         object.__setattr__(self, '_p', p)
 
     def __eq__(self, other):
         if other.__class__ is not self.__class__:
             return NotImplemented
-        return all(np.array_equal(getattr(self, name), getattr(other, name))
-                   for name in JOINT_PARAMETERS + SCALAR_PARAMETERS)
+        return self.coulomb == other.coulomb and all(
+            np.array_equal(getattr(self, name), getattr(other, name))
+            for name in JOINT_PARAMETERS + SCALAR_PARAMETERS)
 
     @property
     def batch_shape(self):
@@ -169,15 +191,18 @@ class ArmModel:
         models = list(models)
         if not models or any(model.batch_shape for model in models):
             raise ValueError('ArmModel.stack takes a non-empty sequence of single ArmModels')
-        return cls(**{name: np.array([getattr(model, name) for model in models])
+        if len({model.coulomb for model in models}) > 1:
+            raise ValueError('ArmModel.stack needs models of one coulomb kind')
+        return cls(coulomb=models[0].coulomb,
+                   **{name: np.array([getattr(model, name) for model in models])
                       for name in JOINT_PARAMETERS + SCALAR_PARAMETERS})
 
     def unstack(self):
         """The single models of a batch, in order (a single model gives [self])."""
         if not self.batch_shape:
             return [self]
-        return [ArmModel(**{name: getattr(self, name)[i]
-                            for name in JOINT_PARAMETERS + SCALAR_PARAMETERS})
+        names = JOINT_PARAMETERS + SCALAR_PARAMETERS
+        return [ArmModel(coulomb=self.coulomb, **{name: getattr(self, name)[i] for name in names})
                 for i in range(self.batch_shape[0])]
 
     def with_payload(self, mass):
@@ -204,9 +229,9 @@ class ArmModel:
     def D(self, q):
         """Inertia matrix D(q), shape (..., 2, 2)."""
         p, c2 = self._p, np.cos(q[..., 1])
-        d11 = p['a11'] + 2 * p['a2'] * c2
+        d11 = p['d11'] + 2 * p['a2'] * c2
         d12 = p['a12'] + p['a2'] * c2
-        d22 = p['a12'] + 0 * c2
+        d22 = p['d22'] + 0 * c2
         return np.stack([np.stack([d11, d12], -1), np.stack([d12, d22], -1)], -2)
 
     def C(self, q, dq):
@@ -230,16 +255,24 @@ class ArmModel:
         return join_joints(p['g1'] * cos(q1) + g12, g12)
 
     def F(self, dq):
-        """Friction torques: viscous b q' plus Coulomb fc sign(q')."""
-        return np.asarray(self.b) * dq + np.asarray(self.fc) * np.sign(dq)
+        """Friction torques: viscous b q' plus Coulomb fc sign(q') (fc tanh(q' / coulomb_band)
+        if 'smooth'; 'stiction' holds a slow joint in `forward_dynamics`, this is its sliding
+        friction)."""
+        shape = np.tanh(dq / self._band()) if self.coulomb == 'smooth' else np.sign(dq)
+        return np.asarray(self.b) * dq + np.asarray(self.fc) * shape
+
+    def _band(self):
+        """coulomb_band shaped to divide velocities of shape (2,) or (B, 2)."""
+        return np.asarray(self.coulomb_band)[..., np.newaxis]
 
     def V(self, q, dq):
         """V(q, q') = C(q, q') q' + F(q') + G(q), the source's eq. 41."""
         return self.Cdq(q, dq) + self.F(dq) + self.G(q)
 
-    def _terms(self, q1, q2, dq1, dq2):
+    def _terms(self, q1, q2, dq1, dq2, coulomb=True):
         """
-        d11, d12, d22 of D(q) and the components of V(q, q') = C q' + F + G, written out.
+        d11, d12, d22 of D(q) and the components of V(q, q') = C q' + F + G, written out
+        (Coulomb friction left out of V with coulomb=False).
 
         The joint components are Python floats for a single state (see `split_joints`), arrays
         of shape (...,) or (..., B) for a batch of states or of arms.
@@ -251,10 +284,12 @@ class ArmModel:
         g12 = p['g2'] * cos(q1 + q2)
         v1 = h * (2 * dq1 * dq2 + dq2 * dq2) + p['b1'] * dq1
         v2 = -h * dq1 * dq1 + p['b2'] * dq2
-        if p['coulomb']:    # Coulomb friction is optional: no work for it when it is zero
+        if coulomb and p['coulomb']:    # optional: no work for it when fc is zero
+            if p['coulomb'] == 'smooth':
+                sign = lambda v: np.tanh(v / p['band'])    # noqa: E731
             v1, v2 = v1 + p['fc1'] * sign(dq1), v2 + p['fc2'] * sign(dq2)
         v1, v2 = v1 + p['g1'] * cos(q1) + g12, v2 + g12
-        return p['a11'] + 2 * p['a2'] * c2, p['a12'] + p['a2'] * c2, p['a12'], v1, v2
+        return p['d11'] + 2 * p['a2'] * c2, p['a12'] + p['a2'] * c2, p['d22'], v1, v2
 
     def forward_dynamics(self, q, dq, tau):
         """
@@ -274,10 +309,49 @@ class ArmModel:
         The integrator steps the components, so a single state stays in Python floats and a
         batch in arrays of shape (B,), with no packing into (..., 2) arrays between stages.
         """
-        d11, d12, d22, v1, v2 = self._terms(q1, q2, dq1, dq2)
+        stiction = self._p['coulomb'] == 'stiction'
+        d11, d12, d22, v1, v2 = self._terms(q1, q2, dq1, dq2, coulomb=not stiction)
         r1, r2 = tau1 - v1, tau2 - v2
+        if stiction:
+            return self._stick_slip(d11, d12, d22, r1, r2, dq1, dq2)
         det = d11 * d22 - d12 * d12
         return (d22 * r1 - d12 * r2) / det, (d11 * r2 - d12 * r1) / det
+
+    def _stick_slip(self, d11, d12, d22, r1, r2, dq1, dq2):
+        """
+        Karnopp's friction model on D q'' = r - f, r = tau - (C q' + b q' + G).
+
+        A joint faster than coulomb_band slides: f = fc sign(q'). A slower one is held: its
+        acceleration is -q' / STICK_TIME (so it does not creep) and f is whatever torque that
+        takes, while |f| <= fs; a joint that needs more breaks away and slides against
+        fc sign(f). Two passes settle both joints (a joint breaking away changes the torque
+        that holds the other).
+        """
+        p = self._p
+        dq1, dq2 = np.asarray(dq1, float), np.asarray(dq2, float)
+        held1, held2 = np.abs(dq1) < p['band'], np.abs(dq2) < p['band']
+        f1, f2 = p['fc1'] * np.sign(dq1), p['fc2'] * np.sign(dq2)
+        h1, h2 = -dq1 / STICK_TIME, -dq2 / STICK_TIME      # a held joint's acceleration
+        det = d11 * d22 - d12 * d12
+
+        def solve():
+            """The accelerations, held joints' and sliding ones', and the holding torques."""
+            a1 = np.where(held1, h1, np.where(held2, (r1 - f1 - d12 * h2) / d11,
+                                              (d22 * (r1 - f1) - d12 * (r2 - f2)) / det))
+            a2 = np.where(held2, h2, np.where(held1, (r2 - f2 - d12 * h1) / d22,
+                                              (d11 * (r2 - f2) - d12 * (r1 - f1)) / det))
+            return a1, a2, r1 - d11 * a1 - d12 * a2, r2 - d12 * a1 - d22 * a2
+
+        a1, a2, hold1, hold2 = solve()
+        for _ in range(2):
+            slip1, slip2 = held1 & (np.abs(hold1) > p['fs1']), held2 & (np.abs(hold2) > p['fs2'])
+            if not (slip1.any() or slip2.any()):
+                break
+            f1 = np.where(slip1, p['fc1'] * np.sign(hold1), f1)
+            f2 = np.where(slip2, p['fc2'] * np.sign(hold2), f2)
+            held1, held2 = held1 & ~slip1, held2 & ~slip2
+            a1, a2, hold1, hold2 = solve()
+        return (a1, a2) if a1.ndim else (float(a1), float(a2))
 
     def inverse_dynamics(self, q, dq, ddq):
         """tau = D(q) q'' + V(q, q'), eq. 41."""

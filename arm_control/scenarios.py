@@ -1,7 +1,9 @@
 """
-The runs of the source's section 7, named once for the offline comparison and the ROS demo.
+The runs of the source's section 7, named once for the offline comparison and the ROS demo, and
+the runs that show the plant's non-ideal effects (issue 7).
 """
 
+import math
 from dataclasses import dataclass
 
 from . import config, reference, simulate
@@ -30,6 +32,23 @@ SECTION_7 = (
 )
 
 
+UPRIGHT = [math.pi / 2, 0.0]   # both links up: gravity holds no gear closed, backlash shows
+EFFECTS = {   # name: the plant's parameters with that effect on (the controller does not know)
+    'ideal': {},
+    'deadzone': {'deadzone': [0.1, 0.1]},
+    'backlash': {'backlash.gap': [0.05, 0.05]},
+    'stiction': {'arm.coulomb': 'stiction', 'arm.fc': [0.05, 0.05], 'arm.fs': [0.1, 0.1]},
+}
+EFFECT_LAWS = ('pdg', 'pid', 'ctc')
+
+
+def effect_runs(duration=20.0):
+    """(scenario, plant overrides) for each effect and law: a step from rest to UPRIGHT."""
+    return [(Scenario(f'{effect}_{law}', law, 'step', duration, 'issue 7',
+                      metrics_from=0.0), overrides)
+            for effect, overrides in EFFECTS.items() for law in EFFECT_LAWS]
+
+
 def offline_reference(p):
     """The exact reference of `kind` (step or sine) from the reference parameters `p`."""
     if p['kind'] == 'step':
@@ -42,12 +61,9 @@ def offline_reference(p):
 
 def run_offline(plant_p, controller_p, reference_p, rate=None, duration=None):
     """Simulate with the three nodes' parameters (as `config.load` returns them)."""
-    model = config.build_model(plant_p)
     law = config.build_law(controller_p, config.build_model(controller_p))
-    plant = simulate.Plant(model, plant_p['initial_position'], plant_p['initial_velocity'],
-                           plant_p['substeps'])
-    return simulate.simulate(plant, law, offline_reference(reference_p), duration,
-                             plant_p['rate_hz'] if rate is None else rate)
+    return simulate.simulate(config.build_plant(plant_p), law, offline_reference(reference_p),
+                             duration, plant_p['rate_hz'] if rate is None else rate)
 
 
 def parameters(scenario, plant_p, controller_p, reference_p):

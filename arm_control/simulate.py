@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import batch
+from . import batch, effects
 from .model import join_joints, split_joints
 
 
@@ -51,7 +51,7 @@ def _rk4(model, x, tau, dt):
 
 class Plant:
     """
-    The simulated arm: state (q, q'), torque saturated to +-tau_max and held over each step.
+    The simulated arm: state (q, q'), the command limited and held over each step.
 
     Parameters
     ----------
@@ -59,16 +59,28 @@ class Plant:
     q0, dq0 : initial joint positions (rad) and velocities (rad/s), shape (2,), or (B, 2) for
         a batch of B scenarios (a single q0 is shared by a batched model's arms)
     substeps : RK4 steps per control step (1 = one RK4 step per zero-order-hold interval)
+    motor : a `motor.Motor`: the commands are voltages, limited to +-v_max (eqs. 33-34);
+        None: torques, limited to +-tau_max
+    deadzone : the actuator's dead-zone width per joint, in the commands' unit (`effects`)
+    backlash : an `effects.Backlash` in the gear; the actuator side is then a body of its own
+    sensor : an `effects.Sensor` for what `measure` reports (the integration stays exact)
 
     Attributes
     ----------
     batch_shape : () for one arm, (B,) for a batch
+    tau : the joint torque of the last step: the command after its limit and the dead-zone,
+        or the motor's torque through the gear (joint_states' effort)
     """
 
-    def __init__(self, model, q0=(0.0, 0.0), dq0=(0.0, 0.0), substeps=1):
+    def __init__(self, model, q0=(0.0, 0.0), dq0=(0.0, 0.0), substeps=1, motor=None,
+                 deadzone=None, backlash=None, sensor=None):
         if int(substeps) < 1:
             raise ValueError(f'substeps must be at least 1, got {substeps}')
         self.model, self.substeps = model, int(substeps)
+        self.motor, self.deadzone, self.backlash, self.sensor = motor, deadzone, backlash, sensor
+        self.limit = model.torque_limit if motor is None else motor.v_max
+        if motor is not None and backlash is None:
+            self.model = motor.arm(model)               # rotor and gear move with the link
         q0, dq0 = np.array(q0, float), np.array(dq0, float)
         shapes = {'q0': q0.shape, 'dq0': dq0.shape, 'model': model.batch_shape + (2,)}
         what = 'the plant needs q0, dq0 and the model of shape (2,) or one (B, 2), got'
@@ -80,19 +92,58 @@ class Plant:
         self.reset()
 
     def reset(self):
-        """Put the arm back to its initial state."""
+        """Put the arm back to its initial state (the actuator centred in any backlash)."""
         self.q, self.dq = self.q0.copy(), self.dq0.copy()
+        self.motor_q, self.motor_dq = self.q0.copy(), self.dq0.copy()   # used with backlash
         self.tau = np.zeros_like(self.q)
+        if self.sensor is not None:
+            self.sensor.reset()
 
-    def step(self, tau_command, dt):
-        """Apply the saturated command for dt seconds; return the torque applied."""
-        limit = self.model.torque_limit    # np.clip, without its wrapper's overhead
-        self.tau = np.minimum(np.maximum(tau_command, -limit), limit)
-        h, tau = dt / self.substeps, split_joints(self.tau)
+    def measure(self):
+        """(q, q') as the encoders report them: the state itself without a sensor."""
+        return (self.q, self.dq) if self.sensor is None else self.sensor.measure(self.q, self.dq)
+
+    def step(self, command, dt):
+        """Apply the limited command for dt seconds; return the joint torque (`tau`)."""
+        limit = self.limit    # np.clip, without its wrapper's overhead
+        u = np.minimum(np.maximum(command, -limit), limit)
+        if self.deadzone is not None:
+            u = effects.dead_zone(u, self.deadzone)
+        if self.backlash is not None:
+            return self._step_backlash(u, dt)
+        h, tau = dt / self.substeps, split_joints(u if self.motor is None else self.motor.gain * u)
         x = [*split_joints(self.q), *split_joints(self.dq)]
+        self.tau = u if self.motor is None else self.motor.torque(u, self.dq)
         for _ in range(self.substeps):
             x = _rk4(self.model, x, tau, h)
         self.q, self.dq = join_joints(x[0], x[1]), join_joints(x[2], x[3])
+        return self.tau
+
+    def _step_backlash(self, u, dt):
+        """
+        The arm and the actuator side as two bodies joined by `backlash.torque`: x = (q, q',
+        actuator angle, its rate), RK4 on arrays. With a motor the actuator side carries the
+        rotor's inertia, friction and back-EMF (`motor.Motor`), the arm its links alone.
+        """
+        motor, bl = self.motor, self.backlash
+        inertia = bl.inertia + (0.0 if motor is None else motor.Jr)
+        drive = u if motor is None else motor.gain * u
+        damping = 0.0 if motor is None else motor.Br + motor.emf
+
+        def f(x):
+            q, dq, th, dth = x
+            through = bl.torque(th - q, dth - dq)
+            return np.stack([dq, self.model.forward_dynamics(q, dq, through), dth,
+                             (drive - damping * dth - through) / inertia])
+        self.tau = u if motor is None else motor.torque(u, self.motor_dq)
+        x, h = np.stack([self.q, self.dq, self.motor_q, self.motor_dq]), dt / self.substeps
+        for _ in range(self.substeps):
+            k1 = f(x)
+            k2 = f(x + 0.5 * h * k1)
+            k3 = f(x + 0.5 * h * k2)
+            k4 = f(x + h * k3)
+            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        self.q, self.dq, self.motor_q, self.motor_dq = x
         return self.tau
 
 
@@ -167,6 +218,6 @@ def simulate(plant, law, reference, duration, rate=1000.0):
     for k in range(n):
         ref = reference.sample(t[k])
         out['q'][k], out['dq'][k], out['q_d'][k], out['dq_d'][k] = plant.q, plant.dq, ref.q, ref.dq
-        out['tau_command'][k] = law.update(t[k], plant.q, plant.dq, ref)
+        out['tau_command'][k] = law.update(t[k], *plant.measure(), ref)
         out['tau'][k] = plant.step(out['tau_command'][k], dt)
     return Run(t=t, tau_max=plant.model.tau_max, **out)

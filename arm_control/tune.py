@@ -65,9 +65,8 @@ class Sweep:
 
 def _batch(plant_p, count):
     """The plant of `plant_p` with its initial state repeated for `count` scenarios."""
-    q0 = np.tile(plant_p['initial_position'], (count, 1))
-    dq0 = np.tile(plant_p['initial_velocity'], (count, 1))
-    return simulate.Plant(config.build_model(plant_p), q0, dq0, plant_p['substeps'])
+    return config.build_plant(plant_p, np.tile(plant_p['initial_position'], (count, 1)),
+                              np.tile(plant_p['initial_velocity'], (count, 1)))
 
 
 def sweep_wn(plant_p, ctrl_p, ref_p, values, settle=1.0, max_saturation=0.1, duration=5.0,
@@ -81,10 +80,10 @@ def sweep_wn(plant_p, ctrl_p, ref_p, values, settle=1.0, max_saturation=0.1, dur
     """
     values = np.asarray(values, float)
     wn = np.repeat(values[:, np.newaxis], 2, axis=1)
-    Kp, Kd = design.pd_gains(np.asarray(ctrl_p['pd.zeta']), wn, np.asarray(ctrl_p['pd.Jp']),
-                             ctrl_p['pd.B'], ctrl_p['pd.K'])
-    model = config.build_model(ctrl_p)
-    laws = {'pd': lambda: control_laws.PD(Kp, Kd), 'pdg': lambda: control_laws.PDG(Kp, Kd, model)}
+    Kp, Kd = design.pd_gains(np.asarray(ctrl_p['pd.zeta']), wn, *config.joint_design(ctrl_p))
+    model, gain = config.controller_model(ctrl_p, config.build_model(ctrl_p))
+    laws = {'pd': lambda: control_laws.PD(Kp, Kd),
+            'pdg': lambda: control_laws.PDG(Kp, Kd, model, gain)}
     if law not in laws:
         raise ValueError(f'tune wn sweeps pd or pdg, not {law!r}')
     run = simulate.simulate(_batch(plant_p, len(values)), laws[law](),
@@ -111,8 +110,9 @@ def sweep_ki(plant_p, ctrl_p, ref_p, values, duration=30.0, reference='step'):
     Ki = np.repeat(values[:, np.newaxis], 2, axis=1)
     for v in values:
         design.check_stable(design.ctc_poles(K, v), f'CTC with Ki = {v:g}')
-    law = control_laws.CTC(config.build_model(ctrl_p), np.broadcast_to(K, (len(values), 2, 4)),
-                           Ki, ctrl_p['torque_limit'], ctrl_p['antiwindup'])
+    model, gain = config.controller_model(ctrl_p, config.build_model(ctrl_p))
+    law = control_laws.CTC(model, np.broadcast_to(K, (len(values), 2, 4)), Ki,
+                           config.command_limit(ctrl_p), ctrl_p['antiwindup'], gain)
     run = simulate.simulate(_batch(plant_p, len(values)), law,
                             scenarios.offline_reference({**ref_p, 'kind': reference}), duration,
                             plant_p['rate_hz'])

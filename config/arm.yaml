@@ -15,11 +15,25 @@
       I: [0.0227, 0.0227]         # inertia about the centre of mass, normal to the plane (kg m^2)
       b: [0.24, 0.16]             # viscous friction b1, b2 (N m s/rad)
       fc: [0.0, 0.0]              # Coulomb friction torque (N m); the source has none
+      coulomb: sign               # near q' = 0: sign (fc sign q') | smooth (fc tanh(q'/band))
+                                  # | stiction (Karnopp: sticks below the band up to fs)
+      coulomb_band: 0.01          # velocity band of smooth and stiction (rad/s)
+      fs: [0.0, 0.0]              # breakaway torque of stiction (N m); below fc counts as fc
       g: 9.81                     # gravity (m/s^2), along -y of the arm's plane
       tau_max: 1.18               # actuator limit |tau_i| <= tau_max (N m)
       payload: 0.0                # point mass at the tip of link 2 (kg)
     # Any arm.* value set again under a node's own section below holds for that node only:
     # e.g. plant: arm.payload: 0.1 is a load the controllers' model does not know.
+    command_interface: effort     # effort: commands are joint torques (N m), the source's 7.1;
+                                  # voltage: DC motor voltages (V), eqs. 33-34 with motor.*
+    motor:                        # one motor type and gear on both joints (eq. 34)
+      Jm: 0.0001                  # rotor inertia J_m (kg m^2); Jm / r^2 = 2.5e-3 at the joint
+      Bm: 0.0001                  # rotor viscous friction B_m (N m s/rad)
+      Km: 0.05                    # torque = back-EMF constant K_m (N m/A = V s/rad)
+      Ra: 2.0                     # armature resistance R_a (ohm)
+      r: 0.2                      # gear ratio: link angle = r x motor angle
+      v_max: 12.0                 # voltage limit (V); 12 V at rest is 1.5 N m at the joint
+                                  # -> eq. 34: K = r Km / Ra = 0.005, B = Bm + Km^2 / Ra = 1.35e-3
 
 plant:
   ros__parameters:
@@ -30,6 +44,17 @@ plant:
     initial_position: [0.0, 0.0]  # q at start and on ~/reset (rad)
     initial_velocity: [0.0, 0.0]  # q' at start and on ~/reset (rad/s)
     command_timeout: 0.1          # realtime: older command -> zero torque (s)
+    deadzone: [0.0, 0.0]          # actuator dead-zone per joint, in the commands' unit (N m or V)
+    backlash:                     # play in the gear; the actuator side becomes a body of its own
+      gap: [0.0, 0.0]             # total play per joint (rad); 0: rigid
+      stiffness: 100.0            # contact stiffness (N m/rad)
+      damping: 0.3                # contact damping (N m s/rad)
+      inertia: 0.001              # actuator-side inertia at the joint (kg m^2); + Jm / r^2
+    sensor:                       # what joint_states reports; the integration stays exact
+      resolution: 0.0             # encoder resolution (rad): q rounded to it; 0: exact
+      position_noise: 0.0         # Gaussian noise on q, standard deviation (rad)
+      velocity_noise: 0.0         # Gaussian noise on q' (rad/s)
+      seed: 0                     # seed of the noise: a run is repeatable
     lockstep_listeners: 1         # lockstep: joint_states subscribers to wait for before the
                                   # first state (2 with a recorder, so it gets t = 0 too)
     lockstep_timeout: 1.0         # lockstep: wall time to wait for a command, then zero torque (s)

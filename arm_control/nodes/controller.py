@@ -44,8 +44,9 @@ class ControllerNode(Node):
         self.create_timer(0.05, self.watch_states, clock=self.steady)
         self.trajectory, self.order = None, (None, None)
         self.restart()
-        self.get_logger().info(f'{self.p["type"]} on joints {self.joints}, torque limit '
-                               f'{self.p["torque_limit"]} N m')
+        self.get_logger().info(f'{self.p["type"]} on joints {self.joints}, '
+                               f'{self.p["command_interface"]} commands within '
+                               f'+-{config.command_limit(self.p)}')
 
     def configure(self, p):
         """Build the law of `type`; the new one takes over at the next state, integrators reset."""
@@ -140,7 +141,7 @@ class ControllerNode(Node):
             self.get_logger().error(f'{self.p["type"]} computed {tau.tolist()}: zero torque',
                                     throttle_duration_sec=1.0)
             tau = np.zeros_like(q)
-        limit = self.p['torque_limit']
+        limit = config.command_limit(self.p)
         self.command_pub.publish(convert.command(np.clip(tau, -limit, limit), t_ns))
         if self.reference_pub.get_subscription_count():     # built only for a listener
             self.reference_pub.publish(convert.trajectory(self.joints, [0.0], [ref.q], [ref.dq],

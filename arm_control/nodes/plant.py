@@ -19,7 +19,7 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
 from . import convert, ros_params, run
-from .. import config, simulate
+from .. import config
 
 
 class PlantNode(Node):
@@ -46,15 +46,15 @@ class PlantNode(Node):
             self.create_timer(self.dt_ns * 1e-9, self.tick, clock=self.steady)
         self.get_logger().info(
             f'{self.p["mode"]} at {self.p["rate_hz"]:g} Hz, joints {self.p["joints"]}, '
-            f'q0 {self.p["initial_position"]}, tau_max {self.p["arm.tau_max"]} N m')
+            f'q0 {self.p["initial_position"]}, {config.describe_plant(self.p)}')
 
     def configure(self, p):
         """(Re)build the arm from the parameters, keeping its state."""
         old, self.p = self.plant, p
-        self.plant = simulate.Plant(config.build_model(p), p['initial_position'],
-                                    p['initial_velocity'], p['substeps'])
+        self.plant = config.build_plant(p)
         if old is not None:
-            self.plant.q, self.plant.dq, self.plant.tau = old.q, old.dq, old.tau
+            for name in ('q', 'dq', 'tau', 'motor_q', 'motor_dq'):
+                setattr(self.plant, name, getattr(old, name))
 
     def now_ns(self):
         return self.k * self.dt_ns if self.lockstep else self.get_clock().now().nanoseconds
@@ -65,8 +65,8 @@ class PlantNode(Node):
             if self.clock_pub.get_subscription_count():
                 self.clock_pub.publish(ClockMsg(clock=convert.time_msg(t_ns)))
             self.waiting_since = self.steady.now().nanoseconds
-        self.state_pub.publish(convert.joint_state(self.p['joints'], t_ns, self.plant.q,
-                                                   self.plant.dq, self.plant.tau))
+        self.state_pub.publish(convert.joint_state(self.p['joints'], t_ns, *self.plant.measure(),
+                                                   self.plant.tau))
 
     def on_command(self, msg):
         """Take a command as ros2_control's forward controller does: refuse wrong sizes and

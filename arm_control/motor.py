@@ -1,0 +1,84 @@
+"""
+The armature-controlled DC motor behind a gear that drives each joint (the source's eqs. 33-34).
+
+    (J_m + r^2 d_ii) q_i'' + B q_i' = (r K_m / R_a) v_i - r^2 w_i,    B = B_m + K_m^2 / R_a
+
+The source's convention: the link angle is r times the motor angle (r < 1 for a reduction), so
+the motor sees the link inertia scaled by r^2 and the link gets the motor torque divided by r.
+The armature inductance is neglected, as in eq. 33 (the current follows the voltage at once),
+and K_m is both the torque constant (N m/A) and the back-EMF constant (V s/rad), as in SI units.
+Divided by r^2, eq. 33 is the arm's own equation with the rotor inertia J_m / r^2 on D's diagonal,
+the damping (B_m + K_m^2 / R_a) / r^2 added to the joint's, and the joint torque `gain` v at
+rest: `arm` gives that arm, so the plant and CTC use the arm's integrator and inverse dynamics.
+"""
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Motor:
+    """
+    One motor type and gear for every joint (eq. 34: B and K are scalars), SI units.
+
+    Parameters
+    ----------
+    Jm : rotor inertia (kg m^2)
+    Bm : rotor viscous friction (N m s/rad)
+    Km : torque constant (N m/A), also the back-EMF constant (V s/rad)
+    Ra : armature resistance (ohm)
+    r : gear ratio, link angle / motor angle
+    v_max : voltage limit, |v_i| <= v_max (V)
+    """
+
+    Jm: float = 1e-4
+    Bm: float = 1e-4
+    Km: float = 0.05
+    Ra: float = 2.0
+    r: float = 0.2
+    v_max: float = 12.0
+
+    def __post_init__(self):
+        if not (self.Jm >= 0 and self.Bm >= 0 and self.Km > 0 and self.Ra > 0 and self.r > 0
+                and self.v_max > 0):
+            raise ValueError(f'motor: need Jm, Bm >= 0 and Km, Ra, r, v_max > 0, got {self}')
+
+    @property
+    def gain(self):
+        """Joint torque per volt at rest, K_m / (r R_a) (N m/V)."""
+        return self.Km / (self.r * self.Ra)
+
+    @property
+    def emf(self):
+        """Back-EMF damping at the joint, K_m^2 / (r^2 R_a) (N m s/rad)."""
+        return self.Km ** 2 / (self.r ** 2 * self.Ra)
+
+    @property
+    def Jr(self):
+        """Rotor inertia at the joint, J_m / r^2 (kg m^2)."""
+        return self.Jm / self.r ** 2
+
+    @property
+    def Br(self):
+        """Rotor friction at the joint, B_m / r^2 (N m s/rad)."""
+        return self.Bm / self.r ** 2
+
+    def arm(self, model):
+        """The arm as the voltage sees it with a rigid gear: rotor inertia on D's diagonal,
+        rotor friction and back-EMF added to the joints' damping (eq. 33 divided by r^2)."""
+        return replace(model, Jr=np.add(model.Jr, self.Jr),
+                       b=np.add(model.b, self.Br + self.emf))
+
+    def joint_model(self, Jp, B):
+        """
+        (J_p, B, K) of eq. 34 for eq. 38's design: J_p = J_m + r^2 Jp, B = B_m + K_m^2 / R_a +
+        r^2 B, K = r K_m / R_a, from the inertia Jp and damping B each link presents.
+        """
+        r2 = self.r ** 2
+        return (self.Jm + r2 * np.asarray(Jp, float), self.Bm + self.Km ** 2 / self.Ra + r2 * B,
+                self.r * self.Km / self.Ra)
+
+    def torque(self, v, dq):
+        """Joint torque of voltage v at joint speed dq: K_m i / r, i = (v - K_m q' / r) / R_a."""
+        return self.gain * v - self.emf * dq
