@@ -62,13 +62,13 @@ def metrics(run, start=0.0):
     return out
 
 
-def residual(e):
+def residual(e, last=0.1):
     """
-    (steady-state |e|, oscillation) per joint over the last 10 % of the errors e (time on the
-    first axis): the mean |e| and half the peak-to-peak of e, so that a residual error and a
-    limit cycle read apart.
+    (steady-state |e|, oscillation) per joint over the `last` share of the errors e (time on
+    the first axis): the mean |e| and half the peak-to-peak of e, so that a residual error and
+    a limit cycle read apart. The window must hold a whole cycle for the amplitude to be one.
     """
-    tail = e[int(0.9 * len(e)):]
+    tail = e[int((1 - last) * len(e)):]
     return np.mean(np.abs(tail), axis=0), 0.5 * np.ptp(tail, axis=0)
 
 

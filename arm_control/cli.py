@@ -5,6 +5,7 @@ Bad input (config, options) ends with one line naming the problem and exit code 
 """
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -200,27 +201,41 @@ def cmd_tune(args):
             yaml.safe_dump({'controller': {'ros__parameters': tree}}, default_flow_style=None))
 
 
+LAST = 0.25   # effects: the window of the residual figures, long enough for a slow limit cycle
+
+
 def cmd_effects(args):
     """Each plant effect under PD+G, PID and CTC: residual error and limit cycle (issue 7)."""
+    from . import tune
     plant_p, ctrl_p, ref_p = _load_all(args.config)
     ref_p = {**ref_p, 'step.target': scenarios.UPRIGHT}
     out = Path(args.out) / time.strftime('effects_%Y%m%d_%H%M%S') if args.ros else None
     rows, runs = [], {}
-    for s, overrides in scenarios.effect_runs(args.duration):
-        params = scenarios.parameters(s, {**plant_p, **overrides}, ctrl_p, ref_p)
-        print(f'simulating {s.name} ...', file=sys.stderr)
-        run = runs[s.name] = scenarios.run_offline(*params, duration=s.duration)
-        row = [s.name.split('_')[0], s.controller, *analysis.residual(run.e)]
-        if args.ros:
-            from .nodes import demo
-            recorded = bag.read_run(demo.run_scenario(s, *params, out), run.tau_max)
-            row += analysis.residual(recorded.e)
-        rows.append(row)
+    for effect, overrides in scenarios.EFFECTS.items():
+        effect_p = {**plant_p, **overrides}
+        laws = [(law, law, {}) for law in scenarios.EFFECT_LAWS]
+        if args.tune_ki:
+            print(f'tuning ctc.ki on {effect} ...', file=sys.stderr)
+            ki = tune.sweep_ki(effect_p, ctrl_p, ref_p, np.arange(0.5, 40.1, 0.5),
+                               args.duration).value
+            laws.append(('ctc_tuned', f'ctc, Ki = {ki:g} (tune ki)', {'ctc.ki': [ki, ki]}))
+        for key, label, more in laws:
+            s = scenarios.Scenario(f'{effect}_{key}', key.split('_')[0], 'step', args.duration,
+                                   'issue 7')
+            params = scenarios.parameters(s, effect_p, {**ctrl_p, **more}, ref_p)
+            print(f'simulating {s.name} ...', file=sys.stderr)
+            run = runs[s.name] = scenarios.run_offline(*params, duration=s.duration)
+            row = [effect, label, *analysis.residual(run.e, LAST)]
+            if args.ros:
+                from .nodes import demo
+                recorded = bag.read_run(demo.run_scenario(s, *params, out), run.tau_max)
+                row += analysis.residual(recorded.e, LAST)
+            rows.append(row)
     heads = ['effect', 'law', 'steady-state \\|e\\| q1, q2 (rad)', 'oscillation q1, q2 (rad)']
     if args.ros:
         heads += ['over ROS: steady-state', 'over ROS: oscillation']
     print(f'step from rest to q_d = ({scenarios.UPRIGHT[0]:.4f}, 0) rad, {args.duration:g} s; '
-          f'figures over the last 10 %\n')
+          f'figures over the last {LAST:.0%}\n')
     print('| ' + ' | '.join(heads) + ' |\n|' + ' --- |' * len(heads))
     for effect, law, *pairs in rows:
         print(f'| {effect} | {law} | ' + ' | '.join(
@@ -228,9 +243,18 @@ def cmd_effects(args):
     if args.plot_dir:
         Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
         for effect in scenarios.EFFECTS:
-            analysis.plot({law: runs[f'{effect}_{law}'] for law in scenarios.EFFECT_LAWS},
-                          Path(args.plot_dir) / f'effect_{effect}.png',
-                          title=f'{effect}: PD+G, PID and CTC, step to the upright')
+            seconds = LAST * args.duration
+            tail = {law: _last(runs[f'{effect}_{law}'], seconds)
+                    for law in scenarios.EFFECT_LAWS}
+            analysis.plot(tail, Path(args.plot_dir) / f'effect_{effect}.png',
+                          title=f'{effect}: the last {seconds:g} s of a step to the upright')
+
+
+def _last(run, seconds):
+    """The last `seconds` of a run, where a residual error or a limit cycle shows."""
+    keep = run.t >= run.t[-1] - seconds
+    return dataclasses.replace(run, **{k: getattr(run, k)[keep] for k in (
+        't', 'q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')})
 
 
 def cmd_urdf(args):
@@ -302,10 +326,12 @@ def parser():
 
     e = sub.add_parser('effects', help='dead-zone, backlash, stiction under PD+G, PID, CTC')
     e.add_argument('--config', **conf)
-    e.add_argument('--duration', type=float, default=20.0, help='seconds per run (20)')
+    e.add_argument('--duration', type=float, default=40.0, help='seconds per run (40)')
     e.add_argument('--ros', action='store_true',
                    help='run each over ROS in lockstep too, recorded under --out')
     e.add_argument('--out', default='runs', metavar='DIR', help='where the bags go (runs)')
+    e.add_argument('--tune-ki', action='store_true',
+                   help='add CTC with ctc.ki from `tune ki` on each effect')
     e.add_argument('--plot-dir', metavar='DIR', help='one figure per effect')
     e.set_defaults(func=cmd_effects)
 

@@ -42,13 +42,6 @@ EFFECTS = {   # name: the plant's parameters with that effect on (the controller
 EFFECT_LAWS = ('pdg', 'pid', 'ctc')
 
 
-def effect_runs(duration=20.0):
-    """(scenario, plant overrides) for each effect and law: a step from rest to UPRIGHT."""
-    return [(Scenario(f'{effect}_{law}', law, 'step', duration, 'issue 7',
-                      metrics_from=0.0), overrides)
-            for effect, overrides in EFFECTS.items() for law in EFFECT_LAWS]
-
-
 def offline_reference(p):
     """The exact reference of `kind` (step or sine) from the reference parameters `p`."""
     if p['kind'] == 'step':

@@ -82,7 +82,8 @@ def overrides(values):
     return [Parameter(k, value=v) for k, v in values.items()]
 
 
-def start_loop(ros, law_type, reference_p, plant_p=None, listeners=2, ready=lambda: True):
+def start_loop(ros, law_type, reference_p, plant_p=None, listeners=2, ready=lambda: True,
+               controller_p=None):
     """
     Reference, controller, a probe on joint_states, then the plant, which starts stepping once it
     is spun: that is done when `listeners` (controller, probe, any other) subscribe to
@@ -94,7 +95,8 @@ def start_loop(ros, law_type, reference_p, plant_p=None, listeners=2, ready=lamb
     from arm_control.nodes.plant import PlantNode
     from arm_control.nodes.reference import ReferenceNode
     ref = ros.add(ReferenceNode(context=ros.context, parameter_overrides=overrides(reference_p)))
-    ctl = ros.add(ControllerNode(law_type, context=ros.context))
+    ctl = ros.add(ControllerNode(law_type, context=ros.context,
+                                 parameter_overrides=overrides(controller_p or {})))
     ros.spin_until(lambda: ctl.pending is not None)
     states = []
     ros.node('probe').create_subscription(JointState, 'joint_states', states.append,

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from arm_control import cli
+from arm_control import cli, config, design, scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 ARM_YAML = ROOT / 'config' / 'arm.yaml'
@@ -218,3 +218,29 @@ def test_compare_json_runs_the_four_scenarios(tmp_path, capsys):
     assert max(results['pdg_step']['steady_state_error']) < 1e-6
     assert min(results['pd_step']['steady_state_error']) > 1e-3
     assert 'Traceback' not in err
+
+
+def test_simulate_with_an_effect_on_the_plant_only(capsys):
+    """--effect deadzone: PD+G keeps an error of about the dead-zone over Kp; ideal: none."""
+    errors = {}
+    for effect in ('ideal', 'deadzone'):
+        code, out, _ = run_main(['simulate', '--controller', 'pdg', '--effect', effect,
+                                 '--duration', '10', '--json'], capsys)
+        assert code == 0
+        errors[effect] = np.array(json.loads(out)['steady_state_error'])
+    c = config.defaults(config.CONTROLLER)
+    Kp, _ = design.pd_gains(c['pd.zeta'], c['pd.wn'], c['pd.Jp'], c['pd.B'], c['pd.K'])
+    assert np.max(errors['ideal']) < 1e-9
+    width = scenarios.EFFECTS['deadzone']['deadzone']
+    assert np.allclose(errors['deadzone'], np.array(width) / Kp, rtol=0.1)
+
+
+def test_effects_prints_a_row_per_effect_and_law_and_plots(tmp_path, capsys):
+    """`effects`: one table row per effect and law, and one figure per effect."""
+    code, out, _ = run_main(['effects', '--duration', '3', '--plot-dir', str(tmp_path)], capsys)
+    assert code == 0
+    rows = [line.split(' | ') for line in out.splitlines() if line.startswith('| ')][2:]
+    assert [(r[0].strip('| '), r[1]) for r in rows] == [
+        (e, law) for e in scenarios.EFFECTS for law in scenarios.EFFECT_LAWS]
+    for effect in scenarios.EFFECTS:
+        assert (tmp_path / f'effect_{effect}.png').read_bytes().startswith(PNG_SIGNATURE)

@@ -30,7 +30,9 @@ def _descriptor(p):
                 from_value=p.low if p.low is not None else -sys.float_info.max,
                 to_value=p.high if p.high is not None else sys.float_info.max, step=0.0)]
         elif isinstance(p.default, int):
-            d.integer_range = [IntegerRange(from_value=int(p.low), to_value=int(p.high), step=1)]
+            d.integer_range = [IntegerRange(
+                from_value=int(p.low) if p.low is not None else -2**63,
+                to_value=int(p.high) if p.high is not None else 2**63 - 1, step=1)]
     return d
 
 
