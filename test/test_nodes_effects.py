@@ -44,3 +44,37 @@ def test_effects_over_ros_reproduce_offline(ros, name):
     else:
         assert np.max(np.abs(q - run.q)) < 1e-9
     assert np.max(np.abs(run.q[-1] - run.q[0])) > 0.5     # the arm did move
+
+
+def test_effects_set_while_the_plant_runs(ros):
+    """A dead-zone set on the running plant, then backlash: the arm carries on from its state,
+    PD+G's error grows to about the dead-zone over Kp, and a bad value is refused."""
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+    _, _, plant, states = start_loop(ros, 'pdg', {'kind': 'step'})
+    client = ros.node('param_client').create_client(SetParameters, '/plant/set_parameters')
+    assert client.wait_for_service(timeout_sec=5.0)
+
+    def set_plant(**values):
+        future = client.call_async(SetParameters.Request(parameters=[
+            Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]))
+        ros.spin_until(future.done)
+        return future.result().results[0]
+
+    ros.spin_until(lambda: plant.k >= 3000, timeout=60)
+    assert np.max(np.abs(1.0 - np.array(states[-1].position))) < 1e-6   # PD+G: no error
+    assert not set_plant(deadzone=[-0.1, 0.1]).successful                # refused, kept
+    before = np.array(states[-1].position)
+    assert set_plant(deadzone=[0.1, 0.1]).successful
+    assert plant.plant.deadzone is not None
+    k = plant.k
+    ros.spin_until(lambda: plant.k >= k + 3000, timeout=60)
+    first = np.array(states[k + 1].position)
+    assert np.max(np.abs(first - before)) < 1e-3                         # no jump at the change
+    error = np.abs(1.0 - np.array(states[-1].position))
+    assert np.all(error > 0.01) and np.all(error < 0.05)                 # ~ 0.1 / Kp
+    k = plant.k
+    assert set_plant(**{'backlash.gap': [0.05, 0.05]}).successful
+    ros.spin_until(lambda: plant.k >= k + 500, timeout=60)
+    moved = np.abs(np.array([s.position for s in states[k:k + 500]]) - states[k].position)
+    assert plant.misses == 0 and np.max(moved) < 0.01    # the actuator started at the link
