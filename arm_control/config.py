@@ -87,13 +87,17 @@ SHARED = (
           'section only for a load the controller does not know', low=0.0),
     Param('command_interface', 'effort', 'what the commands are: effort (joint torques, N m) '
           'or voltage (the DC motors of eqs. 33-34, motor.*; V)', one_of=('effort', 'voltage')),
-    Param('motor.Jm', 1e-4, 'rotor inertia J_m (kg m^2), eq. 33', low=0.0),
-    Param('motor.Bm', 1e-4, 'rotor viscous friction B_m (N m s/rad), eq. 33', low=0.0),
-    Param('motor.Km', 0.05, 'torque and back-EMF constant K_m (N m/A = V s/rad), eq. 33',
-          low=1e-12),
-    Param('motor.Ra', 2.0, 'armature resistance R_a (ohm), eq. 33', low=1e-12),
-    Param('motor.r', 0.2, 'gear ratio r, link angle / motor angle, eq. 33', low=1e-12),
-    Param('motor.v_max', 12.0, 'voltage limit (V)', low=1e-9),
+    Param('motor.Jm', [1e-4, 1e-4], 'rotor inertia J_m per joint (kg m^2), eq. 33', low=0.0,
+          length=J),
+    Param('motor.Bm', [1e-4, 1e-4], 'rotor viscous friction B_m (N m s/rad), eq. 33', low=0.0,
+          length=J),
+    Param('motor.Km', [0.05, 0.05], 'torque and back-EMF constant K_m (N m/A = V s/rad), '
+          'eq. 33', low=1e-12, length=J),
+    Param('motor.Ra', [2.0, 2.0], 'armature resistance R_a (ohm), eq. 33', low=1e-12,
+          length=J),
+    Param('motor.r', [0.2, 0.2], 'gear ratio r, link angle / motor angle, eq. 33', low=1e-12,
+          length=J),
+    Param('motor.v_max', 12.0, 'supply voltage limit, every joint (V)', low=1e-9),
 )
 PLANT = SHARED + (
     Param('mode', 'lockstep', 'lockstep: one step per command, publishes /clock; '

@@ -19,14 +19,14 @@ def pd_gains(zeta, wn, Jp, B=0.0, K=1.0):
     ----------
     zeta, wn, Jp : per joint (scalars broadcast): damping ratio, natural frequency (rad/s) and the
         inertia the joint's motor sees (kg m^2)
-    B, K : the joint model's damping (N m s/rad) and input gain of eq. 34
+    B, K : the joint model's damping (N m s/rad) and input gain of eq. 34, scalars or per joint
 
     Returns
     -------
     Kp, Kd : arrays, one gain per joint
     """
     zeta, wn, Jp = np.broadcast_arrays(*(np.asarray(v, float) for v in (zeta, wn, Jp)))
-    if np.any(~(wn > 0)) or np.any(~(zeta > 0)) or np.any(~(Jp > 0)) or not K > 0:
+    if np.any(~(wn > 0)) or np.any(~(zeta > 0)) or np.any(~(Jp > 0)) or np.any(~(np.asarray(K) > 0)):
         raise ValueError(f'eq. 38 needs zeta, wn, Jp, K > 0; got zeta={zeta.tolist()}, '
                          f'wn={wn.tolist()}, Jp={Jp.tolist()}, K={K}')
     return Jp * wn**2 / K, (2 * zeta * wn * Jp - B) / K
@@ -39,10 +39,10 @@ def independent_joint_poles(Kp, Kd, Jp, B=0.0, K=1.0, Ki=None):
     PD: Jp s^2 + (B + K Kd) s + K Kp;  PID: Jp s^3 + (B + K Kd) s^2 + K Kp s + K Ki.
     Returns one array of poles per joint.
     """
-    Kp, Kd, Jp = np.broadcast_arrays(*(np.asarray(v, float) for v in (Kp, Kd, Jp)))
+    Kp, Kd, Jp, B, K = np.broadcast_arrays(*(np.asarray(v, float) for v in (Kp, Kd, Jp, B, K)))
     Ki = np.zeros_like(Kp) if Ki is None else np.broadcast_to(np.asarray(Ki, float), Kp.shape)
-    return [np.roots([Jp[i], B + K * Kd[i], K * Kp[i], K * Ki[i]] if Ki[i] else
-                     [Jp[i], B + K * Kd[i], K * Kp[i]]) for i in range(len(Kp))]
+    return [np.roots([Jp[i], B[i] + K[i] * Kd[i], K[i] * Kp[i], K[i] * Ki[i]] if Ki[i] else
+                     [Jp[i], B[i] + K[i] * Kd[i], K[i] * Kp[i]]) for i in range(len(Kp))]
 
 
 def double_integrator(n=2):

@@ -17,10 +17,15 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 
-@dataclass(frozen=True)
+PER_JOINT = ('Jm', 'Bm', 'Km', 'Ra', 'r')
+
+
+@dataclass(frozen=True, eq=False)
 class Motor:
     """
-    One motor type and gear for every joint (eq. 34: B and K are scalars), SI units.
+    The motor and gear of each joint (eq. 33), SI units. Each of Jm, Bm, Km, Ra, r is one value
+    per joint, shape (2,), or one for both (eq. 34's "same motor type"); the properties and
+    `joint_model` then give one value per joint too.
 
     Parameters
     ----------
@@ -29,7 +34,7 @@ class Motor:
     Km : torque constant (N m/A), also the back-EMF constant (V s/rad)
     Ra : armature resistance (ohm)
     r : gear ratio, link angle / motor angle
-    v_max : voltage limit, |v_i| <= v_max (V)
+    v_max : the supply's voltage limit, |v_i| <= v_max on every joint (V)
     """
 
     Jm: float = 1e-4
@@ -40,9 +45,17 @@ class Motor:
     v_max: float = 12.0
 
     def __post_init__(self):
-        if not (self.Jm >= 0 and self.Bm >= 0 and self.Km > 0 and self.Ra > 0 and self.r > 0
-                and self.v_max > 0):
+        for name in PER_JOINT:
+            object.__setattr__(self, name, np.asarray(getattr(self, name), float))
+        if not (np.all(self.Jm >= 0) and np.all(self.Bm >= 0) and np.all(self.Km > 0) and
+                np.all(self.Ra > 0) and np.all(self.r > 0) and self.v_max > 0):
             raise ValueError(f'motor: need Jm, Bm >= 0 and Km, Ra, r, v_max > 0, got {self}')
+
+    def __eq__(self, other):
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        return self.v_max == other.v_max and all(
+            np.array_equal(getattr(self, name), getattr(other, name)) for name in PER_JOINT)
 
     @property
     def gain(self):
@@ -77,7 +90,7 @@ class Motor:
         """
         r2 = self.r ** 2
         return (self.Jm + r2 * np.asarray(Jp, float), self.Bm + self.Km ** 2 / self.Ra + r2 * B,
-                self.r * self.Km / self.Ra)
+                self.r * self.Km / self.Ra * np.ones_like(r2))
 
     def torque(self, v, dq):
         """Joint torque of voltage v at joint speed dq: K_m i / r, i = (v - K_m q' / r) / R_a."""

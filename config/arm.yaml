@@ -26,13 +26,13 @@
     # e.g. plant: arm.payload: 0.1 is a load the controllers' model does not know.
     command_interface: effort     # effort: commands are joint torques (N m), the source's 7.1;
                                   # voltage: DC motor voltages (V), eqs. 33-34 with motor.*
-    motor:                        # one motor type and gear on both joints (eq. 34)
-      Jm: 0.0001                  # rotor inertia J_m (kg m^2); Jm / r^2 = 2.5e-3 at the joint
-      Bm: 0.0001                  # rotor viscous friction B_m (N m s/rad)
-      Km: 0.05                    # torque = back-EMF constant K_m (N m/A = V s/rad)
-      Ra: 2.0                     # armature resistance R_a (ohm)
-      r: 0.2                      # gear ratio: link angle = r x motor angle
-      v_max: 12.0                 # voltage limit (V); 12 V at rest is 1.5 N m at the joint
+    motor:                        # each joint's motor and gear (eq. 33); here the same type
+      Jm: [0.0001, 0.0001]        # rotor inertia J_m (kg m^2); Jm / r^2 = 2.5e-3 at the joint
+      Bm: [0.0001, 0.0001]        # rotor viscous friction B_m (N m s/rad)
+      Km: [0.05, 0.05]            # torque = back-EMF constant K_m (N m/A = V s/rad)
+      Ra: [2.0, 2.0]              # armature resistance R_a (ohm)
+      r: [0.2, 0.2]               # gear ratio: link angle = r x motor angle
+      v_max: 12.0                 # supply voltage limit (V); at rest 12 V is 1.5 N m at a joint
                                   # -> eq. 34: K = r Km / Ra = 0.005, B = Bm + Km^2 / Ra = 1.35e-3
 
 plant:

@@ -78,7 +78,8 @@ def test_ideal_plant_step_is_rk4_of_the_clipped_torque(model):
 # DC motor, eqs. 33-34
 
 
-MOTOR = Motor(Jm=2e-4, Bm=3e-4, Km=0.07, Ra=1.5, r=0.25, v_max=10.0)
+MOTOR = Motor(Jm=(2e-4, 1e-4), Bm=(3e-4, 2e-4), Km=(0.07, 0.05), Ra=(1.5, 2.5), r=(0.25, 0.1),
+              v_max=10.0)    # a motor and gear of its own on each joint
 ARM = ArmModel(L=(0.2, 0.15), m=(0.5, 0.3), I=(3e-3, 2e-3), b=(0.05, 0.08), fc=(0.04, 0.02))
 
 
@@ -90,10 +91,10 @@ def test_motor_arm_satisfies_eq_33():
     vs = np.random.default_rng(4).uniform(-m.v_max, m.v_max, (50, 2))
     for q, dq, v in zip(qs, dqs, vs):
         ddq = m.arm(ARM).forward_dynamics(q, dq, m.gain * v)
-        lhs = ((r**2 * ARM.D(q) + m.Jm * np.eye(2)) @ ddq + (m.Bm + m.Km**2 / m.Ra) * dq
+        lhs = ((np.diag(r**2) @ ARM.D(q) + np.diag(m.Jm)) @ ddq + (m.Bm + m.Km**2 / m.Ra) * dq
                + r**2 * (ARM.C(q, dq) @ dq + ARM.F(dq) + ARM.G(q)))
         rhs = r * m.Km / m.Ra * v
-        scale = np.max(np.abs(rhs)) + np.max(np.abs(r**2 * ARM.D(q) @ ddq))
+        scale = np.max(np.abs(rhs)) + np.max(np.abs(np.diag(r**2) @ ARM.D(q) @ ddq))
         np.testing.assert_allclose(lhs, rhs, rtol=0, atol=1e-9 * scale)
 
 
@@ -116,8 +117,8 @@ def test_motor_plant_integrates_the_motor_arm():
 def unit_motor(k):
     """r = 1, Km = Ra = k, no rotor: v is the joint torque up to the back-EMF k q'."""
     P, _, _ = defaults()
-    return {**VOLTAGE, 'motor.r': 1.0, 'motor.Km': k, 'motor.Ra': k, 'motor.Jm': 0.0,
-            'motor.Bm': 0.0, 'motor.v_max': P['arm.tau_max']}
+    return {**VOLTAGE, 'motor.r': [1.0, 1.0], 'motor.Km': [k, k], 'motor.Ra': [k, k],
+            'motor.Jm': [0.0, 0.0], 'motor.Bm': [0.0, 0.0], 'motor.v_max': P['arm.tau_max']}
 
 
 def test_unit_motor_is_the_torque_plant_up_to_back_emf():
@@ -499,9 +500,9 @@ def test_build_plant_turns_on_each_effect_given():
     plant = config.build_plant({**P, 'sensor.velocity_noise': 0.1, 'sensor.seed': 7})
     assert (plant.sensor.velocity_noise, plant.sensor.seed) == (0.1, 7)
     assert plant.backlash is None and plant.deadzone is None
-    plant = config.build_plant({**P, **VOLTAGE, 'motor.r': 0.5})
+    plant = config.build_plant({**P, **VOLTAGE, 'motor.r': [0.5, 0.4]})
     assert plant.motor == Motor(P['motor.Jm'], P['motor.Bm'], P['motor.Km'], P['motor.Ra'],
-                                0.5, P['motor.v_max'])
+                                [0.5, 0.4], P['motor.v_max'])
     assert plant.limit == P['motor.v_max']
     plant = config.build_plant({**P, 'arm.coulomb': 'stiction', 'arm.fs': [0.2, 0.1]})
     assert plant.model.coulomb == 'stiction' and plant.model.fs == (0.2, 0.1)
