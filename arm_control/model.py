@@ -24,16 +24,6 @@ import numpy as np
 from .batch import common_shape
 
 
-def _cos(x):
-    """math.cos, but NaN for an infinite angle as numpy gives, not a ValueError."""
-    return math.cos(x) if math.isfinite(x) else math.nan
-
-
-def _sin(x):
-    """math.sin, but NaN for an infinite angle as numpy gives, not a ValueError."""
-    return math.sin(x) if math.isfinite(x) else math.nan
-
-
 def _sign(x):
     return float((x > 0) - (x < 0))
 
@@ -250,9 +240,13 @@ class ArmModel:
     def G(self, q):
         """Gravity torques G(q) = dP/dq."""
         (q1, q2), p = split_joints(q), self._p
-        cos = _cos if type(q1) is float else np.cos
-        g12 = p['g2'] * cos(q1 + q2)
-        return join_joints(p['g1'] * cos(q1) + g12, g12)
+        cos = math.cos if type(q1) is float else np.cos
+        try:
+            c1, c12 = cos(q1), cos(q1 + q2)
+        except ValueError:      # math's answer to an infinite angle; numpy's is NaN
+            c1 = c12 = math.nan
+        g12 = p['g2'] * c12
+        return join_joints(p['g1'] * c1 + g12, g12)
 
     def F(self, dq):
         """Friction torques: viscous b q' plus Coulomb fc sign(q') (fc tanh(q' / coulomb_band)
@@ -278,17 +272,20 @@ class ArmModel:
         of shape (...,) or (..., B) for a batch of states or of arms.
         """
         p = self._p
-        cos, sin, sign = (_cos, _sin, _sign) if type(q1) is float else (
+        cos, sin, sign = (math.cos, math.sin, _sign) if type(q1) is float else (
             np.cos, np.sin, np.sign)
-        c2, h = cos(q2), -p['a2'] * sin(q2)
-        g12 = p['g2'] * cos(q1 + q2)
+        try:
+            c1, c2, s2, c12 = cos(q1), cos(q2), sin(q2), cos(q1 + q2)
+        except ValueError:      # math's answer to an infinite angle; numpy's is NaN
+            c1 = c2 = s2 = c12 = math.nan
+        h, g12 = -p['a2'] * s2, p['g2'] * c12
         v1 = h * (2 * dq1 * dq2 + dq2 * dq2) + p['b1'] * dq1
         v2 = -h * dq1 * dq1 + p['b2'] * dq2
         if coulomb and p['coulomb']:    # optional: no work for it when fc is zero
             if p['coulomb'] == 'smooth':
                 sign = lambda v: np.tanh(v / p['band'])    # noqa: E731
             v1, v2 = v1 + p['fc1'] * sign(dq1), v2 + p['fc2'] * sign(dq2)
-        v1, v2 = v1 + p['g1'] * cos(q1) + g12, v2 + g12
+        v1, v2 = v1 + p['g1'] * c1 + g12, v2 + g12
         return p['d11'] + 2 * p['a2'] * c2, p['a12'] + p['a2'] * c2, p['d22'], v1, v2
 
     def forward_dynamics(self, q, dq, tau):
