@@ -25,10 +25,10 @@ def pd_gains(zeta, wn, Jp, B=0.0, K=1.0):
     -------
     Kp, Kd : arrays, one gain per joint
     """
-    zeta, wn, Jp = np.broadcast_arrays(*(np.asarray(v, float) for v in (zeta, wn, Jp)))
-    if np.any(~(wn > 0)) or np.any(~(zeta > 0)) or np.any(~(Jp > 0)) or np.any(~(np.asarray(K) > 0)):
+    zeta, wn, Jp, K = np.broadcast_arrays(*(np.asarray(v, float) for v in (zeta, wn, Jp, K)))
+    if np.any(~(wn > 0)) or np.any(~(zeta > 0)) or np.any(~(Jp > 0)) or np.any(~(K > 0)):
         raise ValueError(f'eq. 38 needs zeta, wn, Jp, K > 0; got zeta={zeta.tolist()}, '
-                         f'wn={wn.tolist()}, Jp={Jp.tolist()}, K={K}')
+                         f'wn={wn.tolist()}, Jp={Jp.tolist()}, K={K.tolist()}')
     return Jp * wn**2 / K, (2 * zeta * wn * Jp - B) / K
 
 

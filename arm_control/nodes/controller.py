@@ -7,6 +7,7 @@ at each state) and `~/error` (e, e' and the torque before saturation).
 """
 
 import sys
+import time
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
@@ -40,8 +41,7 @@ class ControllerNode(Node):
         self.create_subscription(
             JointTrajectory, 'joint_trajectory', self.on_trajectory,
             QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(0.05, self.watch_states, clock=self.steady)
+        self.create_timer(0.05, self.watch_states, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.trajectory, self.order = None, (None, None)
         self.restart()
         self.get_logger().info(f'{self.p["type"]} on joints {self.joints}, '
@@ -125,7 +125,7 @@ class ControllerNode(Node):
         t_ns = convert.ns(msg.header.stamp)
         if not self.fresh(t_ns):
             return
-        self.last_ns, self.last_state_wall, self.waiting = t_ns, self.steady.now(), False
+        self.last_ns, self.last_state_wall, self.waiting = t_ns, time.monotonic_ns(), False
         if self.epoch_ns is None:
             self.epoch_ns, self.reference = t_ns, reference.Step(q)   # hold the first position
         t = (t_ns - self.epoch_ns) * 1e-9
@@ -154,7 +154,7 @@ class ControllerNode(Node):
         """No state for state_timeout: zero torque once, integrators reset, wait."""
         if self.last_ns is None or self.waiting:
             return
-        if (self.steady.now() - self.last_state_wall).nanoseconds * 1e-9 > self.p['state_timeout']:
+        if (time.monotonic_ns() - self.last_state_wall) * 1e-9 > self.p['state_timeout']:
             self.waiting = True
             self.law.reset()
             self.command_pub.publish(convert.command(np.zeros(len(self.joints)), self.last_ns))

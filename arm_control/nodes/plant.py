@@ -8,6 +8,7 @@ it at `rate_hz`.
 """
 
 import sys
+import time
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
@@ -36,12 +37,14 @@ class PlantNode(Node):
         self.create_service(Trigger, '~/reset', self.on_reset)
         self.k, self.misses, self.command, self.command_ns = 0, 0, None, None
         self.diverged = False
-        self.steady = Clock(clock_type=ClockType.STEADY_TIME)   # timeouts, whatever the ROS time
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)   # timers in wall time, whatever
+        # the ROS time; timeouts are measured with time.monotonic_ns, the same clock
         self.lockstep = self.p['mode'] == 'lockstep'
         if self.lockstep:
             self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=10))
             self.started, self.waiting_since = False, None
-            self.create_timer(0.005, self.watch_lockstep, clock=self.steady)
+            period = min(0.05, 0.5 * self.p['lockstep_timeout'])    # start and timeouts
+            self.create_timer(period, self.watch_lockstep, clock=self.steady)
         else:
             self.create_timer(self.dt_ns * 1e-9, self.tick, clock=self.steady)
         self.get_logger().info(
@@ -67,7 +70,7 @@ class PlantNode(Node):
         if self.lockstep:
             if self.clock_pub.get_subscription_count():
                 self.clock_pub.publish(ClockMsg(clock=convert.time_msg(t_ns)))
-            self.waiting_since = self.steady.now().nanoseconds
+            self.waiting_since = time.monotonic_ns()
         self.state_pub.publish(convert.joint_state(self.p['joints'], t_ns, *self.plant.measure(),
                                                    self.plant.tau))
 
@@ -88,7 +91,7 @@ class PlantNode(Node):
                                           throttle_duration_sec=1.0)
                 return
         self.command = tau if finite else np.zeros_like(tau)   # all-NaN: no command yet
-        self.command_ns = self.steady.now().nanoseconds
+        self.command_ns = time.monotonic_ns()
         if self.lockstep and self.started:
             self.advance(self.command)
 
@@ -117,7 +120,7 @@ class PlantNode(Node):
                 self.started = True
                 self.publish_state()
             return
-        waited = (self.steady.now().nanoseconds - self.waiting_since) * 1e-9
+        waited = (time.monotonic_ns() - self.waiting_since) * 1e-9
         if waited > self.p['lockstep_timeout']:
             self.misses += 1
             self.get_logger().warning(f'no command within {self.p["lockstep_timeout"]} s at '
@@ -128,7 +131,7 @@ class PlantNode(Node):
     def tick(self):
         """Realtime: step with the latest command, zero once it is older than the timeout."""
         age = None if self.command_ns is None else \
-            (self.steady.now().nanoseconds - self.command_ns) * 1e-9
+            (time.monotonic_ns() - self.command_ns) * 1e-9
         if age is None or age > self.p['command_timeout']:
             if age is not None:
                 self.get_logger().warning(f'last command {age:.3f} s old: zero torque',
