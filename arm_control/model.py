@@ -152,6 +152,7 @@ class ArmModel:
         p['tau_limit'] = self.tau_max if not batch else self.tau_max[:, np.newaxis]
         sticks = self.coulomb == 'stiction' and np.any(given['fs'])
         p['coulomb'] = self.coulomb if np.any(given['fc']) or sticks else False   # off: no work
+        p['stiction'] = p['coulomb'] == 'stiction'
         object.__setattr__(self, '_p', p)
 
     def __eq__(self, other):
@@ -306,7 +307,7 @@ class ArmModel:
         The integrator steps the components, so a single state stays in Python floats and a
         batch in arrays of shape (B,), with no packing into (..., 2) arrays between stages.
         """
-        stiction = self._p['coulomb'] == 'stiction'
+        stiction = self._p['stiction']
         d11, d12, d22, v1, v2 = self._terms(q1, q2, dq1, dq2, coulomb=not stiction)
         r1, r2 = tau1 - v1, tau2 - v2
         if stiction:

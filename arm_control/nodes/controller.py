@@ -52,6 +52,7 @@ class ControllerNode(Node):
         """Build the law of `type`; the new one takes over at the next state, integrators reset."""
         changed = getattr(self, 'p', p)['type'] != p['type']
         self.p, self.law = p, config.build_law(p, config.build_model(p))
+        self.limit = config.command_limit(p)
         if changed:
             self.get_logger().info(f'switched to {p["type"]}')
 
@@ -141,8 +142,7 @@ class ControllerNode(Node):
             self.get_logger().error(f'{self.p["type"]} computed {tau.tolist()}: zero torque',
                                     throttle_duration_sec=1.0)
             tau = np.zeros_like(q)
-        limit = config.command_limit(self.p)
-        self.command_pub.publish(convert.command(np.clip(tau, -limit, limit), t_ns))
+        self.command_pub.publish(convert.command(np.clip(tau, -self.limit, self.limit), t_ns))
         if self.reference_pub.get_subscription_count():     # built only for a listener
             self.reference_pub.publish(convert.trajectory(self.joints, [0.0], [ref.q], [ref.dq],
                                                           [ref.ddq], t_ns))
