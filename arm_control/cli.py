@@ -206,31 +206,18 @@ LAST = 0.25   # effects: the window of the residual figures, long enough for a s
 
 def cmd_effects(args):
     """Each plant effect under PD+G, PID and CTC: residual error and limit cycle (issue 7)."""
-    from . import tune
-    plant_p, ctrl_p, ref_p = _load_all(args.config)
-    ref_p = {**ref_p, 'step.target': scenarios.UPRIGHT}
     out = Path(args.out) / time.strftime('effects_%Y%m%d_%H%M%S') if args.ros else None
     rows, runs = [], {}
-    for effect, overrides in scenarios.EFFECTS.items():
-        effect_p = {**plant_p, **overrides}
-        laws = [(law, law, {}) for law in scenarios.EFFECT_LAWS]
-        if args.tune_ki:
-            print(f'tuning ctc.ki on {effect} ...', file=sys.stderr)
-            ki = tune.sweep_ki(effect_p, ctrl_p, ref_p, np.arange(0.5, 40.1, 0.5),
-                               args.duration).value
-            laws.append(('ctc_tuned', f'ctc, Ki = {ki:g} (tune ki)', {'ctc.ki': [ki, ki]}))
-        for key, label, more in laws:
-            s = scenarios.Scenario(f'{effect}_{key}', key.split('_')[0], 'step', args.duration,
-                                   'issue 7')
-            params = scenarios.parameters(s, effect_p, {**ctrl_p, **more}, ref_p)
-            print(f'simulating {s.name} ...', file=sys.stderr)
-            run = runs[s.name] = scenarios.run_offline(*params, duration=s.duration)
-            row = [effect, label, *analysis.residual(run.e, LAST)]
-            if args.ros:
-                from .nodes import demo
-                recorded = bag.read_run(demo.run_scenario(s, *params, out), run.tau_max)
-                row += analysis.residual(recorded.e, LAST)
-            rows.append(row)
+    for effect, label, s, params in scenarios.effect_runs(*_load_all(args.config), args.duration,
+                                                          args.tune_ki):
+        print(f'simulating {s.name} ...', file=sys.stderr)
+        run = runs[s.name] = scenarios.run_offline(*params, duration=s.duration)
+        row = [effect, label, *analysis.residual(run.e, LAST)]
+        if args.ros:
+            from .nodes import demo
+            recorded = bag.read_run(demo.run_scenario(s, *params, out), run.tau_max)
+            row += analysis.residual(recorded.e, LAST)
+        rows.append(row)
     heads = ['effect', 'law', 'steady-state \\|e\\| q1, q2 (rad)', 'oscillation q1, q2 (rad)']
     if args.ros:
         heads += ['over ROS: steady-state', 'over ROS: oscillation']

@@ -6,6 +6,8 @@ the runs that show the plant's non-ideal effects (issue 7).
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from . import config, reference, simulate
 
 
@@ -40,6 +42,26 @@ EFFECTS = {   # name: the plant's parameters with that effect on (the controller
     'stiction': {'arm.coulomb': 'stiction', 'arm.fc': [0.05, 0.05], 'arm.fs': [0.1, 0.1]},
 }
 EFFECT_LAWS = ('pdg', 'pid', 'ctc')
+
+
+def effect_runs(plant_p, controller_p, reference_p, duration=40.0, tune_ki=False):
+    """
+    (effect, label, scenario, its three parameter sets) for each effect and law of EFFECTS and
+    EFFECT_LAWS, a step from rest to UPRIGHT; with `tune_ki` also CTC with the Ki that
+    `tune.sweep_ki` picks on that effect (from 0.5 to 40 in steps of 0.5).
+    """
+    from . import tune
+    reference_p = {**reference_p, 'step.target': UPRIGHT}
+    for effect, overrides in EFFECTS.items():
+        plant = {**plant_p, **overrides}
+        laws = [(law, law, {}) for law in EFFECT_LAWS]
+        if tune_ki:
+            ki = tune.sweep_ki(plant, controller_p, reference_p, np.arange(0.5, 40.1, 0.5),
+                               duration).value
+            laws.append(('ctc_tuned', f'ctc, Ki = {ki:g} (tune ki)', {'ctc.ki': [ki, ki]}))
+        for key, label, more in laws:
+            s = Scenario(f'{effect}_{key}', key.split('_')[0], 'step', duration, 'issue 7')
+            yield effect, label, s, parameters(s, plant, {**controller_p, **more}, reference_p)
 
 
 def offline_reference(p):
