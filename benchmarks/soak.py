@@ -3,7 +3,8 @@ Soak: the realtime loop (plant, PD+G controller, sine reference as processes) at
 
 Reports the resident memory growth of the plant and controller after a warm-up, the share of
 plant periods missed (a state stamp more than 1.5 periods after the one before), and the
-longest gap between states as received. Targets: growth under 10 MB, no gap over 10 periods.
+longest gap between states as received, with the longest gap between their stamps (the plant's
+own pause) beside it. Targets: growth under 10 MB, no gap over 10 periods as received.
 
     python benchmarks/soak.py [--seconds 1800] [--rate 500] [--check]
 """
@@ -92,6 +93,8 @@ def main():
         print(f'  {n:15s} RSS {rss0[n]:7.1f} -> {rss1[n]:7.1f} MB ({rss1[n] - rss0[n]:+.1f})')
     print(f'  periods missed by the plant: {100 * missed:.3f} %')
     print(f'  longest gap between states: {gap:.1f} periods ({gap * period * 1e3:.1f} ms)')
+    print(f'  of which the plant\'s own (between stamps): {np.max(s) / period:.1f} periods; '
+          f'the rest is delivery and this probe\'s scheduling')
     met = growth < 10 and gap <= 10
     print(f'  targets (growth < 10 MB, gap <= 10 periods): {"met" if met else "MISSED"}')
     return 0 if met or not args.check else 1
