@@ -99,6 +99,13 @@ class Plant:
         if self.sensor is not None:
             self.sensor.reset()
 
+    def take_state(self, other):
+        """Go on from another plant's state (new parameters, same arm): a gear that gains
+        backlash starts with the actuator where the link is."""
+        self.q, self.dq, self.tau = other.q, other.dq, other.tau
+        self.motor_q, self.motor_dq = ((other.motor_q, other.motor_dq) if other.backlash
+                                       is not None else (other.q, other.dq))
+
     def measure(self):
         """(q, q') as the encoders report them: the state itself without a sensor."""
         return (self.q, self.dq) if self.sensor is None else self.sensor.measure(self.q, self.dq)

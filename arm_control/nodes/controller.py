@@ -46,7 +46,7 @@ class ControllerNode(Node):
         self.restart()
         self.get_logger().info(f'{self.p["type"]} on joints {self.joints}, '
                                f'{self.p["command_interface"]} commands within '
-                               f'+-{config.command_limit(self.p)}')
+                               f'+-{self.limit}')
 
     def configure(self, p):
         """Build the law of `type`; the new one takes over at the next state, integrators reset."""

@@ -52,15 +52,11 @@ class PlantNode(Node):
             f'q0 {self.p["initial_position"]}, {config.describe_plant(self.p)}')
 
     def configure(self, p):
-        """(Re)build the arm from the parameters, keeping its state (a gear that gains
-        backlash starts with the actuator where the link is)."""
+        """(Re)build the arm from the parameters, keeping its state."""
         old, self.p = self.plant, p
         self.plant = config.build_plant(p)
         if old is not None:
-            actuator = ('motor_q', 'motor_dq') if old.backlash is not None else ('q', 'dq')
-            for new, was in zip(('q', 'dq', 'tau', 'motor_q', 'motor_dq'),
-                                ('q', 'dq', 'tau') + actuator):
-                setattr(self.plant, new, getattr(old, was))
+            self.plant.take_state(old)
 
     def now_ns(self):
         return self.k * self.dt_ns if self.lockstep else self.get_clock().now().nanoseconds
