@@ -5,6 +5,8 @@ Bags are MCAP (or sqlite3 from `ros2 bag record -s sqlite3`) with `metadata.yaml
 `ros2 bag info` and `ros2 bag play` read what the recorder writes.
 """
 
+import queue
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +24,13 @@ class BagError(ValueError):
 
 
 class BagWriter:
-    """A new MCAP bag at `path` (refused if it exists); `write` takes serialized CDR messages."""
+    """
+    A new MCAP bag at `path` (refused if it exists); `write` takes serialized CDR messages.
+
+    The file is written by a thread of its own, in the order of the calls: a Ctrl-C raises
+    KeyboardInterrupt in the main thread only, so it cannot cut a record in half, and `close`
+    still writes everything handed over before it.
+    """
 
     def __init__(self, path):
         self.path = Path(path)
@@ -31,22 +39,46 @@ class BagWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
-        self.connections, self.count = {}, 0
+        self.topics, self.count = {}, 0         # topic: ROS type; messages written
+        self._todo, self._failure = queue.SimpleQueue(), None
+        self._thread = threading.Thread(target=self._run, name='bag writer', daemon=True)
+        self._thread.start()
 
     def add_topic(self, topic, msgtype):
         """Register `topic` of ROS type `msgtype` (e.g. 'sensor_msgs/msg/JointState')."""
         if msgtype not in TYPESTORE.types:
             raise BagError(f'{topic}: type {msgtype} is not known to the Jazzy typestore')
-        self.connections[topic] = self.writer.add_connection(topic, msgtype,
-                                                             typestore=TYPESTORE)
+        self.topics[topic] = msgtype
+        self._todo.put(('connection', topic, msgtype))
 
     def write(self, topic, t_ns, data):
-        self.writer.write(self.connections[topic], t_ns, data)
-        self.count += 1
+        self._raise_failure()
+        self._todo.put(('message', topic, t_ns, data))
 
     def close(self):
-        """Write the summary and metadata.yaml: the bag is complete only after this."""
+        """Write what is left, the summary and metadata.yaml: the bag is complete after this."""
+        self._todo.put(None)
+        self._thread.join()
+        self._raise_failure()
         self.writer.close()
+
+    def _run(self):
+        connections = {}
+        try:
+            while (item := self._todo.get()) is not None:
+                if item[0] == 'connection':
+                    connections[item[1]] = self.writer.add_connection(*item[1:],
+                                                                      typestore=TYPESTORE)
+                else:
+                    self.writer.write(connections[item[1]], *item[2:])
+                    self.count += 1
+        except Exception as err:    # disk full, say: the next write or close says so
+            self._failure = err
+
+    def _raise_failure(self):
+        if self._failure is not None:
+            raise BagError(f'writing {self.path} failed after {self.count} messages: '
+                           f'{self._failure}')
 
 
 def _stamp(msg):

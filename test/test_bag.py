@@ -4,6 +4,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +31,7 @@ def recorded(ros, tmp_path):
     rec = ros.add(RecorderNode(context=ros.context, parameter_overrides=overrides(
         {'output_dir': str(tmp_path), 'bag_name': 'run'})))
     _, _, plant, states = start_loop(ros, 'pdg', {'kind': 'step'}, listeners=3,
-                                     ready=lambda: len(rec.bag.connections) == 5)
+                                     ready=lambda: len(rec.bag.topics) == 5)
     ros.spin_until(lambda: plant.k >= 1500, timeout=60)
     ros.nodes.remove(rec)
     ros.executor.remove_node(rec)
@@ -154,3 +155,30 @@ def test_recorder_stopped_by_a_signal_leaves_a_complete_bag(ros, tmp_path, sig):
     stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
               for _, t, _, m in messages if t == '/joint_states']
     assert stamps == list(range(stamps[0], stamps[0] + 10**6 * len(stamps), 10**6))
+
+
+def test_bag_file_is_written_off_the_callers_thread(tmp_path, monkeypatch):
+    """BagWriter hands writes to a thread of its own (a Ctrl-C, raised in the main thread,
+    cannot cut a record in half), in order, and close() writes everything handed over."""
+    Msg, Layout = (bag.TYPESTORE.types[f'std_msgs/msg/{t}']
+                   for t in ('Float64MultiArray', 'MultiArrayLayout'))
+    threads = set()
+    original = Writer.write
+
+    def spy(self, *args):
+        threads.add(threading.current_thread().name)
+        return original(self, *args)
+    monkeypatch.setattr(Writer, 'write', spy)
+    writer = bag.BagWriter(tmp_path / 'threaded')
+    writer.add_topic('/x', 'std_msgs/msg/Float64MultiArray')
+    for k in range(2000):
+        data = bag.TYPESTORE.serialize_cdr(
+            Msg(layout=Layout(dim=[], data_offset=0), data=np.array([k], float)),
+            'std_msgs/msg/Float64MultiArray')
+        writer.write('/x', k, data)
+    writer.close()
+    assert threads == {'bag writer'}
+    assert writer.count == 2000
+    with AnyReader([tmp_path / 'threaded']) as reader:
+        stamps = [t for _, t, _ in reader.messages()]
+    assert stamps == list(range(2000))
