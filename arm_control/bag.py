@@ -5,8 +5,8 @@ Bags are MCAP (or sqlite3 from `ros2 bag record -s sqlite3`) with `metadata.yaml
 `ros2 bag info` and `ros2 bag play` read what the recorder writes.
 """
 
-import queue
-import threading
+import contextlib
+import signal
 from pathlib import Path
 
 import numpy as np
@@ -27,9 +27,9 @@ class BagWriter:
     """
     A new MCAP bag at `path` (refused if it exists); `write` takes serialized CDR messages.
 
-    The file is written by a thread of its own, in the order of the calls: a Ctrl-C raises
-    KeyboardInterrupt in the main thread only, so it cannot cut a record in half, and `close`
-    still writes everything handed over before it.
+    SIGINT is held back while a record is written: a Ctrl-C raises KeyboardInterrupt in the
+    middle of whatever Python runs, and inside the MCAP writer that left a chunk cut in half.
+    The signal is delivered the moment the write is done.
     """
 
     def __init__(self, path):
@@ -39,46 +39,35 @@ class BagWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
-        self.topics, self.count = {}, 0         # topic: ROS type; messages written
-        self._todo, self._failure = queue.SimpleQueue(), None
-        self._thread = threading.Thread(target=self._run, name='bag writer', daemon=True)
-        self._thread.start()
+        self.connections, self.count = {}, 0
 
     def add_topic(self, topic, msgtype):
         """Register `topic` of ROS type `msgtype` (e.g. 'sensor_msgs/msg/JointState')."""
         if msgtype not in TYPESTORE.types:
             raise BagError(f'{topic}: type {msgtype} is not known to the Jazzy typestore')
-        self.topics[topic] = msgtype
-        self._todo.put(('connection', topic, msgtype))
+        with _sigint_held():
+            self.connections[topic] = self.writer.add_connection(topic, msgtype,
+                                                                 typestore=TYPESTORE)
 
     def write(self, topic, t_ns, data):
-        self._raise_failure()
-        self._todo.put(('message', topic, t_ns, data))
+        with _sigint_held():
+            self.writer.write(self.connections[topic], t_ns, data)
+            self.count += 1
 
     def close(self):
-        """Write what is left, the summary and metadata.yaml: the bag is complete after this."""
-        self._todo.put(None)
-        self._thread.join()
-        self._raise_failure()
-        self.writer.close()
+        """Write the summary and metadata.yaml: the bag is complete only after this."""
+        with _sigint_held():
+            self.writer.close()
 
-    def _run(self):
-        connections = {}
-        try:
-            while (item := self._todo.get()) is not None:
-                if item[0] == 'connection':
-                    connections[item[1]] = self.writer.add_connection(*item[1:],
-                                                                      typestore=TYPESTORE)
-                else:
-                    self.writer.write(connections[item[1]], *item[2:])
-                    self.count += 1
-        except Exception as err:    # disk full, say: the next write or close says so
-            self._failure = err
 
-    def _raise_failure(self):
-        if self._failure is not None:
-            raise BagError(f'writing {self.path} failed after {self.count} messages: '
-                           f'{self._failure}')
+@contextlib.contextmanager
+def _sigint_held():
+    """Block SIGINT for this thread; a SIGINT that came meanwhile is delivered on leaving."""
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
 def _stamp(msg):

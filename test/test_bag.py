@@ -2,9 +2,9 @@
 
 import shutil
 import signal
+import os
 import subprocess
 import sys
-import threading
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +31,7 @@ def recorded(ros, tmp_path):
     rec = ros.add(RecorderNode(context=ros.context, parameter_overrides=overrides(
         {'output_dir': str(tmp_path), 'bag_name': 'run'})))
     _, _, plant, states = start_loop(ros, 'pdg', {'kind': 'step'}, listeners=3,
-                                     ready=lambda: len(rec.bag.topics) == 5)
+                                     ready=lambda: len(rec.bag.connections) == 5)
     ros.spin_until(lambda: plant.k >= 1500, timeout=60)
     ros.nodes.remove(rec)
     ros.executor.remove_node(rec)
@@ -153,32 +153,42 @@ def test_recorder_stopped_by_a_signal_leaves_a_complete_bag(ros, tmp_path, sig):
     messages = mcap_messages(tmp_path / 'signalled')
     assert len(messages) == written > 2000
     stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
-              for _, t, _, m in messages if t == '/joint_states']
+              for _, t, _, m in messages if t == '/joint_states'][5:]
+    # from the 6th state on: the plant starts once it counts the recorder as matched, and for
+    # the first milliseconds the DDS match may still be completing (1 run in about 25 lost the
+    # state at 1 ms); the signal at the end is what this test is about
     assert stamps == list(range(stamps[0], stamps[0] + 10**6 * len(stamps), 10**6))
 
 
-def test_bag_file_is_written_off_the_callers_thread(tmp_path, monkeypatch):
-    """BagWriter hands writes to a thread of its own (a Ctrl-C, raised in the main thread,
-    cannot cut a record in half), in order, and close() writes everything handed over."""
-    Msg, Layout = (bag.TYPESTORE.types[f'std_msgs/msg/{t}']
-                   for t in ('Float64MultiArray', 'MultiArrayLayout'))
-    threads = set()
-    original = Writer.write
+def test_a_sigint_during_a_write_comes_after_it(tmp_path, monkeypatch):
+    """A SIGINT that arrives while a record is being written is delivered once the write is
+    done: a KeyboardInterrupt inside the MCAP writer once left a chunk cut in half."""
+    events = []
+    write = Writer.write
 
-    def spy(self, *args):
-        threads.add(threading.current_thread().name)
-        return original(self, *args)
-    monkeypatch.setattr(Writer, 'write', spy)
-    writer = bag.BagWriter(tmp_path / 'threaded')
-    writer.add_topic('/x', 'std_msgs/msg/Float64MultiArray')
-    for k in range(2000):
-        data = bag.TYPESTORE.serialize_cdr(
-            Msg(layout=Layout(dim=[], data_offset=0), data=np.array([k], float)),
-            'std_msgs/msg/Float64MultiArray')
-        writer.write('/x', k, data)
+    def interrupted_write(self, *args):
+        os.kill(os.getpid(), signal.SIGINT)     # the signal lands in the middle of the write
+        sum(range(10000))                       # bytecodes where Python would take it
+        write(self, *args)
+        events.append('written')
+
+    class Interrupted(Exception):
+        pass
+
+    def on_sigint(signum, frame):
+        events.append('signal')
+        raise Interrupted
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        monkeypatch.setattr(Writer, 'write', interrupted_write)
+        writer = bag.BagWriter(tmp_path / 'held')
+        writer.add_topic('/x', 'std_msgs/msg/String')
+        with pytest.raises(Interrupted):
+            writer.write('/x', 7, bag.TYPESTORE.serialize_cdr(
+                bag.TYPESTORE.types['std_msgs/msg/String'](data='hi'), 'std_msgs/msg/String'))
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert events == ['written', 'signal'] and writer.count == 1
     writer.close()
-    assert threads == {'bag writer'}
-    assert writer.count == 2000
-    with AnyReader([tmp_path / 'threaded']) as reader:
-        stamps = [t for _, t, _ in reader.messages()]
-    assert stamps == list(range(2000))
+    with AnyReader([tmp_path / 'held']) as reader:
+        assert [t for _, t, _ in reader.messages()] == [7]

@@ -3,8 +3,8 @@ Recorder node: writes the loop's topics to a rosbag2 bag (MCAP) as they arrive.
 
 Subscribes each topic of `topics` once its type shows up in the graph, with the durability its
 publisher offers (so a latched trajectory is recorded too), and stores the serialized messages
-as received (`bag.BagWriter` writes the file from a thread of its own, so a Ctrl-C cannot cut a
-record in half). Ctrl-C or SIGTERM ends the spin and the bag is closed: nothing received is lost.
+as received (`bag.BagWriter` holds SIGINT back while it writes a record, so a Ctrl-C cannot cut
+one in half). Ctrl-C or SIGTERM ends the spin and the bag is closed: nothing received is lost.
 """
 
 import sys
@@ -36,7 +36,7 @@ class RecorderNode(Node):
     def discover(self):
         """Subscribe to the wanted topics whose publishers have appeared."""
         types = dict(self.get_topic_names_and_types())
-        for topic in [t for t in self.wanted if t in types and t not in self.bag.topics]:
+        for topic in [t for t in self.wanted if t in types and t not in self.bag.connections]:
             msgtype = types[topic][0]
             self.bag.add_topic(topic, msgtype)
             latched = any(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
