@@ -27,9 +27,8 @@ class BagWriter:
     """
     A new MCAP bag at `path` (refused if it exists); `write` takes serialized CDR messages.
 
-    SIGINT is held back while a record is written: a Ctrl-C raises KeyboardInterrupt in the
-    middle of whatever Python runs, and inside the MCAP writer that left a chunk cut in half.
-    The signal is delivered the moment the write is done.
+    With `hold_sigint` installed, a Ctrl-C that comes while a record is written takes effect
+    when the write is done: a KeyboardInterrupt inside the MCAP writer once cut a chunk in half.
     """
 
     def __init__(self, path):
@@ -60,14 +59,34 @@ class BagWriter:
             self.writer.close()
 
 
+_sigint = {'holding': False, 'pending': False}
+
+
+def hold_sigint():
+    """
+    Make Ctrl-C wait for the end of any bag write in progress (`BagWriter`), then raise
+    KeyboardInterrupt as usual. Call it from the main thread before rclpy.init, whose own
+    SIGINT handler then calls this one after shutting its context down.
+    """
+    def on_sigint(signum, frame):
+        if _sigint['holding']:
+            _sigint['pending'] = True
+        else:
+            raise KeyboardInterrupt
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:   # a background job keeps it off
+        signal.signal(signal.SIGINT, on_sigint)
+
+
 @contextlib.contextmanager
 def _sigint_held():
-    """Block SIGINT for this thread; a SIGINT that came meanwhile is delivered on leaving."""
-    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    _sigint['holding'] = True
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        _sigint['holding'] = False
+        if _sigint['pending']:
+            _sigint['pending'] = False
+            raise KeyboardInterrupt
 
 
 def _stamp(msg):

@@ -133,6 +133,7 @@ def cmd_analyze(args):
 def cmd_demo(args):
     """The source's section 7 over ROS: record each run, analyse the bags, write a report."""
     from .nodes import demo
+    bag.hold_sigint()       # a Ctrl-C waits for the bag write in progress (before rclpy.init)
     base = _load_all(args.config)
     out = Path(args.out) / time.strftime('%Y%m%d_%H%M%S')
     print(f'recording to {out}', file=sys.stderr)
@@ -207,6 +208,8 @@ LAST = 0.25   # effects: the window of the residual figures, long enough for a s
 def cmd_effects(args):
     """Each plant effect under PD+G, PID and CTC: residual error and limit cycle (issue 7)."""
     out = Path(args.out) / time.strftime('effects_%Y%m%d_%H%M%S') if args.ros else None
+    if args.ros:
+        bag.hold_sigint()   # a Ctrl-C waits for the bag write in progress (before rclpy.init)
     rows, runs = [], {}
     for effect, label, s, params in scenarios.effect_runs(*_load_all(args.config), args.duration,
                                                           args.tune_ki):

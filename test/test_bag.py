@@ -5,6 +5,8 @@ import signal
 import os
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -161,31 +163,30 @@ def test_recorder_stopped_by_a_signal_leaves_a_complete_bag(ros, tmp_path, sig):
 
 
 def test_a_sigint_during_a_write_comes_after_it(tmp_path, monkeypatch):
-    """A SIGINT that arrives while a record is being written is delivered once the write is
-    done: a KeyboardInterrupt inside the MCAP writer once left a chunk cut in half."""
+    """With hold_sigint (the recorder's), a Ctrl-C that arrives while a record is written takes
+    effect once the write is done, also with other threads running (DDS has many): a
+    KeyboardInterrupt inside the MCAP writer once left a chunk cut in half."""
     events = []
     write = Writer.write
 
     def interrupted_write(self, *args):
         os.kill(os.getpid(), signal.SIGINT)     # the signal lands in the middle of the write
-        sum(range(10000))                       # bytecodes where Python would take it
+        time.sleep(0.05)                        # long enough for Python to take it
         write(self, *args)
         events.append('written')
-
-    class Interrupted(Exception):
-        pass
-
-    def on_sigint(signum, frame):
-        events.append('signal')
-        raise Interrupted
-    previous = signal.signal(signal.SIGINT, on_sigint)
+    monkeypatch.setattr(Writer, 'write', interrupted_write)
+    other = threading.Thread(target=time.sleep, args=(2.0,), daemon=True)
+    other.start()                               # a thread the kernel may deliver SIGINT to
+    previous = signal.getsignal(signal.SIGINT)
     try:
-        monkeypatch.setattr(Writer, 'write', interrupted_write)
+        bag.hold_sigint()
         writer = bag.BagWriter(tmp_path / 'held')
         writer.add_topic('/x', 'std_msgs/msg/String')
-        with pytest.raises(Interrupted):
+        with pytest.raises(KeyboardInterrupt):
             writer.write('/x', 7, bag.TYPESTORE.serialize_cdr(
                 bag.TYPESTORE.types['std_msgs/msg/String'](data='hi'), 'std_msgs/msg/String'))
+            events.append('not interrupted')
+        events.append('signal')
     finally:
         signal.signal(signal.SIGINT, previous)
     assert events == ['written', 'signal'] and writer.count == 1

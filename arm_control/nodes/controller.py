@@ -33,10 +33,10 @@ class ControllerNode(Node):
         self.joints = self.p['joints']
         self.configure(self.p)
         self.command_pub = self.create_publisher(Float64MultiArray, 'effort_controller/commands',
-                                                 QoSProfile(depth=10))
+                                                 convert.PUBLISHED)
         self.reference_pub = self.create_publisher(JointTrajectory, '~/reference',
-                                                   QoSProfile(depth=10))
-        self.error_pub = self.create_publisher(JointState, '~/error', QoSProfile(depth=10))
+                                                   convert.PUBLISHED)
+        self.error_pub = self.create_publisher(JointState, '~/error', convert.PUBLISHED)
         self.create_subscription(JointState, 'joint_states', self.on_state, QoSProfile(depth=10))
         self.create_subscription(
             JointTrajectory, 'joint_trajectory', self.on_trajectory,

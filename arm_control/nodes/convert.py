@@ -2,6 +2,7 @@
 
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
+from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -17,6 +18,11 @@ def time_msg(t_ns):
 
 
 ANSWERS = 'answers_stamp_ns='
+
+# The loop's publishers keep their last 1000 messages: in lockstep the loop runs at a few
+# thousand steps per second, and a subscriber outside it (a recorder) that falls more than the
+# history behind loses messages. 10, the usual depth, is 5 ms of slack there; 1000 is 0.5 s.
+PUBLISHED = QoSProfile(depth=1000)
 
 
 def command(tau, t_ns):

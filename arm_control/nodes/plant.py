@@ -31,7 +31,7 @@ class PlantNode(Node):
         self.dt_ns = int(round(1e9 / self.p['rate_hz']))
         self.plant = None
         self.configure(self.p)
-        self.state_pub = self.create_publisher(JointState, 'joint_states', QoSProfile(depth=10))
+        self.state_pub = self.create_publisher(JointState, 'joint_states', convert.PUBLISHED)
         self.command_sub = self.create_subscription(
             Float64MultiArray, 'effort_controller/commands', self.on_command, QoSProfile(depth=10))
         self.create_service(Trigger, '~/reset', self.on_reset)
@@ -41,7 +41,7 @@ class PlantNode(Node):
         # the ROS time; timeouts are measured with time.monotonic_ns, the same clock
         self.lockstep = self.p['mode'] == 'lockstep'
         if self.lockstep:
-            self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=10))
+            self.clock_pub = self.create_publisher(ClockMsg, '/clock', convert.PUBLISHED)
             self.started, self.waiting_since = False, None
             period = min(0.05, 0.5 * self.p['lockstep_timeout'])    # start and timeouts
             self.create_timer(period, self.watch_lockstep, clock=self.steady)

@@ -3,8 +3,8 @@ Recorder node: writes the loop's topics to a rosbag2 bag (MCAP) as they arrive.
 
 Subscribes each topic of `topics` once its type shows up in the graph, with the durability its
 publisher offers (so a latched trajectory is recorded too), and stores the serialized messages
-as received (`bag.BagWriter` holds SIGINT back while it writes a record, so a Ctrl-C cannot cut
-one in half). Ctrl-C or SIGTERM ends the spin and the bag is closed: nothing received is lost.
+as received (a Ctrl-C waits for the end of a record being written, `bag.hold_sigint`). Ctrl-C
+or SIGTERM ends the spin and the bag is closed: nothing received is lost.
 """
 
 import sys
@@ -66,4 +66,5 @@ class RecorderNode(Node):
 
 
 def main(args=None):
+    bag.hold_sigint()       # before rclpy.init, which chains to it
     sys.exit(run.main(RecorderNode, args))
