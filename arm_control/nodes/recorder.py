@@ -3,8 +3,8 @@ Recorder node: writes the loop's topics to a rosbag2 bag (MCAP) as they arrive.
 
 Subscribes each topic of `topics` once its type shows up in the graph, with the durability its
 publisher offers (so a latched trajectory is recorded too), and stores the serialized messages
-as received (a Ctrl-C waits for the end of a record being written, `bag.hold_sigint`). Ctrl-C
-or SIGTERM ends the spin and the bag is closed: nothing received is lost.
+as received. Ctrl-C or SIGTERM ends the spin between two callbacks (`run.main`) and the bag is
+closed: nothing received is lost.
 """
 
 import sys
@@ -60,11 +60,10 @@ class RecorderNode(Node):
         done = f'closed {self.bag.path} with {self.bag.count} messages'
         if self.context.ok():
             self.get_logger().info(done)
-        else:           # after a signal the context is gone, and with it /rosout
+        else:           # the context was shut down first, and /rosout with it
             print(f'[recorder] {done}', file=sys.stderr)
         super().destroy_node()
 
 
 def main(args=None):
-    bag.hold_sigint()       # before rclpy.init, which chains to it
     sys.exit(run.main(RecorderNode, args))

@@ -2,25 +2,35 @@
 
 import os
 import re
+import signal
 import sys
-import time
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 
 from .. import config
+
+POLL = 0.1   # s: the longest a signal waits for the spin to notice it
 
 
 def main(make_node, args=None):
     """
-    Spin the node `make_node()` until Ctrl-C or shutdown; a bad parameter ends it with one line.
+    Spin the node `make_node()` until SIGINT (Ctrl-C) or SIGTERM; a bad parameter ends it with
+    one line. Returns the exit status: 0, or 2 for a configuration error.
 
-    Returns the exit status: 0, or 2 for a configuration error.
+    The signals only set a flag that the spin checks between callbacks (at least every POLL
+    seconds): rclpy's own handling would raise KeyboardInterrupt wherever the signal lands, in
+    the middle of a callback, a bag write or a destructor.
     """
     name = os.path.basename(sys.argv[0])
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(sig) is not signal.SIG_IGN:     # a background job keeps it off
+            signal.signal(sig, lambda signum, frame: stop.append(signum))
     try:
-        rclpy.init(args=args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except RCLError as err:     # e.g. a params file that is missing or not YAML
         reason = re.sub(r',? at /\S+', '', ' '.join(str(err).split()))
         print(f'{name}: error: {reason}', file=sys.stderr)
@@ -28,17 +38,10 @@ def main(make_node, args=None):
     node, status = None, 0
     try:
         node = make_node()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        # Ctrl-C can land while the executor takes a message: the take fails as the signal
-        # shuts the context down, a moment before rclpy.ok() says so. Anything else is raised.
-        end = time.monotonic() + 0.5
-        while rclpy.ok() and time.monotonic() < end:
-            time.sleep(0.01)
-        if rclpy.ok():
-            raise
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop and rclpy.ok():
+            executor.spin_once(timeout_sec=POLL)
     except config.ConfigError as err:
         print(f'{name}: error: {err}', file=sys.stderr)
         status = 2
