@@ -137,7 +137,7 @@ def run_role(role, mode, rate_hz):
     node = None
     try:
         node = ROLES[role](mode, rate_hz)
-        rclpy.spin(node)        # SingleThreadedExecutor, as the nodes (arm_control.nodes.run)
+        rclpy.spin(node)        # SingleThreadedExecutor, as the nodes spin (nodes.run)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
