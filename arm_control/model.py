@@ -283,9 +283,9 @@ class ArmModel:
         v1 = h * (2 * dq1 * dq2 + dq2 * dq2) + p['b1'] * dq1
         v2 = -h * dq1 * dq1 + p['b2'] * dq2
         if coulomb and p['coulomb']:    # optional: no work for it when fc is zero
-            if p['coulomb'] == 'smooth':
-                sign = lambda v: np.tanh(v / p['band'])    # noqa: E731
-            v1, v2 = v1 + p['fc1'] * sign(dq1), v2 + p['fc2'] * sign(dq2)
+            s1, s2 = ((np.tanh(dq1 / p['band']), np.tanh(dq2 / p['band']))
+                      if p['coulomb'] == 'smooth' else (sign(dq1), sign(dq2)))
+            v1, v2 = v1 + p['fc1'] * s1, v2 + p['fc2'] * s2
         v1, v2 = v1 + p['g1'] * c1 + g12, v2 + g12
         return p['d11'] + 2 * p['a2'] * c2, p['a12'] + p['a2'] * c2, p['d22'], v1, v2
 

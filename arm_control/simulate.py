@@ -81,6 +81,9 @@ class Plant:
         self.limit = model.torque_limit if motor is None else motor.v_max
         if motor is not None and backlash is None:
             self.model = motor.arm(model)               # rotor and gear move with the link
+        if backlash is not None:    # the actuator side: its inertia and damping at the joint
+            self._actuator = (backlash.inertia, 0.0) if motor is None else (
+                backlash.inertia + motor.Jr, motor.Br + motor.emf)
         q0, dq0 = np.array(q0, float), np.array(dq0, float)
         shapes = {'q0': q0.shape, 'dq0': dq0.shape, 'model': model.batch_shape + (2,)}
         what = 'the plant needs q0, dq0 and the model of shape (2,) or one (B, 2), got'
@@ -133,9 +136,7 @@ class Plant:
         rotor's inertia, friction and back-EMF (`motor.Motor`), the arm its links alone.
         """
         motor, bl = self.motor, self.backlash
-        inertia = bl.inertia + (0.0 if motor is None else motor.Jr)
-        drive = u if motor is None else motor.gain * u
-        damping = 0.0 if motor is None else motor.Br + motor.emf
+        (inertia, damping), drive = self._actuator, u if motor is None else motor.gain * u
 
         def f(x):
             q, dq, th, dth = x
