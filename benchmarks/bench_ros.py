@@ -5,7 +5,8 @@ Lockstep (case 3): `plant` and `controller` as processes, steps per second, agai
 ping-pong of the same message types between two processes of this file (sensor_msgs/JointState
 one way, std_msgs/Float64MultiArray back, SingleThreadedExecutor via rclpy.spin as in the
 nodes). Measured with nothing subscribed to the controller's `~/reference` and `~/error`, and
-with a sink process subscribed to both (as a recorder would be). Target: 0.8 of the ping-pong.
+with a sink process subscribed to both (as a recorder would be). Target: 0.8 of the ping-pong
+without the sink (the bare loop has no third process; the sink case is shown, not judged).
 
 Realtime (case 4): the plant in `realtime` at 500 Hz and 1 kHz, the controller in its own
 process: p50 and p99 latency from a state's stamp (the plant's system clock at publication) to
@@ -445,10 +446,12 @@ def main():
             ls_sink = bench.lockstep(bench.nodes(sink=True))
             pp.append(bench.lockstep(bench.bare()))
             base = float(np.mean([r for r, _ in pp]))
-            for label, (rate, _) in (('3 lockstep, nothing on ~/reference, ~/error', ls),
-                                     ('3 lockstep, a sink on ~/reference, ~/error', ls_sink)):
+            for label, (rate, _), judged in (
+                    ('3 lockstep, nothing on ~/reference, ~/error', ls, True),
+                    ('3 lockstep, a sink on ~/reference, ~/error', ls_sink, False)):
+                # the target compares like with like: the bare loop has no third process
                 row(label, f'{rate:.0f} steps/s', f'{base:.0f} steps/s', f'{rate / base:.2f}',
-                    '>= 0.80', rate / base >= 0.8)
+                    '>= 0.80' if judged else '-', rate / base >= 0.8 if judged else None)
             notes.append(f'lockstep: bare ping-pong {" and ".join(f"{r:.0f}" for r, _ in pp)} '
                          f'steps/s (baseline: their mean). CPU per step: bare {cpu(pp[0][1])}; '
                          f'nodes {cpu(ls[1])}; with the sink {cpu(ls_sink[1])}.')

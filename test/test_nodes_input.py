@@ -74,6 +74,26 @@ def test_controller_skips_old_stamps_and_bad_states(ros):
     assert len(sent) == 1
 
 
+def test_controller_reads_its_joints_by_name_in_any_order(ros):
+    """Joints in another order, or among others (before or after them): the same command, and
+    a change of order between two states is followed."""
+    cases = [(['joint1', 'joint2'], [0.1, -0.2], [0.3, 0.4]),
+             (['joint2', 'joint1'], [-0.2, 0.1], [0.4, 0.3]),
+             (['joint1', 'joint2', 'gripper'], [0.1, -0.2, 9.0], [0.3, 0.4, 9.0]),
+             (['gripper', 'joint2', 'joint1'], [9.0, -0.2, 0.1], [9.0, 0.4, 0.3])]
+    commands = []
+    for names, q, dq in cases:
+        ctl = ros.add(ControllerNode('pd', context=ros.context))
+        sent = []
+        ctl.command_pub.publish = lambda msg: sent.append(list(msg.data))
+        ctl.on_state(state(names, [0.0] * len(names), [0.0] * len(names), (1, 0)))
+        ctl.on_state(state(names, q, dq, (1, 1_000_000)))
+        ctl.on_state(state(*cases[0], (1, 2_000_000)))     # then in the plain order
+        commands.append(sent[1:])
+    assert all(c == commands[0] for c in commands), commands
+    assert all(v != 0.0 for v in commands[0][0])
+
+
 def test_controller_refuses_bad_trajectories_and_keeps_the_current_one(ros):
     """Unknown joints, non-increasing times, wrong lengths, NaN: refused, the current kept."""
     from builtin_interfaces.msg import Duration

@@ -32,11 +32,10 @@ class ControllerNode(Node):
                                     start={'type': law_type} if law_type else None)
         self.joints = self.p['joints']
         self.configure(self.p)
-        self.command_pub = self.create_publisher(Float64MultiArray, 'effort_controller/commands',
-                                                 convert.PUBLISHED)
-        self.reference_pub = self.create_publisher(JointTrajectory, '~/reference',
-                                                   convert.PUBLISHED)
-        self.error_pub = self.create_publisher(JointState, '~/error', convert.PUBLISHED)
+        self.command_pub = convert.publisher(self, Float64MultiArray, 'effort_controller/commands')
+        self.reference_pub = convert.publisher(self, JointTrajectory, '~/reference')
+        self.error_pub = convert.publisher(self, JointState, '~/error')
+        self.command_msg = None         # the command message, filled in again at each state
         self.create_subscription(JointState, 'joint_states', self.on_state, QoSProfile(depth=10))
         self.create_subscription(
             JointTrajectory, 'joint_trajectory', self.on_trajectory,
@@ -79,12 +78,16 @@ class ControllerNode(Node):
             if not set(self.joints) <= set(msg.name) or len(set(msg.name)) != len(msg.name):
                 raise ValueError(f'names {list(msg.name)} do not list each of {self.joints} once')
             index = [msg.name.index(j) for j in self.joints]
+            if index == list(range(len(msg.name))):
+                index = None                # the message lists exactly `joints`, in order
             self.order = (list(msg.name), index)
         if len(msg.position) != len(msg.name) or len(msg.velocity) != len(msg.name):
             raise ValueError(f'{len(msg.name)} names, {len(msg.position)} positions, '
                              f'{len(msg.velocity)} velocities')
-        q, dq = np.array(msg.position)[index], np.array(msg.velocity)[index]
-        if not (np.isfinite(q).all() and np.isfinite(dq).all()):
+        q, dq = np.array(msg.position), np.array(msg.velocity)
+        if index is not None:
+            q, dq = q[index], dq[index]
+        if not convert.finite(q, dq):
             raise ValueError(f'non-finite position or velocity {q.tolist()}, {dq.tolist()}')
         return q, dq
 
@@ -138,11 +141,13 @@ class ControllerNode(Node):
         except (ValueError, ArithmeticError) as err:
             tau = np.full_like(q, np.nan)
             self.get_logger().error(f'{self.p["type"]} failed: {err}', throttle_duration_sec=1.0)
-        if not np.isfinite(tau).all():
+        if not convert.finite(tau):
             self.get_logger().error(f'{self.p["type"]} computed {tau.tolist()}: zero torque',
                                     throttle_duration_sec=1.0)
             tau = np.zeros_like(q)
-        self.command_pub.publish(convert.command(np.clip(tau, -self.limit, self.limit), t_ns))
+        self.command_msg = convert.command(np.minimum(np.maximum(tau, -self.limit), self.limit),
+                                           t_ns, self.command_msg)    # np.clip, but cheaper
+        self.command_pub.publish(self.command_msg)
         if self.reference_pub.get_subscription_count():     # built only for a listener
             self.reference_pub.publish(convert.trajectory(self.joints, [0.0], [ref.q], [ref.dq],
                                                           [ref.ddq], t_ns))

@@ -1,7 +1,10 @@
 """Messages to and from the core's arrays; no control or physics here."""
 
+import math
+
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
@@ -17,6 +20,16 @@ def time_msg(t_ns):
     return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
 
 
+def finite(*arrays):
+    """Whether every value of the arrays is finite (math on a joint vector: faster than numpy)."""
+    return all(math.isfinite(v) for a in arrays for v in a.tolist())
+
+
+def set_time(stamp, t_ns):
+    """Set a builtin_interfaces Time in place (cheaper than a new one, in the loop)."""
+    stamp.sec, stamp.nanosec = divmod(t_ns, 1_000_000_000)
+
+
 ANSWERS = 'answers_stamp_ns='
 
 # The loop's publishers keep their last 1000 messages: in lockstep the loop runs at a few
@@ -25,15 +38,32 @@ ANSWERS = 'answers_stamp_ns='
 PUBLISHED = QoSProfile(depth=1000)
 
 
-def command(tau, t_ns):
+def publisher(node, msg_type, topic):
+    """
+    A publisher of the loop: PUBLISHED, and without rclpy's default QoS-event handlers. Each
+    handler is a waitable the executor handles at every wake-up, in Python; an incompatible
+    subscriber is still reported, by that subscriber's own handler.
+    """
+    return node.create_publisher(msg_type, topic, PUBLISHED,
+                                 event_callbacks=PublisherEventCallbacks(
+                                     use_default_callbacks=False))
+
+
+def command(tau, t_ns, out=None):
     """
     The torques as ros2_control's forward effort controller takes them.
 
     The one dimension's label names the stamp of the state they answer, which ros2_control
-    ignores and the lockstep plant uses to drop a command that comes too late.
+    ignores and the lockstep plant uses to drop a command that comes too late. `out`, a
+    message made here before, is filled in and returned instead of a new one: the nodes keep
+    one per publisher (publish copies it out at once), a step's cheapest message.
     """
-    return Float64MultiArray(data=tau.tolist(), layout=MultiArrayLayout(dim=[
-        MultiArrayDimension(label=f'{ANSWERS}{t_ns}', size=len(tau), stride=len(tau))]))
+    msg = Float64MultiArray(layout=MultiArrayLayout(dim=[MultiArrayDimension()])) \
+        if out is None else out
+    msg.data = tau.tolist()
+    dim = msg.layout.dim[0]
+    dim.label, dim.size, dim.stride = f'{ANSWERS}{t_ns}', len(tau), len(tau)
+    return msg
 
 
 def answered_ns(msg):
@@ -42,10 +72,11 @@ def answered_ns(msg):
     return int(label[len(ANSWERS):]) if label.startswith(ANSWERS) else None
 
 
-def joint_state(names, t_ns, position, velocity, effort):
-    msg = JointState(name=list(names), position=position.tolist(), velocity=velocity.tolist(),
-                     effort=effort.tolist())
-    msg.header.stamp = time_msg(t_ns)
+def joint_state(names, t_ns, position, velocity, effort, out=None):
+    """A JointState; `out`, one made here before with the same names, is filled in instead."""
+    msg = JointState(name=list(names)) if out is None else out
+    msg.position, msg.velocity, msg.effort = position.tolist(), velocity.tolist(), effort.tolist()
+    set_time(msg.header.stamp, t_ns)
     return msg
 
 

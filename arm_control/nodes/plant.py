@@ -31,7 +31,8 @@ class PlantNode(Node):
         self.dt_ns = int(round(1e9 / self.p['rate_hz']))
         self.plant = None
         self.configure(self.p)
-        self.state_pub = self.create_publisher(JointState, 'joint_states', convert.PUBLISHED)
+        self.state_pub = convert.publisher(self, JointState, 'joint_states')
+        self.state_msg = None           # the joint_states message, filled in again at each step
         self.command_sub = self.create_subscription(
             Float64MultiArray, 'effort_controller/commands', self.on_command, QoSProfile(depth=10))
         self.create_service(Trigger, '~/reset', self.on_reset)
@@ -41,7 +42,8 @@ class PlantNode(Node):
         # the ROS time; timeouts are measured with time.monotonic_ns, the same clock
         self.lockstep = self.p['mode'] == 'lockstep'
         if self.lockstep:
-            self.clock_pub = self.create_publisher(ClockMsg, '/clock', convert.PUBLISHED)
+            self.clock_pub = convert.publisher(self, ClockMsg, '/clock')
+            self.clock_msg = ClockMsg()
             self.started, self.waiting_since = False, None
             period = min(0.05, 0.5 * self.p['lockstep_timeout'])    # start and timeouts
             self.create_timer(period, self.watch_lockstep, clock=self.steady)
@@ -65,16 +67,18 @@ class PlantNode(Node):
         t_ns = self.now_ns()
         if self.lockstep:
             if self.clock_pub.get_subscription_count():
-                self.clock_pub.publish(ClockMsg(clock=convert.time_msg(t_ns)))
+                convert.set_time(self.clock_msg.clock, t_ns)
+                self.clock_pub.publish(self.clock_msg)
             self.waiting_since = time.monotonic_ns()
-        self.state_pub.publish(convert.joint_state(self.p['joints'], t_ns, *self.plant.measure(),
-                                                   self.plant.tau))
+        self.state_msg = convert.joint_state(self.p['joints'], t_ns, *self.plant.measure(),
+                                             self.plant.tau, self.state_msg)
+        self.state_pub.publish(self.state_msg)
 
     def on_command(self, msg):
         """Take a command as ros2_control's forward controller does: refuse wrong sizes and
         non-finite values (the last valid command stays), all-NaN is "no command yet"."""
         tau = np.asarray(msg.data, float)
-        finite = np.isfinite(tau).all()
+        finite = convert.finite(tau)
         if tau.size != len(self.p['joints']) or not (finite or np.isnan(tau).all()):
             self.get_logger().error(f'command refused: {tau.size} values for '
                                     f'{len(self.p["joints"])} joints, or a NaN/inf among them: '
@@ -97,7 +101,7 @@ class PlantNode(Node):
             return
         q, dq = self.plant.q, self.plant.dq
         self.plant.step(tau, self.dt_ns * 1e-9)
-        if not (np.isfinite(self.plant.q).all() and np.isfinite(self.plant.dq).all()):
+        if not convert.finite(self.plant.q, self.plant.dq):
             self.plant.q, self.plant.dq, self.diverged = q, dq, True
             self.get_logger().error(f'integration diverged at step {self.k} (torque '
                                     f'{tau.tolist()}): holding the last finite state; '
