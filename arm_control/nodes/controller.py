@@ -35,7 +35,7 @@ class ControllerNode(Node):
         self.command_pub = convert.publisher(self, Float64MultiArray, 'effort_controller/commands')
         self.reference_pub = convert.publisher(self, JointTrajectory, '~/reference')
         self.error_pub = convert.publisher(self, JointState, '~/error')
-        self.command_msg = None         # the command message, filled in again at each state
+        self.command_msg = self.error_msg = None    # messages filled in again at each state
         self.create_subscription(JointState, 'joint_states', self.on_state, QoSProfile(depth=10))
         self.create_subscription(
             JointTrajectory, 'joint_trajectory', self.on_trajectory,
@@ -87,7 +87,7 @@ class ControllerNode(Node):
         q, dq = np.array(msg.position), np.array(msg.velocity)
         if index is not None:
             q, dq = q[index], dq[index]
-        if not convert.finite(q, dq):
+        if not (convert.finite(q) and convert.finite(dq)):
             raise ValueError(f'non-finite position or velocity {q.tolist()}, {dq.tolist()}')
         return q, dq
 
@@ -152,8 +152,9 @@ class ControllerNode(Node):
             self.reference_pub.publish(convert.trajectory(self.joints, [0.0], [ref.q], [ref.dq],
                                                           [ref.ddq], t_ns))
         if self.error_pub.get_subscription_count():
-            self.error_pub.publish(convert.joint_state(self.joints, t_ns, ref.q - q, ref.dq - dq,
-                                                       tau))
+            self.error_msg = convert.joint_state(self.joints, t_ns, ref.q - q, ref.dq - dq, tau,
+                                                 self.error_msg)
+            self.error_pub.publish(self.error_msg)
 
     def watch_states(self):
         """No state for state_timeout: zero torque once, integrators reset, wait."""

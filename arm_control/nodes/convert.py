@@ -20,9 +20,9 @@ def time_msg(t_ns):
     return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
 
 
-def finite(*arrays):
-    """Whether every value of the arrays is finite (math on a joint vector: faster than numpy)."""
-    return all(math.isfinite(v) for a in arrays for v in a.tolist())
+def finite(a):
+    """Whether every value of the array is finite (math on a joint vector: faster than numpy)."""
+    return all(map(math.isfinite, a.tolist()))
 
 
 def set_time(stamp, t_ns):

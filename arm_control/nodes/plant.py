@@ -101,7 +101,7 @@ class PlantNode(Node):
             return
         q, dq = self.plant.q, self.plant.dq
         self.plant.step(tau, self.dt_ns * 1e-9)
-        if not convert.finite(self.plant.q, self.plant.dq):
+        if not (convert.finite(self.plant.q) and convert.finite(self.plant.dq)):
             self.plant.q, self.plant.dq, self.diverged = q, dq, True
             self.get_logger().error(f'integration diverged at step {self.k} (torque '
                                     f'{tau.tolist()}): holding the last finite state; '
