@@ -6,6 +6,13 @@ plant periods missed (a state stamp more than 1.5 periods after the one before),
 longest gap between states as received, with the longest gap between their stamps (the plant's
 own pause) beside it. Targets: growth under 10 MB, no gap over 10 periods as received.
 
+Beside the loop, one process per CPU, pinned to it, does nothing but sleep 1 ms at a time and
+records every pause of that CPU longer than PAUSE: the VM's CPU not run by its host (this kernel
+logs "hrtimer: interrupt took 35 ms" on such a machine), or the scheduler not running a sleeper.
+The soak reports the longest of them and, for the gaps between states, how long each is once
+the pauses inside it are taken out: what is left to the loop itself. On a CPU that pauses
+alone, a loop process on the other CPU may have run on, so that figure is a lower bound.
+
     python benchmarks/soak.py [--seconds 1800] [--rate 500] [--check]
 """
 
@@ -24,6 +31,19 @@ import rclpy  # noqa: E402
 from rclpy.qos import QoSProfile  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
+PAUSE = 0.004   # s: a sleep of 1 ms that takes longer than this is a pause of the machine
+SLEEPER = f"""
+import os, signal, sys, time
+signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
+os.sched_setaffinity(0, {{int(sys.argv[1])}})
+last = time.monotonic()
+while True:
+    time.sleep(0.001)
+    now = time.monotonic()
+    if now - last > {PAUSE}:
+        print(last, now - last, flush=True)
+    last = now
+"""
 CONFIG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config',
                       'arm.yaml')
 
@@ -32,6 +52,16 @@ def rss_mb(pid):
     with open(f'/proc/{pid}/status') as f:
         kb = next(int(line.split()[1]) for line in f if line.startswith('VmRSS'))
     return kb / 1024
+
+
+def paused(t0, t1, pauses):
+    """Seconds of [t0, t1] within the union of the pauses (start, duration), sorted by start."""
+    total, end = 0.0, t0
+    for p0, d in pauses:
+        lo, hi = max(p0, end), min(p0 + d, t1)
+        if hi > lo:
+            total, end = total + hi - lo, hi
+    return total
 
 
 def main():
@@ -51,6 +81,8 @@ def main():
         [os.path.join(bindir, name), '--ros-args', '--params-file', CONFIG, '--params-file',
          overlay.name], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         for name in ('reference', 'pdg_controller', 'plant')}
+    sleepers = [subprocess.Popen([sys.executable, '-c', SLEEPER, str(cpu)], stdout=subprocess.PIPE,
+                                 text=True) for cpu in sorted(os.sched_getaffinity(0))]
     rclpy.init()
     node = rclpy.create_node('soak_probe')
     period = 1.0 / args.rate
@@ -81,6 +113,10 @@ def main():
             p.terminate()
         for p in procs.values():
             p.wait(timeout=20)
+        for p in sleepers:
+            p.terminate()
+        pauses = sorted(tuple(map(float, line.split())) for p in sleepers
+                        for line in p.communicate()[0].splitlines())
         node.destroy_node()
         rclpy.try_shutdown()
         os.unlink(overlay.name)
@@ -95,6 +131,12 @@ def main():
     print(f'  longest gap between states: {gap:.1f} periods ({gap * period * 1e3:.1f} ms)')
     print(f'  of which the plant\'s own (between stamps): {np.max(s) / period:.1f} periods; '
           f'the rest is delivery and this probe\'s scheduling')
+    t = np.array(arrivals[first:])
+    inside = [(p0, d) for p0, d in pauses if t[0] <= p0 <= t[-1]]
+    left = max(a[i] - paused(t[i], t[i + 1], inside) for i in range(len(a)))
+    print(f'  the machine itself: {len(inside)} pauses of a CPU over {PAUSE * 1e3:g} ms, at most '
+          f'{max((d for _, d in inside), default=0.0) * 1e3:.1f} ms; the longest gap between '
+          f'states less those pauses: {left / period:.1f} periods')
     met = growth < 10 and gap <= 10
     print(f'  targets (growth < 10 MB, gap <= 10 periods): {"met" if met else "MISSED"}')
     return 0 if met or not args.check else 1
