@@ -47,7 +47,7 @@ def independent_joint_poles(Kp, Kd, Jp, B=0.0, K=1.0, Ki=None):
 
 def double_integrator(n=2):
     """A, B of the linearized error dynamics e'' = u with x = (e, e'), eq. 46."""
-    Z, I = np.zeros((n, n)), np.eye(n)
+    Z, I = np.zeros((n, n)), np.eye(n)     # noqa: E741 (I: the identity matrix)
     return np.block([[Z, I], [Z, Z]]), np.vstack([Z, I])
 
 
@@ -99,7 +99,7 @@ def ctc_poles(K, Ki):
     """
     K = np.asarray(K, float)
     n = K.shape[0]
-    Z, I = np.zeros((n, n)), np.eye(n)
+    Z, I = np.zeros((n, n)), np.eye(n)     # noqa: E741 (I: the identity matrix)
     A = np.block([[Z, I, Z], [Z, Z, I], [-np.diag(np.broadcast_to(Ki, n)), -K]])
     keep = np.concatenate([np.broadcast_to(Ki, n) != 0, np.ones(2 * n, bool)])
     return np.linalg.eigvals(A[np.ix_(keep, keep)])

@@ -201,8 +201,8 @@ def test_ctc_integral_gain_above_routh_bound_is_refused():
 def test_ctc_unstable_poles_are_refused_by_build_law():
     """config.build_law refuses a ctc pole set with a non-negative pole, naming it."""
     with pytest.raises(UnstableDesign) as err:
-        config.build_law(controller_params(**{'type': 'ctc', 'ctc.poles': [-4.0, -4.0, 3.0,
-                                                                            -9.0]}), None)
+        config.build_law(controller_params(**{'type': 'ctc',
+                                              'ctc.poles': [-4.0, -4.0, 3.0, -9.0]}), None)
     assert 3.0 in numbers(str(err.value))
 
 
