@@ -12,13 +12,16 @@ Realtime (case 4): the plant in `realtime` at 500 Hz and 1 kHz, the controller i
 process: p50 and p99 latency from a state's stamp (the plant's system clock at publication) to
 the probe's receipt of the command that answers it (`answers_stamp_ns=` in the command's
 layout), and the share of periods missed (a state stamp more than 1.5 periods after the one
-before), against the same bare ping-pong driven by a timer. Targets at 500 Hz: p99 under 1 ms,
-under 1 % missed.
+before), against the same bare ping-pong driven by a timer. At 500 Hz the latency is also
+measured to the command's publication (its DDS source timestamp): the receipt adds a hop to a
+third process, which the loop itself does not make. Targets at 500 Hz: p99 under 1 ms (judged
+on both), under 1 % missed.
 
 Steps per second: the probe subscribes to joint_states only long enough to take one stamp
 before and one after the window, so nothing but the loop runs in between (stamps advance 1 ms a
 step). Latency: the probe takes both topics raw and spins rclpy's C++ EventsExecutor, to add
-little delay and CPU of its own (`--probe single` adds the commands' DDS publication times).
+little delay and CPU of its own; for the publication times, which that executor does not give,
+it spins a SingleThreadedExecutor (cases of their own, as it costs more CPU).
 
     python benchmarks/bench_ros.py [--window 8] [--warmup 2] [--only lockstep|realtime] [--check]
 
@@ -359,11 +362,11 @@ class Bench:
         return [('answer', self.me + ['--role', 'answer'] + mode),
                 ('state', self.me + ['--role', 'state'] + mode)]
 
-    def run(self, commands, measure, env=None):
+    def run(self, commands, measure, env=None, probe='events'):
         domain = self.domains[self.used % len(self.domains)]
         self.used += 1
         self.loads.append(os.getloadavg()[0])
-        case = Case(domain, commands, self.logdir, self.args.probe, env)
+        case = Case(domain, commands, self.logdir, probe, env)
         try:
             return measure(case)
         finally:
@@ -379,12 +382,12 @@ class Bench:
               ', '.join(f'{n} {us:.0f} us' for n, us in cpu.items()), file=sys.stderr)
         return rate, cpu
 
-    def realtime(self, commands, rate_hz, env=None):
+    def realtime(self, commands, rate_hz, env=None, probe='events'):
         names = [n for n, _ in commands]
-        print(f'  realtime {rate_hz:g} Hz: {" + ".join(names)} (load {os.getloadavg()[0]:.2f}) '
-              '...', file=sys.stderr, flush=True)
+        print(f'  realtime {rate_hz:g} Hz: {" + ".join(names)}, {probe} probe (load '
+              f'{os.getloadavg()[0]:.2f}) ...', file=sys.stderr, flush=True)
         r = self.run(commands, lambda c: realtime_latency(c, names, rate_hz, self.args.warmup,
-                                                          self.args.window), env)
+                                                          self.args.window), env, probe)
         pub = (f' (to publication {r["p50_pub"]:.3f}, {r["p99_pub"]:.3f})'
                if 'p50_pub' in r else '')
         print(f'    p50 {r["p50"]:.3f} ms, p99 {r["p99"]:.3f} ms{pub}, missed '
@@ -411,8 +414,6 @@ def main():
                     help='realtime rates (Hz)')
     ap.add_argument('--only', choices=('lockstep', 'realtime'), help='run one kind of case')
     ap.add_argument('--controller', default='controller', help='controller executable')
-    ap.add_argument('--probe', choices=('events', 'single'), default='events',
-                    help="the probe's executor; single also reports command publication times")
     ap.add_argument('--check', action='store_true', help='exit 1 if a target is missed')
     ap.add_argument('--keep-logs', action='store_true',
                     help="keep the processes' logs (always kept when a case fails)")
@@ -466,18 +467,24 @@ def main():
                 row(f'{name}, p99 latency', f'{n["p99"]:.3f} ms', f'{b["p99"]:.3f} ms',
                     f'{n["p99"] / b["p99"]:.2f}', '< 1 ms' if at500 else '-',
                     n['p99'] < 1.0 if at500 else None)
+                if at500:       # the same, to the command's publication (single probe)
+                    bare_pub = bench.realtime(bench.bare(rate_hz), rate_hz, probe='single')
+                    nodes_pub = bench.realtime(bench.nodes(rate_hz), rate_hz, probe='single')
+                    p99, p99_bare = nodes_pub['p99_pub'], bare_pub['p99_pub']
+                    row(f'{name}, p99 latency to the command\'s publication', f'{p99:.3f} ms',
+                        f'{p99_bare:.3f} ms', f'{p99 / p99_bare:.2f}', '< 1 ms', p99 < 1.0)
+                    notes.append(f'realtime {rate_hz:g} Hz, to the command\'s publication (DDS '
+                                 f'source timestamp; single probe): p50/p99 '
+                                 f'{nodes_pub["p50_pub"]:.3f}/{nodes_pub["p99_pub"]:.3f} ms, bare '
+                                 f'{bare_pub["p50_pub"]:.3f}/{bare_pub["p99_pub"]:.3f} ms.')
                 row(f'{name}, periods missed', f'{100 * n["missed"]:.2f} %',
                     f'{100 * b["missed"]:.2f} %',
                     f'{n["missed"] / b["missed"]:.2f}' if b['missed'] else '-',
                     '< 1 %' if at500 else '-', n['missed'] < 0.01 if at500 else None)
-                pub = (f' State stamp -> command published (DDS source timestamp): p50/p99 '
-                       f'{n["p50_pub"]:.3f}/{n["p99_pub"]:.3f} ms, bare {b["p50_pub"]:.3f}/'
-                       f'{b["p99_pub"]:.3f} ms.' if 'p50_pub' in n else '')
                 notes.append(f'realtime {rate_hz:g} Hz: states at {n["rate"]:.1f} Hz (bare '
                              f'{b["rate"]:.1f}), answered {100 * n["answered"]:.1f} % (bare '
                              f'{100 * b["answered"]:.1f} %); CPU {cpu(n["cpu"], 100, "%")} (bare '
-                             f'{cpu(b["cpu"], 100, "%")}), probe {100 * n["probe_cpu"]:.0f} %.'
-                             + pub)
+                             f'{cpu(b["cpu"], 100, "%")}), probe {100 * n["probe_cpu"]:.0f} %.')
 
     try:
         cases()
