@@ -30,8 +30,9 @@ a step, which caps this ratio well below what the loops alone would give. The se
 RK4 in the update on the state vector x (np.concatenate of q' and `ArmModel.forward_dynamics`),
 as a python-control user would. Both are judged against the target; case 2 uses the strict one.
 
-Timing. Each measured unit runs once to warm up and is then timed `--repeats` times,
-interleaved with what it is compared with; the best wall time (time.perf_counter) counts, with
+Timing. Each measured unit runs once to warm up and is then timed `--repeats-one` (case 1) or
+`--repeats` (case 2) times, interleaved with what it is compared with; the best wall time
+(time.perf_counter) counts, with
 the CPU time of this process over that same repeat. Throughput = scenarios x simulated seconds
 per wall second. Ratios are given on both clocks and each target is judged on both: the loops are
 single-threaded, so on an idle machine the two agree, while on a machine that other work keeps
@@ -204,7 +205,12 @@ def main():
     ap.add_argument('--pc-subset', type=int, default=16,
                     help='case 2: scenarios run by python-control, and the chunk size of the '
                          "package's single runs")
-    ap.add_argument('--repeats', type=int, default=3, help='timed repeats after the warm-up')
+    ap.add_argument('--repeats', type=int, default=3,
+                    help='case 2: timed repeats after the warm-up')
+    ap.add_argument('--repeats-one', type=int, default=15,
+                    help='case 1: timed repeats after the warm-up (a run takes well under 1 s, '
+                         'and this VM pauses its CPUs for tens of ms: more repeats, a steadier '
+                         'best)')
     args = ap.parse_args()
     print(machine())
     rows = []
@@ -218,9 +224,9 @@ def main():
         model, Kp, Kd, vector_rk4=True)
     print(f'case 1: PD+G, q_d = sin t, {d:g} s at {RATE:g} Hz from rest, default config '
           f'(Kp {Kp.round(4).tolist()}, Kd {Kd.round(4).tolist()}, tau_max {model.tau_max}); '
-          f'best of {args.repeats} after a warm-up', flush=True)
+          f'best of {args.repeats_one} after a warm-up', flush=True)
     (t_pkg, t_pc, t_user), (run, (x_pc, qd_pc), (x_user, _)) = best_of(
-        args.repeats, lambda: package_run(model, Kp, Kd, d),
+        args.repeats_one, lambda: package_run(model, Kp, Kd, d),
         lambda: python_control_run(strict, d), lambda: python_control_run(user, d))
     e_pkg, e_pc = np.max(np.abs(run.e)), np.max(np.abs(qd_pc.T - x_pc[:2]))
     e_user = np.max(np.abs(qd_pc.T - x_user[:2]))
