@@ -39,16 +39,15 @@ trajectories = st.builds(lambda n, p: JointTrajectory(joint_names=n, points=p), 
 def controller(ros, request):
     """A controller whose published commands are collected instead of sent."""
     node = ros.add(ControllerNode(request.param, context=ros.context))
-    node.sent = []
-    node.command_pub.publish = node.sent.append
+    node.sent = []      # the data of each command: the node fills one message again each time
+    node.command_pub.publish = lambda msg: node.sent.append(np.array(msg.data))
     for pub in (node.reference_pub, node.error_pub):     # as if listened to: built, dropped
         pub.get_subscription_count, pub.publish = (lambda: 1), (lambda msg: None)
     return node
 
 
 def assert_commands_safe(node):
-    for msg in node.sent:
-        tau = np.array(msg.data)
+    for tau in node.sent:
         assert tau.shape == (2,) and np.isfinite(tau).all()
         assert np.all(np.abs(tau) <= node.p['torque_limit'])
 
