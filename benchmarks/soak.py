@@ -133,7 +133,12 @@ def main():
           f'the rest is delivery and this probe\'s scheduling')
     t = np.array(arrivals[first:])
     inside = [(p0, d) for p0, d in pauses if t[0] <= p0 <= t[-1]]
-    left = max(a[i] - paused(t[i], t[i + 1], inside) for i in range(len(a)))
+    left = a.copy()        # each gap less the pauses inside it: only gaps a pause touches
+    touched = {i for p0, d in inside for i in range(max(np.searchsorted(t, p0, 'right') - 1, 0),
+                                                    np.searchsorted(t, p0 + d))}
+    for i in touched:
+        left[i] -= paused(t[i], t[i + 1], inside)
+    left = float(np.max(left))
     print(f'  the machine itself: {len(inside)} pauses of a CPU over {PAUSE * 1e3:g} ms, at most '
           f'{max((d for _, d in inside), default=0.0) * 1e3:.1f} ms; the longest gap between '
           f'states less those pauses: {left / period:.1f} periods')
