@@ -101,7 +101,8 @@ SHARED = (
 )
 PLANT = SHARED + (
     Param('mode', 'lockstep', 'lockstep: one step per command, publishes /clock; '
-          'realtime: a wall-clock timer', one_of=('lockstep', 'realtime'), read_only=True),
+          'realtime: a wall-clock timer (a late tick takes the steps it missed)',
+          one_of=('lockstep', 'realtime'), read_only=True),
     Param('rate_hz', 1000.0, 'integration and publication rate (Hz)', low=1.0, high=100000.0,
           read_only=True),
     Param('substeps', 1, 'RK4 steps per control step', low=1, high=1000),

@@ -38,7 +38,8 @@
 plant:
   ros__parameters:
     mode: lockstep                # lockstep: one step per command, /clock published;
-                                  # realtime: a wall-clock timer at rate_hz
+                                  # realtime: a wall-clock timer at rate_hz (a late tick takes
+                                  # the steps of the periods it missed)
     rate_hz: 1000.0               # control and integration rate (Hz)
     substeps: 1                   # RK4 steps per control step (torque held over the step)
     initial_position: [0.0, 0.0]  # q at start and on ~/reset (rad)

@@ -1,10 +1,13 @@
 """What the nodes do with bad input: refuse it, say so, keep going, never command garbage."""
 
 import time
+from types import SimpleNamespace
 
 import numpy as np
 from std_msgs.msg import Float64MultiArray
 
+from arm_control import config
+from arm_control.nodes import plant as plant_node
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from conftest import overrides
@@ -33,13 +36,34 @@ def test_plant_holds_instead_of_publishing_a_diverged_state(ros):
     def blow_up(tau, dt):
         plant.plant.q = np.array([np.nan, 0.0])
     plant.plant.step = blow_up
-    plant.advance(np.zeros(2))
+    plant.advance((np.zeros(2), 1))
     assert plant.diverged and plant.k == k and not published
     assert np.array_equal(plant.plant.q, q)
     del plant.plant.step
     plant.on_reset(None, type('R', (), {})())
-    plant.advance(np.zeros(2))
+    plant.advance((np.zeros(2), 1))
     assert not plant.diverged and plant.k == k + 1 and published
+
+
+def test_realtime_plant_takes_the_steps_of_a_late_tick(ros, monkeypatch):
+    """A tick 10 periods late takes the 10 steps: the command while younger than
+    command_timeout (5 periods here), zero torque after; one state is published, and it is the
+    offline plant's after the same steps."""
+    clock = SimpleNamespace(ns=10**12)
+    monkeypatch.setattr(plant_node, 'time', SimpleNamespace(monotonic_ns=lambda: clock.ns))
+    plant = ros.add(PlantNode(context=ros.context, parameter_overrides=overrides(
+        {'mode': 'realtime', 'command_timeout': 0.005})))
+    published = []
+    plant.state_pub.publish = lambda msg: published.append(np.array(msg.position))
+    plant.on_command(Float64MultiArray(data=[0.5, -0.5]))
+    plant.tick()
+    clock.ns += 10 * plant.dt_ns
+    plant.tick()
+    assert plant.k == 11 and len(published) == 2
+    offline = config.build_plant(plant.p)
+    for tau in [[0.5, -0.5]] * 6 + [[0.0, 0.0]] * 5:
+        offline.step(np.array(tau), plant.dt_ns * 1e-9)
+    assert np.array_equal(published[-1], offline.q)
 
 
 def test_controller_without_states_sends_zero_torque_once(ros):

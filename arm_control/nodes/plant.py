@@ -4,7 +4,7 @@ Plant node: the simulated arm (`simulate.Plant`) behind ROS topics.
 Publishes `joint_states` (effort = torque applied after saturation), takes
 `effort_controller/commands` (std_msgs/Float64MultiArray in `joints` order). In `lockstep` mode it
 publishes `/clock` and advances one step per command; in `realtime` mode a wall-clock timer steps
-it at `rate_hz`.
+it at `rate_hz`, and a late tick takes the steps of the periods it missed.
 """
 
 import sys
@@ -21,6 +21,8 @@ from std_srvs.srv import Trigger
 
 from . import convert, ros_params, run
 from .. import config
+
+LATE = 10   # realtime: a tick more periods late than this is logged (the soak's gap bound)
 
 
 class PlantNode(Node):
@@ -48,6 +50,7 @@ class PlantNode(Node):
             period = min(0.05, 0.5 * self.p['lockstep_timeout'])    # start and timeouts
             self.create_timer(period, self.watch_lockstep, clock=self.steady)
         else:
+            self.origin_ns = None       # monotonic time at which step 0 began, set at first tick
             self.create_timer(self.dt_ns * 1e-9, self.tick, clock=self.steady)
         self.get_logger().info(
             f'{self.p["mode"]} at {self.p["rate_hz"]:g} Hz, joints {self.p["joints"]}, '
@@ -93,21 +96,26 @@ class PlantNode(Node):
         self.command = tau if finite else np.zeros_like(tau)   # all-NaN: no command yet
         self.command_ns = time.monotonic_ns()
         if self.lockstep and self.started:
-            self.advance(self.command)
+            self.advance((self.command, 1))
 
-    def advance(self, tau):
-        """One step; a state that is not finite is not taken: the plant holds and says so."""
+    def advance(self, *spans):
+        """
+        The steps of each (torque, count) span in turn, then the state; a state that is not
+        finite is not taken: the plant holds and says so.
+        """
         if self.diverged:
             return
         q, dq = self.plant.q, self.plant.dq
-        self.plant.step(tau, self.dt_ns * 1e-9)
+        for tau, count in spans:
+            for _ in range(count):
+                self.plant.step(tau, self.dt_ns * 1e-9)
         if not (convert.finite(self.plant.q) and convert.finite(self.plant.dq)):
             self.plant.q, self.plant.dq, self.diverged = q, dq, True
             self.get_logger().error(f'integration diverged at step {self.k} (torque '
-                                    f'{tau.tolist()}): holding the last finite state; '
-                                    f'call ~/reset to go on')
+                                    f'{[tau.tolist() for tau, _ in spans]}): holding the last '
+                                    f'finite state; call ~/reset to go on')
             return
-        self.k += 1
+        self.k += sum(count for _, count in spans)
         self.publish_state()
 
     def watch_lockstep(self):
@@ -126,20 +134,32 @@ class PlantNode(Node):
             self.get_logger().warning(f'no command within {self.p["lockstep_timeout"]} s at '
                                       f'step {self.k}: zero torque ({self.misses} missed)',
                                       throttle_duration_sec=1.0)
-            self.advance(np.zeros(len(self.p['joints'])))
+            self.advance((np.zeros(len(self.p['joints'])), 1))
 
     def tick(self):
-        """Realtime: step with the latest command, zero once it is older than the timeout."""
-        age = None if self.command_ns is None else \
-            (time.monotonic_ns() - self.command_ns) * 1e-9
-        if age is None or age > self.p['command_timeout']:
-            if age is not None:
-                self.get_logger().warning(f'last command {age:.3f} s old: zero torque',
-                                          throttle_duration_sec=1.0)
-            tau = np.zeros(len(self.p['joints']))
-        else:
-            tau = self.command
-        self.advance(tau)
+        """
+        Realtime: as many steps as periods have passed, under the latest command while it is
+        younger than command_timeout, under zero torque after. A tick that comes late (the
+        machine did not run the process) takes the steps of the periods it missed, as a real arm
+        moves on under a held command, so the state published is that of its stamp's time.
+        """
+        now = time.monotonic_ns()
+        if self.origin_ns is None:
+            self.origin_ns = now - self.dt_ns * (self.k + 1)     # this tick takes one step
+        steps = max(1, (now - self.origin_ns + self.dt_ns // 2) // self.dt_ns - self.k)
+        if steps > LATE:
+            self.get_logger().warning(f'tick {steps - 1} periods late: took their steps',
+                                      throttle_duration_sec=1.0)
+        held = 0    # the steps that begin (at now - (steps - j) dt) before the command expires
+        if self.command_ns is not None:
+            expires = self.command_ns + int(self.p['command_timeout'] * 1e9)
+            held = min(steps, max(0, (expires - now) // self.dt_ns + steps))
+            if held < steps:
+                self.get_logger().warning(f'last command {(now - self.command_ns) * 1e-9:.3f} s '
+                                          f'old: zero torque', throttle_duration_sec=1.0)
+        zeros = np.zeros(len(self.p['joints']))
+        self.advance((zeros if self.command is None else self.command, held),
+                     (zeros, steps - held))
 
     def on_reset(self, request, response):
         self.plant.reset()
