@@ -48,7 +48,7 @@ def test_plant_holds_instead_of_publishing_a_diverged_state(ros):
 def test_realtime_plant_takes_the_steps_of_a_late_tick(ros, monkeypatch):
     """A tick 10 periods late takes the 10 steps: the command while younger than
     command_timeout (5 periods here), zero torque after; one state is published, and it is the
-    offline plant's after the same steps."""
+    offline plant's after the same steps. After ~/reset the count starts again."""
     clock = SimpleNamespace(ns=10**12)
     monkeypatch.setattr(plant_node, 'time', SimpleNamespace(monotonic_ns=lambda: clock.ns))
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=overrides(
@@ -64,6 +64,10 @@ def test_realtime_plant_takes_the_steps_of_a_late_tick(ros, monkeypatch):
     for tau in [[0.5, -0.5]] * 6 + [[0.0, 0.0]] * 5:
         offline.step(np.array(tau), plant.dt_ns * 1e-9)
     assert np.array_equal(published[-1], offline.q)
+    plant.on_reset(None, SimpleNamespace())      # ~/reset: the periods count from the next tick
+    clock.ns += 50 * plant.dt_ns
+    plant.tick()
+    assert plant.k == 12
 
 
 def test_controller_without_states_sends_zero_torque_once(ros):

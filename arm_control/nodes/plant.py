@@ -150,7 +150,8 @@ class PlantNode(Node):
         if steps > LATE:
             self.get_logger().warning(f'tick {steps - 1} periods late: took their steps',
                                       throttle_duration_sec=1.0)
-        held = 0    # the steps that begin (at now - (steps - j) dt) before the command expires
+        held = 0    # step j of 1..steps stands for a tick at now - (steps - j) dt: held if the
+        # command had not expired by then
         if self.command_ns is not None:
             expires = self.command_ns + int(self.p['command_timeout'] * 1e9)
             held = min(steps, max(0, (expires - now) // self.dt_ns + steps))
@@ -164,6 +165,8 @@ class PlantNode(Node):
     def on_reset(self, request, response):
         self.plant.reset()
         self.diverged = False
+        if not self.lockstep:
+            self.origin_ns = None   # the next tick takes one step, not those of the time held
         response.success, response.message = True, f'state reset to {self.p["initial_position"]}'
         return response
 
