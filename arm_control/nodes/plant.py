@@ -38,7 +38,8 @@ class PlantNode(Node):
         self.command_sub = self.create_subscription(
             Float64MultiArray, 'effort_controller/commands', self.on_command, QoSProfile(depth=10))
         self.create_service(Trigger, '~/reset', self.on_reset)
-        self.k, self.misses, self.command, self.command_ns = 0, 0, None, None
+        self.zero = np.zeros(len(self.p['joints']))     # the torque of no command
+        self.k, self.misses, self.command, self.command_ns = 0, 0, self.zero, None
         self.diverged = False
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)   # timers in wall time, whatever
         # the ROS time; timeouts are measured with time.monotonic_ns, the same clock
@@ -134,7 +135,7 @@ class PlantNode(Node):
             self.get_logger().warning(f'no command within {self.p["lockstep_timeout"]} s at '
                                       f'step {self.k}: zero torque ({self.misses} missed)',
                                       throttle_duration_sec=1.0)
-            self.advance((np.zeros(len(self.p['joints'])), 1))
+            self.advance((self.zero, 1))
 
     def tick(self):
         """
@@ -150,17 +151,14 @@ class PlantNode(Node):
         if steps > LATE:
             self.get_logger().warning(f'tick {steps - 1} periods late: took their steps',
                                       throttle_duration_sec=1.0)
-        held = 0    # step j of 1..steps stands for a tick at now - (steps - j) dt: held if the
-        # command had not expired by then
-        if self.command_ns is not None:
+        held = 0    # step j of 1..steps stands for the tick at now - (steps - j) dt, and holds
+        if self.command_ns is not None:     # the command if it had not expired by then
             expires = self.command_ns + int(self.p['command_timeout'] * 1e9)
             held = min(steps, max(0, (expires - now) // self.dt_ns + steps))
             if held < steps:
                 self.get_logger().warning(f'last command {(now - self.command_ns) * 1e-9:.3f} s '
                                           f'old: zero torque', throttle_duration_sec=1.0)
-        zeros = np.zeros(len(self.p['joints']))
-        self.advance((zeros if self.command is None else self.command, held),
-                     (zeros, steps - held))
+        self.advance((self.command, held), (self.zero, steps - held))
 
     def on_reset(self, request, response):
         self.plant.reset()
