@@ -332,7 +332,7 @@ class ArmModel:
         batch in arrays of shape (B,), with no packing into (..., 2) arrays between stages.
         """
         stiction = self._p['stiction']
-        d11, d12, d22, v1, v2 = self._terms(q1, q2, dq1, dq2, coulomb=not stiction)
+        d11, d12, d22, v1, v2 = self._terms(q1, q2, dq1, dq2, not stiction)
         r1, r2 = tau1 - v1, tau2 - v2
         if stiction:
             return self._stick_slip(d11, d12, d22, r1, r2, dq1, dq2)
