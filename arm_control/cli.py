@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis, bag, config, robots, scenarios
+from . import analysis, config, robots, scenarios
 
 
 class _Parser(argparse.ArgumentParser):
@@ -130,6 +130,7 @@ def _metrics_markdown(results):
 
 def cmd_analyze(args):
     """Metrics and plots of recorded runs, several side by side."""
+    from . import bag       # imported here, as the other commands' own needs: rosbags is slow
     plant_p, ctrl_p, _ = _load_all(args.config, args.robot)
     for path in args.bags if args.reindex else ():
         if bag.unfinished(path):
@@ -159,6 +160,7 @@ def cmd_demo(args):
     The source's section 7 over ROS, then PD+G against CTC on the 6-DOF arm: record each run,
     analyse the bags, write a report.
     """
+    from . import bag
     from .nodes import demo
     bag.hold_sigint()       # a Ctrl-C waits for the bag write in progress (before rclpy.init)
     bases = {robots.SOURCE: _load_all(args.config), 'ur5_like': _load_all(None, 'ur5_like')}
@@ -276,6 +278,7 @@ def cmd_switch(args):
 
 def cmd_effects(args):
     """Each plant effect under PD+G, PID and CTC: residual error and limit cycle (issue 7)."""
+    from . import bag
     out = Path(args.out) / time.strftime('effects_%Y%m%d_%H%M%S') if args.ros else None
     if args.ros:
         bag.hold_sigint()   # a Ctrl-C waits for the bag write in progress (before rclpy.init)
