@@ -8,15 +8,15 @@ process and timed from its exec, each against its baseline in the same run.
    plus the run itself (`cli.main` of the same arguments, timed in this process once its
    imports are done). Targets: at most 0.5 s, and at most 1.5 times the two together.
 2. Each node from exec to its first message: the plant (lockstep, config/arm.yaml) to its first
-   joint_states (it starts once it sees a controller: this process subscribes to its states
-   and publishes commands, none sent), the controller (arm.yaml, whose type is pd; and ctc_controller) to its first
-   command after a state (this process sends states from the moment it sees the controller's
-   subscription, every 10 ms until a command comes), the reference to its first
-   joint_trajectory (taken transient local). Each node runs its executable's own main() through
-   a wrapper that notes, on CLOCK_MONOTONIC, when its module has been imported: the share that
-   is imports is (imported - exec) / (first message - exec), the interpreter's own start
-   included (it starts twice here: the ROS wheels' bootstrapper re-executes python to set
-   LD_LIBRARY_PATH). No target: the figures are printed.
+   joint_states (it starts once it sees a controller: this process subscribes to its states and
+   publishes commands, none sent), the controller (arm.yaml, whose type is pd; and
+   ctc_controller) to its first command after a state (this process sends states from the
+   moment it sees the controller's subscription, every 10 ms until a command comes), the
+   reference to its first joint_trajectory (taken transient local). Each node runs its
+   executable's own main() through a wrapper that notes, on CLOCK_MONOTONIC, when its module
+   has been imported: the share that is imports is (imported - exec) / (first message - exec),
+   the interpreter's own start included (it starts twice here: the ROS wheels' bootstrapper re-
+   executes python to set LD_LIBRARY_PATH). No target: the figures are printed.
 3. Long runs: the source's 20 s PD+G sine run, `arm-control simulate --controller pdg
    --reference sine --duration 20 --metrics-from 2 --json`, against benchmarks/pc_pdg_sine.py
    (python-control's plain script of the same closed loop: continuous law, nlsys,
