@@ -111,7 +111,7 @@ def test_plant_survives_any_command_and_stays_finite(ros, commands):
     """Commands of any length, value and layout label: refused or applied saturated; the
     state stays finite."""
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=[]))
-    plant.started = True
+    plant.stepper.started = True
     for data, label in commands:
         plant.on_command(Float64MultiArray(data=data, layout=MultiArrayLayout(
             dim=[MultiArrayDimension(label=label)])))
@@ -255,7 +255,7 @@ def run_plant(plant):
     sent = []
     plant.state_pub.publish = lambda msg: sent.append(
         (list(msg.position), list(msg.velocity), list(msg.effort)))
-    plant.started, limit = True, plant.plant.limit
+    plant.stepper.started, limit = True, plant.plant.limit
     for k in range(100):
         plant.on_command(Float64MultiArray(data=[limit * (-1) ** (k // 25), -limit]))
     return sent
@@ -287,7 +287,7 @@ def test_plant_node_refuses_by_name_or_publishes_finite_states(ros, data):
         return
     try:
         states = run_plant(plant)
-        assert states and not plant.diverged
+        assert states and not plant.stepper.diverged
         assert np.isfinite(np.array([x for s in states for x in s], float)).all()
     finally:
         plant.on_reset(None, Trigger.Response())
@@ -397,7 +397,7 @@ def test_a_6dof_plant_survives_any_command_and_stays_finite(ros, commands):
     six joints) or applied within each joint's limit; the state stays finite."""
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=[
         Parameter('robot', value='ur5_like')])) if not ros.nodes else ros.nodes[0]
-    plant.started = True
+    plant.stepper.started = True
     for data in commands:
         plant.on_command(Float64MultiArray(data=data))
     assert np.isfinite(plant.plant.q).all() and np.isfinite(plant.plant.dq).all()

@@ -36,7 +36,7 @@ def test_lockstep_on_the_6dof_arm_equals_the_offline_simulation(ros):
     n = 1500
     _, _, plant, states = start_loop(ros, 'ctc', POSES, UR5, controller_p=UR5)
     ros.spin_until(lambda: len(states) > n, timeout=60)
-    assert plant.misses == 0
+    assert plant.stepper.misses == 0
     base = [config.validate(s, config.complete(s, UR5)) for s in SPECS]
     run = scenarios.run_offline(*scenarios.parameters(scenarios.SIX_DOF[1], *base),
                                 duration=n / 1000.0)
@@ -102,7 +102,7 @@ def test_a_plant_publishes_the_urdf_it_simulates_for_controllers_without_it(ros)
                                  parameter_overrides=overrides({'robot': 'topic'})))
     ros.spin_until(lambda: ctl.tracker is not None)
     assert ctl.p['pd.Jp'] == [0.0263, 0.0236] and ctl.p['torque_limit'] == [1.18, 1.18]
-    ros.spin_until(lambda: plant.k > 200, timeout=30)
+    ros.spin_until(lambda: plant.stepper.k > 200, timeout=30)
     with pytest.raises(ConfigError, match='^publish_robot_description: .*robot: topic'):
         config.validate(config.PLANT, config.complete(config.PLANT, {
             'robot': 'topic', 'robot_description': got[0].data,
@@ -128,9 +128,9 @@ def test_wrong_length_lists_and_an_arm_of_other_joints_are_refused(ros):
     ctl.command_pub.publish = lambda msg: sent.append(msg)
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=overrides(
         {**UR5, 'lockstep_timeout': 0.05})))
-    ros.spin_until(lambda: plant.k >= 5, timeout=30)      # stepping under zero torque
+    ros.spin_until(lambda: plant.stepper.k >= 5, timeout=30)      # stepping under zero torque
     assert not sent and ctl.tracker.counts['refused state'] >= 5
-    assert plant.misses == plant.k
+    assert plant.stepper.misses == plant.stepper.k
 
 
 def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
@@ -141,16 +141,16 @@ def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
     _, ctl, plant, states = start_loop(ros, 'pdg', POSES, UR5, controller_p=UR5)
     client = ros.node('param_client').create_client(SetParameters, '/controller/set_parameters')
     assert client.wait_for_service(timeout_sec=5.0)
-    ros.spin_until(lambda: plant.k >= 2500, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 2500, timeout=60)
     result, = set_parameters(ros, client, **{'ctc.poles': [-4.0, -4.0, -9.0, -9.0]})
     assert not result.successful and '4 values, needs 12' in result.reason
     assert isinstance(ctl.tracker.law, control_laws.PDG)
     result, = set_parameters(ros, client, type='ctc')
     assert result.successful, result.reason
     ros.spin_until(lambda: isinstance(ctl.tracker.law, control_laws.CTC))
-    switched = plant.k
-    ros.spin_until(lambda: plant.k >= switched + 3000, timeout=60)
-    assert plant.misses == 0
+    switched = plant.stepper.k
+    ros.spin_until(lambda: plant.stepper.k >= switched + 3000, timeout=60)
+    assert plant.stepper.misses == 0
     trajectory = ctl.tracker.reference
     after = [s for s in states if switched + 1000 <= stamp_ns(s) // 10**6 <= switched + 3000]
     ctc = max(np.max(np.abs(trajectory.sample(stamp_ns(s) * 1e-9).q - s.position))

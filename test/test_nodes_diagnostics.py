@@ -49,7 +49,7 @@ def test_a_clean_run_is_ok_and_a_silent_plant_an_error(ros):
     figures; once the plant stops, the controller's time since the last state makes it ERROR."""
     got = listen(ros)
     _, _, plant, _ = start_loop(ros, 'pdg', {'kind': 'sine'}, FAST, controller_p=FAST)
-    ros.spin_until(lambda: plant.k >= 200, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
     last = latest(ros, got)
     assert (last['plant'].level, last['plant'].message) == (OK, 'OK'), last['plant']
     assert (last['controller'].level, last['controller'].message) == (OK, 'OK')
@@ -92,7 +92,7 @@ def test_refused_commands_and_states_raise_the_levels(ros, error, level):
     _, _, plant, _ = start_loop(
         ros, 'pdg', {'kind': 'sine'}, {**FAST, 'diagnostics.refused_commands.error': error},
         listeners=3, controller_p={**FAST, 'diagnostics.refused_states.error': error})
-    ros.spin_until(lambda: plant.k >= 200, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
     last = latest(ros, got)
     assert last['plant'].level == level and 'refused commands' in last['plant'].message
     assert last['controller'].level == level
@@ -106,7 +106,7 @@ def test_saturated_commands_and_frozen_integrators(ros):
     got = listen(ros)
     _, ctl, plant, _ = start_loop(ros, 'pid', {'kind': 'step'}, FAST, controller_p={
         **FAST, 'torque_limit': 0.05, 'diagnostics.saturation.error': 1.0})
-    ros.spin_until(lambda: plant.k >= 200, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
     status = latest(ros, got)['controller']
     assert status.level == ERROR
     said = status.message.split('; ')
@@ -131,7 +131,7 @@ def test_realtime_plant_reports_its_late_ticks(ros, monkeypatch):
     plant.reporter.pub.publish = reports.append
     plant.on_command(convert.command(np.array([0.1, 0.1]), 0))
     plant.tick()
-    clock.ns += 10 * plant.dt_ns
+    clock.ns += 10 * plant.stepper.dt_ns
     plant.tick()
     clock.ns = 10**12 + int(0.25e9)
     plant.report()

@@ -21,28 +21,28 @@ def test_plant_refuses_bad_commands_and_keeps_the_last_valid_one(ros):
     plant.on_command(Float64MultiArray(data=[0.5, -0.5]))
     for bad in ([1.0], [1.0, 2.0, 3.0], [float('nan'), 1.0], [float('inf'), 0.0]):
         plant.on_command(Float64MultiArray(data=bad))
-        assert plant.command.tolist() == [0.5, -0.5], bad
+        assert plant.stepper.command.tolist() == [0.5, -0.5], bad
     plant.on_command(Float64MultiArray(data=[float('nan'), float('nan')]))
-    assert plant.command.tolist() == [0.0, 0.0]
+    assert plant.stepper.command.tolist() == [0.0, 0.0]
 
 
 def test_plant_holds_instead_of_publishing_a_diverged_state(ros):
-    """A step that would leave a non-finite state is not taken; ~/reset clears the hold."""
+    """A command whose step would leave a non-finite state publishes nothing; ~/reset clears
+    the hold (the hold itself: test_stepping)."""
     plant = ros.add(PlantNode(context=ros.context))
     published = []
     plant.state_pub.publish = published.append
-    q, k = plant.plant.q.copy(), plant.k
+    plant.stepper.started, k = True, plant.stepper.k
 
     def blow_up(tau, dt):
         plant.plant.q = np.array([np.nan, 0.0])
     plant.plant.step = blow_up
-    plant.advance((np.zeros(2), 1))
-    assert plant.diverged and plant.k == k and not published
-    assert np.array_equal(plant.plant.q, q)
+    plant.on_command(Float64MultiArray(data=[0.0, 0.0]))
+    assert plant.stepper.diverged and plant.stepper.k == k and not published
     del plant.plant.step
     plant.on_reset(None, type('R', (), {})())
-    plant.advance((np.zeros(2), 1))
-    assert not plant.diverged and plant.k == k + 1 and published
+    plant.on_command(Float64MultiArray(data=[0.0, 0.0]))
+    assert not plant.stepper.diverged and plant.stepper.k == k + 1 and published
 
 
 def test_realtime_plant_takes_the_steps_of_a_late_tick(ros, monkeypatch):
@@ -57,17 +57,17 @@ def test_realtime_plant_takes_the_steps_of_a_late_tick(ros, monkeypatch):
     plant.state_pub.publish = lambda msg: published.append(np.array(msg.position))
     plant.on_command(Float64MultiArray(data=[0.5, -0.5]))
     plant.tick()
-    clock.ns += 10 * plant.dt_ns
+    clock.ns += 10 * plant.stepper.dt_ns
     plant.tick()
-    assert plant.k == 11 and len(published) == 2
+    assert plant.stepper.k == 11 and len(published) == 2
     offline = config.build_plant(plant.p)
     for tau in [[0.5, -0.5]] * 6 + [[0.0, 0.0]] * 5:
-        offline.step(np.array(tau), plant.dt_ns * 1e-9)
+        offline.step(np.array(tau), plant.stepper.dt_ns * 1e-9)
     assert np.array_equal(published[-1], offline.q)
     plant.on_reset(None, SimpleNamespace())      # ~/reset: the periods count from the next tick
-    clock.ns += 50 * plant.dt_ns
+    clock.ns += 50 * plant.stepper.dt_ns
     plant.tick()
-    assert plant.k == 12
+    assert plant.stepper.k == 12
 
 
 def test_controller_without_states_sends_zero_torque_once(ros):
@@ -173,10 +173,10 @@ def test_plant_names_the_failed_check_of_a_refused_command(ros):
     plant = ros.add(PlantNode(context=ros.context))
     said = []
     plant.log = lambda level, kind, text: said.append(text)
-    plant.started = True
+    plant.stepper.started = True
     plant.on_command(Float64MultiArray(data=[0.1, 0.2], layout=MultiArrayLayout(
         dim=[MultiArrayDimension(label='answers_stamp_ns=0')])))
-    assert plant.k == 1 and plant.command.tolist() == [0.1, 0.2]
+    assert plant.stepper.k == 1 and plant.stepper.command.tolist() == [0.1, 0.2]
     for data, label, reason in (
             ([0.1, 0.2, 0.3], '', '3 values for the 2 joints'),
             ([float('nan'), 1.0], '', 'nan for joint1: values must be finite'),
@@ -186,7 +186,8 @@ def test_plant_names_the_failed_check_of_a_refused_command(ros):
         plant.on_command(Float64MultiArray(data=data, layout=MultiArrayLayout(
             dim=[MultiArrayDimension(label=label)])))
         assert reason in said[-1], (reason, said[-1])
-    assert plant.k == 1 and plant.command.tolist() == [0.1, 0.2] and plant.refused == 5
+    assert plant.stepper.k == 1 and plant.stepper.command.tolist() == [0.1, 0.2]
+    assert plant.refused == 5
 
 
 def test_controller_takes_trajectories_up_to_max_points_and_refuses_longer_ones(ros):

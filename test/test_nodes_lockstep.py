@@ -24,7 +24,7 @@ def test_lockstep_reproduces_offline_simulation(ros, name):
         {'initial_position': plant_p['initial_position'],
          'initial_velocity': plant_p['initial_velocity']})
     ros.spin_until(lambda: len(states) > n, timeout=60)
-    assert plant.misses == 0
+    assert plant.stepper.misses == 0
 
     model = config.build_model(plant_p)
     run = simulate.simulate(
@@ -55,7 +55,7 @@ def test_switch_pd_to_ctc_while_running_and_refuse_bad_values(ros):
     _, ctl, plant, states = start_loop(ros, 'pd', {'kind': 'step'})
     client = ros.node('param_client').create_client(SetParameters, '/controller/set_parameters')
     assert client.wait_for_service(timeout_sec=5.0)
-    ros.spin_until(lambda: plant.k >= 3000, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 3000, timeout=60)
     e_pd = np.abs(1.0 - np.array(states[-1].position))
     assert e_pd[0] > 0.01                                  # PD leaves a steady-state error
 
@@ -68,15 +68,15 @@ def test_switch_pd_to_ctc_while_running_and_refuse_bad_values(ros):
         result, = set_parameters(ros, client, **bad)
         assert not result.successful and words in result.reason, (bad, result.reason)
     assert ctl.tracker.law is pd_law and ctl.get_parameter('type').value == 'pd'
-    k = plant.k
-    ros.spin_until(lambda: plant.k >= k + 100)             # still running, same law
+    k = plant.stepper.k
+    ros.spin_until(lambda: plant.stepper.k >= k + 100)             # still running, same law
 
     result, = set_parameters(ros, client, type='ctc')
     assert result.successful, result.reason
     ros.spin_until(lambda: isinstance(ctl.tracker.law, control_laws.CTC))   # at the next state
-    k = plant.k
-    ros.spin_until(lambda: plant.k >= k + 3000, timeout=60)
-    assert plant.misses == 0
+    k = plant.stepper.k
+    ros.spin_until(lambda: plant.stepper.k >= k + 3000, timeout=60)
+    assert plant.stepper.misses == 0
     assert np.max(np.abs(1.0 - np.array(states[-1].position))) < 1e-3
 
 
@@ -134,11 +134,11 @@ def test_lockstep_drops_a_late_command_and_stays_in_step(ros):
     plant = ros.add(PlantNode(context=ros.context,
                               parameter_overrides=overrides({'lockstep_timeout': 0.3})))
     ros.spin_until(lambda: len(states) >= 20, timeout=30)
-    assert plant.misses == 1
+    assert plant.stepper.misses == 1
     effort = [s.effort[0] for s in states[:20]]
     for k in range(19):                # state k + 1 carries the torque that answered state k
         assert effort[k + 1] == (0.0 if k == 5 else pytest.approx(1e-3 * k)), k
-    assert plant.k == len(states) - 1
+    assert plant.stepper.k == len(states) - 1
 
 
 def test_gains_reset_service_and_hold_before_any_trajectory(ros):
@@ -153,7 +153,7 @@ def test_gains_reset_service_and_hold_before_any_trajectory(ros):
                                           QoSProfile(depth=10000))
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=overrides(
         {'initial_position': [0.3, -0.2]})))
-    ros.spin_until(lambda: plant.k >= 2000, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 2000, timeout=60)
     assert ctl.tracker.pending is None
     assert np.allclose(ctl.tracker.reference.sample(1.0).q, [0.3, -0.2])
     q = np.array(states[-1].position)            # at rest, PD's Kp e balances gravity

@@ -62,9 +62,9 @@ def run_scenario(scenario, plant_p, ctrl_p, ref_p, out_dir, realtime=False, time
         executor.add_node(plant)
         steps, shown = int(round(scenario.duration * plant_p['rate_hz'])), -1
         start = time.monotonic()
-        while plant.k < steps:
+        while plant.stepper.k < steps:
             executor.spin_once(timeout_sec=0.01)
-            done = 10 * plant.k // steps
+            done = 10 * plant.stepper.k // steps
             if done != shown:
                 shown = done
                 print(f'\r  {scenario.name}: {10 * done:3d} % of {scenario.duration:g} s '

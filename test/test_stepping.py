@@ -1,0 +1,116 @@
+"""The plant's two modes without ROS: lockstep's start, answers and misses, realtime's
+catch-up and command timeout, and the hold of a diverged state."""
+
+import numpy as np
+import pytest
+
+from arm_control import config, stepping
+
+DT = 1_000_000          # ns: the default 1 kHz
+JOINTS = ['joint1', 'joint2']
+T0 = 10**12             # ns of wall time at the first call
+
+
+def plant():
+    return config.build_plant(config.defaults(config.PLANT))
+
+
+def offline(torques):
+    """The plant after the steps of `torques`, one per step."""
+    arm = plant()
+    for tau in torques:
+        arm.step(np.array(tau, float), DT * 1e-9)
+    return arm
+
+
+def lockstep(said=None):
+    report = None if said is None else (lambda level, kind, text: said.append((kind, text)))
+    return stepping.Lockstep(plant(), DT, JOINTS, 1.0, report)
+
+
+def test_lockstep_waits_for_its_listeners_then_steps_once_per_command():
+    s = lockstep()
+    assert not s.on_command(np.array([0.5, -0.5]), None, T0) and s.k == 0     # not started
+    assert not s.watch(T0, False) and not s.started
+    assert s.watch(T0, True) and s.started and s.k == 0        # its first state, unstepped
+    for k in range(3):
+        assert s.on_command(np.array([0.5, -0.5]), s.now_ns(), T0 + k)
+    assert s.k == 3 and s.now_ns() == 3 * DT
+    assert np.array_equal(s.plant.q, offline([[0.5, -0.5]] * 3).q)
+
+
+def test_lockstep_drops_a_command_for_another_state():
+    said = []
+    s = lockstep(said)
+    s.watch(T0, True)
+    s.on_command(np.array([0.1, 0.1]), 0, T0)
+    assert not s.on_command(np.array([0.9, 0.9]), 0, T0)        # answers t = 0, now 1 ms
+    assert s.k == 1 and s.command.tolist() == [0.1, 0.1]
+    assert s.counts['late commands'] == 1 and said[-1][0] == 'late command'
+
+
+def test_lockstep_steps_under_zero_torque_after_its_timeout():
+    said = []
+    s = lockstep(said)
+    s.watch(T0, True)
+    s.on_command(np.array([0.5, 0.5]), None, T0)
+    assert not s.watch(T0 + 10**9, True) and s.misses == 0     # 1 s: not beyond the timeout
+    assert s.watch(T0 + 10**9 + 1, True) and s.misses == 1 and s.k == 2
+    assert 'no command within 1.0 s at step 1' in said[-1][1]
+    assert np.array_equal(s.plant.q, offline([[0.5, 0.5], [0.0, 0.0]]).q)
+    assert not s.watch(T0 + 10**9 + 2, True) and s.misses == 1     # the wait starts again
+
+
+def realtime(timeout=0.005):
+    return stepping.Realtime(plant(), DT, JOINTS, timeout)
+
+
+def test_realtime_holds_the_arm_until_the_first_command():
+    s = realtime()
+    assert s.tick(T0) and s.tick(T0 + 50 * DT) and s.k == 0 and not s.started
+    assert np.array_equal(s.plant.q, plant().q)
+
+
+def test_realtime_late_tick_takes_the_missed_steps_under_the_command_then_zero():
+    """A tick 10 periods late takes the 10 steps: the command while younger than the timeout
+    (5 periods), zero torque after; the state is the offline plant's after the same steps."""
+    s = realtime()
+    s.on_command(np.array([0.5, -0.5]), None, T0)
+    assert s.tick(T0) and s.k == 1
+    assert s.tick(T0 + 10 * DT) and s.k == 11
+    assert s.counts == {'late ticks': 1, 'missed periods': 9, 'zero torque steps': 5}
+    assert np.array_equal(s.plant.q, offline([[0.5, -0.5]] * 6 + [[0.0, 0.0]] * 5).q)
+
+
+def test_realtime_ticks_on_time_take_one_step_each():
+    s = realtime(timeout=1.0)
+    s.on_command(np.array([0.2, 0.2]), None, T0)
+    for k in range(5):
+        s.tick(T0 + k * DT + DT // 3)       # within half a period of the tick's time
+    assert s.k == 5 and not s.counts
+
+
+def test_realtime_reset_counts_periods_from_the_next_tick():
+    s = realtime()
+    s.on_command(np.array([0.5, -0.5]), None, T0)
+    s.tick(T0)
+    s.reset()
+    s.tick(T0 + 50 * DT)
+    assert s.k == 2 and np.array_equal(s.plant.q, offline([[0.0, 0.0]]).q)
+
+
+@pytest.mark.parametrize('mode', [stepping.Lockstep, stepping.Realtime])
+def test_a_diverged_step_is_not_taken_and_holds_until_reset(mode):
+    s = mode(plant(), DT, JOINTS, 1.0)
+    q, k = s.plant.q.copy(), s.k
+    real = s.plant.step
+
+    def blow_up(tau, dt):
+        s.plant.q = np.array([np.nan, 0.0])
+    s.plant.step = blow_up
+    assert not s.advance((s.zero, 1))
+    assert s.diverged and s.k == k and np.array_equal(s.plant.q, q)
+    s.plant.step = real
+    assert not s.advance((s.zero, 1)) and s.k == k     # held, even with a finite step
+    s.reset()
+    assert s.advance((s.zero, 1)) and not s.diverged and s.k == k + 1
