@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis, config, robots, scenarios
+from . import analysis, config, offline, robots, scenarios
 
 
 class _Parser(argparse.ArgumentParser):
@@ -80,7 +80,7 @@ def cmd_simulate(args):
         if value is not None:
             ref_p[key] = value
     config.validate(config.REFERENCE, ref_p)
-    run = scenarios.run_offline(plant_p, ctrl_p, ref_p, args.rate, args.duration)
+    run = offline.run(plant_p, ctrl_p, ref_p, args.rate, args.duration)
     name = f'{ctrl_p["type"]} {args.reference}'
     _print_metrics({name: analysis.metrics(run, args.metrics_from)}, args.json)
     if args.csv:
@@ -99,7 +99,7 @@ def cmd_compare(args):
     results, runs = {}, {}
     for s in scenarios.SECTION_7:
         print(f'simulating {s.name} ({s.duration:g} s, {s.figures}) ...', file=sys.stderr)
-        run = scenarios.run_offline(*scenarios.parameters(s, *base), duration=s.duration)
+        run = offline.run(*scenarios.parameters(s, *base), duration=s.duration)
         runs[s.name], results[s.name] = run, analysis.metrics(run, s.metrics_from)
         if args.plot_dir:
             Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
@@ -172,7 +172,7 @@ def cmd_demo(args):
         path = demo.run_scenario(s, *params, out, realtime=args.realtime)
         runs[s.name] = bag.read_run(path, params[0]['arm.tau_max'], params[1]['joints'])
         results[s.name] = analysis.metrics(runs[s.name], s.metrics_from)
-        same = scenarios.run_offline(*params, duration=len(runs[s.name].t) / params[0]['rate_hz'])
+        same = offline.run(*params, duration=len(runs[s.name].t) / params[0]['rate_hz'])
         offline[s.name] = analysis.metrics(same, s.metrics_from)
         figures = f'the source\'s {s.figures}' if s.robot == robots.SOURCE else s.robot
         analysis.plot({s.name: runs[s.name]}, out / f'{s.name}.png',
@@ -286,7 +286,7 @@ def cmd_effects(args):
     for effect, label, s, params in scenarios.effect_runs(*_load_all(args.config), args.duration,
                                                           args.tune_ki):
         print(f'simulating {s.name} ...', file=sys.stderr)
-        run = runs[s.name] = scenarios.run_offline(*params, duration=s.duration)
+        run = runs[s.name] = offline.run(*params, duration=s.duration)
         row = [effect, label, *analysis.residual(run.e, LAST)]
         if args.ros:
             from .nodes import demo

@@ -1,6 +1,8 @@
 """
-The runs of the source's section 7, named once for the offline comparison and the ROS demo, the
-6-DOF arm's runs of the demo, and the runs that show the plant's non-ideal effects (issue 7).
+The named runs: the source's section 7, for the offline comparison and the ROS demo, the 6-DOF
+arm's runs of the demo, and the runs that show the plant's non-ideal effects (`arm-control
+effects`). Each is a `Scenario`; `parameters` gives the three nodes' parameters of one, which
+`offline.run` simulates and the demo runs over ROS.
 """
 
 import math
@@ -8,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import cdr, config, reference, robots, simulate, tracking
+from . import robots, tune
 
 
 @dataclass(frozen=True)
@@ -68,7 +70,6 @@ def effect_runs(plant_p, controller_p, reference_p, duration=40.0, tune_ki=False
     EFFECT_LAWS, a step from rest to UPRIGHT; with `tune_ki` also CTC with the Ki that
     `tune.sweep_ki` picks on that effect (from 0.5 to 40 in steps of 0.5).
     """
-    from . import tune
     reference_p = {**reference_p, 'step.target': UPRIGHT}
     for effect, overrides in EFFECTS.items():
         plant = {**plant_p, **overrides}
@@ -80,51 +81,6 @@ def effect_runs(plant_p, controller_p, reference_p, duration=40.0, tune_ki=False
         for key, label, more in laws:
             s = Scenario(f'{effect}_{key}', key.split('_')[0], 'step', duration, 'issue 7')
             yield effect, label, s, parameters(s, plant, {**controller_p, **more}, reference_p)
-
-
-def offline_reference(p):
-    """The exact reference of `kind` (step or sine) from the reference parameters `p`; the
-    points of waypoints or a trajectory file sampled from t = 0 (`followed` samples them as a
-    controller does, from the state it starts at)."""
-    if p['kind'] == 'step':
-        return reference.Step(p['step.target'])
-    if p['kind'] == 'sine':
-        return reference.Sine(p['sine.amplitude'], p['sine.omega'], p['sine.phase'],
-                              p['sine.offset'])
-    return config.build_trajectory(p)
-
-
-def followed(msg, joints, q0, dq0):
-    """
-    The reference a controller follows when it has the trajectory `msg` (a
-    `cdr.JointTrajectory`) at its first state, (q0, dq0) at t = 0: its own rules
-    (`tracking.Tracker`: joints by name, from the measured state, the degree the fields give).
-    Raises ValueError as the controller refuses a trajectory.
-    """
-    tracker = tracking.Tracker(joints)
-    tracker.trajectory(msg)
-    tracker.state(0, np.array(q0, float), np.array(dq0, float))
-    return tracker.reference
-
-
-def run_offline(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None):
-    """
-    Simulate with the three nodes' parameters (as `config.load` returns them), or with the
-    reference `ref` instead of the reference node's; a trajectory file as the controller
-    follows it (`followed`). The plant's and the controller's joints must be the same (their
-    arms may differ: a controller's model of another URDF).
-    """
-    if plant_p['joints'] != controller_p['joints']:
-        raise config.ConfigError(f'joints: the controller\'s {controller_p["joints"]} are not '
-                                 f'the plant\'s {plant_p["joints"]}')
-    if ref is None and reference_p['kind'] == 'trajectory':
-        ref = followed(cdr.JointTrajectory(0, reference_p['joints'], *config.trajectory_points(
-            reference_p)), controller_p['joints'], plant_p['initial_position'],
-            plant_p['initial_velocity'])
-    law = config.build_law(controller_p, config.build_model(controller_p))
-    return simulate.simulate(config.build_plant(plant_p), law,
-                             offline_reference(reference_p) if ref is None else ref,
-                             duration, plant_p['rate_hz'] if rate is None else rate)
 
 
 def parameters(scenario, plant_p, controller_p, reference_p):

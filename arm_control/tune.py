@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import analysis, config, control_laws, design, scenarios, simulate
+from . import analysis, config, control_laws, design, offline, simulate
 
 
 @dataclass
@@ -102,7 +102,7 @@ def sweep_wn(plant_p, ctrl_p, ref_p, values, settle=1.0, max_saturation=0.1, dur
     if law not in laws:
         raise ValueError(f'tune wn sweeps pd or pdg, not {law!r}')
     run = _candidates(plant_p, ctrl_p, laws[law], len(values),
-                      scenarios.offline_reference({**ref_p, 'kind': 'step'}), duration)
+                      offline.reference_of({**ref_p, 'kind': 'step'}), duration)
     size = run.q[-1] - run.q[0]
     settling = np.max(analysis.settling_time(run.t, run.q, run.q[-1], size), axis=-1)
     saturated = np.max(np.mean(np.abs(run.tau) >= run.tau_max * (1 - 1e-9), axis=0), axis=-1)
@@ -127,7 +127,7 @@ def sweep_ki(plant_p, ctrl_p, ref_p, values, duration=30.0, reference='step'):
     model, gain = config.controller_model(ctrl_p, config.build_model(ctrl_p))
     run = _candidates(plant_p, ctrl_p, lambda i: control_laws.CTC(
         model, K, Ki[i], config.command_limit(ctrl_p), ctrl_p['antiwindup'], gain),
-        len(values), scenarios.offline_reference({**ref_p, 'kind': reference}), duration)
+        len(values), offline.reference_of({**ref_p, 'kind': reference}), duration)
     tail = np.abs(run.e[int(0.9 * len(run.t)):])
     error = np.max(np.mean(tail, axis=0), axis=-1)
     return Sweep('Ki', values, {'steady-state |e| (rad)': error}, before_increase(error))

@@ -19,7 +19,7 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from arm_control import analysis, bag, cli, config, reference, scenarios
+from arm_control import analysis, bag, cli, config, offline, reference, scenarios
 from arm_control.nodes.recorder import RecorderNode
 from conftest import (bag_joint_state, bag_trajectory, overrides, start_loop,
                       subprocess_env, write_bag)
@@ -154,11 +154,10 @@ def test_metrics_from_bag_equal_the_offline_run(recorded):
     run = bag.read_run(path, 1.18)
     base = [config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE)]
     scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_step')
-    offline = scenarios.run_offline(*scenarios.parameters(scenario, *base),
-                                    duration=len(run.t) / 1000.0)
-    assert np.max(np.abs(run.q - offline.q)) < 1e-9
-    assert np.max(np.abs(run.tau - offline.tau)) < 1e-9
-    got, want = analysis.metrics(run), analysis.metrics(offline)
+    same = offline.run(*scenarios.parameters(scenario, *base), duration=len(run.t) / 1000.0)
+    assert np.max(np.abs(run.q - same.q)) < 1e-9
+    assert np.max(np.abs(run.tau - same.tau)) < 1e-9
+    got, want = analysis.metrics(run), analysis.metrics(same)
     for key in want:
         assert np.allclose(np.array(got[key], float), np.array(want[key], float), atol=1e-9,
                            equal_nan=True), key

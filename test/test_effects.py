@@ -10,7 +10,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from arm_control import analysis, config, design, effects, scenarios, simulate
+from arm_control import analysis, config, design, effects, offline, scenarios, simulate
 from arm_control.model import ArmModel
 from arm_control.motor import Motor
 from arm_control.reference import Step
@@ -126,11 +126,11 @@ def test_unit_motor_is_the_torque_plant_up_to_back_emf():
     step to 1e-3 rad (the design takes the back-EMF into Kd; it differs only while v saturates),
     and 10 times smaller Km = Ra give a smaller difference."""
     P, C, R = defaults()
-    torque = scenarios.run_offline(P, C, R, duration=5.0)
+    torque = offline.run(P, C, R, duration=5.0)
     diffs = []
     for k in (1e-3, 1e-4):
         motor = unit_motor(k)
-        run = scenarios.run_offline({**P, **motor}, {**C, **motor}, R, duration=5.0)
+        run = offline.run({**P, **motor}, {**C, **motor}, R, duration=5.0)
         diffs.append(np.max(np.abs(run.q - torque.q)))
     assert diffs[0] < 1e-3
     assert 0 < diffs[1] < diffs[0] / 2
@@ -158,7 +158,7 @@ def test_pd_design_on_the_motor_is_critically_damped():
 def test_pd_on_the_motor_settles_where_the_voltage_holds_gravity():
     """PD step on the voltage plant comes to rest with gain Kp e = G(q): v = Kp e holds gravity."""
     P, C, R = defaults()
-    run = scenarios.run_offline({**P, **VOLTAGE}, {**C, **VOLTAGE}, R, duration=10.0)
+    run = offline.run({**P, **VOLTAGE}, {**C, **VOLTAGE}, R, duration=10.0)
     gain = config.build_motor({**P, **VOLTAGE}).gain
     Kp, _ = default_pd_gains({**C, **VOLTAGE})
     np.testing.assert_allclose(run.dq[-1], 0.0, atol=1e-6)
@@ -171,8 +171,7 @@ def test_pd_on_the_motor_settles_where_the_voltage_holds_gravity():
 def test_pdg_on_the_motor_has_no_steady_state_error():
     """PD+G with G / gain (eq. 40 in volts) removes the steady-state error of the step."""
     P, C, R = defaults()
-    run = scenarios.run_offline({**P, **VOLTAGE}, {**C, **VOLTAGE, 'type': 'pdg'}, R,
-                                duration=10.0)
+    run = offline.run({**P, **VOLTAGE}, {**C, **VOLTAGE, 'type': 'pdg'}, R, duration=10.0)
     steady, _ = analysis.residual(run.e)
     assert np.all(steady < 1e-6)
 
@@ -198,8 +197,7 @@ def test_dead_zone_function():
 def dead_zone_run(law, width=(0.1, 0.05)):
     """A step to the default target with the dead-zone `width` in the plant, 20 s."""
     P, C, R = defaults()
-    return scenarios.run_offline({**P, 'deadzone': list(width)}, {**C, 'type': law}, R,
-                                 duration=20.0)
+    return offline.run({**P, 'deadzone': list(width)}, {**C, 'type': law}, R, duration=20.0)
 
 
 def test_dead_zone_leaves_pdg_an_error_of_width_over_kp():
@@ -270,8 +268,8 @@ def test_backlash_makes_pdg_limit_cycle_upright():
     cycle), while on the ideal plant it comes to rest."""
     P, C, R = defaults()
     c, r = {**C, 'type': 'pdg'}, {**R, 'step.target': scenarios.UPRIGHT}
-    _, ideal = analysis.residual(scenarios.run_offline(P, c, r, duration=10.0).e)
-    _, gapped = analysis.residual(scenarios.run_offline(
+    _, ideal = analysis.residual(offline.run(P, c, r, duration=10.0).e)
+    _, gapped = analysis.residual(offline.run(
         {**P, **scenarios.EFFECTS['backlash']}, c, r, duration=10.0).e)
     assert np.all(ideal < 1e-9)
     assert np.max(gapped) > 1e-4

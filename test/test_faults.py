@@ -11,7 +11,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from arm_control import analysis, config, scenarios
+from arm_control import analysis, config, offline, scenarios
 from conftest import start
 from test_bag import mcap_messages
 
@@ -169,7 +169,7 @@ def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path
     lossy = np.max(np.abs(e[stamps >= stamps[0] + 2.0]))
     base = [config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE)]
     scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_sine')
-    run = scenarios.run_offline(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
+    run = offline.run(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
     loss_free = max(analysis.metrics(run, start=2.0)['max_abs_error'])
     assert dropped[0] > 0.15 * len(errors)          # both directions really lost messages
     assert lossy < 3 * loss_free, (lossy, loss_free)

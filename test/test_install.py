@@ -11,7 +11,7 @@ import numpy as np
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
-from arm_control import analysis, config, scenarios
+from arm_control import analysis, config, offline, scenarios
 from conftest import CONFIG, start, subprocess_env
 
 EXECUTABLES = ('plant', 'controller', 'pd_controller', 'pid_controller', 'pdg_controller',
@@ -93,9 +93,9 @@ def test_realtime_loop_as_separate_processes(ros, colcon_install, tmp_path):
 
     base = [config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE)]
     scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_sine')
-    run = scenarios.run_offline(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
-    offline = max(analysis.metrics(run, start=2.0)['max_abs_error'])
-    assert realtime < 2 * offline, (realtime, offline)
+    run = offline.run(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
+    simulated = max(analysis.metrics(run, start=2.0)['max_abs_error'])
+    assert realtime < 2 * simulated, (realtime, simulated)
     dt = np.diff([s.header.stamp.sec + s.header.stamp.nanosec * 1e-9 for s in states[first:]])
     assert abs(np.median(dt) - 0.002) < 2e-4          # the plant really ran at 500 Hz
 

@@ -12,7 +12,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 
-from arm_control import config, control_laws, reference, robots, scenarios
+from arm_control import config, control_laws, offline, reference, robots, scenarios
 from arm_control.config import ConfigError
 from arm_control.model import ArmModel
 from arm_control.nodes.controller import ControllerNode
@@ -38,8 +38,7 @@ def test_lockstep_on_the_6dof_arm_equals_the_offline_simulation(ros):
     ros.spin_until(lambda: len(states) > n, timeout=60)
     assert plant.stepper.misses == 0
     base = [config.validate(s, config.complete(s, UR5)) for s in SPECS]
-    run = scenarios.run_offline(*scenarios.parameters(scenarios.SIX_DOF[1], *base),
-                                duration=n / 1000.0)
+    run = offline.run(*scenarios.parameters(scenarios.SIX_DOF[1], *base), duration=n / 1000.0)
     assert list(states[0].name) == list(robots.load('ur5_like').joint_names)
     assert [stamp_ns(s) for s in states[:n + 1]] == list(range(0, (n + 1) * 10**6, 10**6))
     for field, want, rows in (('position', run.q, states[:n]), ('velocity', run.dq, states[:n]),
@@ -156,7 +155,7 @@ def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
     ctc = max(np.max(np.abs(trajectory.sample(stamp_ns(s) * 1e-9).q - s.position))
               for s in after)
     base = [config.validate(s, config.complete(s, UR5)) for s in SPECS]
-    pdg = scenarios.run_offline(*scenarios.parameters(scenarios.SIX_DOF[0], *base),
-                                duration=(switched + 3001) / 1000.0)
+    pdg = offline.run(*scenarios.parameters(scenarios.SIX_DOF[0], *base),
+                      duration=(switched + 3001) / 1000.0)
     window = slice(switched + 1000, switched + 3001)
     assert np.max(np.abs(pdg.e[window])) > 10 * ctc, (np.max(np.abs(pdg.e[window])), ctc)

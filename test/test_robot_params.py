@@ -12,7 +12,7 @@ import sys
 import numpy as np
 import pytest
 
-from arm_control import analysis, cdr, config, robots, scenarios, tracking, tune
+from arm_control import analysis, cdr, config, offline, robots, tracking, tune
 from arm_control.config import ConfigError
 from test_cli import run_main
 
@@ -136,8 +136,8 @@ def test_joint_limits_hold_a_joint_driven_past_its_urdf_limit():
     ctrl_p = on('planar_3dof', type='pdg')
     ref_p = on('planar_3dof', config.REFERENCE, **{'step.target': [0.5, 3.5, 0.0]})
     upper = robots.load('planar_3dof').position_limits[1][1]
-    free = scenarios.run_offline(plant_p, ctrl_p, ref_p, duration=2.0)
-    held = scenarios.run_offline({**plant_p, 'joint_limits': True}, ctrl_p, ref_p, duration=2.0)
+    free = offline.run(plant_p, ctrl_p, ref_p, duration=2.0)
+    held = offline.run({**plant_p, 'joint_limits': True}, ctrl_p, ref_p, duration=2.0)
     assert free.q[-1, 1] > upper + 0.5
     assert upper < held.q[-1, 1] < upper + 0.01
     plant = config.build_plant({**plant_p, 'joint_limits': True,
@@ -281,7 +281,7 @@ def test_plots_of_many_joints_have_a_row_per_joint(tmp_path):
     sizes = {}
     for robot in ('source_2dof', 'ur5_like'):
         p = [on(robot, s) for s in SPECS]
-        run = scenarios.run_offline(*p, duration=0.2)
+        run = offline.run(*p, duration=0.2)
         analysis.plot({'run': run}, tmp_path / f'{robot}.png')
         sizes[robot] = Image.open(tmp_path / f'{robot}.png').size
     assert sizes['source_2dof'] == (1100, 800)

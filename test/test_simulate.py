@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from arm_control import analysis, config, control_laws, scenarios, simulate
+from arm_control import analysis, config, control_laws, offline, scenarios, simulate
 from arm_control.model import ArmModel
 from arm_control.reference import Sine, Step
 
@@ -25,8 +25,7 @@ def section_7_run(name, initial_velocity=None, duration=None):
     plant_p, controller_p, reference_p = scenarios.parameters(s, *default_parameters())
     if initial_velocity is not None:
         plant_p['initial_velocity'] = list(initial_velocity)
-    return scenarios.run_offline(plant_p, controller_p, reference_p,
-                                 duration=duration or s.duration)
+    return offline.run(plant_p, controller_p, reference_p, duration=duration or s.duration)
 
 
 def section_7_metrics(name, **kwargs):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from arm_control import analysis, cli, config, control_laws, design, scenarios, simulate, tune
+from arm_control import analysis, cli, config, control_laws, design, offline, simulate, tune
 
 
 def defaults():
@@ -24,7 +24,7 @@ def test_wn_sweep_batch_agrees_with_a_single_run():
     """The batch's settling figure for one wn equals that of a single PD run with its gains."""
     plant_p, ctrl_p, ref_p = defaults()
     sweep = tune.sweep_wn(plant_p, ctrl_p, ref_p, [8.0, 12.0])
-    run = scenarios.run_offline(plant_p, {**ctrl_p, 'pd.wn': [12.0, 12.0]}, ref_p, duration=5.0)
+    run = offline.run(plant_p, {**ctrl_p, 'pd.wn': [12.0, 12.0]}, ref_p, duration=5.0)
     single = np.max(analysis.settling_time(run.t, run.q, run.q[-1], run.q[-1] - run.q[0]))
     assert sweep.figures['settling (s)'][1] == pytest.approx(single, abs=1e-12)
 
@@ -55,7 +55,7 @@ def test_ki_sweep_reduces_the_error_a_payload_leaves():
     law = control_laws.CTC(model, design.ctc_state_feedback(ctrl_p['ctc.poles']), [0.6, 0.6],
                            ctrl_p['torque_limit'])
     plant = simulate.Plant(config.build_model({**plant_p, 'arm.payload': 0.05}))
-    run = simulate.simulate(plant, law, scenarios.offline_reference(ref_p), 10.0)
+    run = simulate.simulate(plant, law, offline.reference_of(ref_p), 10.0)
     single = np.max(analysis.metrics(run)['steady_state_error'])
     assert error[2] == pytest.approx(single, rel=1e-9)
 
