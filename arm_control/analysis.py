@@ -105,7 +105,7 @@ def table(results):
     """
     heads = [f'{name} q{j + 1}' for name, m in results.items()
              for j in range(len(m['max_abs_error']))]
-    cells = [[_fmt(v) for m in results.values() for v in m[key]] for key in METRICS]
+    cells = [[fmt(v) for m in results.values() for v in m[key]] for key in METRICS]
     rows = [f'{h} ({u})' for h, u in METRICS.values()]
     w0 = max(map(len, rows))
     wc = [max(len(h), *(len(c[i]) for c in cells)) for i, h in enumerate(heads)]
@@ -116,7 +116,8 @@ def table(results):
     return '\n'.join(lines)
 
 
-def _fmt(v):
+def fmt(v):
+    """A metric as the tables show it: 4 significant digits, - for None."""
     return '-' if v is None else f'{v:.4g}'
 
 

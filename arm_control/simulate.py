@@ -216,6 +216,9 @@ class Plant:
         return self.tau
 
 
+SERIES = ('q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')     # a Run's arrays besides t
+
+
 @dataclass
 class Run:
     """
@@ -247,9 +250,14 @@ class Run:
         """Scenario i of a batched run as a single Run (for `analysis.metrics`, plots)."""
         if not self.batch_shape:
             raise ValueError('scenario(i) needs a batched run; this one is single')
-        return Run(t=self.t, **{k: getattr(self, k)[:, i] for k in (
-            'q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')},
-            tau_max=self.tau_max[i] if np.ndim(self.tau_max) else self.tau_max)
+        return Run(t=self.t, **{k: getattr(self, k)[:, i] for k in SERIES},
+                   tau_max=self.tau_max[i] if np.ndim(self.tau_max) else self.tau_max)
+
+    def last(self, seconds):
+        """The last `seconds` of the run, where a residual error or a limit cycle shows."""
+        keep = self.t >= self.t[-1] - seconds
+        return Run(t=self.t[keep], **{k: getattr(self, k)[keep] for k in SERIES},
+                   tau_max=self.tau_max)
 
 
 def _check_batch(plant, law, reference):

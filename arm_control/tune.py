@@ -80,8 +80,7 @@ def _candidates(plant_p, ctrl_p, law, count, ref, duration):
     runs = [simulate.simulate(config.build_plant(plant_p), law(i), ref, duration, rate)
             for i in range(count)]
     return simulate.Run(t=runs[0].t, tau_max=runs[0].tau_max, **{
-        k: np.stack([getattr(r, k) for r in runs], 1)
-        for k in ('q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')})
+        k: np.stack([getattr(r, k) for r in runs], 1) for k in simulate.SERIES})
 
 
 def sweep_wn(plant_p, ctrl_p, ref_p, values, settle=1.0, max_saturation=0.1, duration=5.0,

@@ -14,7 +14,7 @@ from arm_control.reference import Sine, Step, Trajectory
 
 LAWS = ('pd', 'pid', 'pdg', 'ctc')
 REFERENCES = ('step', 'sine')
-FIELDS = ('q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')
+FIELDS = simulate.SERIES
 TOL = 1e-12
 DURATION = 1.0
 

@@ -4,7 +4,7 @@ import dataclasses
 import os
 import re
 
-from arm_control import analysis, bag, cli, offline, scenarios
+from arm_control import analysis, bag, cli, commands, offline, scenarios
 from conftest import new_domain_id
 
 
@@ -25,7 +25,7 @@ def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path
         assert len(run.t) >= s.duration * 1000 - 1
         assert (run_dir / f'{s.name}.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
         assert f'| {s.name} | q1 |' in report
-        same = offline.run(*scenarios.parameters(s, *cli._load_all(None)),
+        same = offline.run(*scenarios.parameters(s, *commands.load_all(None)),
                            duration=len(run.t) / 1000)
         got, want = (analysis.metrics(r, s.metrics_from)['max_abs_error'] for r in (run, same))
         assert max(abs(a - b) for a, b in zip(got, want)) < 1e-9

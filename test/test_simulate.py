@@ -229,7 +229,7 @@ def test_a_reference_sampled_at_once_gives_the_run_sampled_one_time_at_a_time(la
     taking each sample at its step (single runs, a batched sine, a step shared by a batch)."""
     runs = [simulate.simulate(simulate.Plant(ArmModel(), q0), law, r, 1.5, 1000.0)
             for r in (reference, OneAtATime(reference))]
-    for name in ('q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau'):
+    for name in simulate.SERIES:
         np.testing.assert_array_equal(getattr(runs[0], name), getattr(runs[1], name))
         assert getattr(runs[0], name).shape == (1500,) + np.shape(q0)
 
@@ -340,3 +340,13 @@ def test_settling_and_overshoot_none_on_a_sine():
     assert m['settling_time'] == [None, None]
     assert m['overshoot'] == [None, None]
     assert m['max_abs_error'] == pytest.approx([0.1, 0.1], rel=1e-6)
+
+
+def test_last_keeps_the_last_seconds_of_every_series():
+    """Run.last(s): the rows with t >= t_end - s, of t and of each series alike."""
+    run = simulate.simulate(simulate.Plant(ArmModel()), control_laws.PD([3.0, 3.0], [0.5, 0.5]),
+                            Step([0.3, 0.1]), 1.0, 1000.0)
+    tail = run.last(0.25)
+    assert tail.t[0] == run.t[-251] and len(tail.t) == 251 and tail.tau_max == run.tau_max
+    for name in simulate.SERIES:
+        np.testing.assert_array_equal(getattr(tail, name), getattr(run, name)[-251:])

@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
-from arm_control import analysis, cli, config, control_laws, design, offline, simulate, tune
+from arm_control import (analysis, cli, commands, config, control_laws, design, offline, simulate,
+                         tune)
 
 
 def defaults():
-    return cli._load_all(None)
+    return commands.load_all(None)
 
 
 def test_wn_sweep_picks_the_first_value_within_both_bounds():

@@ -1,0 +1,248 @@
+"""
+What each subcommand of `arm-control` does (`cli` parses the command line and calls one): load
+the parameters, run, print, plot, write.
+
+Bad input raises `config.ConfigError` or ValueError, which `cli.main` prints as one line.
+"""
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import analysis, config, offline, report, robots, scenarios
+
+
+def load_all(path, robot=None):
+    """The plant, controller and reference parameters of a params file (or the defaults), on
+    the arm `robot` if given (a shipped arm or a URDF file, for every node)."""
+    given = {} if robot is None else {'robot': robot}
+    specs = (config.PLANT, config.CONTROLLER, config.REFERENCE)
+    if path is None:
+        return tuple(config.validate(s, config.complete(s, given)) for s in specs)
+    return tuple(config.load(path, node, given) for node in ('plant', 'controller', 'reference'))
+
+
+def mismatch(plant_p, args):
+    """Plant-only values the controller's model does not know (--payload, --coulomb,
+    --mass-scale, --effect)."""
+    plant_p.update(scenarios.effect(args.effect or 'ideal', len(plant_p['joints'])))
+    for key, value in (('arm.payload', args.payload), ('arm.fc', args.coulomb),
+                       ('arm.mass_scale', args.mass_scale)):
+        if value is not None:
+            plant_p[key] = value
+    config.validate(config.PLANT, plant_p)
+
+
+def _print_metrics(results, as_json):
+    if as_json:
+        print(json.dumps(results if len(results) > 1 else next(iter(results.values()))))
+    else:
+        print(analysis.table(results))
+
+
+def simulate(args):
+    plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
+    ctrl_p['type'] = args.controller or ctrl_p['type']
+    for key, value in (('initial_position', args.initial_position),
+                       ('initial_velocity', args.initial_velocity)):
+        if value is not None:
+            plant_p[key] = value
+    mismatch(plant_p, args)
+    config.validate(config.CONTROLLER, ctrl_p)
+    ref_p['kind'] = args.reference
+    for key, value in (('step.target', args.step_target), ('trajectory.file', args.trajectory)):
+        if value is not None:
+            ref_p[key] = value
+    config.validate(config.REFERENCE, ref_p)
+    run = offline.run(plant_p, ctrl_p, ref_p, args.rate, args.duration)
+    name = f'{ctrl_p["type"]} {args.reference}'
+    _print_metrics({name: analysis.metrics(run, args.metrics_from)}, args.json)
+    if args.csv:
+        n = run.q.shape[1]
+        head = ','.join(['t'] + [f'{x}{j + 1}' for x in ('q', 'dq', 'qd', 'tau')
+                                 for j in range(n)])
+        np.savetxt(args.csv, np.column_stack([run.t, run.q, run.dq, run.q_d, run.tau]),
+                   delimiter=',', header=head, comments='', fmt='%.17g')
+    if args.plot:
+        analysis.plot({name: run}, args.plot, title=name)
+
+
+def compare(args):
+    """The source's section 7 offline: the four runs, their metrics and plots."""
+    base = load_all(args.config)
+    results, runs = {}, {}
+    for s in scenarios.SECTION_7:
+        print(f'simulating {s.name} ({s.duration:g} s, {s.figures}) ...', file=sys.stderr)
+        run = offline.run(*scenarios.parameters(s, *base), duration=s.duration)
+        runs[s.name], results[s.name] = run, analysis.metrics(run, s.metrics_from)
+        if args.plot_dir:
+            Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
+            analysis.plot({s.name: run}, Path(args.plot_dir) / f'{s.name}.png',
+                          title=f'{s.name}: the source\'s {s.figures}')
+    _print_metrics(results, args.json)
+    if not args.json:
+        pdg, ctc = (max(results[k]['max_abs_error']) for k in ('pdg_sine', 'ctc_sine'))
+        print(f'\nsine tracking after 2 s: max |e| PD+G {pdg:.4f} rad, CTC {ctc:.2e} rad '
+              f'({pdg / ctc:.0f} times smaller; the source: 0.05 against 0.01 rad)')
+    if args.plot_dir:
+        analysis.plot({k: runs[k] for k in ('pdg_sine', 'ctc_sine')},
+                      Path(args.plot_dir) / 'pdg_vs_ctc.png',
+                      title='PD+G against CTC, q_d = sin t')
+
+
+def analyze(args):
+    """Metrics and plots of recorded runs, several side by side."""
+    from . import bag       # imported here, as the other commands' own needs: rosbags is slow
+    plant_p, ctrl_p, _ = load_all(args.config, args.robot)
+    for path in args.bags if args.reindex else ():
+        if bag.unfinished(path):
+            count, dropped = bag.reindex(path)
+            print(f'reindexed {path}: {count} messages' + (
+                f', {dropped} bytes of an unfinished chunk dropped' if dropped else ''),
+                file=sys.stderr)
+    runs = {Path(b).name: bag.read_run(b, plant_p['arm.tau_max'], ctrl_p['joints'],
+                                       ctrl_p['max_stamp_jump']) for b in args.bags}
+    results = {k: analysis.metrics(r, args.metrics_from, args.min_step) for k, r in runs.items()}
+    _print_metrics(results, args.json)
+    if not args.json:
+        floors = ', '.join(f'{name} q{j + 1} {v:.2g}' for name, m in results.items()
+                           for j, v in enumerate(m['min_step']))
+        print(f'\nsettling, overshoot: "-" unless the reference is one value over the run, a '
+              f'step of at least\nmin_step (rad): {floors}')
+    if args.plot_dir:
+        Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
+        for name, run in runs.items():
+            analysis.plot({name: run}, Path(args.plot_dir) / f'{name}.png', title=name)
+        if len(runs) > 1:
+            analysis.plot(runs, Path(args.plot_dir) / 'runs.png', title=' vs '.join(runs))
+
+
+def _over_ros():
+    """
+    A function that runs a scenario over ROS in this process, recorded to out/<name>, and reads
+    the bag back. `nodes.demo.run_scenario` is the nodes' in-process entry point: reference,
+    controller, recorder and plant on one executor (a process each would run the lockstep loop
+    several times slower). From here on a Ctrl-C waits for the bag write in progress.
+    """
+    from . import bag
+    from .nodes.demo import run_scenario
+    bag.hold_sigint()       # before rclpy.init, whose handler then calls this one
+
+    def run(scenario, params, out, realtime=False):
+        path = run_scenario(scenario, *params, out, realtime=realtime)
+        return bag.read_run(path, params[0]['arm.tau_max'], params[1]['joints'])
+    return run
+
+
+def demo(args):
+    """
+    The source's section 7 over ROS, then PD+G against CTC on the 6-DOF arm: record each run,
+    analyse the bags, write a report (`report.demo`).
+    """
+    over_ros = _over_ros()
+    bases = {robots.SOURCE: load_all(args.config), 'ur5_like': load_all(None, 'ur5_like')}
+    out = Path(args.out) / time.strftime('%Y%m%d_%H%M%S')
+    print(f'recording to {out}', file=sys.stderr)
+    results, offline_results, runs = {}, {}, {}
+    for s in scenarios.SECTION_7 + scenarios.SIX_DOF:
+        params = scenarios.parameters(s, *bases[s.robot])
+        runs[s.name] = over_ros(s, params, out, args.realtime)
+        results[s.name] = analysis.metrics(runs[s.name], s.metrics_from)
+        same = offline.run(*params, duration=len(runs[s.name].t) / params[0]['rate_hz'])
+        offline_results[s.name] = analysis.metrics(same, s.metrics_from)
+        figures = f'the source\'s {s.figures}' if s.robot == robots.SOURCE else s.robot
+        analysis.plot({s.name: runs[s.name]}, out / f'{s.name}.png',
+                      title=f'{s.name} over ROS: {figures}')
+    analysis.plot({k: runs[k] for k in ('pdg_sine', 'ctc_sine')}, out / 'pdg_vs_ctc.png',
+                  title='PD+G against CTC, q_d = sin t (the source\'s section 7.3)')
+    six = [s.name for s in scenarios.SIX_DOF]
+    analysis.plot({k: runs[k] for k in six}, out / 'ur5_like_pdg_vs_ctc.png',
+                  title='PD+G against CTC on ur5_like, through three poses and back')
+    (out / 'report.md').write_text(report.demo(
+        out.name, args.realtime, results, report.largest_gap(results, offline_results),
+        params[1]['joints']))
+    print(analysis.table({k: v for k, v in results.items() if k not in six}))
+    print()
+    print(analysis.table({k: results[k] for k in six}))
+    print(f'\nreport: {out / "report.md"}')
+
+
+def tune(args):
+    """wn (section 7.2) or the CTC Ki (section 7.3) by the source's rule, on a batch."""
+    from .tune import sweep_ki, sweep_wn
+    plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
+    n = len(ctrl_p['joints'])
+    if args.what == 'ki':
+        if args.payload is None and args.coulomb is None and args.mass_scale is None and \
+                args.effect in (None, 'ideal'):
+            args.payload = 0.05     # an integrator needs a model error to act on
+        mismatch(plant_p, args)
+    values = np.arange(args.start, args.stop + args.step / 2, args.step)
+    batched = config.arm_of(plant_p).closed_form and config.arm_of(ctrl_p).closed_form
+    how = 'in one batch' if batched else 'one after the other'
+    print(f'simulating {len(values)} candidates {how} ...', file=sys.stderr)
+    if args.what == 'wn':
+        sweep = sweep_wn(plant_p, ctrl_p, ref_p, values, args.settle, args.max_saturation,
+                         args.duration, args.controller)
+        limits = {'settling (s)': args.settle, 'saturated': args.max_saturation}
+        key, tree = 'pd.wn', {'pd': {'wn': [sweep.value] * n}}
+    else:
+        sweep = sweep_ki(plant_p, ctrl_p, ref_p, values, args.duration, args.reference)
+        limits = None
+        key, tree = 'ctc.ki', {'ctc': {'ki': [sweep.value] * n}}
+    print(sweep.table())
+    print(f'\nchosen {key} = {sweep.value:.4g}')
+    if args.what == 'ki' and sweep.chosen == len(values) - 1:
+        print('the steady-state error still fell at the last value: raise --to', file=sys.stderr)
+    if args.plot:
+        sweep.plot(args.plot, limits)
+    if args.write:
+        import yaml
+        Path(args.write).write_text(
+            f'# arm-control tune {args.what}: {key} = {sweep.value:.6g}; give it after arm.yaml:\n'
+            f'#   --ros-args --params-file config/arm.yaml --params-file {args.write}\n' +
+            yaml.safe_dump({'controller': {'ros__parameters': tree}}, default_flow_style=None))
+
+
+LAST = 0.25   # effects: the window of the residual figures, long enough for a slow limit cycle
+
+
+def switch(args):
+    """Every switch of law on the sine run, without and with bumpless transfer."""
+    from . import switching
+    plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
+    rows = switching.compare(plant_p, ctrl_p, {**ref_p, 'kind': 'sine'}, args.at, args.after,
+                             progress=lambda what: print(f'simulating {what} ...',
+                                                         file=sys.stderr))
+    print(json.dumps(rows) if args.json else report.switch(rows, args.at, args.after))
+
+
+def effects(args):
+    """Each plant effect under PD+G, PID and CTC: residual error and limit cycle."""
+    out = Path(args.out) / time.strftime('effects_%Y%m%d_%H%M%S') if args.ros else None
+    over_ros = _over_ros() if args.ros else None
+    rows, runs = [], {}
+    for effect, label, s, params in scenarios.effect_runs(*load_all(args.config), args.duration,
+                                                          args.tune_ki):
+        print(f'simulating {s.name} ...', file=sys.stderr)
+        run = runs[s.name] = offline.run(*params, duration=s.duration)
+        row = [effect, label, *analysis.residual(run.e, LAST)]
+        if args.ros:
+            row += analysis.residual(over_ros(s, params, out).e, LAST)
+        rows.append(row)
+    print(report.effects(rows, args.duration, LAST, args.ros))
+    if args.plot_dir:
+        Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
+        for effect in scenarios.EFFECTS:
+            seconds = LAST * args.duration
+            tail = {law: runs[f'{effect}_{law}'].last(seconds) for law in scenarios.EFFECT_LAWS}
+            analysis.plot(tail, Path(args.plot_dir) / f'effect_{effect}.png',
+                          title=f'{effect}: the last {seconds:g} s of a step to the upright')
+
+
+def urdf(args):
+    """The arm's URDF (`config.robot_urdf`), as the plant publishes it."""
+    print(config.robot_urdf(load_all(args.config, args.robot)[0]), end='')

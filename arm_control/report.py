@@ -1,0 +1,88 @@
+"""
+What the `arm-control` commands write for a reader: the demo's report.md and the Markdown tables
+of the demo, `effects` and `switch`.
+"""
+
+from . import analysis, scenarios
+
+
+def markdown_table(heads, rows):
+    """A Markdown table of the headings and rows (a `|` in a heading escaped)."""
+    lines = ['| ' + ' | '.join(h.replace('|', '\\|') for h in heads) + ' |',
+             '|' + ' --- |' * len(heads)]
+    return '\n'.join(lines + ['| ' + ' | '.join(map(str, row)) + ' |' for row in rows])
+
+
+def metrics_markdown(results):
+    """The metrics of each run (`analysis.metrics`), a row per run and joint."""
+    keys = list(analysis.METRICS)
+    heads = ['run', 'joint'] + [f'{h} ({u})' for h, u in analysis.METRICS.values()]
+    return markdown_table(heads, [[name, f'q{j + 1}', *(analysis.fmt(m[k][j]) for k in keys)]
+                                  for name, m in results.items()
+                                  for j in range(len(m[keys[0]]))])
+
+
+def largest_gap(results, offline):
+    """The largest difference in max |e| or RMS e between two sets of metrics of the same runs."""
+    return max(abs(a - b) for name in results for key in ('max_abs_error', 'rms_error')
+               for a, b in zip(results[name][key], offline[name][key]))
+
+
+def demo(name, realtime, results, gap, joints):
+    """
+    The demo's report.md: the source's section 7 over ROS and the 6-DOF arm's runs, their
+    metrics (`results`), `gap` from the offline runs (`largest_gap`), the plots the demo
+    writes beside it; `joints`, the 6-DOF arm's joint names.
+    """
+    six = [s.name for s in scenarios.SIX_DOF]
+    source = {k: v for k, v in results.items() if k not in six}
+    arm6 = {k: results[k] for k in six}
+    pdg, ctc = (max(results[k]['max_abs_error']) for k in ('pdg_sine', 'ctc_sine'))
+    report = [f'# arm_control demo, {name}', '',
+              f'{"Realtime" if realtime else "Lockstep"} runs over ROS, one bag each '
+              f'in this directory (`arm-control analyze {name}/<run>`).', '',
+              metrics_markdown(source), '',
+              f'Largest difference in max |e| or RMS e from `arm-control simulate` of the same '
+              f'scenarios: {gap:.3g} rad (the 6-DOF arm\'s below included).', '']
+    for s in scenarios.SECTION_7:
+        report += [f'## {s.name} ({s.figures})', '', f'![{s.name}]({s.name}.png)', '']
+    report += ['## PD+G against CTC (section 7.3)', '',
+               f'Sine tracking after 2 s: max |e| {pdg:.4f} rad with PD+G, {ctc:.2e} rad with '
+               f'CTC, {pdg / ctc:.0f} times smaller (the source: about 0.05 against 0.01 rad).',
+               '', '![PD+G against CTC](pdg_vs_ctc.png)', '']
+    ratio = [a / b for a, b in zip(*(arm6[k]['max_abs_error'] for k in six))]
+    report += ['## The 6-DOF arm (ur5_like): PD+G against CTC', '',
+               f'From home through three poses and back (`{scenarios.SIX_DOF[0].trajectory}`, '
+               f'2 s a quintic move), {scenarios.SIX_DOF[0].duration:g} s; q1 to q6 are '
+               f'{", ".join(joints)}.', '', metrics_markdown(arm6), '',
+               f'CTC\'s max |e| is {min(ratio):.0f} to {max(ratio):.0f} times smaller than '
+               f'PD+G\'s, joint by joint.', '']
+    for name in six:
+        report += [f'### {name}', '', f'![{name}]({name}.png)', '']
+    report += ['![PD+G against CTC on ur5_like](ur5_like_pdg_vs_ctc.png)', '']
+    return '\n'.join(report)
+
+
+def effects(rows, duration, last, ros):
+    """
+    The table of `arm-control effects`: rows of (effect, law, (steady-state |e|, oscillation)
+    per joint offline, and over ROS if `ros`), figures over the `last` share of the run.
+    """
+    heads = ['effect', 'law', 'steady-state |e| q1, q2 (rad)', 'oscillation q1, q2 (rad)']
+    if ros:
+        heads += ['over ROS: steady-state', 'over ROS: oscillation']
+    return (f'step from rest to q_d = ({scenarios.UPRIGHT[0]:.4f}, 0) rad, {duration:g} s; '
+            f'figures over the last {last:.0%}\n\n' + markdown_table(heads, [
+                [effect, law, *(', '.join(f'{x:.2g}' for x in pair) for pair in pairs)]
+                for effect, law, *pairs in rows]))
+
+
+def switch(rows, at, after):
+    """The table of `arm-control switch`: rows of `switching.compare`."""
+    return (f'q_d = sine (reference parameters), switched at {at:g} s; errors over the '
+            f'{after:g} s after, "late": their last quarter\n\n' + markdown_table(
+                ['from', 'to', 'bumpless', 'jump (N m)', 'max |e| (rad)', 'RMS e (rad)',
+                 'late max |e| (rad)'],
+                [[r['old'], r['new'], 'yes' if r['bumpless'] else 'no', f'{r["jump"]:.2g}',
+                  f'{r["max_abs_error"]:.3g}', f'{r["rms_error"]:.3g}',
+                  f'{r["late_max_abs_error"]:.2g}'] for r in rows]))
