@@ -2,7 +2,11 @@
 The numbers and plots of the source's section 7 from a run (`simulate.Run`, offline or from a bag).
 """
 
+import contextlib
+
 import numpy as np
+
+from . import saturation
 
 METRICS = {   # key: (heading, unit)
     'max_abs_error': ('max |e|', 'rad'),
@@ -43,7 +47,7 @@ def min_step(q, last=0.1):
     200 sigma. sigma is taken from successive differences over the `last` share of q (time on
     the first axis), where the arm has come to rest: std(q[k+1] - q[k]) / sqrt(2).
     """
-    tail = q[int((1 - last) * len(q)):]
+    tail = last_share(q, last)
     noise = np.std(np.diff(tail, axis=0), axis=0) / np.sqrt(2) if len(tail) > 1 else 0.0
     return np.maximum(COUNT, 4 * noise) / BAND
 
@@ -71,7 +75,7 @@ def metrics(run, start=0.0, smallest=None):
         'rms_error': np.sqrt(np.mean(e**2, axis=0)).tolist(),
         'steady_state_error': residual(e)[0].tolist(),
         'settling_time': [], 'overshoot': [],
-        'saturation_fraction': np.mean(np.abs(tau) >= run.tau_max * (1 - 1e-9), axis=0).tolist(),
+        'saturation_fraction': saturation.share(tau, run.tau_max).tolist(),
         'max_abs_torque': np.max(np.abs(tau), axis=0).tolist(),
         'min_step': floor.tolist(),
     }
@@ -87,13 +91,18 @@ def metrics(run, start=0.0, smallest=None):
     return out
 
 
+def last_share(x, last=0.1):
+    """The rows of x (time on the first axis) in its `last` share, where a run has settled."""
+    return x[int((1 - last) * len(x)):]
+
+
 def residual(e, last=0.1):
     """
     (steady-state |e|, oscillation) per joint over the `last` share of the errors e (time on
     the first axis): the mean |e| and half the peak-to-peak of e, so that a residual error and
     a limit cycle read apart. The window must hold a whole cycle for the amplitude to be one.
     """
-    tail = e[int((1 - last) * len(e)):]
+    tail = last_share(e, last)
     return np.mean(np.abs(tail), axis=0), 0.5 * np.ptp(tail, axis=0)
 
 
@@ -131,15 +140,15 @@ def plot(runs, path, title=None):
     to read, and its torque limits are drawn where a torque comes within half of them (else
     they are only named: a 6-DOF arm's wrists use a hundredth of theirs).
     """
-    import matplotlib
-    matplotlib.use('Agg')
-    from matplotlib import pyplot as plt
     n = next(iter(runs.values())).q.shape[1]
     by_column = n <= 3
-    fig, axes = plt.subplots(*((3, n) if by_column else (n, 3)),
-                             figsize=(5.5 * n, 8) if by_column else (13, 2.1 * n + 1),
-                             sharex=True, squeeze=False)
+    with figure(path, *((3, n) if by_column else (n, 3)),
+                (5.5 * n, 8) if by_column else (13, 2.1 * n + 1), title) as axes:
+        _plot_runs(runs, axes, n, by_column)
 
+
+def _plot_runs(runs, axes, n, by_column):
+    """`plot`'s curves, limits and labels on its axes."""
     def ax(kind, j):    # kind 0: position, 1: error, 2: torque
         return axes[kind, j] if by_column else axes[j, kind]
 
@@ -173,10 +182,27 @@ def plot(runs, path, title=None):
         else:
             ax(kind, n - 1).set_xlabel('t (s)')
     for a in axes.ravel():
-        a.grid(True, alpha=0.3)
         a.legend(fontsize=7, loc='best')
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+
+
+@contextlib.contextmanager
+def figure(path, rows, columns, size, title=None):
+    """
+    The axes of a figure, rows x columns sharing their x axes, gridded; written to `path`
+    (PNG, 100 dpi) at the end of the block. matplotlib is imported here, where a plot is
+    made: it takes a second.
+    """
+    import matplotlib
+    matplotlib.use('Agg')
+    from matplotlib import pyplot as plt
+    fig, axes = plt.subplots(rows, columns, figsize=size, sharex=True, squeeze=False)
+    try:
+        yield axes
+        for a in axes.ravel():
+            a.grid(True, alpha=0.3)
+        if title:
+            fig.suptitle(title)
+        fig.tight_layout()
+        fig.savefig(path, dpi=100)
+    finally:
+        plt.close(fig)

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import batch, effects
+from . import batch, effects, saturation
 from .model import join_joints, split_joints
 from .reference import sample_run
 
@@ -160,8 +160,7 @@ class Plant:
 
     def step(self, command, dt):
         """Apply the limited command for dt seconds; return the joint torque (`tau`)."""
-        low, high = self._bounds    # np.clip, without its wrapper's overhead
-        u = np.minimum(np.maximum(command, low), high)
+        u = saturation.clip(command, *self._bounds)
         if self.deadzone is not None:
             u = effects.dead_zone(u, self.deadzone)
         if self.backlash is not None:

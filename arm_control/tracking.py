@@ -35,7 +35,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import cdr, reference
+from . import cdr, reference, saturation
 
 
 class Step(NamedTuple):
@@ -222,7 +222,7 @@ class Tracker:
             return Step(t, ref, None, None)
         self.counts['states'] += 1
         tau = self._update(t, q, dq, ref)
-        command = np.minimum(np.maximum(tau, -self.limit), self.limit)
+        command = saturation.clip(tau, -self.limit, self.limit)
         if command.tolist() != tau.tolist():    # lists: cheaper than numpy on a joint vector
             self.counts['saturated'] += 1
         return Step(t, ref, tau, command)
@@ -276,8 +276,7 @@ class Tracker:
                 old = self.law.update(t, q, dq, ref)
                 self.law = law
                 if bumpless and hasattr(law, 'match'):
-                    law.match(t, q, dq, ref, np.minimum(np.maximum(old, -self.limit),
-                                                        self.limit))
+                    law.match(t, q, dq, ref, saturation.clip(old, -self.limit, self.limit))
                 else:
                     law.reset()
             tau = self.law.update(t, q, dq, ref)

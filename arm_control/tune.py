@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import analysis, config, control_laws, design, offline, simulate
+from . import analysis, config, control_laws, design, offline, saturation, simulate
 
 
 @dataclass
@@ -46,24 +46,16 @@ class Sweep:
 
     def plot(self, path, limits=None):
         """The figures against the swept value, the choice marked, bounds dotted."""
-        import matplotlib
-        matplotlib.use('Agg')
-        from matplotlib import pyplot as plt
-        fig, axes = plt.subplots(len(self.figures), 1, figsize=(8, 2.6 * len(self.figures)),
-                                 sharex=True, squeeze=False)
-        for ax, (name, y) in zip(axes[:, 0], self.figures.items()):
-            ax.plot(self.values, y, '.-')
-            chosen = f'chosen {self.parameter} = {self.value:.3g}'
-            ax.axvline(self.value, color='r', lw=1, label=chosen)
-            if limits and name in limits:
-                ax.axhline(limits[name], color='k', ls=':', lw=1, label='bound')
-            ax.set_ylabel(name)
-            ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=8)
-        axes[-1, 0].set_xlabel(self.parameter)
-        fig.tight_layout()
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
+        with analysis.figure(path, len(self.figures), 1, (8, 2.6 * len(self.figures))) as axes:
+            for ax, (name, y) in zip(axes[:, 0], self.figures.items()):
+                ax.plot(self.values, y, '.-')
+                chosen = f'chosen {self.parameter} = {self.value:.3g}'
+                ax.axvline(self.value, color='r', lw=1, label=chosen)
+                if limits and name in limits:
+                    ax.axhline(limits[name], color='k', ls=':', lw=1, label='bound')
+                ax.set_ylabel(name)
+                ax.legend(fontsize=8)
+            axes[-1, 0].set_xlabel(self.parameter)
 
 
 def _candidates(plant_p, ctrl_p, law, count, ref, duration):
@@ -104,7 +96,7 @@ def sweep_wn(plant_p, ctrl_p, ref_p, values, settle=1.0, max_saturation=0.1, dur
                       offline.reference_of({**ref_p, 'kind': 'step'}), duration)
     size = run.q[-1] - run.q[0]
     settling = np.max(analysis.settling_time(run.t, run.q, run.q[-1], size), axis=-1)
-    saturated = np.max(np.mean(np.abs(run.tau) >= run.tau_max * (1 - 1e-9), axis=0), axis=-1)
+    saturated = np.max(saturation.share(run.tau, run.tau_max), axis=-1)
     ok = np.flatnonzero((settling <= settle) & (saturated <= max_saturation))
     if not ok.size:
         raise ValueError(f'no wn in {values[0]:g} .. {values[-1]:g} settles within {settle} s '
@@ -127,8 +119,7 @@ def sweep_ki(plant_p, ctrl_p, ref_p, values, duration=30.0, reference='step'):
     run = _candidates(plant_p, ctrl_p, lambda i: control_laws.CTC(
         model, K, Ki[i], config.command_limit(ctrl_p), ctrl_p['antiwindup'], gain),
         len(values), offline.reference_of({**ref_p, 'kind': reference}), duration)
-    tail = np.abs(run.e[int(0.9 * len(run.t)):])
-    error = np.max(np.mean(tail, axis=0), axis=-1)
+    error = np.max(analysis.residual(run.e)[0], axis=-1)
     return Sweep('Ki', values, {'steady-state |e| (rad)': error}, before_increase(error))
 
 

@@ -7,7 +7,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
-from arm_control import config, control_laws, reference, scenarios, simulate
+from arm_control import config, control_laws, reference, scenarios, simulate, stamps
 from arm_control.nodes.controller import ControllerNode
 from conftest import start_loop
 
@@ -122,7 +122,7 @@ def test_lockstep_drops_a_late_command_and_stays_in_step(ros):
     def answer(msg):
         states.append(msg)
         k = len(states) - 1
-        reply = convert.command(np.array([1e-3 * k, 0.0]), convert.ns(msg.header.stamp))
+        reply = convert.command(np.array([1e-3 * k, 0.0]), stamps.ns(msg.header.stamp))
         if k == 5:
             held.append(reply)          # too late: sent only after the plant moved on
         else:

@@ -20,7 +20,7 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
 from . import convert, logs, reporter, ros_params, run
-from .. import cdr, config, diagnostics, tracking
+from .. import cdr, config, diagnostics, stamps, tracking
 
 
 class ControllerNode(Node):
@@ -94,7 +94,7 @@ class ControllerNode(Node):
         except ValueError as err:
             self.tracker.note('warning', 'refused state', f'joint_states skipped: {err}')
             return
-        t_ns = convert.ns(msg.header.stamp)
+        t_ns = stamps.ns(msg.header.stamp)
         start = time.perf_counter_ns()
         step = self.tracker.state(t_ns, q, dq)
         self.update_time.add(time.perf_counter_ns() - start)

@@ -8,21 +8,18 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from .. import stamps
 from ..tracking import finite
 
 
-def ns(stamp):
-    """Nanoseconds of a builtin_interfaces Time or Duration."""
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
 def time_msg(t_ns):
-    return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+    sec, nanosec = stamps.split(t_ns)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def set_time(stamp, t_ns):
     """Set a builtin_interfaces Time in place (cheaper than a new one, in the loop)."""
-    stamp.sec, stamp.nanosec = divmod(t_ns, 1_000_000_000)
+    stamp.sec, stamp.nanosec = stamps.split(t_ns)
 
 
 ANSWERS = 'answers_stamp_ns='
@@ -107,10 +104,9 @@ def trajectory(names, times, positions, velocities=None, accelerations=None, t_n
     msg = JointTrajectory(joint_names=list(names))
     msg.header.stamp = time_msg(t_ns)
     for k, t in enumerate(times):
-        t_int = int(round(t * 1e9))
-        point = JointTrajectoryPoint(
-            positions=positions[k].tolist(),
-            time_from_start=Duration(sec=t_int // 1_000_000_000, nanosec=t_int % 1_000_000_000))
+        sec, nanosec = stamps.split(int(round(t * 1e9)))
+        point = JointTrajectoryPoint(positions=positions[k].tolist(),
+                                     time_from_start=Duration(sec=sec, nanosec=nanosec))
         for field, values in (('velocities', velocities), ('accelerations', accelerations),
                               ('effort', effort)):
             if values is not None:
