@@ -95,11 +95,11 @@ def compare(args):
 
 def analyze(args):
     """Metrics and plots of recorded runs, several side by side."""
-    from . import bag       # imported here, as the other commands' own needs: rosbags is slow
+    from . import bag, reindex  # imported here, as the other commands' own: rosbags is slow
     plant_p, ctrl_p, _ = load_all(args.config, args.robot)
     for path in args.bags if args.reindex else ():
-        if bag.unfinished(path):
-            count, dropped = bag.reindex(path)
+        if reindex.unfinished(path):
+            count, dropped = reindex.reindex(path)
             print(f'reindexed {path}: {count} messages' + (
                 f', {dropped} bytes of an unfinished chunk dropped' if dropped else ''),
                 file=sys.stderr)

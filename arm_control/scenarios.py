@@ -24,7 +24,7 @@ class Scenario:
     controller: str
     reference: str          # 'step' or 'sine', with the reference parameters of the config,
     duration: float         # or 'trajectory', the shipped file `trajectory`
-    figures: str            # the source's figures the run stands for
+    figures: str = None     # the source's figures the run stands for; None: the package's own
     initial_position: tuple = (0.0, 0.0)
     initial_velocity: tuple = (0.0, 0.0)
     metrics_from: float = 0.0
@@ -43,8 +43,8 @@ SECTION_7 = (
 
 # The 6-DOF arm in the demo: PD+G and CTC from home through three poses and back (2 s a quintic
 # move, then 2 s held), the README's table of the two on that arm.
-SIX_DOF = tuple(Scenario(f'ur5_like_{law}', law, 'trajectory', 10.0, 'none: the 6-DOF arm',
-                         None, None, robot='ur5_like', trajectory='ur5_like_poses.yaml')
+SIX_DOF = tuple(Scenario(f'ur5_like_{law}', law, 'trajectory', 10.0, initial_position=None,
+                         initial_velocity=None, robot='ur5_like', trajectory='ur5_like_poses.yaml')
                 for law in ('pdg', 'ctc'))
 
 
@@ -79,7 +79,7 @@ def effect_runs(plant_p, controller_p, reference_p, duration=40.0, tune_ki=False
                                duration).value
             laws.append(('ctc_tuned', f'ctc, Ki = {ki:g} (tune ki)', {'ctc.ki': [ki, ki]}))
         for key, label, more in laws:
-            s = Scenario(f'{effect}_{key}', key.split('_')[0], 'step', duration, 'issue 7')
+            s = Scenario(f'{effect}_{key}', key.split('_')[0], 'step', duration)
             yield effect, label, s, parameters(s, plant, {**controller_p, **more}, reference_p)
 
 

@@ -1,5 +1,5 @@
 """
-ROS benchmarks (issue 6): the nodes' loops against bare rclpy loops, measured in the same run.
+ROS benchmarks: the nodes' loops against bare rclpy loops, measured in the same run.
 
 Lockstep (case 3): `plant` and `controller` as processes, steps per second, against a bare rclpy
 ping-pong of the same message types between two processes of this file (sensor_msgs/JointState

@@ -19,7 +19,7 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from arm_control import analysis, bag, cli, config, offline, reference, scenarios
+from arm_control import analysis, bag, cli, config, offline, reference, reindex, scenarios
 from arm_control.nodes.recorder import RecorderNode
 from conftest import (bag_joint_state, bag_trajectory, overrides, start_loop,
                       subprocess_env, write_bag)
@@ -362,17 +362,17 @@ def test_reindex_drops_a_half_written_chunk_and_leaves_closed_bags_alone(tmp_pat
     (cut / 'cut.mcap').write_bytes(data[:int(2.5 * 2**20)])
     chunks = whole_chunks(cut / 'cut.mcap')
     assert len(chunks) == 2
-    count, dropped = bag.reindex(cut)
+    count, dropped = reindex.reindex(cut)
     assert count == sum(map(len, chunks)) and 0 < dropped < 2**20
     with AnyReader([cut]) as reader:
         assert [t for _, t, _ in reader.messages()] == list(range(count))
-    assert bag.reindex(cut) == (count, 0) and not bag.unfinished(cut)   # it has its footer
+    assert reindex.reindex(cut) == (count, 0) and not reindex.unfinished(cut)   # it has its footer
 
     # `ros2 bag reindex` writes metadata.yaml alone, and rosbags needs the footer too
     (tmp_path / 'ros2_reindexed').mkdir()
     (tmp_path / 'ros2_reindexed' / 'cut.mcap').write_bytes(data[:int(2.5 * 2**20)])
     shutil.copy(cut / 'metadata.yaml', tmp_path / 'ros2_reindexed')
-    assert bag.unfinished(tmp_path / 'ros2_reindexed')
+    assert reindex.unfinished(tmp_path / 'ros2_reindexed')
     cli.main(['analyze', '--reindex', str(tmp_path / 'ros2_reindexed')])
     assert f'reindexed {tmp_path / "ros2_reindexed"}: {count} messages' in (
         capsys.readouterr().err)

@@ -1,5 +1,5 @@
 """
-The plant's non-ideal effects (issue 7) in the pure-Python core: the DC motor drive (eqs. 33-34,
+The plant's non-ideal effects in the pure-Python core: the DC motor drive (eqs. 33-34,
 38, 40), the dead-zone, backlash, Coulomb friction with stiction, the sensor, and their
 parameters. No ROS here.
 """

@@ -1,4 +1,4 @@
-"""The plant's effects (issue 7) over ROS in lockstep: the offline simulator's numbers."""
+"""The plant's non-ideal effects over ROS in lockstep: the offline simulator's numbers."""
 
 import numpy as np
 import pytest
