@@ -95,7 +95,17 @@ def broken_links(path, root=ROOT):
 
 def docs_pages():
     return sorted(glob.glob(os.path.join(ROOT, 'docs', '*.md'))) + [
-        os.path.join(ROOT, 'README.md')]
+        os.path.join(ROOT, 'README.md'), os.path.join(ROOT, 'CHANGELOG.md')]
+
+
+# 'issue 7', 'Issues 3 and 4', 'issue #12', '#12'; not a heading ('## 2'), not another project's
+# ('ros2/rclpy#1452'), not an anchor of a link ('page.md#eq-38')
+ISSUE = re.compile(r'\bissues?\s+#?\d+|(?<![\w/#&.-])#\d+\b', re.IGNORECASE)
+
+
+def issue_citations(markdown):
+    """The issue numbers the prose of a Markdown page cites (code is not prose)."""
+    return ISSUE.findall(prose(markdown))
 
 
 def test_every_equation_the_code_cites_has_its_anchor():
@@ -119,6 +129,18 @@ def test_every_equation_the_code_cites_has_its_anchor():
 @pytest.mark.parametrize('path', docs_pages(), ids=lambda p: os.path.relpath(p, ROOT))
 def test_relative_links_resolve(path):
     assert not broken_links(path)
+
+
+@pytest.mark.parametrize('path', docs_pages(), ids=lambda p: os.path.relpath(p, ROOT))
+def test_no_page_cites_an_issue_number(path):
+    """A page says what is true; the history is in CHANGELOG.md and the commits."""
+    assert not issue_citations(read(path))
+
+
+def test_issue_citations_are_read_as_written():
+    assert issue_citations('fixed in issue 7, Issues 12 and #3; see #45.') == [
+        'issue 7', 'Issues 12', '#3', '#45']
+    assert issue_citations('## 2026\n[x](a.md#eq-38) ros2/rclpy#1452 `#9` &#38;') == []
 
 
 def arm_control_modules():
