@@ -1,4 +1,4 @@
-# The 6-DOF demo's trajectory (arm-control demo, docs/results.md's PD+G against CTC on): from
+# The 6-DOF demo's trajectory (arm-control demo; its table is in docs/results.md): from
 # the arm's home pose (0, -1.2, 1.2, -1.5, -1.5, 0) through three poses and back, 2 s a move,
 # each point at rest (velocities and accelerations 0: quintic moves). A JointTrajectory as
 # `ros2 topic pub` takes it:
