@@ -89,11 +89,10 @@ def test_per_joint_closed_form_agrees_with_place(n, pair):
         assert np.isrealobj(K) and K.shape == (n, 2 * n)
 
 
-@pytest.mark.parametrize('poles', [[-1.0, -2.0, -3.0, -5.0], [-4.0, -4.0, -4.0, -9.0],
-                                   [-4.0, -4.0, -5.0, -9.0], [-4.0, -4.0],
-                                   [-1 + 1j, -1 + 1j, -2 + 1j, -2 + 1j],
-                                   [-1 + 1j, -1 + 1j, -1, -1],
-                                   [-4.0, -9.0, -9.0, -9.0, -4.0, -1.0]])
+@pytest.mark.parametrize('poles', [
+    [-1.0, -2.0, -3.0, -5.0], [-4.0, -4.0, -4.0, -9.0], [-4.0, -4.0, -5.0, -9.0], [-4.0, -4.0],
+    [-1 + 1j, -1 + 1j, -2 + 1j, -2 + 1j], [-1 + 1j, -1 + 1j, -1, -1],
+    [-4.0, -9.0, -9.0, -9.0, -4.0, -1.0]])
 def test_per_joint_closed_form_only_for_one_pair_n_times(poles):
     """Poles that are not one pair given n times (distinct, a pole more often than the others,
     a pair that is not conjugate) have no closed form: they are control.place's."""
