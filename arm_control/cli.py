@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis, config, robots, scenarios
+from . import analysis, arms, param_schema, param_table, param_values, plants, robots, scenarios
 
 
 class _Parser(argparse.ArgumentParser):
@@ -30,10 +30,11 @@ def _load_all(path, robot=None):
     """The plant, controller and reference parameters of a params file (or the defaults), on
     the arm `robot` if given (a shipped arm or a URDF file, for every node)."""
     given = {} if robot is None else {'robot': robot}
-    specs = (config.PLANT, config.CONTROLLER, config.REFERENCE)
+    specs = (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)
     if path is None:
-        return tuple(config.validate(s, config.complete(s, given)) for s in specs)
-    return tuple(config.load(path, node, given) for node in ('plant', 'controller', 'reference'))
+        return tuple(param_values.validate(s, param_values.complete(s, given)) for s in specs)
+    return tuple(param_values.load(path, node, given)
+                 for node in ('plant', 'controller', 'reference'))
 
 
 def _mismatch(plant_p, args):
@@ -44,7 +45,7 @@ def _mismatch(plant_p, args):
                        ('arm.mass_scale', args.mass_scale)):
         if value is not None:
             plant_p[key] = value
-    config.validate(config.PLANT, plant_p)
+    param_values.validate(param_table.PLANT, plant_p)
 
 
 def _mismatch_options(p):
@@ -74,12 +75,12 @@ def cmd_simulate(args):
         if value is not None:
             plant_p[key] = value
     _mismatch(plant_p, args)
-    config.validate(config.CONTROLLER, ctrl_p)
+    param_values.validate(param_table.CONTROLLER, ctrl_p)
     ref_p['kind'] = args.reference
     for key, value in (('step.target', args.step_target), ('trajectory.file', args.trajectory)):
         if value is not None:
             ref_p[key] = value
-    config.validate(config.REFERENCE, ref_p)
+    param_values.validate(param_table.REFERENCE, ref_p)
     run = scenarios.run_offline(plant_p, ctrl_p, ref_p, args.rate, args.duration)
     name = f'{ctrl_p["type"]} {args.reference}'
     _print_metrics({name: analysis.metrics(run, args.metrics_from)}, args.json)
@@ -227,7 +228,7 @@ def cmd_tune(args):
             args.payload = 0.05     # an integrator needs a model error to act on
         _mismatch(plant_p, args)
     values = np.arange(args.start, args.stop + args.step / 2, args.step)
-    batched = config.arm_of(plant_p).closed_form and config.arm_of(ctrl_p).closed_form
+    batched = arms.arm_of(plant_p).closed_form and arms.arm_of(ctrl_p).closed_form
     how = 'in one batch' if batched else 'one after the other'
     print(f'simulating {len(values)} candidates {how} ...', file=sys.stderr)
     if args.what == 'wn':
@@ -320,8 +321,8 @@ def _last(run, seconds):
 
 
 def cmd_urdf(args):
-    """The arm's URDF (`config.robot_urdf`), as the plant publishes it."""
-    print(config.robot_urdf(_load_all(args.config, args.robot)[0]), end='')
+    """The arm's URDF (`plants.robot_urdf`), as the plant publishes it."""
+    print(plants.robot_urdf(_load_all(args.config, args.robot)[0]), end='')
 
 
 def parser():
@@ -334,7 +335,7 @@ def parser():
         "source's arm)")
 
     s = sub.add_parser('simulate', help='offline closed loop, prints metrics')
-    s.add_argument('--controller', choices=config.TYPES)
+    s.add_argument('--controller', choices=param_table.TYPES)
     s.add_argument('--reference', choices=('step', 'sine', 'trajectory'), default='step',
                    help='step or sine (the reference parameters), or trajectory '
                         '(trajectory.file, --trajectory)')
@@ -438,7 +439,7 @@ def main(argv=None):
         args.duration = args.duration or (5.0 if args.what == 'wn' else 30.0)
     try:
         args.func(args)
-    except (config.ConfigError, ValueError) as err:
+    except (param_schema.ConfigError, ValueError) as err:
         print(f'arm-control: error: {err}', file=sys.stderr)
         return 2
     return 0

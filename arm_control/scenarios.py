@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import cdr, config, reference, robots, simulate, tracking
+from . import (cdr, controllers, param_schema, plants, reference, references, robots, simulate,
+               tracking)
 
 
 @dataclass(frozen=True)
@@ -91,7 +92,7 @@ def offline_reference(p):
     if p['kind'] == 'sine':
         return reference.Sine(p['sine.amplitude'], p['sine.omega'], p['sine.phase'],
                               p['sine.offset'])
-    return config.build_trajectory(p)
+    return references.build_trajectory(p)
 
 
 def followed(msg, joints, q0, dq0):
@@ -109,20 +110,20 @@ def followed(msg, joints, q0, dq0):
 
 def run_offline(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None):
     """
-    Simulate with the three nodes' parameters (as `config.load` returns them), or with the
+    Simulate with the three nodes' parameters (as `param_values.load` returns them), or with the
     reference `ref` instead of the reference node's; a trajectory file as the controller
     follows it (`followed`). The plant's and the controller's joints must be the same (their
     arms may differ: a controller's model of another URDF).
     """
     if plant_p['joints'] != controller_p['joints']:
-        raise config.ConfigError(f'joints: the controller\'s {controller_p["joints"]} are not '
-                                 f'the plant\'s {plant_p["joints"]}')
+        raise param_schema.ConfigError(f'joints: the controller\'s {controller_p["joints"]} are '
+                                       f'not the plant\'s {plant_p["joints"]}')
     if ref is None and reference_p['kind'] == 'trajectory':
-        ref = followed(cdr.JointTrajectory(0, reference_p['joints'], *config.trajectory_points(
+        ref = followed(cdr.JointTrajectory(0, reference_p['joints'], *references.trajectory_points(
             reference_p)), controller_p['joints'], plant_p['initial_position'],
             plant_p['initial_velocity'])
-    law = config.build_law(controller_p, config.build_model(controller_p))
-    return simulate.simulate(config.build_plant(plant_p), law,
+    law = controllers.build_law(controller_p, plants.build_model(controller_p))
+    return simulate.simulate(plants.build_plant(plant_p), law,
                              offline_reference(reference_p) if ref is None else ref,
                              duration, plant_p['rate_hz'] if rate is None else rate)
 

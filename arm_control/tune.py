@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import analysis, config, control_laws, design, scenarios, simulate
+from . import analysis, arms, control_laws, controllers, design, plants, scenarios, simulate
 
 
 @dataclass
@@ -73,11 +73,11 @@ def _candidates(plant_p, ctrl_p, law, count, ref, duration):
     URDF arm. A Run of arrays (N, count, n).
     """
     rate = plant_p['rate_hz']
-    if config.arm_of(plant_p).closed_form and config.arm_of(ctrl_p).closed_form:
-        plant = config.build_plant(plant_p, np.tile(plant_p['initial_position'], (count, 1)),
+    if arms.arm_of(plant_p).closed_form and arms.arm_of(ctrl_p).closed_form:
+        plant = plants.build_plant(plant_p, np.tile(plant_p['initial_position'], (count, 1)),
                                    np.tile(plant_p['initial_velocity'], (count, 1)))
         return simulate.simulate(plant, law(slice(None)), ref, duration, rate)
-    runs = [simulate.simulate(config.build_plant(plant_p), law(i), ref, duration, rate)
+    runs = [simulate.simulate(plants.build_plant(plant_p), law(i), ref, duration, rate)
             for i in range(count)]
     return simulate.Run(t=runs[0].t, tau_max=runs[0].tau_max, **{
         k: np.stack([getattr(r, k) for r in runs], 1)
@@ -95,8 +95,8 @@ def sweep_wn(plant_p, ctrl_p, ref_p, values, settle=1.0, max_saturation=0.1, dur
     """
     values = np.asarray(values, float)
     wn = np.repeat(values[:, np.newaxis], len(ctrl_p['joints']), axis=1)
-    Kp, Kd = design.pd_gains(np.asarray(ctrl_p['pd.zeta']), wn, *config.joint_design(ctrl_p))
-    model, gain = config.controller_model(ctrl_p, config.build_model(ctrl_p))
+    Kp, Kd = design.pd_gains(np.asarray(ctrl_p['pd.zeta']), wn, *controllers.joint_design(ctrl_p))
+    model, gain = controllers.controller_model(ctrl_p, plants.build_model(ctrl_p))
     laws = {'pd': lambda i: control_laws.PD(Kp[i], Kd[i]),
             'pdg': lambda i: control_laws.PDG(Kp[i], Kd[i], model, gain)}
     if law not in laws:
@@ -124,9 +124,9 @@ def sweep_ki(plant_p, ctrl_p, ref_p, values, duration=30.0, reference='step'):
     Ki = np.repeat(values[:, np.newaxis], len(ctrl_p['joints']), axis=1)
     for v in values:
         design.check_stable(design.ctc_poles(K, v), f'CTC with Ki = {v:g}')
-    model, gain = config.controller_model(ctrl_p, config.build_model(ctrl_p))
+    model, gain = controllers.controller_model(ctrl_p, plants.build_model(ctrl_p))
     run = _candidates(plant_p, ctrl_p, lambda i: control_laws.CTC(
-        model, K, Ki[i], config.command_limit(ctrl_p), ctrl_p['antiwindup'], gain),
+        model, K, Ki[i], controllers.command_limit(ctrl_p), ctrl_p['antiwindup'], gain),
         len(values), scenarios.offline_reference({**ref_p, 'kind': reference}), duration)
     tail = np.abs(run.e[int(0.9 * len(run.t)):])
     error = np.max(np.mean(tail, axis=0), axis=-1)

@@ -34,7 +34,7 @@ import time
 
 import numpy as np
 
-from arm_control import config, robots, simulate
+from arm_control import controllers, param_schema, param_table, robots, simulate
 from arm_control.reference import Trajectory
 from bench_simulation import (SINE, Timing, best_of, machine, random_scenarios, row, table,
                               timed, verdict)
@@ -63,8 +63,8 @@ def ur5_ctc(duration):
     model = robots.load('ur5_like')
     design = robots.default_design('ur5_like', model)
     home = np.array(design['initial_position'])
-    law = config.build_law({**config.defaults(config.CONTROLLER), **design, 'type': 'ctc'},
-                           model)
+    law = controllers.build_law(
+        {**param_schema.defaults(param_table.CONTROLLER), **design, 'type': 'ctc'}, model)
     half = duration / 2
     ref = Trajectory([0.0, half, duration], [home, home + 0.5, home], np.zeros((3, 6)),
                      np.zeros((3, 6)))

@@ -50,7 +50,8 @@ import time
 import control
 import numpy as np
 
-from arm_control import config, control_laws, design, simulate
+from arm_control import (control_laws, controllers, design, param_schema, param_table,
+                         param_values, plants, simulate)
 from arm_control.model import ArmModel
 from arm_control.reference import Sine
 
@@ -61,8 +62,8 @@ SINE = Sine([1.0, 1.0], [1.0, 1.0])     # q_d = sin t on both joints
 
 def default_parameters():
     """The plant and controller parameters of config's defaults, PD+G."""
-    plant_p, ctrl_p = (config.validate(s, config.defaults(s))
-                       for s in (config.PLANT, config.CONTROLLER))
+    plant_p, ctrl_p = (param_values.validate(s, param_schema.defaults(s))
+                       for s in (param_table.PLANT, param_table.CONTROLLER))
     ctrl_p['type'] = 'pdg'
     return plant_p, ctrl_p
 
@@ -83,7 +84,7 @@ def random_scenarios(size, seed=2024):
 
 def design_pd(zeta, wn):
     """Eq. 38 with the source's Jp, B = 0, K = 1."""
-    return design.pd_gains(zeta, wn, config.defaults(config.CONTROLLER)['pd.Jp'])
+    return design.pd_gains(zeta, wn, param_schema.defaults(param_table.CONTROLLER)['pd.Jp'])
 
 
 def package_run(model, Kp, Kd, duration, q0=(0.0, 0.0)):
@@ -217,8 +218,8 @@ def main():
 
     # 1. one run, the default configuration
     plant_p, ctrl_p = default_parameters()
-    model = config.build_model(plant_p)
-    law = config.build_law(ctrl_p, config.build_model(ctrl_p))
+    model = plants.build_model(plant_p)
+    law = controllers.build_law(ctrl_p, plants.build_model(ctrl_p))
     Kp, Kd, d = law.Kp, law.Kd, args.duration
     strict, user = python_control_system(model, Kp, Kd), python_control_system(
         model, Kp, Kd, vector_rk4=True)

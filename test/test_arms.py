@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from arm_control import config, control_laws, design, effects, robots, simulate
+from arm_control import (control_laws, controllers, design, effects, param_schema, param_table,
+                         robots, simulate)
 from arm_control.design import UnstableDesign
 from arm_control.model import ArmModel
 from arm_control.reference import Step, Trajectory
@@ -29,9 +30,9 @@ def home(name):
 def law(kind, name, model=None, **changes):
     """The law `kind` of the arm's default design, built as the controller node builds it,
     with `model` as the controller's model of the arm (the arm itself by default)."""
-    p = {**config.defaults(config.CONTROLLER), **robots.default_design(name, arm(name)),
+    p = {**param_schema.defaults(param_table.CONTROLLER), **robots.default_design(name, arm(name)),
          'type': kind, **changes}
-    return config.build_law(p, arm(name) if model is None else model)
+    return controllers.build_law(p, arm(name) if model is None else model)
 
 
 def random_poses(name, count, seed):
@@ -82,8 +83,8 @@ def test_ur5_like_is_urs_kinematics_and_masses():
 
 
 def test_source_arm_design_is_the_source_and_configs():
-    """The default design of source_2dof is the source's and config's defaults."""
-    d, c = robots.default_design('source_2dof'), config.defaults(config.CONTROLLER)
+    """The default design of source_2dof is the source's and the table's defaults."""
+    d, c = robots.default_design('source_2dof'), param_schema.defaults(param_table.CONTROLLER)
     for name in ('pd.zeta', 'pd.wn', 'pd.Jp', 'pid.ki', 'ctc.poles', 'ctc.ki'):
         assert d[name] == c[name], name
     assert d['torque_limit'] == [c['torque_limit']] * 2
@@ -166,7 +167,7 @@ def test_unstable_n_joint_designs_are_refused():
     ki[2] = -0.5
     with pytest.raises(UnstableDesign, match='CTC with its integrator'):
         law('ctc', 'ur5_like', **{'ctc.ki': ki})
-    for kind in config.TYPES:
+    for kind in param_table.TYPES:
         law(kind, 'ur5_like')    # the default design passes its checks
 
 

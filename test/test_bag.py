@@ -19,7 +19,7 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from arm_control import analysis, bag, cli, config, reference, scenarios
+from arm_control import analysis, bag, cli, param_schema, param_table, reference, scenarios
 from arm_control.nodes.recorder import RecorderNode
 from conftest import (bag_joint_state, bag_trajectory, overrides, start_loop,
                       subprocess_env, write_bag)
@@ -152,7 +152,8 @@ def test_metrics_from_bag_equal_the_offline_run(recorded):
     """Metrics of the recorded run equal those of the offline simulation of the same run."""
     path, _ = recorded
     run = bag.read_run(path, 1.18)
-    base = [config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE)]
+    base = [param_schema.defaults(s)
+            for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)]
     scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_step')
     offline = scenarios.run_offline(*scenarios.parameters(scenario, *base),
                                     duration=len(run.t) / 1000.0)
@@ -205,7 +206,7 @@ def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path
 def test_recorder_refuses_to_overwrite(ros, recorded):
     """A bag that exists is never overwritten: the recorder stops with a ConfigError."""
     path, _ = recorded
-    with pytest.raises(config.ConfigError, match='exists'):
+    with pytest.raises(param_schema.ConfigError, match='exists'):
         RecorderNode(context=ros.context, parameter_overrides=overrides(
             {'output_dir': str(path.parent), 'bag_name': path.name}))
 

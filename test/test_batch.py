@@ -8,7 +8,8 @@ initial state and reference; the batched run must equal the B single runs to 1e-
 import numpy as np
 import pytest
 
-from arm_control import config, control_laws, scenarios, simulate
+from arm_control import (control_laws, controllers, param_schema, param_table, param_values,
+                         plants, scenarios, simulate)
 from arm_control.model import ArmModel
 from arm_control.reference import Sine, Step, Trajectory
 
@@ -132,13 +133,14 @@ def test_shared_trajectory_reference():
 
 
 def test_batch_of_the_default_configuration():
-    """Four copies of config's defaults (CTC on sin t from q' = 1) equal `run_offline`."""
-    plant_p, ctrl_p, ref_p = (config.validate(s, config.defaults(s))
-                              for s in (config.PLANT, config.CONTROLLER, config.REFERENCE))
+    """Four copies of the table's defaults (CTC on sin t from q' = 1) equal `run_offline`."""
+    plant_p, ctrl_p, ref_p = (
+        param_values.validate(s, param_schema.defaults(s))
+        for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
     ctrl_p['type'], ref_p['kind'], plant_p['initial_velocity'] = 'ctc', 'sine', [1.0, 1.0]
     single = scenarios.run_offline(plant_p, ctrl_p, ref_p, duration=DURATION)
-    model = ArmModel.stack([config.build_model(plant_p)] * 4)
-    law = config.build_law(ctrl_p, config.build_model(ctrl_p))
+    model = ArmModel.stack([plants.build_model(plant_p)] * 4)
+    law = controllers.build_law(ctrl_p, plants.build_model(ctrl_p))
     batched = simulate.simulate(simulate.Plant(model, dq0=(1.0, 1.0)), law,
                                 scenarios.offline_reference(ref_p), DURATION)
     assert_runs_equal(batched, [single] * 4)

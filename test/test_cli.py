@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from arm_control import analysis, cli, config, design, scenarios, simulate
+from arm_control import analysis, cli, design, param_schema, param_table, scenarios, simulate
 from conftest import bag_joint_state, bag_trajectory, write_bag
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -245,7 +245,7 @@ def test_simulate_with_an_effect_on_the_plant_only(capsys):
                                  '--duration', '10', '--json'], capsys)
         assert code == 0
         errors[effect] = np.array(json.loads(out)['steady_state_error'])
-    c = config.defaults(config.CONTROLLER)
+    c = param_schema.defaults(param_table.CONTROLLER)
     Kp, _ = design.pd_gains(c['pd.zeta'], c['pd.wn'], c['pd.Jp'], c['pd.B'], c['pd.K'])
     assert np.max(errors['ideal']) < 1e-9
     width = scenarios.EFFECTS['deadzone']['deadzone']

@@ -7,27 +7,28 @@ from pathlib import Path
 
 import pytest
 
-from arm_control import config, params_files
-from arm_control.config import ConfigError
+from arm_control import param_schema, param_table, param_values, params_files
+from arm_control.param_schema import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 ARM_YAML = ROOT / 'config' / 'arm.yaml'
 CORE = sorted(p.stem for p in (ROOT / 'arm_control').glob('*.py'))
 
 
-@pytest.mark.parametrize('node', list(config.NODES))
+@pytest.mark.parametrize('node', list(param_table.NODES))
 def test_arm_yaml_is_the_defaults(node):
     """config/arm.yaml loaded for each node gives exactly config's defaults, as it claims."""
-    values = config.load(ARM_YAML, node)
-    want = config.defaults(config.NODES[node])
-    assert {'plant', 'controller', 'reference'} <= set(config.NODES)
+    values = param_values.load(ARM_YAML, node)
+    want = param_schema.defaults(param_table.NODES[node])
+    assert {'plant', 'controller', 'reference'} <= set(param_table.NODES)
     assert values == want
     for name, value in values.items():
         assert type(value) is type(want[name]), name
 
 
 def test_arm_yaml_as_rcl_reads_it(monkeypatch):
-    """The values rcl's YAML reader gives node 'controller' from arm.yaml are config.load's."""
+    """The values rcl's YAML reader gives node 'controller' from arm.yaml are
+    param_values.load's."""
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     monkeypatch.setenv('ROS_DOMAIN_ID', os.environ.get('ROS_DOMAIN_ID', '61'))
     rclpy_parameter = pytest.importorskip('rclpy.parameter')
@@ -37,7 +38,7 @@ def test_arm_yaml_as_rcl_reads_it(monkeypatch):
                                                          target_nodes=['controller'])
     seen = {name: rclpy_parameter.Parameter.from_parameter_msg(msg).value
             for name, msg in msgs.items()}
-    loaded = config.load(ARM_YAML, 'controller')
+    loaded = param_values.load(ARM_YAML, 'controller')
     assert seen
     assert set(seen) <= set(loaded)
     # the controller's own section and the shared /** section both reach it
@@ -92,7 +93,7 @@ def test_load_refuses_bad_values(tmp_path, body, words):
     """A bad value in the controller's section raises ConfigError naming the problem."""
     path = controller_file(tmp_path, body)
     with pytest.raises(ConfigError) as err:
-        config.load(path, 'controller')
+        param_values.load(path, 'controller')
     message = str(err.value)
     assert '\n' not in message
     for word in words:
@@ -102,13 +103,13 @@ def test_load_refuses_bad_values(tmp_path, body, words):
 def test_load_refuses_missing_file(tmp_path):
     """A params file that does not exist raises ConfigError naming the file."""
     with pytest.raises(ConfigError, match='nowhere.yaml'):
-        config.load(tmp_path / 'nowhere.yaml', 'controller')
+        param_values.load(tmp_path / 'nowhere.yaml', 'controller')
 
 
 def test_load_refuses_a_directory(tmp_path):
     """A path that cannot be read as a file raises ConfigError naming it."""
     with pytest.raises(ConfigError, match=tmp_path.name):
-        config.load(tmp_path, 'controller')
+        param_values.load(tmp_path, 'controller')
 
 
 @pytest.mark.parametrize('text, words', [
@@ -120,7 +121,7 @@ def test_load_refuses_what_is_not_a_yaml_map(tmp_path, text, words):
     """A file that is not YAML, or a YAML document that is not a map of node names, raises
     ConfigError saying which."""
     with pytest.raises(ConfigError, match=words):
-        config.load(write(tmp_path, text), 'controller')
+        param_values.load(write(tmp_path, text), 'controller')
 
 
 def test_load_refuses_non_utf8_file(tmp_path):
@@ -128,7 +129,7 @@ def test_load_refuses_non_utf8_file(tmp_path):
     path = tmp_path / 'image.yaml'
     path.write_bytes(b'\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR')
     with pytest.raises(ConfigError, match='image.yaml'):
-        config.load(path, 'controller')
+        param_values.load(path, 'controller')
 
 
 @pytest.mark.parametrize('text', [
@@ -140,7 +141,7 @@ def test_load_refuses_non_utf8_file(tmp_path):
 def test_load_refuses_section_without_parameter_map(tmp_path, text):
     """A node section that is not a ros__parameters map raises ConfigError naming the section."""
     with pytest.raises(ConfigError, match='controller'):
-        config.load(write(tmp_path, text), 'controller')
+        param_values.load(write(tmp_path, text), 'controller')
 
 
 def test_load_node_section_overrides_wildcard(tmp_path):
@@ -149,10 +150,10 @@ def test_load_node_section_overrides_wildcard(tmp_path):
                            '    type: pdg\n    rate_hz: 200.0\n'
                            'controller:\n  ros__parameters:\n    type: ctc\n'
                            'plant:\n  ros__parameters:\n    substeps: 3\n')
-    controller = config.load(path, 'controller')
+    controller = param_values.load(path, 'controller')
     assert controller['type'] == 'ctc' and controller['arm.g'] == 1.62
     assert 'rate_hz' not in controller
-    plant = config.load(path, 'plant')
+    plant = param_values.load(path, 'plant')
     assert plant['substeps'] == 3 and plant['rate_hz'] == 200.0 and plant['arm.g'] == 1.62
 
 
@@ -160,7 +161,7 @@ def test_load_refuses_unknown_wildcard_parameter(tmp_path):
     """A /** parameter that no node declares is refused."""
     path = write(tmp_path, '/**:\n  ros__parameters:\n    arm:\n      gee: 9.81\n')
     with pytest.raises(ConfigError, match='arm.gee'):
-        config.load(path, 'plant')
+        param_values.load(path, 'plant')
 
 
 @pytest.mark.parametrize('text', ['controller:\n  ros__parameters: {}\n', None],
@@ -168,17 +169,17 @@ def test_load_refuses_unknown_wildcard_parameter(tmp_path):
 def test_load_does_not_share_lists_between_calls(tmp_path, text):
     """Changing a loaded list changes neither the defaults nor the next load."""
     path = ARM_YAML if text is None else write(tmp_path, text)
-    saved = {p.name: copy.deepcopy(p.default) for p in config.CONTROLLER}
+    saved = {p.name: copy.deepcopy(p.default) for p in param_table.CONTROLLER}
     try:
-        values = config.load(path, 'controller')
+        values = param_values.load(path, 'controller')
         values['pd.wn'][0] = 99.0
         values['arm.m'].append(1.0)
-        assert config.defaults(config.CONTROLLER)['pd.wn'] == [12.0, 12.0]
-        assert config.defaults(config.CONTROLLER)['arm.m'] == [0.095, 0.37]
-        assert config.load(path, 'controller')['pd.wn'] == [12.0, 12.0]
+        assert param_schema.defaults(param_table.CONTROLLER)['pd.wn'] == [12.0, 12.0]
+        assert param_schema.defaults(param_table.CONTROLLER)['arm.m'] == [0.095, 0.37]
+        assert param_values.load(path, 'controller')['pd.wn'] == [12.0, 12.0]
     finally:
         # leave the tables as they were for the other tests, whatever happened above
-        for p in config.CONTROLLER:
+        for p in param_table.CONTROLLER:
             if isinstance(p.default, list):
                 p.default[:] = saved[p.name]
 
@@ -208,8 +209,9 @@ def test_core_source_has_no_rclpy_import(module):
 
 def test_core_list_is_complete():
     """The core modules checked are those the design names, nodes/ excluded."""
-    assert {'model', 'control_laws', 'design', 'reference', 'simulate', 'analysis', 'config',
-            'cli', 'scenarios'} <= set(CORE)
+    assert {'model', 'control_laws', 'design', 'reference', 'simulate', 'analysis', 'cli',
+            'scenarios', 'param_schema', 'param_table', 'param_values', 'arms', 'plants',
+            'controllers', 'references'} <= set(CORE)
     assert 'nodes' not in CORE
 
 
@@ -242,4 +244,4 @@ def test_given_lists_every_value_of_every_file_and_p(tmp_path):
                    ('b.yaml, section controller', 'torque_limit', 'abc'),
                    ('-p pd.K:=2.0', 'pd.K', 2.0)]
     with pytest.raises(ConfigError, match=r'b\.yaml, section controller: torque_limit'):
-        config.check_given(config.CONTROLLER, params_files.given(argv, '/controller'))
+        param_values.check_given(param_table.CONTROLLER, params_files.given(argv, '/controller'))

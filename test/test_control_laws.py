@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from arm_control import config, control_laws, reference
+from arm_control import control_laws, controllers, param_schema, param_table, plants, reference
 from arm_control.model import ArmModel
 from arm_control.reference import Sample
 
@@ -212,8 +212,8 @@ def test_unknown_antiwindup_is_refused():
 def test_ctc_antiwindup_judges_the_torque_that_the_coupled_integral_moves():
     """Through D(q) joint 2's integral moves joint 1's torque: with joint 1 saturated and e1
     tiny, integrating lowers tau1 (e2 is large and negative), so joint 1 must not be frozen."""
-    p = {**config.defaults(config.CONTROLLER), 'type': 'ctc', 'torque_limit': 0.1}
-    law = config.build_law(p, config.build_model(p))
+    p = {**param_schema.defaults(param_table.CONTROLLER), 'type': 'ctc', 'torque_limit': 0.1}
+    law = controllers.build_law(p, plants.build_model(p))
     q, dq = np.zeros(2), np.zeros(2)
     ref = reference.Sample(np.array([0.001, -0.5]), np.zeros(2), np.zeros(2))
     law.update(0.0, q, dq, ref)

@@ -5,7 +5,7 @@ import sys
 import numpy as np
 import pytest
 
-from arm_control import config, design
+from arm_control import controllers, design, param_schema, param_table, plants
 from arm_control.design import UnstableDesign
 
 JP = (0.0263, 0.0236)   # the source's section 7.2
@@ -70,7 +70,8 @@ def test_ctc_state_feedback_per_joint_agrees_with_place():
                                SOURCE_K, rtol=0, atol=1e-9)
 
 
-PAIRS = [(-4.0, -9.0), (-8.0, -16.0), (-1.0, -30.0), (-2 + 3j, -2 - 3j), (-0.5 + 0.1j, -0.5 - 0.1j)]
+PAIRS = [(-4.0, -9.0), (-8.0, -16.0), (-1.0, -30.0), (-2 + 3j, -2 - 3j),
+         (-0.5 + 0.1j, -0.5 - 0.1j)]
 
 
 @pytest.mark.parametrize('n', [1, 2, 3, 6])
@@ -90,7 +91,8 @@ def test_per_joint_closed_form_agrees_with_place(n, pair):
 
 @pytest.mark.parametrize('poles', [[-1.0, -2.0, -3.0, -5.0], [-4.0, -4.0, -4.0, -9.0],
                                    [-4.0, -4.0, -5.0, -9.0], [-4.0, -4.0],
-                                   [-1 + 1j, -1 + 1j, -2 + 1j, -2 + 1j], [-1 + 1j, -1 + 1j, -1, -1],
+                                   [-1 + 1j, -1 + 1j, -2 + 1j, -2 + 1j],
+                                   [-1 + 1j, -1 + 1j, -1, -1],
                                    [-4.0, -9.0, -9.0, -9.0, -4.0, -1.0]])
 def test_per_joint_closed_form_only_for_one_pair_n_times(poles):
     """Poles that are not one pair given n times (distinct, a pole more often than the others,
@@ -101,10 +103,10 @@ def test_per_joint_closed_form_only_for_one_pair_n_times(poles):
 def test_checking_the_default_design_does_not_import_python_control():
     """Validating the controller's defaults designs all four laws, CTC's K included, without
     importing python-control (it takes a second); distinct poles import it."""
-    code = ('import sys; from arm_control import config; '
-            'p = config.defaults(config.CONTROLLER); config.validate(config.CONTROLLER, p); '
-            'print("control" in sys.modules, end=" "); '
-            'config.validate(config.CONTROLLER, {**p, "ctc.poles": [-1.0, -2.0, -3.0, -5.0]}); '
+    code = ('import sys; from arm_control import param_schema, param_table, param_values; '
+            'specs = param_table.CONTROLLER; p = param_schema.defaults(specs); '
+            'param_values.validate(specs, p); print("control" in sys.modules, end=" "); '
+            'param_values.validate(specs, {**p, "ctc.poles": [-1.0, -2.0, -3.0, -5.0]}); '
             'print("control" in sys.modules)')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True).stdout
@@ -199,7 +201,7 @@ def test_check_stable_accepts_left_half_plane():
 
 def controller_params(**changes):
     """The default controller parameters with some changed."""
-    return {**config.defaults(config.CONTROLLER), **changes}
+    return {**param_schema.defaults(param_table.CONTROLLER), **changes}
 
 
 def routh_bound(joint, wn=12.0):
@@ -214,7 +216,7 @@ def test_pid_integral_gain_below_routh_bound_is_accepted(joint):
     """A PID Ki just below Kd Kp / Jp builds a law."""
     ki = [4.0, 4.0]
     ki[joint] = 0.98 * routh_bound(joint)
-    law = config.build_law(controller_params(**{'type': 'pid', 'pid.ki': ki}), None)
+    law = controllers.build_law(controller_params(**{'type': 'pid', 'pid.ki': ki}), None)
     np.testing.assert_allclose(law.Ki, ki)
 
 
@@ -224,7 +226,7 @@ def test_pid_integral_gain_above_routh_bound_is_refused(joint):
     ki = [4.0, 4.0]
     ki[joint] = 1.02 * routh_bound(joint)
     with pytest.raises(UnstableDesign) as err:
-        config.build_law(controller_params(**{'type': 'pid', 'pid.ki': ki}), None)
+        controllers.build_law(controller_params(**{'type': 'pid', 'pid.ki': ki}), None)
     message = str(err.value)
     assert f'joint {joint + 1}' in message
     assert f'joint {2 - joint}' not in message
@@ -238,15 +240,15 @@ def test_pid_integral_gain_above_routh_bound_is_refused(joint):
 def test_ctc_integral_gain_above_routh_bound_is_refused():
     """A CTC Ki above Kd Kp = 13 * 36 makes s^3 + 13 s^2 + 36 s + Ki unstable: refused."""
     with pytest.raises(UnstableDesign, match='pole'):
-        config.build_law(controller_params(**{'type': 'ctc', 'ctc.ki': [0.6, 480.0]}), None)
-    config.build_law(controller_params(**{'type': 'ctc', 'ctc.ki': [0.6, 460.0]}), None)
+        controllers.build_law(controller_params(**{'type': 'ctc', 'ctc.ki': [0.6, 480.0]}), None)
+    controllers.build_law(controller_params(**{'type': 'ctc', 'ctc.ki': [0.6, 460.0]}), None)
 
 
 def test_ctc_unstable_poles_are_refused_by_build_law():
-    """config.build_law refuses a ctc pole set with a non-negative pole, naming it."""
+    """controllers.build_law refuses a ctc pole set with a non-negative pole, naming it."""
     with pytest.raises(UnstableDesign) as err:
-        config.build_law(controller_params(**{'type': 'ctc',
-                                              'ctc.poles': [-4.0, -4.0, 3.0, -9.0]}), None)
+        controllers.build_law(controller_params(**{'type': 'ctc',
+                                                   'ctc.poles': [-4.0, -4.0, 3.0, -9.0]}), None)
     assert 3.0 in numbers(str(err.value))
 
 
@@ -255,5 +257,5 @@ def test_ctc_without_integral_gain_is_stable_and_accepted():
     K = design.ctc_state_feedback([-4, -4, -9, -9])
     np.testing.assert_allclose(np.sort(design.ctc_poles(K, 0.0).real), [-9, -9, -4, -4],
                                atol=1e-6)
-    p = config.defaults(config.CONTROLLER)
-    config.build_law({**p, 'type': 'ctc', 'ctc.ki': [0.0, 0.6]}, config.build_model(p))
+    p = param_schema.defaults(param_table.CONTROLLER)
+    controllers.build_law({**p, 'type': 'ctc', 'ctc.ki': [0.0, 0.6]}, plants.build_model(p))

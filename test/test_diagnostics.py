@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from arm_control import config, diagnostics
+from arm_control import diagnostics, param_schema, param_table
 from arm_control.diagnostics import ERROR, OK, WARN
 
 N = 1000        # the events of a window: shares of it are exact at the thresholds used below
@@ -13,14 +13,14 @@ N = 1000        # the events of a window: shares of it are exact at the threshol
 
 def plant(mode='lockstep', started=True, diverged=False, **counts):
     """The plant's status on a clean window of N steps, with `counts` changed; (p, Status)."""
-    p = {**config.defaults(config.PLANT), 'mode': mode}
+    p = {**param_schema.defaults(param_table.PLANT), 'mode': mode}
     grown = collections.Counter({'steps': N, 'published': N, 'commands': N, **counts})
     return p, lambda p: diagnostics.plant(p, 1.0, grown, grown, started, diverged)
 
 
 def controller(law='pid', update=20e-6, age=1e-3, since=1e-3, **counts):
     """The controller's status on a clean window of N states, with `counts` changed."""
-    p = {**config.defaults(config.CONTROLLER), 'type': law}
+    p = {**param_schema.defaults(param_table.CONTROLLER), 'type': law}
     grown = collections.Counter({'states': N, **counts})
     return p, lambda p: diagnostics.controller(p, 1.0, grown, grown, (N, update, 2 * update),
                                                (N, age, 2 * age), since, law in ('pid', 'ctc'))

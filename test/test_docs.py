@@ -13,7 +13,7 @@ import re
 import pytest
 
 import arm_control
-from arm_control import config
+from arm_control import param_table
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 THEORY = os.path.join(ROOT, 'docs', 'theory.md')
@@ -133,7 +133,7 @@ def test_the_code_and_tests_theory_cites_exist():
     """
     text = read(THEORY)
     modules = arm_control_modules()
-    parameters = {p.name for specs in config.NODES.values() for p in specs}
+    parameters = {p.name for specs in param_table.NODES.values() for p in specs}
     prefixes = {name.split('.')[0] for name in parameters if '.' in name}
     missing = []
     for name in sorted(set(CODE_NAME.findall(text))):

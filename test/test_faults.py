@@ -11,7 +11,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from arm_control import analysis, config, scenarios
+from arm_control import analysis, param_schema, param_table, scenarios
 from conftest import start
 from test_bag import mcap_messages
 
@@ -167,7 +167,8 @@ def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path
     stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in errors])
     e = np.array([m.position for m in errors])
     lossy = np.max(np.abs(e[stamps >= stamps[0] + 2.0]))
-    base = [config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE)]
+    base = [param_schema.defaults(s)
+            for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)]
     scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_sine')
     run = scenarios.run_offline(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
     loss_free = max(analysis.metrics(run, start=2.0)['max_abs_error'])

@@ -16,7 +16,8 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayou
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control import config, reference, robots, stability
+from arm_control import (controllers, param_schema, param_table, param_values, plants, reference,
+                         references, robots, stability)
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from arm_control.nodes.reference import ReferenceNode
@@ -157,7 +158,7 @@ def edge_value(p):
             st.lists(element, max_size=n + 1))
 
 
-NUMBERS = {node: [p for p in config.NODES[node] if not p.read_only and edge_values(p)]
+NUMBERS = {node: [p for p in param_table.NODES[node] if not p.read_only and edge_values(p)]
            for node in ('plant', 'controller', 'reference')}
 
 
@@ -176,7 +177,7 @@ def names_one_of(reason, names):
 
 def finite_plant(p):
     """Every reading and torque of 300 steps under commands at +-the limit are finite."""
-    plant = config.build_plant(p)
+    plant = plants.build_plant(p)
     for k in range(300):
         tau = plant.step(plant.limit * np.array([1.0, -1.0]) * (-1) ** (k // 50),
                          1.0 / p['rate_hz'])
@@ -186,10 +187,10 @@ def finite_plant(p):
 
 def finite_laws(p):
     """Every law's torque is finite at rest, far out (1e3 rad, 1e3 rad/s) and in between."""
-    model = config.build_model(p)
+    model = plants.build_model(p)
     states = [np.zeros(2), np.array([1e3, -1e3]), np.array([0.3, -2.0])]
-    for kind in config.TYPES:
-        law = config.build_law({**p, 'type': kind}, model)
+    for kind in param_table.TYPES:
+        law = controllers.build_law({**p, 'type': kind}, model)
         for k, (q, dq) in enumerate(itertools.product(states, states)):
             ref = reference.Sample(-q, dq[::-1], 10 * dq)
             assert np.isfinite(law.update(0.001 * k, q, dq, ref)).all(), (kind, q, dq)
@@ -197,10 +198,10 @@ def finite_laws(p):
 
 def finite_reference(p):
     """The points are finite and at most MAX_POINTS; the reference sampled at them too."""
-    times, *fields = config.trajectory_points(p)
+    times, *fields = references.trajectory_points(p)
     assert len(times) <= reference.MAX_POINTS
     assert all(np.isfinite(f).all() for f in fields if f is not None)
-    trajectory = config.build_trajectory(p)
+    trajectory = references.build_trajectory(p)
     for t in (-1.0, 0.0, times[-1] / 2, times[-1], times[-1] + 1.0):
         assert all(np.isfinite(x).all() for x in trajectory.sample(t)[:3])
 
@@ -212,12 +213,12 @@ FINITE = {'plant': finite_plant, 'controller': finite_laws, 'reference': finite_
 @settings(max_examples=300, deadline=None)
 @given(data=st.data())
 def test_any_parameter_change_is_refused_by_name_or_gives_finite_output(node, data):
-    """The core's check of a runtime change (config.change) at the edges of every range."""
+    """The core's check of a runtime change (param_values.change) at the edges of every range."""
     new = data.draw(changes(node))
-    specs = config.NODES[node]
+    specs = param_table.NODES[node]
     try:
-        p = config.change(specs, config.defaults(specs), new)
-    except config.ConfigError as err:
+        p = param_values.change(specs, param_schema.defaults(specs), new)
+    except param_schema.ConfigError as err:
         assert names_one_of(str(err), new) and '\n' not in str(err), (new, str(err))
         event('refused')
         return
@@ -309,7 +310,7 @@ def test_controller_node_refuses_by_name_or_commands_within_its_limit(controller
             q = [1e3 * (-1) ** k, 0.3 * k] if k % 5 == 4 else [0.01 * k, -0.02 * k]
             controller.on_state(state(['joint1', 'joint2'], q, [0.5, -0.5 * k],
                                       (start[0] + k, start[1])))
-        limit = config.command_limit(controller.p)
+        limit = controllers.command_limit(controller.p)
         assert len(controller.sent) >= 10
         assert all(np.isfinite(tau).all() and np.all(np.abs(tau) <= limit)
                    for tau in controller.sent)
@@ -326,7 +327,7 @@ def test_reference_node_refuses_by_name_or_publishes_a_finite_bounded_trajectory
     published = []
     node.pub.publish = published.append
     old = set_on(node, data.draw(typed_changes('reference')),
-                 {p.name: node.get_parameter(p.name).value for p in config.REFERENCE})
+                 {p.name: node.get_parameter(p.name).value for p in param_table.REFERENCE})
     if old is None:
         assert not published
         return
@@ -412,11 +413,11 @@ def finite_plant6(p):
     step was checked at: a URDF's <limit velocity> bounds them (`stability`), and beyond them
     the plant node holds once the step cannot follow.
     """
-    plant = config.build_plant(p)
+    plant = plants.build_plant(p)
     checked = stability.top_speed(plant, min(np.linalg.eigvalsh(plant.model.D(q))[0]
                                              for q in stability.poses(plant)))
-    ctrl_p = config.complete(config.CONTROLLER, UR5)
-    law = config.build_law({**ctrl_p, 'type': 'pdg'}, config.build_model(ctrl_p))
+    ctrl_p = param_values.complete(param_table.CONTROLLER, UR5)
+    law = controllers.build_law({**ctrl_p, 'type': 'pdg'}, plants.build_model(ctrl_p))
     home = np.array(robots.DESIGNS['ur5_like']['home'])
     for k in range(1000):
         within = np.all(np.abs(plant.dq) <= checked)
@@ -432,10 +433,10 @@ def finite_plant6(p):
 
 def finite_laws6(p):
     """Every law's torque is finite at home, far out and in between."""
-    model = config.build_model(p)
+    model = plants.build_model(p)
     states = [np.zeros(6), np.array([1e3, -1e3] * 3), np.array([0.3, -2.0, 1.0, 0.0, 1.0, 2.0])]
-    for kind in config.TYPES:
-        law = config.build_law({**p, 'type': kind}, model)
+    for kind in param_table.TYPES:
+        law = controllers.build_law({**p, 'type': kind}, model)
         for k, (q, dq) in enumerate(itertools.product(states, states)):
             assert np.isfinite(law.update(0.001 * k, q, dq,
                                           reference.Sample(-q, dq[::-1], 10 * dq))).all()
@@ -448,10 +449,10 @@ FINITE6 = {'plant': finite_plant6, 'controller': finite_laws6, 'reference': fini
 @settings(max_examples=60, deadline=None)
 @given(data=st.data())
 def test_any_parameter_change_on_the_6dof_arm_is_refused_or_gives_finite_output(node, data):
-    """config.change on ur5_like at the edges of every range (lists of its length and others):
-    refused naming one of the parameters, or finite output."""
-    specs = config.NODES[node]
-    base = config.validate(specs, config.complete(specs, UR5))
+    """param_values.change on ur5_like at the edges of every range (lists of its length and
+    others): refused naming one of the parameters, or finite output."""
+    specs = param_table.NODES[node]
+    base = param_values.validate(specs, param_values.complete(specs, UR5))
     chosen = data.draw(st.lists(st.sampled_from([p for p in NUMBERS[node] if p.name in base]),
                                 min_size=1, max_size=2, unique_by=lambda p: p.name))
     new = {}
@@ -461,8 +462,8 @@ def test_any_parameter_change_on_the_6dof_arm_is_refused_or_gives_finite_output(
                                 st.lists(element, max_size=7)
                                 if isinstance(base[p.name], list) else element)
     try:
-        p = config.change(specs, base, new)
-    except config.ConfigError as err:
+        p = param_values.change(specs, base, new)
+    except param_schema.ConfigError as err:
         assert names_one_of(str(err), new) and '\n' not in str(err), (new, str(err))
         event('refused')
         return

@@ -11,7 +11,7 @@ import numpy as np
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
-from arm_control import analysis, config, scenarios
+from arm_control import analysis, param_schema, param_table, param_values, scenarios
 from conftest import CONFIG, start, subprocess_env
 
 EXECUTABLES = ('plant', 'controller', 'pd_controller', 'pid_controller', 'pdg_controller',
@@ -30,8 +30,8 @@ def test_colcon_install_layout_is_what_ros2_run_uses(colcon_install):
     for name in EXECUTABLES:
         exe = Path(prefix) / 'lib' / 'arm_control' / name
         assert exe.is_file() and os.access(exe, os.X_OK), name
-    installed = config.load(Path(share) / 'config' / 'arm.yaml', 'plant')
-    assert installed == config.load(CONFIG, 'plant')
+    installed = param_values.load(Path(share) / 'config' / 'arm.yaml', 'plant')
+    assert installed == param_values.load(CONFIG, 'plant')
     assert (Path(share) / 'launch' / 'arm.launch.py').is_file()
 
 
@@ -91,7 +91,8 @@ def test_realtime_loop_as_separate_processes(ros, colcon_install, tmp_path):
     late = stamps >= stamps[0] + 2.0                  # past the start-up transient
     realtime = np.max(np.abs(e[late]))
 
-    base = [config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE)]
+    base = [param_schema.defaults(s)
+            for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)]
     scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_sine')
     run = scenarios.run_offline(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
     offline = max(analysis.metrics(run, start=2.0)['max_abs_error'])

@@ -12,15 +12,16 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 
-from arm_control import config, control_laws, reference, robots, scenarios
-from arm_control.config import ConfigError
+from arm_control import (control_laws, controllers, param_table, param_values, reference, robots,
+                         scenarios)
+from arm_control.param_schema import ConfigError
 from arm_control.model import ArmModel
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from conftest import overrides, start_loop
 from test_nodes_lockstep import set_parameters
 
-SPECS = (config.PLANT, config.CONTROLLER, config.REFERENCE)
+SPECS = (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)
 UR5 = {'robot': 'ur5_like'}
 POSES = {**UR5, 'kind': 'trajectory', 'trajectory.file': robots.path('ur5_like_poses.yaml')}
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -37,7 +38,7 @@ def test_lockstep_on_the_6dof_arm_equals_the_offline_simulation(ros):
     _, _, plant, states = start_loop(ros, 'ctc', POSES, UR5, controller_p=UR5)
     ros.spin_until(lambda: len(states) > n, timeout=60)
     assert plant.misses == 0
-    base = [config.validate(s, config.complete(s, UR5)) for s in SPECS]
+    base = [param_values.validate(s, param_values.complete(s, UR5)) for s in SPECS]
     run = scenarios.run_offline(*scenarios.parameters(scenarios.SIX_DOF[1], *base),
                                 duration=n / 1000.0)
     assert list(states[0].name) == list(robots.load('ur5_like').joint_names)
@@ -80,7 +81,7 @@ def test_a_controller_takes_its_urdf_from_a_robot_description_published_after_it
                      velocity=dq.tolist())
     state_pub.publish(msg)
     ros.spin_until(lambda: commands)
-    law = config.build_law(ctl.p, robots.load('planar_3dof'))
+    law = controllers.build_law(ctl.p, robots.load('planar_3dof'))
     want = law.update(0.0, q, dq, reference.Sample(q, dq, dq))     # holds the first position
     np.testing.assert_allclose(commands[0], want, atol=1e-12)
     description.publish(String(data=robots.urdf('ur5_like')))
@@ -104,7 +105,7 @@ def test_a_plant_publishes_the_urdf_it_simulates_for_controllers_without_it(ros)
     assert ctl.p['pd.Jp'] == [0.0263, 0.0236] and ctl.p['torque_limit'] == [1.18, 1.18]
     ros.spin_until(lambda: plant.k > 200, timeout=30)
     with pytest.raises(ConfigError, match='^publish_robot_description: .*robot: topic'):
-        config.validate(config.PLANT, config.complete(config.PLANT, {
+        param_values.validate(param_table.PLANT, param_values.complete(param_table.PLANT, {
             'robot': 'topic', 'robot_description': got[0].data,
             'publish_robot_description': True}))
 
@@ -155,7 +156,7 @@ def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
     after = [s for s in states if switched + 1000 <= stamp_ns(s) // 10**6 <= switched + 3000]
     ctc = max(np.max(np.abs(trajectory.sample(stamp_ns(s) * 1e-9).q - s.position))
               for s in after)
-    base = [config.validate(s, config.complete(s, UR5)) for s in SPECS]
+    base = [param_values.validate(s, param_values.complete(s, UR5)) for s in SPECS]
     pdg = scenarios.run_offline(*scenarios.parameters(scenarios.SIX_DOF[0], *base),
                                 duration=(switched + 3001) / 1000.0)
     window = slice(switched + 1000, switched + 3001)

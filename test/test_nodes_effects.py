@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from arm_control import config, scenarios, simulate
+from arm_control import (controllers, param_schema, param_table, plants, references, scenarios,
+                         simulate)
 from conftest import start_loop
 
 VOLTAGE = {'command_interface': 'voltage'}
@@ -23,18 +24,18 @@ CASES = {   # name: (law, plant's parameters, controller's)
 def test_effects_over_ros_reproduce_offline(ros, name):
     """Each effect over ROS in lockstep: every published state and effort is the offline run's."""
     law, plant_extra, ctrl_extra = CASES[name]
-    plant_p, ctrl_p, ref_p = ({**config.defaults(s), **extra} for s, extra in (
-        (config.PLANT, plant_extra), (config.CONTROLLER, {**ctrl_extra, 'type': law}),
-        (config.REFERENCE, {'step.target': scenarios.UPRIGHT})))
+    plant_p, ctrl_p, ref_p = ({**param_schema.defaults(s), **extra} for s, extra in (
+        (param_table.PLANT, plant_extra), (param_table.CONTROLLER, {**ctrl_extra, 'type': law}),
+        (param_table.REFERENCE, {'step.target': scenarios.UPRIGHT})))
     n = 1500
     _, _, plant, states = start_loop(ros, law, {'step.target': scenarios.UPRIGHT}, plant_extra,
                                      controller_p=ctrl_extra)
     ros.spin_until(lambda: len(states) > n, timeout=60)
     assert plant.misses == 0
 
-    offline = config.build_plant(plant_p)
-    run = simulate.simulate(offline, config.build_law(ctrl_p, config.build_model(ctrl_p)),
-                            config.build_trajectory(ref_p), n / 1000.0)
+    offline = plants.build_plant(plant_p)
+    run = simulate.simulate(offline, controllers.build_law(ctrl_p, plants.build_model(ctrl_p)),
+                            references.build_trajectory(ref_p), n / 1000.0)
     tau = np.array([s.effort for s in states[1:n + 1]])    # effort: the joint torque before it
     assert np.max(np.abs(tau - run.tau)) < 1e-9
     q = np.array([s.position for s in states[:n]])

@@ -6,7 +6,7 @@ import numpy as np
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64MultiArray
 
-from arm_control import config
+from arm_control import plants
 from arm_control.nodes import plant as plant_node
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
@@ -60,7 +60,7 @@ def test_realtime_plant_takes_the_steps_of_a_late_tick(ros, monkeypatch):
     clock.ns += 10 * plant.dt_ns
     plant.tick()
     assert plant.k == 11 and len(published) == 2
-    offline = config.build_plant(plant.p)
+    offline = plants.build_plant(plant.p)
     for tau in [[0.5, -0.5]] * 6 + [[0.0, 0.0]] * 5:
         offline.step(np.array(tau), plant.dt_ns * 1e-9)
     assert np.array_equal(published[-1], offline.q)

@@ -7,7 +7,8 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
-from arm_control import config, control_laws, reference, scenarios, simulate
+from arm_control import (control_laws, controllers, param_schema, param_table, plants, reference,
+                         references, scenarios, simulate)
 from arm_control.nodes.controller import ControllerNode
 from conftest import start_loop
 
@@ -16,7 +17,8 @@ from conftest import start_loop
 def test_lockstep_reproduces_offline_simulation(ros, name):
     """Every step of a lockstep run over ROS equals the offline simulation to 1e-9 rad."""
     scenario = next(s for s in scenarios.SECTION_7 if s.name == name)
-    base = [config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE)]
+    base = [param_schema.defaults(s)
+            for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)]
     plant_p, ctrl_p, ref_p = scenarios.parameters(scenario, *base)
     n = 1500
     _, _, plant, states = start_loop(
@@ -26,10 +28,10 @@ def test_lockstep_reproduces_offline_simulation(ros, name):
     ros.spin_until(lambda: len(states) > n, timeout=60)
     assert plant.misses == 0
 
-    model = config.build_model(plant_p)
+    model = plants.build_model(plant_p)
     run = simulate.simulate(
         simulate.Plant(model, plant_p['initial_position'], plant_p['initial_velocity']),
-        config.build_law(ctrl_p, model), config.build_trajectory(ref_p), n / 1000.0)
+        controllers.build_law(ctrl_p, model), references.build_trajectory(ref_p), n / 1000.0)
     stamps = np.array([s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states])
     assert np.array_equal(stamps[:n + 1], np.arange(n + 1) * 10**6)
     q = np.array([s.position for s in states[:n]])
@@ -102,8 +104,8 @@ def test_controller_matches_joints_by_name(ros):
     msg.header.stamp.sec = 5
     state_pub.publish(msg)
     ros.spin_until(lambda: commands)
-    p = config.defaults(config.CONTROLLER)
-    law = config.build_law(p, config.build_model(p))
+    p = param_schema.defaults(param_table.CONTROLLER)
+    law = controllers.build_law(p, plants.build_model(p))
     ref = reference.Sample(np.array([0.2, 0.5]), np.zeros(2), np.zeros(2))
     expected = np.clip(law.update(0.0, q, dq, ref), -1.18, 1.18)
     assert np.allclose(commands[0].data, expected, atol=1e-12)
@@ -157,7 +159,7 @@ def test_gains_reset_service_and_hold_before_any_trajectory(ros):
     assert ctl.tracker.pending is None
     assert np.allclose(ctl.tracker.reference.sample(1.0).q, [0.3, -0.2])
     q = np.array(states[-1].position)            # at rest, PD's Kp e balances gravity
-    G = config.build_model(ctl.p).G(q)
+    G = plants.build_model(ctl.p).G(q)
     assert np.allclose(ctl.tracker.law.Kp * ([0.3, -0.2] - q), G, rtol=1e-2)
 
     client = ros.node('client').create_client(SetParameters, '/controller/set_parameters')

@@ -9,16 +9,18 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from arm_control import config, effects, reference, stability
-from arm_control.config import ConfigError
+from arm_control import (controllers, effects, param_schema, param_table, param_values, plants,
+                         reference, references, stability)
+from arm_control.param_schema import ConfigError
 
-P, C, R = (config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE))
+P, C, R = (param_schema.defaults(s)
+           for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
 
 
 def refusal(specs, base, **new):
-    """The reason `config.change` refuses `new` with (it must refuse it)."""
+    """The reason `param_values.change` refuses `new` with (it must refuse it)."""
     with pytest.raises(ConfigError) as err:
-        config.change(specs, base, new)
+        param_values.change(specs, base, new)
     return str(err.value)
 
 
@@ -31,7 +33,7 @@ def test_a_sine_of_too_many_points_is_refused_without_allocating_it(duration):
     naming sine.duration and sine.dt, and the check allocates less than 1 MB."""
     tracemalloc.start()
     try:
-        reason = refusal(config.REFERENCE, R, **{'kind': 'sine', 'sine.duration': duration})
+        reason = refusal(param_table.REFERENCE, R, **{'kind': 'sine', 'sine.duration': duration})
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
@@ -43,15 +45,15 @@ def test_a_sine_of_too_many_points_is_refused_without_allocating_it(duration):
 def test_a_sine_of_max_points_is_taken():
     """A sine of exactly MAX_POINTS points is a valid reference; one more point is not."""
     last = (reference.MAX_POINTS - 1) * 0.01
-    p = config.change(config.REFERENCE, R, {'kind': 'sine', 'sine.duration': last})
-    assert len(config.trajectory_points(p)[0]) == reference.MAX_POINTS
-    refusal(config.REFERENCE, R, **{'kind': 'sine', 'sine.duration': last + 0.01})
+    p = param_values.change(param_table.REFERENCE, R, {'kind': 'sine', 'sine.duration': last})
+    assert len(references.trajectory_points(p)[0]) == reference.MAX_POINTS
+    refusal(param_table.REFERENCE, R, **{'kind': 'sine', 'sine.duration': last + 0.01})
 
 
 def test_too_many_waypoints_are_refused():
     """More than MAX_POINTS waypoint times are refused naming waypoints.times."""
     n = reference.MAX_POINTS + 1
-    reason = refusal(config.REFERENCE, R, **{
+    reason = refusal(param_table.REFERENCE, R, **{
         'kind': 'waypoints', 'waypoints.times': [0.1 * (k + 1) for k in range(n)],
         'waypoints.positions': [0.0] * (2 * n)})
     assert reason.startswith('waypoints.times')
@@ -66,13 +68,13 @@ def test_too_many_waypoints_are_refused():
                                          ('sensor.velocity_noise', 1e308)])
 def test_a_sensor_that_could_read_non_finite_is_refused(name, value):
     """A subnormal resolution (q / 5e-324 is inf) or an overflowing noise is refused."""
-    assert refusal(config.PLANT, P, **{name: value}).startswith(name)
+    assert refusal(param_table.PLANT, P, **{name: value}).startswith(name)
 
 
 @pytest.mark.parametrize('value', [0.0, 1e-9, 1.0])
 def test_a_sensor_resolution_of_zero_or_in_range_is_taken(value):
     """0 is the exact encoder (off), 1e-9 rad and 1 rad the edges of the range."""
-    config.change(config.PLANT, P, {'sensor.resolution': value})
+    param_values.change(param_table.PLANT, P, {'sensor.resolution': value})
 
 
 def test_a_non_finite_reading_is_not_given_out():
@@ -97,7 +99,7 @@ def test_a_non_finite_reading_is_not_given_out():
                                          ('command_timeout', 1e308)])
 def test_values_beyond_a_real_arm_are_refused(name, value):
     """A value beyond its range is refused with the parameter's name and the bound."""
-    reason = refusal(config.PLANT, P, **{name: value})
+    reason = refusal(param_table.PLANT, P, **{name: value})
     assert reason.startswith(f'{name}: ') and 'maximum' in reason
 
 
@@ -120,14 +122,14 @@ STIFF = {'tiny_inertia': {'arm.I': [1e-12, 1e-12]},
 def test_a_step_the_check_refuses_diverges_and_the_substeps_it_names_do_not(case):
     """The plant the check refuses does blow up in the simulation under commands at its limit;
     with the substeps its reason names the check passes and the same run stays finite."""
-    reason = refusal(config.PLANT, P, **STIFF[case])
+    reason = refusal(param_table.PLANT, P, **STIFF[case])
     assert reason.startswith(', '.join(STIFF[case])) and 'substeps' in reason
     needed = int(reason.split('substeps ')[2].split()[0])
     assert needed > 1
 
     def finite(substeps, share):
         """Whether 500 steps under +-share of the limit (alternating) stay finite."""
-        plant = config.build_plant({**P, **STIFF[case], 'substeps': substeps})
+        plant = plants.build_plant({**P, **STIFF[case], 'substeps': substeps})
         for k in range(500):
             plant.step(share * plant.limit * np.array([1.0, -1.0]) * (-1) ** (k // 100), 1e-3)
             if not (np.isfinite(plant.q).all() and np.isfinite(plant.dq).all()):
@@ -135,7 +137,7 @@ def test_a_step_the_check_refuses_diverges_and_the_substeps_it_names_do_not(case
         return True
     with np.errstate(all='ignore'):
         assert not (finite(1, 0.0) and finite(1, 1.0))
-    config.change(config.PLANT, P, {**STIFF[case], 'substeps': needed})
+    param_values.change(param_table.PLANT, P, {**STIFF[case], 'substeps': needed})
     assert finite(needed, 0.0) and finite(needed, 1.0)
 
 
@@ -145,32 +147,32 @@ def test_a_step_the_check_refuses_diverges_and_the_substeps_it_names_do_not(case
 @pytest.mark.parametrize('value', [5.0, 1.1800001])
 def test_a_torque_limit_above_the_arms_is_refused(value):
     """An effort controller may not command more than arm.tau_max; 1e308 is beyond the range."""
-    assert 'arm.tau_max' in refusal(config.CONTROLLER, C, torque_limit=value)
-    assert refusal(config.CONTROLLER, C, torque_limit=1e308).startswith('torque_limit')
-    config.change(config.CONTROLLER, C, {'torque_limit': 1.0})
+    assert 'arm.tau_max' in refusal(param_table.CONTROLLER, C, torque_limit=value)
+    assert refusal(param_table.CONTROLLER, C, torque_limit=1e308).startswith('torque_limit')
+    param_values.change(param_table.CONTROLLER, C, {'torque_limit': 1.0})
 
 
 def test_with_voltage_commands_the_limit_is_the_supply():
     """With voltage commands torque_limit is not the command's limit: motor.v_max is."""
-    p = config.change(config.CONTROLLER, C, {'command_interface': 'voltage',
-                                             'torque_limit': 5.0})
-    assert config.command_limit(p) == p['motor.v_max']
+    p = param_values.change(param_table.CONTROLLER, C, {'command_interface': 'voltage',
+                                                        'torque_limit': 5.0})
+    assert controllers.command_limit(p) == p['motor.v_max']
 
 
 def test_gains_beyond_what_the_limit_can_use_are_refused():
     """pd.K = 1e-12 makes eq. 38's gains 1e12 times the source's: refused naming pd.K. The
     bound is an error of LINEAR_RANGE reaching the limit: Kp = Jp wn^2 / K = 1.18 / 1e-3 on
     joint 1 (Jp = 0.0263) at wn = 211.8 rad/s."""
-    assert 'pd.K' in refusal(config.CONTROLLER, C, **{'pd.K': 1e-12})
-    wn = float(np.sqrt(C['torque_limit'] / config.LINEAR_RANGE / C["pd.Jp"][0]))
-    config.change(config.CONTROLLER, C, {'pd.wn': [0.99 * wn, 12.0]})
-    assert 'pd.wn' in refusal(config.CONTROLLER, C, **{'pd.wn': [1.01 * wn, 12.0]})
-    assert 'ctc.poles' in refusal(config.CONTROLLER, C, **{'ctc.poles': [-1e3] * 4})
+    assert 'pd.K' in refusal(param_table.CONTROLLER, C, **{'pd.K': 1e-12})
+    wn = float(np.sqrt(C['torque_limit'] / controllers.LINEAR_RANGE / C["pd.Jp"][0]))
+    param_values.change(param_table.CONTROLLER, C, {'pd.wn': [0.99 * wn, 12.0]})
+    assert 'pd.wn' in refusal(param_table.CONTROLLER, C, **{'pd.wn': [1.01 * wn, 12.0]})
+    assert 'ctc.poles' in refusal(param_table.CONTROLLER, C, **{'ctc.poles': [-1e3] * 4})
 
 
 def test_every_refusal_names_its_parameter():
     """pd.wn of 1e200 once gave numpy's "Array must not contain infs or NaNs"."""
-    assert refusal(config.CONTROLLER, C, **{'pd.wn': [1e200, 1e200]}).startswith('pd.wn')
+    assert refusal(param_table.CONTROLLER, C, **{'pd.wn': [1e200, 1e200]}).startswith('pd.wn')
 
 
 # ---------------------------------------------------------------------------------------------
@@ -181,8 +183,8 @@ def test_a_realtime_plant_refuses_a_step_it_cannot_take_in_its_period():
     and a count that fits. substeps 1 (about 10 us) is taken; lockstep is not timed."""
     p = {**P, 'mode': 'realtime', 'rate_hz': 500.0}
     with pytest.raises(ConfigError, match='^substeps: .*rate_hz 500') as err:
-        config.check_keeps_up({**p, 'substeps': 1000})
+        plants.check_keeps_up({**p, 'substeps': 1000})
     fits = int(str(err.value).split('substeps ')[-1].split()[0])
     assert 1 <= fits < 1000
-    config.check_keeps_up({**p, 'substeps': 1})
-    config.check_keeps_up({**p, 'mode': 'lockstep', 'substeps': 1000})
+    plants.check_keeps_up({**p, 'substeps': 1})
+    plants.check_keeps_up({**p, 'mode': 'lockstep', 'substeps': 1000})

@@ -12,18 +12,19 @@ import sys
 import numpy as np
 import pytest
 
-from arm_control import analysis, cdr, config, robots, scenarios, tracking, tune
-from arm_control.config import ConfigError
+from arm_control import (analysis, cdr, controllers, param_schema, param_table, param_values,
+                         plants, robots, scenarios, tracking, tune)
+from arm_control.param_schema import ConfigError
 from test_cli import run_main
 
 ARMS = ('planar_3dof', 'ur5_like')
-SPECS = (config.PLANT, config.CONTROLLER, config.REFERENCE)
+SPECS = (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)
 PER_JOINT = [(specs, p) for specs in SPECS for p in specs if p.per_joint]
 
 
-def on(robot, specs=config.CONTROLLER, **given):
+def on(robot, specs=param_table.CONTROLLER, **given):
     """The parameters of `specs` on the arm `robot`, with `given`, validated."""
-    return config.validate(specs, config.complete(specs, {'robot': robot, **given}))
+    return param_values.validate(specs, param_values.complete(specs, {'robot': robot, **given}))
 
 
 @pytest.mark.parametrize('robot', ARMS)
@@ -52,7 +53,7 @@ def test_a_list_of_the_wrong_length_is_refused_naming_it_its_length_and_the_join
         return          # a URDF arm's joints are its own: test_joints_of_a_urdf_arm_are_its_own
     short = p[param.name][:-1]
     with pytest.raises(ConfigError) as err:
-        config.change(specs, p, {param.name: short})
+        param_values.change(specs, p, {param.name: short})
     message = str(err.value)
     assert '\n' not in message and message.startswith(param.name)
     assert f'{len(short)} values' in message and 'wrist_3_joint' in message
@@ -63,7 +64,7 @@ def test_joints_of_a_urdf_arm_are_its_own():
     p = on('planar_3dof')
     for joints in (['joint1', 'joint2'], ['joint2', 'joint1', 'joint3'], ['a', 'b', 'c']):
         with pytest.raises(ConfigError, match=r"^joints: .* which its URDF names \['joint1'"):
-            config.validate(config.CONTROLLER, {**p, 'joints': joints})
+            param_values.validate(param_table.CONTROLLER, {**p, 'joints': joints})
 
 
 @pytest.mark.parametrize('name, value', [('arm.L', [0.2, 0.3]), ('arm.m', [1.0, 1.0]),
@@ -80,21 +81,21 @@ def test_urdf_figures_are_overridden_by_their_parameters():
     """arm.tau_max, arm.b, arm.fc, arm.g, arm.mass_scale and arm.payload change the model the
     URDF gives; left at their defaults the model is the URDF's."""
     urdf = robots.load('ur5_like')
-    p = on('ur5_like', config.PLANT)
+    p = on('ur5_like', param_table.PLANT)
     q, dq = np.array(robots.DESIGNS['ur5_like']['home']), np.full(6, 0.3)
-    same = config.build_model(p)
+    same = plants.build_model(p)
     np.testing.assert_array_equal(same.D(q), urdf.D(q))
     np.testing.assert_array_equal(same.V(q, dq), urdf.V(q, dq))
     tau_max = [150.0, 150.0, 150.0, 28.0, 28.0, 10.0]
-    model = config.build_model({**p, 'arm.tau_max': tau_max, 'arm.b': [1.0] * 6,
+    model = plants.build_model({**p, 'arm.tau_max': tau_max, 'arm.b': [1.0] * 6,
                                 'arm.fc': [0.5] * 6})
     np.testing.assert_array_equal(model.tau_max, tau_max)
     np.testing.assert_allclose(model.F(dq), 1.0 * dq + 0.5 * np.sign(dq))
-    np.testing.assert_allclose(config.build_model({**p, 'arm.g': 4.905}).G(q), urdf.G(q) / 2,
+    np.testing.assert_allclose(plants.build_model({**p, 'arm.g': 4.905}).G(q), urdf.G(q) / 2,
                                rtol=1e-12)
-    np.testing.assert_allclose(config.build_model({**p, 'arm.mass_scale': 1.1}).D(q),
+    np.testing.assert_allclose(plants.build_model({**p, 'arm.mass_scale': 1.1}).D(q),
                                1.1 * urdf.D(q), rtol=1e-12)
-    heavier = config.build_model({**p, 'arm.payload': 2.0})
+    heavier = plants.build_model({**p, 'arm.payload': 2.0})
     assert abs(heavier.G(q)[1]) > abs(urdf.G(q)[1]) + 1.0
     with pytest.raises(ConfigError, match=r'^torque_limit: .* above .*wrist_3_joint'):
         on('ur5_like', **{'arm.tau_max': tau_max})      # the controller's 28 N m default
@@ -102,9 +103,9 @@ def test_urdf_figures_are_overridden_by_their_parameters():
 
 def test_robot_description_is_the_arm_whatever_robot_says():
     """A non-empty robot_description is the arm; robot is not read then."""
-    p = on('ur5_like', config.CONTROLLER, robot_description=robots.urdf('planar_3dof'))
+    p = on('ur5_like', param_table.CONTROLLER, robot_description=robots.urdf('planar_3dof'))
     assert p['joints'] == ['joint1', 'joint2', 'joint3']
-    assert config.build_model(p).n == 3
+    assert plants.build_model(p).n == 3
 
 
 @pytest.mark.parametrize('robot, words', [
@@ -132,35 +133,35 @@ def test_joint_limits_hold_a_joint_driven_past_its_urdf_limit():
     """joint_limits: true stops joint 2 of planar_3dof near its URDF limit and reports it;
     false lets it through; a start outside the limits is refused with it on; the source's arm,
     which has no limits, gets no stops."""
-    plant_p = on('planar_3dof', config.PLANT, initial_position=[0.5, 2.3, 0.0])
+    plant_p = on('planar_3dof', param_table.PLANT, initial_position=[0.5, 2.3, 0.0])
     ctrl_p = on('planar_3dof', type='pdg')
-    ref_p = on('planar_3dof', config.REFERENCE, **{'step.target': [0.5, 3.5, 0.0]})
+    ref_p = on('planar_3dof', param_table.REFERENCE, **{'step.target': [0.5, 3.5, 0.0]})
     upper = robots.load('planar_3dof').position_limits[1][1]
     free = scenarios.run_offline(plant_p, ctrl_p, ref_p, duration=2.0)
     held = scenarios.run_offline({**plant_p, 'joint_limits': True}, ctrl_p, ref_p, duration=2.0)
     assert free.q[-1, 1] > upper + 0.5
     assert upper < held.q[-1, 1] < upper + 0.01
-    plant = config.build_plant({**plant_p, 'joint_limits': True,
+    plant = plants.build_plant({**plant_p, 'joint_limits': True,
                                 'initial_position': [0.5, 2.4, 0.0]})
     for _ in range(300):    # gravity held, joint 2 pushed up
         plant.step(plant.model.G(plant.q) + [0.0, 1.0, 0.0], 1e-3)
     assert plant.at_limit.tolist() == [False, True, False]
     with pytest.raises(ConfigError, match=r'^initial_position: joint2 starts at 2\.6'):
-        config.validate(config.PLANT, {**plant_p, 'joint_limits': True,
-                                       'initial_position': [0.5, 2.6, 0.0]})
-    source = config.validate(config.PLANT, {**config.defaults(config.PLANT),
-                                            'joint_limits': True})
-    assert config.build_plant(source).limits is None
+        param_values.validate(param_table.PLANT, {**plant_p, 'joint_limits': True,
+                                                  'initial_position': [0.5, 2.6, 0.0]})
+    source = param_values.validate(param_table.PLANT, {**param_schema.defaults(param_table.PLANT),
+                                                       'joint_limits': True})
+    assert plants.build_plant(source).limits is None
 
 
 def test_the_step_check_holds_on_a_urdf_arm():
     """The plant's RK4 step is checked on a URDF arm too: 20 Hz on the 6-DOF arm is refused
     naming the substeps that would do, and those substeps are taken."""
-    p = on('ur5_like', config.PLANT)
+    p = on('ur5_like', param_table.PLANT)
     with pytest.raises(ConfigError, match=r'substeps (\d+) would do') as err:
-        config.change(config.PLANT, {**p, 'rate_hz': 20.0}, {'substeps': 1})
+        param_values.change(param_table.PLANT, {**p, 'rate_hz': 20.0}, {'substeps': 1})
     enough = int(str(err.value).split('substeps ')[-1].split()[0])
-    config.change(config.PLANT, {**p, 'rate_hz': 20.0}, {'substeps': enough})
+    param_values.change(param_table.PLANT, {**p, 'rate_hz': 20.0}, {'substeps': enough})
 
 
 # --- the command line on any arm -------------------------------------------------------------
@@ -181,7 +182,7 @@ points:
 
 
 @pytest.mark.parametrize('robot', ARMS)
-@pytest.mark.parametrize('controller', config.TYPES)
+@pytest.mark.parametrize('controller', param_table.TYPES)
 def test_simulate_any_arm_with_every_controller_and_reference(tmp_path, capsys, robot,
                                                               controller):
     """--robot with each controller on a step, a sine and a trajectory file: JSON with a value
@@ -218,13 +219,13 @@ def test_a_trajectory_file_is_followed_as_the_controller_follows_it(tmp_path, ca
     code, _, err = run_main(argv, capsys)
     assert code == 0, err
     got = np.loadtxt(tmp_path / 'run.csv', delimiter=',', skiprows=1)
-    plant_p, ctrl_p = on('planar_3dof', config.PLANT), on('planar_3dof', type='ctc')
-    plant = config.build_plant(plant_p)
+    plant_p, ctrl_p = on('planar_3dof', param_table.PLANT), on('planar_3dof', type='ctc')
+    plant = plants.build_plant(plant_p)
     msg = cdr.JointTrajectory(0, ['joint3', 'joint1', 'joint2'], np.array([1.0, 2.5]),
                               np.array([[0.2, 0.8, 0.3], [0.6, 0.4, 0.9]]), np.zeros((2, 3)),
                               np.zeros((2, 3)), None)
-    tracker = tracking.Tracker(ctrl_p['joints'], config.build_law(
-        ctrl_p, config.build_model(ctrl_p)), config.command_limit(ctrl_p))
+    tracker = tracking.Tracker(ctrl_p['joints'], controllers.build_law(
+        ctrl_p, plants.build_model(ctrl_p)), controllers.command_limit(ctrl_p))
     tracker.trajectory(msg)
     rows = []
     for k in range(3000):
@@ -267,8 +268,8 @@ def test_tune_ki_finds_the_integrator_a_model_error_needs_on_a_urdf_arm():
     """tune ki on planar_3dof whose plant is 10 % heavier than the controller's model: the
     steady-state error falls from Ki = 0 as Ki grows (each candidate run alone, as a URDF arm
     needs), and the sweep chooses past 0."""
-    plant_p = on('planar_3dof', config.PLANT, **{'arm.mass_scale': 1.1})
-    ctrl_p, ref_p = on('planar_3dof'), on('planar_3dof', config.REFERENCE)
+    plant_p = on('planar_3dof', param_table.PLANT, **{'arm.mass_scale': 1.1})
+    ctrl_p, ref_p = on('planar_3dof'), on('planar_3dof', param_table.REFERENCE)
     sweep = tune.sweep_ki(plant_p, ctrl_p, ref_p, [0.0, 30.0, 100.0], duration=3.0)
     error = sweep.figures['steady-state |e| (rad)']
     assert error[0] > 1e-3 and error[2] < error[1] < error[0]
@@ -306,8 +307,8 @@ def test_an_arm_with_a_two_finger_gripper_runs(tmp_path, capsys):
 def test_the_step_check_includes_the_joint_limit_stops():
     """The stops are a fast mode of the arm: planar_3dof at 100 Hz is accepted without them and
     refused with joint_limits, naming the substeps that would do; those are then taken."""
-    p = on('planar_3dof', config.PLANT, rate_hz=100.0)
+    p = on('planar_3dof', param_table.PLANT, rate_hz=100.0)
     with pytest.raises(ConfigError, match=r'substeps (\d+) would do') as err:
-        config.change(config.PLANT, p, {'joint_limits': True})
+        param_values.change(param_table.PLANT, p, {'joint_limits': True})
     enough = int(str(err.value).split('substeps ')[-1].split()[0])
-    config.change(config.PLANT, p, {'joint_limits': True, 'substeps': enough})
+    param_values.change(param_table.PLANT, p, {'joint_limits': True, 'substeps': enough})

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from arm_control import analysis, config, control_laws, scenarios, simulate
+from arm_control import (analysis, control_laws, param_schema, param_table, param_values,
+                         scenarios, simulate)
 from arm_control.model import ArmModel
 from arm_control.reference import Sine, Step
 
@@ -13,14 +14,14 @@ TAU_MAX = 1.18
 
 
 def default_parameters():
-    """The plant, controller and reference parameters of config's defaults."""
-    return tuple(config.validate(s, config.defaults(s))
-                 for s in (config.PLANT, config.CONTROLLER, config.REFERENCE))
+    """The plant, controller and reference parameters of the table's defaults."""
+    return tuple(param_values.validate(s, param_schema.defaults(s))
+                 for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
 
 
 @functools.lru_cache(maxsize=None)
 def section_7_run(name, initial_velocity=None, duration=None):
-    """The run of the source's section 7 scenario `name` with config's defaults."""
+    """The run of the source's section 7 scenario `name` with the table's defaults."""
     s = SCENARIOS[name]
     plant_p, controller_p, reference_p = scenarios.parameters(s, *default_parameters())
     if initial_velocity is not None:

@@ -7,15 +7,16 @@ from builtin_interfaces.msg import Duration
 from rclpy.serialization import serialize_message
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control import cdr, config, control_laws, reference, simulate, tracking
+from arm_control import (cdr, control_laws, controllers, param_schema, param_table, plants,
+                         reference, simulate, tracking)
 
 JOINTS = ['joint1', 'joint2']
 MS = 1_000_000
 
 
 def law(kind='pid'):
-    p = {**config.defaults(config.CONTROLLER), 'type': kind}
-    return config.build_law(p, config.build_model(p))
+    p = {**param_schema.defaults(param_table.CONTROLLER), 'type': kind}
+    return controllers.build_law(p, plants.build_model(p))
 
 
 def traj(*points, stamp_ns=0, names=JOINTS, **fields):
@@ -135,15 +136,15 @@ def test_effort_is_fed_forward_linearly_between_points():
 
 def test_gravity_fed_forward_removes_pd_steady_state_error():
     """PD with G(q_d) as the trajectory's effort holds q_d; without it, Kp e = G(q) remains."""
-    p = {**config.defaults(config.CONTROLLER), 'type': 'pd'}
-    model = config.build_model(p)
+    p = {**param_schema.defaults(param_table.CONTROLLER), 'type': 'pd'}
+    model = plants.build_model(p)
     target = np.array([0.6, 0.4])
     G = model.G(target)
     errors = {}
     for name, effort in (('feed-forward', G), ('none', None)):
         ref = reference.Trajectory([0.0], [target], effort=None if effort is None else [effort])
         plant = simulate.Plant(model, q0=target)
-        run_ = simulate.simulate(plant, config.build_law(p, model), ref, 10.0)
+        run_ = simulate.simulate(plant, controllers.build_law(p, model), ref, 10.0)
         errors[name] = np.abs(run_.e[-1])
     assert np.all(errors['feed-forward'] < 1e-6) and np.all(errors['none'] > 1e-2)
 
@@ -181,7 +182,8 @@ def test_switch_runs_measure_the_jump_and_bumpless_removes_it():
     """On the sine run: PID with a zero integral is PD (no jump); PD+G to CTC jumps, and with
     bumpless transfer does not."""
     from arm_control import switching
-    p, c, r = (config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE))
+    p, c, r = (param_schema.defaults(s)
+               for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
     r = {**r, 'kind': 'sine'}
     jump, e = switching.switch_run(p, c, r, 'pd', 'pid', at=2.0, after=0.2)
     assert np.max(np.abs(jump)) < 1e-12 and e.shape == (200, 2)

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from arm_control import analysis, cli, config, control_laws, design, scenarios, simulate, tune
+from arm_control import (analysis, cli, control_laws, design, param_values, plants, scenarios,
+                         simulate, tune)
 
 
 def defaults():
@@ -51,10 +52,10 @@ def test_ki_sweep_reduces_the_error_a_payload_leaves():
     error = sweep.figures['steady-state |e| (rad)']
     assert error[0] > 1e-3 and np.all(np.diff(error) < 0)
     # each figure is the single CTC run's, from the batch
-    model = config.build_model(ctrl_p)
+    model = plants.build_model(ctrl_p)
     law = control_laws.CTC(model, design.ctc_state_feedback(ctrl_p['ctc.poles']), [0.6, 0.6],
                            ctrl_p['torque_limit'])
-    plant = simulate.Plant(config.build_model({**plant_p, 'arm.payload': 0.05}))
+    plant = simulate.Plant(plants.build_model({**plant_p, 'arm.payload': 0.05}))
     run = simulate.simulate(plant, law, scenarios.offline_reference(ref_p), 10.0)
     single = np.max(analysis.metrics(run)['steady_state_error'])
     assert error[2] == pytest.approx(single, rel=1e-9)
@@ -67,7 +68,7 @@ def test_tune_command_writes_a_params_file_the_nodes_read(tmp_path, capsys):
                      '--write', str(out), '--plot', str(plot)]) == 0
     text = capsys.readouterr().out
     chosen = float(text.split('chosen pd.wn = ')[1].split()[0])
-    assert config.load(out, 'controller')['pd.wn'] == [chosen, chosen]
+    assert param_values.load(out, 'controller')['pd.wn'] == [chosen, chosen]
     assert plot.read_bytes()[:4] == b'\x89PNG'
     assert cli.main(['tune', 'ki', '--from', '0.1', '--to', '0.3', '--duration', '2']) == 0
     assert 'chosen ctc.ki = ' in capsys.readouterr().out

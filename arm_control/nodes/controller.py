@@ -20,7 +20,7 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
 from . import convert, logs, reporter, ros_params, run
-from .. import cdr, config, diagnostics, tracking
+from .. import arms, cdr, controllers, diagnostics, param_table, plants, tracking
 
 
 class ControllerNode(Node):
@@ -38,7 +38,7 @@ class ControllerNode(Node):
     def start(self, description):
         """Declare the parameters on the arm and start controlling it (`ros_params.Robot`)."""
         law_type, message_info = self.law_type, self.message_info
-        self.p = ros_params.declare(self, config.CONTROLLER, self.configure,
+        self.p = ros_params.declare(self, param_table.CONTROLLER, self.configure,
                                     start={'type': law_type} if law_type else None,
                                     description=description)
         self.joints = self.p['joints']
@@ -61,7 +61,7 @@ class ControllerNode(Node):
         self.reporter = reporter.Reporter(self, 'control loop', ', '.join(self.joints),
                                           self.p['diagnostics.period'], time.monotonic_ns())
         self.get_logger().info(f'{self.p["type"]} on joints {self.joints} of '
-                               f'{config.arm_of(self.p).name}, {self.p["command_interface"]} '
+                               f'{arms.arm_of(self.p).name}, {self.p["command_interface"]} '
                                f'commands within +-{np.ravel(self.tracker.limit).tolist()}')
 
     def configure(self, p):
@@ -71,10 +71,10 @@ class ControllerNode(Node):
         law = self.tracker.law is None or any(
             p[k] != self.p[k] for k in p if not k.startswith('diagnostics.'))
         self.p = p
-        self.tracker.limit = config.command_limit(p)
+        self.tracker.limit = controllers.command_limit(p)
         self.tracker.max_gap_ns = int(p['max_stamp_jump'] * 1e9)
         if law:
-            self.tracker.switch(config.build_law(p, config.build_model(p)), p['bumpless'])
+            self.tracker.switch(controllers.build_law(p, plants.build_model(p)), p['bumpless'])
         if changed:
             self.get_logger().info(f'switched to {p["type"]}' + (
                 ' (bumpless)' if p['bumpless'] and p['type'] in ('pid', 'ctc') else ''))

@@ -26,7 +26,7 @@ from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 from . import convert, logs, reporter, ros_params, run
-from .. import config, diagnostics
+from .. import arms, diagnostics, param_table, plants
 
 LATE = 10   # realtime: a tick more periods late than this is logged (the soak's gap bound)
 
@@ -40,8 +40,8 @@ class PlantNode(Node):
 
     def start(self, description):
         """Declare the parameters on the arm and start simulating it (`ros_params.Robot`)."""
-        self.p = ros_params.declare(self, config.PLANT, self.configure,
-                                    check=config.check_keeps_up, description=description)
+        self.p = ros_params.declare(self, param_table.PLANT, self.configure,
+                                    check=plants.check_keeps_up, description=description)
         self.dt_ns = int(round(1e9 / self.p['rate_hz']))
         self.configure(self.p)
         self.state_pub = convert.publisher(self, JointState, 'joint_states')
@@ -71,16 +71,16 @@ class PlantNode(Node):
         if self.p['publish_robot_description']:
             self.description_pub = self.create_publisher(String, 'robot_description', QoSProfile(
                 depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-            self.description_pub.publish(String(data=config.robot_urdf(self.p)))
+            self.description_pub.publish(String(data=plants.robot_urdf(self.p)))
         self.get_logger().info(
-            f'{self.p["mode"]} at {self.p["rate_hz"]:g} Hz, {config.arm_of(self.p).name}, '
+            f'{self.p["mode"]} at {self.p["rate_hz"]:g} Hz, {arms.arm_of(self.p).name}, '
             f'joints {self.p["joints"]}, q0 {self.p["initial_position"]}, '
-            f'{config.describe_plant(self.p)}')
+            f'{plants.describe_plant(self.p)}')
 
     def configure(self, p):
         """(Re)build the arm from the parameters, keeping its state."""
         old, self.p = self.plant, p
-        self.plant = config.build_plant(p)
+        self.plant = plants.build_plant(p)
         if old is not None:
             self.plant.take_state(old)
 

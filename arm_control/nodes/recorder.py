@@ -15,19 +15,19 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 
 from . import ros_params, run
-from .. import bag, config
+from .. import bag, param_schema, param_table
 
 
 class RecorderNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
-        self.p = ros_params.declare(self, config.RECORDER, lambda p: None)
+        self.p = ros_params.declare(self, param_table.RECORDER, lambda p: None)
         name = self.p['bag_name'] or time.strftime('arm_control_%Y%m%d_%H%M%S')
         try:
             self.bag = bag.BagWriter(Path(self.p['output_dir']) / name)
         except bag.BagError as err:
-            raise config.ConfigError(str(err)) from None
+            raise param_schema.ConfigError(str(err)) from None
         self.wanted = [self.resolve_topic_name(t) for t in self.p['topics']]
         self.create_timer(0.1, self.discover)
         self.discover()

@@ -18,7 +18,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from trajectory_msgs.msg import JointTrajectory
 
 from . import convert, ros_params, run
-from .. import config
+from .. import param_table, references
 
 
 class ReferenceNode(Node):
@@ -32,14 +32,14 @@ class ReferenceNode(Node):
 
     def start(self, description):
         """Declare the parameters on the arm (`ros_params.Robot`) and publish."""
-        self.publish(ros_params.declare(self, config.REFERENCE, self.publish,
+        self.publish(ros_params.declare(self, param_table.REFERENCE, self.publish,
                                         description=description))
         # polled: the EventsExecutor (the demo's) does not deliver the publisher's matched event
         self.create_timer(0.05, self.watch_subscribers,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def publish(self, p):
-        times, positions, velocities, accelerations, effort = config.trajectory_points(p)
+        times, positions, velocities, accelerations, effort = references.trajectory_points(p)
         self.msg = convert.trajectory(p['joints'], times, positions, velocities, accelerations,
                                       effort=effort)
         self.pub.publish(self.msg)

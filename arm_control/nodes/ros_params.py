@@ -11,10 +11,10 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 
-from .. import config, params_files
+from .. import arms, param_schema, param_table, param_values, params_files
 
 ROS_OWN = ('use_sim_time', 'start_type_description_service')
-SHARED = {p.name for p in config.SHARED}
+SHARED = {p.name for p in param_table.SHARED}
 
 
 def _python(value):
@@ -49,14 +49,15 @@ def _descriptor(p, default):
 
 def _given(node, specs):
     """The values the node's overrides (its params files and -p) give the parameters of
-    `specs`; config.ConfigError for a key no node of its kind declares."""
+    `specs`; param_schema.ConfigError for a key no node of its kind declares."""
     known, given = {p.name for p in specs}, {}
     for name, override in node._parameter_overrides.items():
         if name in ROS_OWN or name.startswith('qos_overrides.') or (
                 name in SHARED and name not in known):     # /** entries for the other nodes
             continue
         if name not in known:
-            raise config.ConfigError(f'unknown parameter {name!r} for node {node.get_name()!r}')
+            raise param_schema.ConfigError(f'unknown parameter {name!r} for node '
+                                           f'{node.get_name()!r}')
         given[name] = _python(override.value)
     return given
 
@@ -64,26 +65,26 @@ def _given(node, specs):
 def declare(node, specs, on_change, start=None, check=None, description=None):
     """
     Declare `specs` on `node` with the values of its params files, checked by the core, on the
-    arm they name (`config.arm_of`; the URDF text `description` of the robot_description
+    arm they name (`arms.arm_of`; the URDF text `description` of the robot_description
     topic instead, for `robot: topic`): a parameter the files do not give has its default on
-    that arm (`config.complete`).
+    that arm (`param_values.complete`).
 
-    Raises config.ConfigError naming the first bad or unknown key. Every value the command line
-    gives (sys.argv, as rclpy.init reads it), in each params file and section, is checked too:
+    Raises param_schema.ConfigError naming the first bad or unknown key. Every value the command
+    line gives (sys.argv, as rclpy.init reads it), in each params file and section, is checked too:
     rcl's merge would hide a later file's value of another type (`params_files`). Runtime
-    changes are refused with a reason unless `config.validate` accepts the whole new set (and
-    `check(values)`, a node's own check that raises config.ConfigError, if given); accepted
+    changes are refused with a reason unless `param_values.validate` accepts the whole new set (and
+    `check(values)`, a node's own check that raises param_schema.ConfigError, if given); accepted
     ones call `on_change(values)` with every parameter's value. `start` values take precedence
     over the file's (an executable's own controller type).
     """
     given = {**_given(node, specs), **(start or {})}
     if description is not None:
         given['robot_description'] = description
-    values = config.complete(specs, given)
-    arm = config.arm_of(values)
-    config.check_given(specs, params_files.given(sys.argv, node.get_fully_qualified_name()),
-                       arm)
-    config.validate(specs, values)
+    values = param_values.complete(specs, given)
+    arm = arms.arm_of(values)
+    param_values.check_given(specs, params_files.given(sys.argv, node.get_fully_qualified_name()),
+                             arm)
+    param_values.validate(specs, values)
     if check:
         check(values)
     node.declare_parameters('', [(p.name, values[p.name], _descriptor(p, arm.defaults[p.name]))
@@ -95,10 +96,10 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
 
     def on_set(params):
         try:
-            new = config.change(specs, values, ours(params))
+            new = param_values.change(specs, values, ours(params))
             if check:
                 check(new)
-        except config.ConfigError as err:
+        except param_schema.ConfigError as err:
             return SetParametersResult(successful=False, reason=str(err))
         return SetParametersResult(successful=True)
 
@@ -116,11 +117,11 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
 class Robot:
     """
     Where a node gets its arm. From its parameters, at once: `start(None)` is called from here
-    (a config.ConfigError from it goes to the caller). With `robot: topic` (and no
+    (a param_schema.ConfigError from it goes to the caller). With `robot: topic` (and no
     robot_description) from the robot_description topic, as Jazzy's controller_manager takes
     it: std_msgs/String, transient local, so that robot_state_publisher's latched URDF reaches
     a node started after it; `start(text)` at each URDF until one is taken. A URDF it refuses
-    (config.ConfigError) is logged with the reason and the node goes on waiting, commanding
+    (param_schema.ConfigError) is logged with the reason and the node goes on waiting, commanding
     nothing (`refused` counts them); one that comes after the arm is taken is ignored (the
     robot is read-only).
 
@@ -150,7 +151,7 @@ class Robot:
             return
         try:
             self.start(msg.data)
-        except config.ConfigError as err:
+        except param_schema.ConfigError as err:
             self.refused += 1
             self.node.get_logger().error(f'robot_description refused, still waiting: {err}')
             return

@@ -10,7 +10,7 @@ from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
-from .. import config
+from .. import param_schema
 
 POLL = 0.1   # s: the longest a signal waits for the spin to notice it
 
@@ -46,7 +46,7 @@ def main(make_node, args=None):
         executor.add_node(node)
         while not stop and rclpy.ok():
             executor.spin_once(timeout_sec=POLL)
-    except config.ConfigError as err:
+    except param_schema.ConfigError as err:
         print(f'{name}: error: {err}', file=sys.stderr)
         status = 2
     finally:

@@ -1,0 +1,111 @@
+"""
+The arm a set of parameters names (`robot`, `robot_description`): the source's closed form or
+a URDF's model, and every parameter's default on it.
+"""
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import robots
+from .param_table import ALL
+from .param_schema import ConfigError
+
+
+@dataclass(frozen=True, eq=False)
+class Arm:
+    """
+    The arm a set of parameters names (`robot`, `robot_description`): how messages name it,
+    the default of every parameter on it, and its URDF's model (None: the closed form of the
+    source's arm, `model.ArmModel`, built from the arm.* parameters).
+    """
+
+    name: str
+    defaults: dict
+    model: object = None
+    urdf: str = None        # the URDF text of a URDF arm
+
+    @property
+    def closed_form(self):
+        return self.model is None
+
+
+@functools.lru_cache(maxsize=1)
+def source_arm():
+    """The source's arm: its closed form with the tables' defaults."""
+    return Arm("the source's arm", {name: p.default for name, p in ALL.items()})
+
+
+def arm_of(p):
+    """
+    The arm of the parameters p (`robot`, `robot_description`; the source's arm if p names
+    none). Raises ConfigError naming the parameter, with the reason a URDF cannot be used.
+    """
+    robot, text = p.get('robot', robots.SOURCE), p.get('robot_description', '')
+    for name, value in (('robot', robot), ('robot_description', text)):
+        reason = ALL[name].check(value, source_arm())
+        if reason:
+            raise ConfigError(reason)
+    if text:
+        return _urdf_arm('robot_description', text)
+    if robot == robots.SOURCE:
+        return source_arm()
+    if robot == 'topic':
+        raise ConfigError('robot: topic is the URDF a node takes from the robot_description '
+                          'topic; without a node, give a shipped arm, a URDF file or '
+                          'robot_description')
+    if robot in robots.ARMS:
+        return _urdf_arm(robot, robots.urdf(robot))
+    try:
+        with open(robot, encoding='utf-8') as f:
+            text = f.read()
+    except (OSError, UnicodeDecodeError) as err:
+        why = getattr(err, 'strerror', None) or 'not UTF-8 text'
+        raise ConfigError(f'robot: {robot!r} is neither a shipped arm ({", ".join(robots.ARMS)}) '
+                          f'nor a URDF file it can read ({why})') from None
+    return _urdf_arm(robot, text)
+
+
+@functools.lru_cache(maxsize=16)
+def _urdf_arm(name, text):
+    """The arm of a URDF (cached: a node checks its parameters at every change)."""
+    from .urdf_model import UrdfModel
+    try:
+        model = UrdfModel(text, source=name)
+    except ValueError as err:   # named by its source: a path, a shipped arm, robot_description
+        raise ConfigError(str(err) if name == 'robot_description' else f'robot: {err}') from None
+    shipped = robots.shipped(text) or name
+    if name == 'robot_description':
+        name = f'{model.name} (robot_description)'
+    return Arm(name, _urdf_defaults(shipped, model), model, text)
+
+
+def _urdf_defaults(name, model):
+    """
+    Every parameter's default on a URDF arm: the figures the URDF holds (joints, friction,
+    torque limits), the design of `robots.default_design` (a shipped arm's own, whatever
+    channel its URDF came by; the generic one for another URDF) at the arm's home pose,
+    references about home (the source's are about its home, q = 0: a step of 1 rad, a sine
+    about home, waypoints to home + 1 rad and back), clipped into the joints' position
+    limits, and the source's first value on every joint for any other per-joint list.
+    """
+    n, lower, upper = model.n, *model.position_limits
+    design = robots.default_design(name, model)
+    home = np.asarray(design['initial_position'])
+
+    def about_home(offset):
+        return np.clip(home + offset, lower, upper).tolist()
+
+    out = {}
+    for p_name, p in ALL.items():
+        out[p_name] = p.default
+        if p.per_joint and isinstance(p.default, list):
+            out[p_name] = [p.default[0]] * n + ([p.default[-1]] * n if p.per_joint == 2 else [])
+    out.update(design)
+    out.update({
+        'joints': list(model.joint_names), 'arm.b': model.b.tolist(),
+        'arm.fc': model.fc.tolist(), 'arm.tau_max': model.tau_max.tolist(),
+        'step.target': about_home(1.0), 'sine.offset': home.tolist(),
+        'waypoints.positions': about_home(1.0) + home.tolist()})
+    return out

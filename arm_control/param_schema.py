@@ -1,0 +1,90 @@
+"""
+What a parameter is: its declaration (`Param`: name, default, description, check) and the
+error every refusal raises, naming the parameter.
+
+The parameters themselves are declared once, in `param_table`; `param_values` completes,
+validates and loads a node's values from them.
+"""
+
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+
+
+class ConfigError(ValueError):
+    """A parameter file or value that cannot be used; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """
+    One parameter: its default fixes the type (float, int, bool, str, or a list of them).
+
+    A parameter `per_joint` is a list of that many values per joint of the arm in use when its
+    default on that arm is a list (`Arm.defaults`: its length follows the arm's joints); a
+    `closed_form` one belongs to the source's arm alone (its closed form) and a URDF arm has
+    none (its URDF holds what it would say).
+    """
+
+    name: str
+    default: object
+    description: str
+    low: float = None       # inclusive bound on the value (on each element of a list)
+    high: float = None
+    one_of: tuple = None
+    length: int = None      # required length of a list on any arm
+    read_only: bool = False
+    off: float = None       # a value below `low` that is accepted too: the effect is off
+    per_joint: int = 0
+    closed_form: bool = False
+
+    def check(self, value, arm=None, joints=None):
+        """
+        Return why `value` is not acceptable on `arm` (an `Arm`; None: the source's), whose
+        joints are `joints` (their names, for the message), or None.
+        """
+        default = arm.defaults.get(self.name, self.default) if arm else self.default
+        kind = type(default[0] if isinstance(default, list) else default)
+        items = value if isinstance(default, list) else [value]
+        if isinstance(default, list) and not isinstance(value, (list, tuple)):
+            each = ', one per joint' if self.per_joint == 1 else ''
+            return f'{self.name}: expected a list of {kind.__name__}{each}, got {value!r}'
+        joint = self.per_joint == 1 and joints is not None and len(items) == len(joints)
+        for k, v in enumerate(items):
+            reason = self._check_one(v, kind)
+            if reason:
+                return f'{self.name}: {reason}' + (f' ({joints[k]})' if joint else '')
+        if self.length is not None and len(items) != self.length:
+            return f'{self.name}: expected {self.length} values, got {len(items)}'
+        if self.per_joint and isinstance(default, list) and len(items) != len(default):
+            if arm is None:     # the tables import this module: read them when needed
+                from .arms import source_arm
+                arm = source_arm()
+            names = list(joints if joints is not None else arm.defaults['joints'])
+            need = '' if self.per_joint == 1 else \
+                f', needs {len(default)} ({self.per_joint} per joint)'
+            return (f'{self.name}: {len(items)} value{"s" if len(items) != 1 else ""}{need} '
+                    f'for the {len(names)} joints of {arm.name} {names}')
+        return None
+
+    def _check_one(self, v, kind):
+        if kind is float and isinstance(v, int) and not isinstance(v, bool):
+            return f'expected a floating-point value, got the integer {v} (write {v}.0)'
+        if type(v) is not kind:
+            return f'expected {kind.__name__}, got {v!r}'
+        if kind is float and not np.isfinite(v):
+            return f'must be finite, got {v}'
+        if self.low is not None and v < self.low and v != self.off:
+            off = f' (or {self.off:g}: off)' if self.off is not None else ''
+            return f'{v} is below its minimum {self.low}{off}'
+        if self.high is not None and v > self.high:
+            return f'{v} is above its maximum {self.high}'
+        if self.one_of is not None and v not in self.one_of:
+            return f'{v!r} is not one of {", ".join(self.one_of)}'
+        return None
+
+
+def defaults(specs):
+    """The default value of every parameter in `specs` on the source's arm, by name."""
+    return {p.name: copy.deepcopy(p.default) for p in specs}
