@@ -1,4 +1,6 @@
-# make demo: set up .venv and run the demo; make test: set up .venv and run the tests.
+# make demo: set up .venv and run the demo; make test: set up .venv and run the tests;
+# make docs: write the parameter reference (docs/parameters.md, config/arm.yaml, README tables)
+# from arm_control/param_table.py.
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
@@ -8,7 +10,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= 57
 export MPLBACKEND := Agg
 
-.PHONY: demo test soak setup clean
+.PHONY: demo test docs soak setup clean
 SOAK_SECONDS ?= 1800
 
 setup: $(STAMP)
@@ -27,6 +29,9 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+docs: $(STAMP)
+	$(PY) -m arm_control.param_docs
 
 soak: $(STAMP)
 	$(PY) benchmarks/soak.py --seconds $(SOAK_SECONDS)

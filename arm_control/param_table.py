@@ -110,7 +110,9 @@ PLANT = SHARED + (
           one_of=('lockstep', 'realtime'), read_only=True),
     Param('rate_hz', 1000.0, 'integration and publication rate (Hz)', low=1.0, high=100000.0,
           read_only=True),
-    Param('substeps', 1, 'RK4 steps per control step', low=1, high=1000),
+    Param('substeps', 1, 'RK4 steps per control step (torque held over the step); the step must '
+          'be stable on the arm (a refusal says how many would do) and, in realtime, take at '
+          'most half a period', low=1, high=1000),
     Param('initial_position', [0.0, 0.0], "q at start and on ~/reset (rad); a URDF arm's home "
           'pose by default', low=-1e3, high=1e3, per_joint=1),
     Param('initial_velocity', [0.0, 0.0], "q' at start and on ~/reset (rad/s)", low=-100.0,
@@ -140,7 +142,8 @@ PLANT = SHARED + (
           '(rad/s)', low=0.0, high=100.0),
     Param('sensor.seed', 0, 'seed of the sensor noise (same seed, same noise)', low=0),
     Param('lockstep_listeners', 1, 'lockstep: joint_states subscribers (controller, recorder, '
-          'probe) to wait for before the first state, so none misses it', low=1, high=1000),
+          'probe) to wait for before the first state, so none misses it (2 with a recorder)',
+          low=1, high=1000),
     Param('lockstep_timeout', 1.0, 'lockstep: wall time to wait for a command before stepping '
           'with zero torque (s)', low=1e-3, high=3600.0),
 ) + PLANT_DIAGNOSTICS
@@ -165,13 +168,16 @@ CONTROLLER = SHARED + (
           "arm the diagonal of D at its home pose by default", low=1e-12, high=1e5,
           per_joint=1),
     Param('pd.B', 0.0, 'joint model damping B (N m s/rad), eq. 34', low=0.0, high=1e4),
-    Param('pd.K', 1.0, 'joint model input gain K, eq. 34', low=1e-12, high=1e6),
+    Param('pd.K', 1.0, 'joint model input gain K, eq. 34 (r Km / Ra with a motor); the source\'s '
+          'K = 1, B = 0, zeta = 1, wn = 12 give Kp = (3.7872, 3.3984), Kd = (0.6312, 0.5664)',
+          low=1e-12, high=1e6),
     Param('pid.ki', [4.0, 4.0], 'integral gains Ki (N m/(rad s)), eq. 39', low=0.0, high=1e6,
           per_joint=1),
     Param('ctc.poles', [-4.0, -4.0, -9.0, -9.0], 'closed-loop poles of A - B K, eq. 46 '
-          '(real, negative)', low=-1e4, per_joint=2),
-    Param('ctc.ki', [0.6, 0.6], 'outer-loop integral gains Ki, eq. 47', low=0.0, high=1e6,
-          per_joint=1),
+          '(real, negative); source 7.3: K = [[36, 0, 13, 0], [0, 36, 0, 13]]',
+          low=-1e4, per_joint=2),
+    Param('ctc.ki', [0.6, 0.6], 'outer-loop integral gains Ki, eq. 47, source 7.3', low=0.0,
+          high=1e6, per_joint=1),
     Param('antiwindup', 'conditional_integration', 'integrator anti-windup of pid and ctc',
           one_of=control_laws.ANTIWINDUP),
 ) + CONTROLLER_DIAGNOSTICS
@@ -188,9 +194,10 @@ REFERENCE = SHARED + (
           low=-1e3, high=1e3, per_joint=1),
     Param('sine.duration', 60.0, 'length of the published sine trajectory (s); at most '
           'reference.MAX_POINTS points of sine.dt', low=1e-3),
-    Param('sine.dt', 0.01, 'spacing of the published sine points (s)', low=1e-4),
-    Param('waypoints.times', [2.0, 4.0], 'time_from_start of each waypoint (s), at most '
-          'reference.MAX_POINTS of them', low=0.0, high=1e6),
+    Param('sine.dt', 0.01, 'spacing of the published sine points (s); with their velocities and '
+          'accelerations the controller interpolates quintically', low=1e-4),
+    Param('waypoints.times', [2.0, 4.0], 'time_from_start of each waypoint (s), strictly '
+          'increasing, at most reference.MAX_POINTS of them', low=0.0, high=1e6),
     Param('waypoints.positions', [1.0, 1.0, 0.0, 0.0], 'waypoint positions, one row of joint '
           'values per time (rad); on a URDF arm its home pose plus 1 rad, then home, by default',
           low=-1e3, high=1e3),

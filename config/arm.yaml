@@ -7,153 +7,214 @@
 # in any file or -p after it: its range is that of a real arm (ros2 param describe shows it),
 # and a set of values that would make the plant's step unstable, a reference too long, or a
 # controller's gains or limit beyond the arm's is refused, naming the parameter.
+#
+# /** is the arm, shared by the plant and the controllers: any arm.* value set again under a
+# node's own section holds for that node only (e.g. plant: arm.payload: 0.1 is a load the
+# controllers' model does not know). L, m, lc, I, coulomb, coulomb_band and fs are the source's
+# arm's (its closed form): a URDF arm takes them from its URDF and refuses them; b, fc, tau_max,
+# g, payload and mass_scale hold for both (b, fc and tau_max default to the URDF's).
+# Written below by `make docs` (python -m arm_control.param_docs) from the table of
+# arm_control/param_table.py: edit descriptions and defaults there, not here.
 
 /**:
   ros__parameters:
-    robot: source_2dof            # the arm: source_2dof (this file's), planar_3dof, ur5_like,
-                                  # a URDF file's path, or topic (the robot_description topic);
-                                  # on another arm every per-joint list has one value per joint
-                                  # of it and defaults to its own (this file is the source's)
-    robot_description: ''         # URDF text; when not empty it is the arm, whatever robot says
-    joints: [joint1, joint2]      # joint names; every per-joint list below is in this order
-                                  # (a URDF arm's are its URDF's)
-    arm:                          # the plant's arm; a controller's model of it (pdg, ctc)
-      L: [0.095, 0.1]             # link lengths L1, L2 (m)
-      m: [0.095, 0.37]            # link masses m1, m2 (kg)
-      lc: [0.0475, 0.05]          # centre of mass from its joint (m): L / 2 (DESIGN 1)
-      I: [0.0227, 0.0227]         # inertia about the centre of mass, normal to the plane (kg m^2)
-      b: [0.24, 0.16]             # viscous friction b1, b2 (N m s/rad)
-      fc: [0.0, 0.0]              # Coulomb friction torque (N m); the source has none
-      coulomb: sign               # near q' = 0: sign (fc sign q') | smooth (fc tanh(q'/band))
-                                  # | stiction (Karnopp: sticks below the band up to fs)
+    robot: source_2dof            # the arm: a shipped arm (source_2dof, planar_3dof, ur5_like),
+                                  # the path of a URDF file, or topic (a node takes the URDF from
+                                  # the robot_description topic)
+    robot_description: ''         # the arm as URDF text, as robot_state_publisher takes it; when
+                                  # not empty it is the arm, whatever robot says
+    joints: [joint1, joint2]      # joint names, in the order of every per-joint list; a URDF arm's
+                                  # are its URDF's, in Pinocchio's order
+    arm:
+      L: [0.095, 0.1]             # link lengths L1, L2 (m), source 7.1
+      m: [0.095, 0.37]            # link masses m1, m2 (kg), source 7.1
+      lc: [0.0475, 0.05]          # centre of mass from its joint (m), L/2
+      I: [0.0227, 0.0227]         # link inertias about the centre of mass (kg m^2), source 7.1
+      b: [0.24, 0.16]             # viscous friction per joint (N m s/rad), source 7.1; a URDF
+                                  # arm's <dynamics damping> by default
+      fc: [0.0, 0.0]              # Coulomb friction torques (N m); a URDF arm's <dynamics
+                                  # friction> by default
+      coulomb: sign               # Coulomb friction near q' = 0: sign, smooth (tanh over
+                                  # coulomb_band) or stiction (sticks below coulomb_band up to
+                                  # arm.fs)
       coulomb_band: 0.01          # velocity band of smooth and stiction (rad/s)
-      fs: [0.0, 0.0]              # breakaway torque of stiction (N m); below fc counts as fc
-      g: 9.81                     # gravity (m/s^2), along -y of the arm's plane
-      tau_max: 1.18               # actuator limit |tau_i| <= tau_max (N m), at most 1e5; a URDF
-                                  # arm: one per joint, its <limit effort> unless given here
-      payload: 0.0                # point mass at the tip of the last link (link 2) (kg)
-      mass_scale: 1.0             # every link's mass and inertia times this (a model error)
-    # Any arm.* value set again under a node's own section below holds for that node only:
-    # e.g. plant: arm.payload: 0.1 is a load the controllers' model does not know.
-    # L, m, lc, I, coulomb, coulomb_band and fs are the source's arm's (its closed form): a
-    # URDF arm takes them from its URDF and refuses them; b, fc, tau_max, g, payload and
-    # mass_scale hold for both (b, fc and tau_max default to the URDF's on a URDF arm).
-    command_interface: effort     # effort: commands are joint torques (N m), the source's 7.1;
-                                  # voltage: DC motor voltages (V), eqs. 33-34 with motor.*
-    motor:                        # each joint's motor and gear (eq. 33); here the same type
-      Jm: [0.0001, 0.0001]        # rotor inertia J_m (kg m^2); Jm / r^2 = 2.5e-3 at the joint
-      Bm: [0.0001, 0.0001]        # rotor viscous friction B_m (N m s/rad)
-      Km: [0.05, 0.05]            # torque = back-EMF constant K_m (N m/A = V s/rad)
-      Ra: [2.0, 2.0]              # armature resistance R_a (ohm)
-      r: [0.2, 0.2]               # gear ratio: link angle = r x motor angle
-      v_max: 12.0                 # supply voltage limit (V); at rest 12 V is 1.5 N m at a joint
-                                  # -> eq. 34: K = r Km / Ra = 0.005, B = Bm + Km^2 / Ra = 1.35e-3
+      fs: [0.0, 0.0]              # breakaway torques of stiction (N m); below arm.fc counts as
+                                  # arm.fc
+      g: 9.81                     # gravitational acceleration (m/s^2)
+      tau_max: 1.18               # actuator torque limit (N m), source 7.1: one for every joint of
+                                  # the source's arm; on a URDF arm one per joint, its <limit
+                                  # effort> by default
+      payload: 0.0                # point mass at the tip of the last link (kg); set it in the
+                                  # plant's section only for a load the controller does not know
+      mass_scale: 1.0             # every link's mass and inertia times this; set it in one node's
+                                  # section only for a model with its masses wrong
+    command_interface: effort     # what the commands are: effort (joint torques, N m) or voltage
+                                  # (the DC motors of eqs. 33-34, motor.*; V)
+    motor:
+      Jm: [0.0001, 0.0001]        # rotor inertia J_m per joint (kg m^2), eq. 33
+      Bm: [0.0001, 0.0001]        # rotor viscous friction B_m (N m s/rad), eq. 33
+      Km: [0.05, 0.05]            # torque and back-EMF constant K_m (N m/A = V s/rad), eq. 33
+      Ra: [2.0, 2.0]              # armature resistance R_a (ohm), eq. 33
+      r: [0.2, 0.2]               # gear ratio r, link angle / motor angle, eq. 33
+      v_max: 12.0                 # supply voltage limit, every joint (V)
 
 plant:
   ros__parameters:
-    mode: lockstep                # lockstep: one step per command, /clock published;
-                                  # realtime: a wall-clock timer at rate_hz (a late tick takes
-                                  # the steps of the periods it missed)
-    rate_hz: 1000.0               # control and integration rate (Hz)
-    substeps: 1                   # RK4 steps per control step (torque held over the step);
-                                  # the step must be stable on the arm (a refusal says how
-                                  # many would do), and in realtime take at most half a period
-    initial_position: [0.0, 0.0]  # q at start and on ~/reset (rad)
-    initial_velocity: [0.0, 0.0]  # q' at start and on ~/reset (rad/s), at most 100
-    command_timeout: 0.1          # realtime: older command -> zero torque (s)
-    deadzone: [0.0, 0.0]          # actuator dead-zone per joint, in the commands' unit (N m or V)
-    joint_limits: false           # true: a stiff, damped stop at each joint's URDF limits
-                                  # (the source's arm has none), a joint there is logged
-    publish_robot_description: false  # true: publish the simulated arm's URDF on
-                                  # robot_description (transient local), for robot: topic
-    backlash:                     # play in the gear; the actuator side becomes a body of its own
-      gap: [0.0, 0.0]             # total play per joint (rad); 0: rigid
-      stiffness: 100.0            # contact stiffness (N m/rad)
-      damping: 0.3                # contact damping (N m s/rad)
-      inertia: 0.001              # actuator-side inertia at the joint (kg m^2); + Jm / r^2
-    sensor:                       # what joint_states reports; the integration stays exact
-      resolution: 0.0             # encoder resolution (rad): q rounded to it; 0: exact,
-                                  # else 1e-9 to 1
-      position_noise: 0.0         # Gaussian noise on q, standard deviation (rad), at most 1
-      velocity_noise: 0.0         # Gaussian noise on q' (rad/s), at most 100
-      seed: 0                     # seed of the noise: a run is repeatable
-    lockstep_listeners: 1         # lockstep: joint_states subscribers to wait for before the
-                                  # first state (2 with a recorder, so it gets t = 0 too)
-    lockstep_timeout: 1.0         # lockstep: wall time to wait for a command, then zero torque (s)
-    diagnostics:                  # /diagnostics (diagnostic_msgs/DiagnosticArray): a report per
-      period: 1.0                 # period (s, steady clock) on the window since the last one;
-                                  # a figure above warn is WARN, above error ERROR
-      missed_periods: {warn: 0.01, error: 0.1}   # realtime: share of the periods missed (late
-                                  # ticks took their steps)
-      missed_commands: {warn: 0.0, error: 0.5}   # share of steps under zero torque for want of
-                                  # a command (lockstep misses; realtime: after command_timeout)
-      refused_commands: {warn: 0.0, error: 0.1}  # share of the commands received refused
+    mode: lockstep                # lockstep: one step per command, publishes /clock; realtime: a
+                                  # wall-clock timer (a late tick takes the steps it missed)
+    rate_hz: 1000.0               # integration and publication rate (Hz)
+    substeps: 1                   # RK4 steps per control step (torque held over the step); the
+                                  # step must be stable on the arm (a refusal says how many would
+                                  # do) and, in realtime, take at most half a period
+    initial_position: [0.0, 0.0]  # q at start and on ~/reset (rad); a URDF arm's home pose by
+                                  # default
+    initial_velocity: [0.0, 0.0]  # q' at start and on ~/reset (rad/s)
+    command_timeout: 0.1          # realtime: a command older than this is replaced by zero torque
+                                  # (s)
+    deadzone: [0.0, 0.0]          # actuator dead-zone width per joint, in the commands' unit
+    backlash:
+      gap: [0.0, 0.0]             # total play between actuator and link per joint (rad); 0: a
+                                  # rigid gear
+      stiffness: 100.0            # stiffness of the gear contact (N m/rad)
+      damping: 0.3                # damping of the gear contact (N m s/rad)
+      inertia: 0.001              # inertia on the actuator side of the gap, at the joint (kg m^2);
+                                  # a motor adds J_m / r^2
+    publish_robot_description: false  # publish the URDF of the arm simulated on robot_description
+                                  # (std_msgs/String, transient local, as robot_state_publisher
+                                  # does), for nodes with robot: topic and RViz, without
+                                  # robot_state_publisher
+    joint_limits: false           # hold each joint within its URDF's <limit lower upper> by a
+                                  # stiff, damped stop, and log a joint at its limit
+    sensor:
+      resolution: 0.0             # encoder resolution: published q rounded to it (rad); 0: exact
+      position_noise: 0.0         # standard deviation of the noise on published q (rad)
+      velocity_noise: 0.0         # standard deviation of the noise on published q' (rad/s)
+      seed: 0                     # seed of the sensor noise (same seed, same noise)
+    lockstep_listeners: 1         # lockstep: joint_states subscribers (controller, recorder,
+                                  # probe) to wait for before the first state, so none misses it (2
+                                  # with a recorder)
+    lockstep_timeout: 1.0         # lockstep: wall time to wait for a command before stepping with
+                                  # zero torque (s)
+    diagnostics:
+      period: 1.0                 # time between two reports on /diagnostics (s, steady clock: in
+                                  # lockstep under sim time too)
+      missed_periods:
+        warn: 0.01                # /diagnostics: WARN when the share of the periods a realtime
+                                  # plant missed (its late ticks took their steps) is above this
+        error: 0.1                # /diagnostics: ERROR when the share of the periods a realtime
+                                  # plant missed (its late ticks took their steps) is above this
+      missed_commands:
+        warn: 0.0                 # /diagnostics: WARN when the share of steps taken with zero
+                                  # torque for want of a command (lockstep misses; realtime: after
+                                  # command_timeout) is above this
+        error: 0.5                # /diagnostics: ERROR when the share of steps taken with zero
+                                  # torque for want of a command (lockstep misses; realtime: after
+                                  # command_timeout) is above this
+      refused_commands:
+        warn: 0.0                 # /diagnostics: WARN when the share of the commands received that
+                                  # were refused is above this
+        error: 0.1                # /diagnostics: ERROR when the share of the commands received
+                                  # that were refused is above this
 
 controller:
   ros__parameters:
-    type: pd                      # pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs. 42, 47)
-    torque_limit: 1.18            # commands clipped to +-torque_limit (N m), at most
-                                  # arm.tau_max; an error of 1e-3 rad (or rad/s) may not move
-                                  # any law's command past it (wn <= 211 rad/s for the PD below)
-    state_timeout: 0.5            # no joint_states for this long (wall time): zero torque once,
-                                  # integrators reset, wait for states (s)
-    max_stamp_jump: 1.0           # a state stamped further ahead than this, or behind the last,
-                                  # is provisional: an outlier unless the next one follows it (s)
-    bumpless: false               # on a switch of law or gains, set the pid/ctc integrator so
-                                  # the first command equals the old law's (false: from zero)
-    pd:                           # independent-joint design, eq. 38 (pd, pid and pdg use it)
-      zeta: [1.0, 1.0]            # damping ratio (critical)
-      wn: [12.0, 12.0]            # natural frequency (rad/s), the source's choice
-      Jp: [0.0263, 0.0236]        # inertia each joint sees (kg m^2), source 7.2
-      B: 0.0                      # joint model damping of eq. 34 (source: 0)
-      K: 1.0                      # joint model input gain of eq. 34 (r Km / Ra; source: 1)
-                                  # -> Kp = (3.7872, 3.3984), Kd = (0.6312, 0.5664)
+    type: pd                      # control law: pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs.
+                                  # 42, 47)
+    torque_limit: 1.18            # effort commands are clipped to +-torque_limit (N m), at most
+                                  # arm.tau_max (one per joint on a URDF arm, arm.tau_max by
+                                  # default); voltage commands to +-motor.v_max
+    state_timeout: 0.5            # no joint_states for this long (wall time): publish zero torque
+                                  # once, reset the integrators and wait (s)
+    max_stamp_jump: 1.0           # a joint_states stamp further ahead of the last one, or behind
+                                  # it, is answered provisionally: an outlier unless the next state
+                                  # goes on from it (s)
+    bumpless: false               # a new law or new gains take over with the integrator (pid, ctc)
+                                  # set so that the first command equals the old law's; false:
+                                  # integrators at zero
+    pd:
+      zeta: [1.0, 1.0]            # damping ratio per joint, eq. 38
+      wn: [12.0, 12.0]            # natural frequency per joint (rad/s), eq. 38
+      Jp: [0.0263, 0.0236]        # inertia seen by each joint (kg m^2), eq. 34; on a URDF arm the
+                                  # diagonal of D at its home pose by default
+      B: 0.0                      # joint model damping B (N m s/rad), eq. 34
+      K: 1.0                      # joint model input gain K, eq. 34 (r Km / Ra with a motor); the
+                                  # source's K = 1, B = 0, zeta = 1, wn = 12 give Kp = (3.7872,
+                                  # 3.3984), Kd = (0.6312, 0.5664)
     pid:
-      ki: [4.0, 4.0]              # integral gain of eq. 39 (N m / (rad s)); not in the source:
-                                  # removes PD's steady-state error of a 1 rad step in ~2 s
+      ki: [4.0, 4.0]              # integral gains Ki (N m/(rad s)), eq. 39
     ctc:
-      poles: [-4.0, -4.0, -9.0, -9.0]  # eigenvalues of A - B K of eq. 46, source 7.3
-                                  # -> K = [[36, 0, 13, 0], [0, 36, 0, 13]]
-      ki: [0.6, 0.6]              # outer-loop integral gain of eq. 47, source 7.3
-    antiwindup: conditional_integration  # pid and ctc integrators: conditional_integration | none
-    diagnostics:                  # /diagnostics, as the plant's: a report per period (s) on the
-      period: 1.0                 # window since the last; above warn WARN, above error ERROR
-      update_time: {warn: 0.0005, error: 0.001}  # mean time of the control step (s): the
-                                  # stream rules and the law, not the messages
-      saturation: {warn: 0.5, error: 0.9}        # share of commands clipped to the limit
-      frozen_integrators: {warn: 0.5, error: 0.9}  # pid, ctc: share of updates in which the
-                                  # anti-windup froze an integral
-      refused_states: {warn: 0.0, error: 0.1}    # share of joint_states refused (malformed or
-                                  # a repeated stamp)
-      refused_trajectories: {warn: 0, error: 2}  # trajectories refused in the window (a count)
-      state_age: {warn: 0.05, error: 0.5}        # mean age of the states when handled (s since
-                                  # the plant published them), and the time since the last one
+      poles: [-4.0, -4.0, -9.0, -9.0]  # closed-loop poles of A - B K, eq. 46 (real, negative);
+                                  # source 7.3: K = [[36, 0, 13, 0], [0, 36, 0, 13]]
+      ki: [0.6, 0.6]              # outer-loop integral gains Ki, eq. 47, source 7.3
+    antiwindup: conditional_integration  # integrator anti-windup of pid and ctc
+    diagnostics:
+      period: 1.0                 # time between two reports on /diagnostics (s, steady clock: in
+                                  # lockstep under sim time too)
+      update_time:
+        warn: 0.0005              # /diagnostics: WARN when the mean time the control step takes
+                                  # (s; the law and the stream rules, not the messages) is above
+                                  # this
+        error: 0.001              # /diagnostics: ERROR when the mean time the control step takes
+                                  # (s; the law and the stream rules, not the messages) is above
+                                  # this
+      saturation:
+        warn: 0.5                 # /diagnostics: WARN when the share of commands the limit clipped
+                                  # is above this
+        error: 0.9                # /diagnostics: ERROR when the share of commands the limit
+                                  # clipped is above this
+      frozen_integrators:
+        warn: 0.5                 # /diagnostics: WARN when the share of pid's or ctc's updates in
+                                  # which the anti-windup froze a joint's integral is above this
+        error: 0.9                # /diagnostics: ERROR when the share of pid's or ctc's updates in
+                                  # which the anti-windup froze a joint's integral is above this
+      refused_states:
+        warn: 0.0                 # /diagnostics: WARN when the share of joint_states refused
+                                  # (malformed, or a stamp repeated) is above this
+        error: 0.1                # /diagnostics: ERROR when the share of joint_states refused
+                                  # (malformed, or a stamp repeated) is above this
+      refused_trajectories:
+        warn: 0                   # /diagnostics: WARN when the number of trajectories refused in
+                                  # the window is above this
+        error: 2                  # /diagnostics: ERROR when the number of trajectories refused in
+                                  # the window is above this
+      state_age:
+        warn: 0.05                # /diagnostics: WARN when the states' mean age when handled (s
+                                  # since their publication), or the time since the last one is
+                                  # above this
+        error: 0.5                # /diagnostics: ERROR when the states' mean age when handled (s
+                                  # since their publication), or the time since the last one is
+                                  # above this
 
 reference:
   ros__parameters:
-    kind: step                    # step | sine | waypoints | trajectory
+    kind: step                    # reference: step, sine, waypoints or trajectory
+                                  # (trajectory.file)
     step:
-      target: [1.0, 1.0]          # q_d (rad), source 7.2
-    sine:                         # q_d = amplitude sin(omega t + phase) + offset, source 7.2
-      amplitude: [1.0, 1.0]       # (rad)
-      omega: [1.0, 1.0]           # (rad/s)
-      phase: [0.0, 0.0]           # (rad)
-      offset: [0.0, 0.0]          # (rad)
-      duration: 60.0              # length of the published trajectory (s): at most
-                                  # 20000 points of dt (reference.MAX_POINTS)
-      dt: 0.01                    # spacing of its points (s); with velocities and accelerations
-                                  # the controller interpolates quintically (error < 1e-9 rad)
+      target: [1.0, 1.0]          # step target q_d (rad); on a URDF arm its home pose plus 1 rad
+                                  # by default
+    sine:
+      amplitude: [1.0, 1.0]       # A of q_d = A sin(w t + phi) + offset (rad)
+      omega: [1.0, 1.0]           # w (rad/s)
+      phase: [0.0, 0.0]           # phi (rad)
+      offset: [0.0, 0.0]          # offset (rad); a URDF arm's home pose by default
+      duration: 60.0              # length of the published sine trajectory (s); at most
+                                  # reference.MAX_POINTS points of sine.dt
+      dt: 0.01                    # spacing of the published sine points (s); with their velocities
+                                  # and accelerations the controller interpolates quintically
     waypoints:
-      times: [2.0, 4.0]           # time_from_start of each point (s), strictly increasing
-      positions: [1.0, 1.0, 0.0, 0.0]  # one row of joint positions per time (rad)
+      times: [2.0, 4.0]           # time_from_start of each waypoint (s), strictly increasing, at
+                                  # most reference.MAX_POINTS of them
+      positions: [1.0, 1.0, 0.0, 0.0]  # waypoint positions, one row of joint values per time
+                                  # (rad); on a URDF arm its home pose plus 1 rad, then home, by
+                                  # default
     trajectory:
-      file: ''                    # kind trajectory: a JointTrajectory as YAML, the form
-                                  # ros2 topic pub takes (e.g. robots/ur5_like_poses.yaml)
+      file: ''                    # a JointTrajectory as YAML, in the form ros2 topic pub takes
+                                  # (joint_names, points with positions, velocities, accelerations,
+                                  # effort, time_from_start), published as it is
 
 recorder:
   ros__parameters:
-    topics: [joint_states, effort_controller/commands, joint_trajectory,
-             controller/reference, controller/error]   # recorded as they arrive
-    output_dir: runs              # the bag is written under this directory
-    bag_name: ''                  # bag directory name; '' -> arm_control_<date>_<time>;
-                                  # an existing bag is never overwritten
+    topics: [joint_states, effort_controller/commands, joint_trajectory, controller/reference,
+             controller/error]    # topics to record
+    output_dir: runs              # directory the bag is written in
+    bag_name: ''                  # name of the bag directory; empty: arm_control_<date>_<time>

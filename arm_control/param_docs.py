@@ -1,0 +1,222 @@
+"""
+The parameter reference, written from the one table (`param_table`): docs/parameters.md,
+config/arm.yaml below its hand-written header (each value its default, each comment its
+description) and the README's tables between its `<!-- BEGIN generated: <node> parameters -->`
+and `<!-- END generated: <node> parameters -->` lines.
+
+    python -m arm_control.param_docs           # write them (make docs)
+    python -m arm_control.param_docs --check   # list the files that differ, exit 1 if any
+"""
+
+import argparse
+import os
+import re
+import sys
+import textwrap
+
+import yaml
+
+from .param_table import NODES, SHARED
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PAGE, ARM_YAML, README = 'docs/parameters.md', 'config/arm.yaml', 'README.md'
+# config/arm.yaml: the lines above this one are written by hand and kept as they are
+GENERATED = ('# Written below by `make docs` (python -m arm_control.param_docs) from the table '
+             'of\n# arm_control/param_table.py: edit descriptions and defaults there, not here.\n')
+COMMENT_COLUMN, WIDTH = 34, 99
+SHARED_NAMES = {p.name for p in SHARED}
+# What each params-file section holds: the arm and its motors under /** (every node but the
+# recorder reads them), each node's own parameters under its name.
+SECTIONS = (('/**', SHARED),) + tuple(
+    (node, tuple(p for p in specs if p.name not in SHARED_NAMES)) for node, specs in NODES.items())
+
+
+class StaleMarkers(ValueError):
+    """A file lacks the marker lines the generated text goes between."""
+
+
+def ros_type(p):
+    """The ROS parameter type of `p`, from its default as the nodes declare it."""
+    names = {bool: 'bool', int: 'integer', float: 'double', str: 'string'}
+    if isinstance(p.default, list):
+        return names[type(p.default[0])] + '[]'
+    return names[type(p.default)]
+
+
+def yaml_value(value):
+    """`value` as a params file writes it, read back the same by rcl and by `params_files`."""
+    if isinstance(value, list):
+        return '[' + ', '.join(yaml_value(v) for v in value) + ']'
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        text = repr(value)
+        # YAML 1.1 reads 5e-06 as a string: a float's mantissa needs its point
+        return re.sub(r'^(-?\d+)e', r'\1.0e', text)
+    if isinstance(value, str) and (value == '' or yaml.safe_load(value) != value or
+                                   ':' in value or '#' in value):
+        return "'" + value.replace("'", "''") + "'"
+    return str(value)
+
+
+def bounds(p):
+    """The range column: bounds, choices, lengths."""
+    parts = []
+    if p.one_of is not None:
+        parts.append('one of ' + ', '.join(p.one_of))
+    if p.low is not None or p.high is not None:
+        low = '-inf' if p.low is None else f'{p.low:g}'
+        high = 'inf' if p.high is None else f'{p.high:g}'
+        parts.append(f'[{low}, {high}]' + (f' or {p.off:g} (off)' if p.off is not None else ''))
+    if p.length is not None:
+        parts.append(f'{p.length} values')
+    if p.per_joint:
+        parts.append('one per joint' if p.per_joint == 1 else f'{p.per_joint} per joint')
+    if p.closed_form:
+        parts.append("the source's arm only")
+    return '; '.join(parts)
+
+
+def cell(text):
+    """`text` inside a Markdown table cell: a bar is a column, <limit effort> a tag."""
+    return str(text).replace('|', '\\|').replace('<', '&lt;').replace('>', '&gt;')
+
+
+def table(specs):
+    """A Markdown table of `specs`: name, type, default, range, description, read-only."""
+    rows = ['| name | type | default | range | description | read-only |',
+            '| --- | --- | --- | --- | --- | --- |']
+    rows += [f'| `{p.name}` | {ros_type(p)} | `{cell(yaml_value(p.default))}` | '
+             f'{cell(bounds(p))} | {cell(p.description)} | {"yes" if p.read_only else ""} |'
+             for p in specs]
+    return '\n'.join(rows) + '\n'
+
+
+def page():
+    """docs/parameters.md."""
+    intro = ('Every parameter of every node, as `arm_control/param_table.py` declares it '
+             '(written by `make docs`; do not edit). Defaults are those of the source\'s arm '
+             '(`robot: source_2dof`); on a URDF arm every per-joint list has one value per joint '
+             'and defaults to the arm\'s own. Ranges are inclusive. A read-only parameter is set '
+             'at start only. `ros2 param describe` shows the same descriptions and ranges.')
+    parts = ['# Parameters\n\n', textwrap.fill(intro, WIDTH) + '\n']
+    for section, specs in SECTIONS:
+        title = ('Shared: the arm and its motors (`/**`: plant, controller, reference)'
+                 if section == '/**' else f'{section}')
+        parts.append(f'\n## {title}\n\n' + table(specs))
+    return ''.join(parts)
+
+
+def _comment_lines(line, description):
+    """`line` with `description` as its comment, wrapped within WIDTH under COMMENT_COLUMN."""
+    start = max(COMMENT_COLUMN, len(line) + 2)
+    if start > WIDTH - 30:      # a long value: its comment on the lines below
+        return [line] + [' ' * COMMENT_COLUMN + '# ' + text for text in
+                         textwrap.wrap(description, WIDTH - COMMENT_COLUMN - 2)]
+    lines = textwrap.wrap(description, WIDTH - start - 2)
+    rest = textwrap.wrap(' '.join(lines[1:]), WIDTH - COMMENT_COLUMN - 2)
+    return [line.ljust(start) + '# ' + lines[0]] + [
+        ' ' * COMMENT_COLUMN + '# ' + text for text in rest]
+
+
+def _value_lines(key, value):
+    """`key` and `value` on one line, or a long list over lines within WIDTH (YAML flow)."""
+    line = key + yaml_value(value)
+    if len(line) <= WIDTH or not isinstance(value, list):
+        return [line]
+    lines, indent = [key + '['], ' ' * (len(key) + 1)
+    for k, item in enumerate(value):
+        piece = yaml_value(item) + (', ' if k < len(value) - 1 else ']')
+        if len(lines[-1]) + len(piece.rstrip()) > WIDTH:
+            lines[-1] = lines[-1].rstrip()
+            lines.append(indent)
+        lines[-1] += piece
+    return lines
+
+
+def yaml_section(section, specs):
+    """One section of config/arm.yaml: nested maps of the dotted names, as rcl reads them."""
+    out, opened = [f'{section}:', '  ros__parameters:'], []
+    for p in specs:
+        *groups, leaf = p.name.split('.')
+        common = 0
+        while common < min(len(groups), len(opened)) and groups[common] == opened[common]:
+            common += 1
+        opened = opened[:common]
+        for group in groups[common:]:
+            out.append('    ' + '  ' * len(opened) + f'{group}:')
+            opened.append(group)
+        *lines, last = _value_lines('    ' + '  ' * len(groups) + f'{leaf}: ', p.default)
+        out += lines + _comment_lines(last, p.description)
+    return '\n'.join(out) + '\n'
+
+
+def arm_yaml(current):
+    """config/arm.yaml: `current`'s lines down to GENERATED, then every section."""
+    if GENERATED not in current:
+        raise StaleMarkers(f'{ARM_YAML}: no line {GENERATED.splitlines()[0]!r} to write under')
+    head = current[:current.index(GENERATED) + len(GENERATED)]
+    return head + ''.join('\n' + yaml_section(s, specs) for s, specs in SECTIONS)
+
+
+def readme(current):
+    """README.md with each node's table between its marker lines."""
+    for node, specs in SECTIONS[1:]:
+        begin = f'<!-- BEGIN generated: {node} parameters -->\n'
+        end = f'<!-- END generated: {node} parameters -->'
+        if begin not in current or end not in current.split(begin, 1)[-1]:
+            raise StaleMarkers(f'{README}: no {begin.strip()} ... {end} lines for the {node} '
+                               'table')
+        before, rest = current.split(begin, 1)
+        current = before + begin + table(specs) + end + rest.split(end, 1)[1]
+    return current
+
+
+def generated(root=ROOT):
+    """{path relative to root: its text as `make docs` writes it}."""
+    def read(path):
+        with open(os.path.join(root, path), encoding='utf-8') as f:
+            return f.read()
+    return {PAGE: page(), ARM_YAML: arm_yaml(read(ARM_YAML)), README: readme(read(README))}
+
+
+def stale(root=ROOT):
+    """Why the committed reference differs from the table: one line per file, [] if none."""
+    try:
+        texts = generated(root)
+    except StaleMarkers as err:
+        return [f'{err} (add them, then run `make docs`)']
+    out = []
+    for path, text in texts.items():
+        full = os.path.join(root, path)
+        if not os.path.isfile(full):
+            out.append(f'{path} is missing: run `make docs`')
+            continue
+        with open(full, encoding='utf-8') as f:
+            if f.read() != text:
+                out.append(f'{path} differs from arm_control/param_table.py: run `make docs`')
+    return out
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    parser.add_argument('--check', action='store_true', help='only list the stale files')
+    parser.add_argument('--root', default=ROOT, help='the checkout to write in')
+    args = parser.parse_args(argv)
+    if args.check:
+        problems = stale(args.root)
+        print('\n'.join(problems) or 'the parameter reference is up to date')
+        return 1 if problems else 0
+    try:
+        texts = generated(args.root)
+    except StaleMarkers as err:
+        print(err, file=sys.stderr)
+        return 2
+    for path, text in texts.items():
+        with open(os.path.join(args.root, path), 'w', encoding='utf-8') as f:
+            f.write(text)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
