@@ -39,10 +39,10 @@ def source_arm():
 
 def arm_of(p):
     """
-    The arm of the parameters p (`robot`, `robot_description`; the source's arm if p names
-    none). Raises ConfigError naming the parameter, with the reason a URDF cannot be used.
+    The arm of the parameters p (`Params`: `robot`, `robot_description`; the source's arm if
+    p names none). Raises ConfigError naming the parameter, with the reason a URDF cannot be used.
     """
-    robot, text = p.get('robot', robots.SOURCE), p.get('robot_description', '')
+    robot, text = getattr(p, 'robot', robots.SOURCE), getattr(p, 'robot_description', '')
     for name, value in (('robot', robot), ('robot_description', text)):
         reason = ALL[name].check(value, source_arm())
         if reason:

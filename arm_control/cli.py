@@ -37,15 +37,18 @@ def _load_all(path, robot=None):
                  for node in ('plant', 'controller', 'reference'))
 
 
+def _given(options):
+    """{parameter: value} of the (parameter, option value) pairs whose option was given."""
+    return {name: value for name, value in options if value is not None}
+
+
 def _mismatch(plant_p, args):
-    """Plant-only values the controller's model does not know (--payload, --coulomb,
-    --mass-scale, --effect)."""
-    plant_p.update(scenarios.effect(args.effect or 'ideal', len(plant_p['joints'])))
-    for key, value in (('arm.payload', args.payload), ('arm.fc', args.coulomb),
-                       ('arm.mass_scale', args.mass_scale)):
-        if value is not None:
-            plant_p[key] = value
-    param_values.validate(param_table.PLANT, plant_p)
+    """`plant_p` with the plant-only values the controller's model does not know (--payload,
+    --coulomb, --mass-scale, --effect), checked."""
+    given = _given((('arm.payload', args.payload), ('arm.fc', args.coulomb),
+                    ('arm.mass_scale', args.mass_scale)))
+    return param_values.validate(param_table.PLANT, plant_p.replace(
+        {**scenarios.effect(args.effect or 'ideal', len(plant_p.joints)), **given}))
 
 
 def _mismatch_options(p):
@@ -69,20 +72,16 @@ def _print_metrics(results, as_json):
 
 def cmd_simulate(args):
     plant_p, ctrl_p, ref_p = _load_all(args.config, args.robot)
-    ctrl_p['type'] = args.controller or ctrl_p['type']
-    for key, value in (('initial_position', args.initial_position),
-                       ('initial_velocity', args.initial_velocity)):
-        if value is not None:
-            plant_p[key] = value
-    _mismatch(plant_p, args)
+    ctrl_p = ctrl_p.replace({'type': args.controller or ctrl_p.type})
+    plant_p = _mismatch(plant_p.replace(_given((('initial_position', args.initial_position),
+                                                ('initial_velocity', args.initial_velocity)))),
+                        args)
     param_values.validate(param_table.CONTROLLER, ctrl_p)
-    ref_p['kind'] = args.reference
-    for key, value in (('step.target', args.step_target), ('trajectory.file', args.trajectory)):
-        if value is not None:
-            ref_p[key] = value
-    param_values.validate(param_table.REFERENCE, ref_p)
+    ref_p = param_values.validate(param_table.REFERENCE, ref_p.replace(
+        {'kind': args.reference, **_given((('step.target', args.step_target),
+                                           ('trajectory.file', args.trajectory)))}))
     run = scenarios.run_offline(plant_p, ctrl_p, ref_p, args.rate, args.duration)
-    name = f'{ctrl_p["type"]} {args.reference}'
+    name = f'{ctrl_p.type} {args.reference}'
     _print_metrics({name: analysis.metrics(run, args.metrics_from)}, args.json)
     if args.csv:
         n = run.q.shape[1]
@@ -139,8 +138,8 @@ def cmd_analyze(args):
             print(f'reindexed {path}: {count} messages' + (
                 f', {dropped} bytes of an unfinished chunk dropped' if dropped else ''),
                 file=sys.stderr)
-    runs = {Path(b).name: bag.read_run(b, plant_p['arm.tau_max'], ctrl_p['joints'],
-                                       ctrl_p['max_stamp_jump']) for b in args.bags}
+    runs = {Path(b).name: bag.read_run(b, plant_p.arm.tau_max, ctrl_p.joints,
+                                       ctrl_p.max_stamp_jump) for b in args.bags}
     results = {k: analysis.metrics(r, args.metrics_from, args.min_step) for k, r in runs.items()}
     _print_metrics(results, args.json)
     if not args.json:
@@ -171,9 +170,9 @@ def cmd_demo(args):
     for s in scenarios.SECTION_7 + scenarios.SIX_DOF:
         params = scenarios.parameters(s, *bases[s.robot])
         path = demo.run_scenario(s, *params, out, realtime=args.realtime)
-        runs[s.name] = bag.read_run(path, params[0]['arm.tau_max'], params[1]['joints'])
+        runs[s.name] = bag.read_run(path, params[0].arm.tau_max, params[1].joints)
         results[s.name] = analysis.metrics(runs[s.name], s.metrics_from)
-        same = scenarios.run_offline(*params, duration=len(runs[s.name].t) / params[0]['rate_hz'])
+        same = scenarios.run_offline(*params, duration=len(runs[s.name].t) / params[0].rate_hz)
         offline[s.name] = analysis.metrics(same, s.metrics_from)
         figures = f'the source\'s {s.figures}' if s.robot == robots.SOURCE else s.robot
         analysis.plot({s.name: runs[s.name]}, out / f'{s.name}.png',
@@ -204,7 +203,7 @@ def cmd_demo(args):
     report += ['## The 6-DOF arm (ur5_like): PD+G against CTC', '',
                f'From home through three poses and back (`{scenarios.SIX_DOF[0].trajectory}`, '
                f'2 s a quintic move), {scenarios.SIX_DOF[0].duration:g} s; q1 to q6 are '
-               f'{", ".join(params[1]["joints"])}.', '', _metrics_markdown(arm6), '',
+               f'{", ".join(params[1].joints)}.', '', _metrics_markdown(arm6), '',
                f'CTC\'s max |e| is {min(ratio):.0f} to {max(ratio):.0f} times smaller than '
                f'PD+G\'s, joint by joint.', '']
     for name in six:
@@ -221,7 +220,7 @@ def cmd_tune(args):
     """wn (section 7.2) or the CTC Ki (section 7.3) by the source's rule, on a batch."""
     from . import tune
     plant_p, ctrl_p, ref_p = _load_all(args.config, args.robot)
-    n = len(ctrl_p['joints'])
+    n = len(ctrl_p.joints)
     if args.what == 'ki':
         if args.payload is None and args.coulomb is None and args.mass_scale is None and \
                 args.effect in (None, 'ideal'):
@@ -261,7 +260,7 @@ def cmd_switch(args):
     """Every switch of law on the sine run, without and with bumpless transfer."""
     from . import switching
     plant_p, ctrl_p, ref_p = _load_all(args.config, args.robot)
-    rows = switching.compare(plant_p, ctrl_p, {**ref_p, 'kind': 'sine'}, args.at, args.after,
+    rows = switching.compare(plant_p, ctrl_p, ref_p.replace({'kind': 'sine'}), args.at, args.after,
                              progress=lambda what: print(f'simulating {what} ...',
                                                          file=sys.stderr))
     if args.json:
@@ -272,7 +271,7 @@ def cmd_switch(args):
     print('| from | to | bumpless | jump (N m) | max \\|e\\| (rad) | RMS e (rad) | late max '
           '\\|e\\| (rad) |\n|' + ' --- |' * 7)
     for r in rows:
-        print(f'| {r["old"]} | {r["new"]} | {"yes" if r["bumpless"] else "no"} | '
+        print(f'| {r["old"]} | {r["new"]} | {"yes" if r.bumpless else "no"} | '
               f'{r["jump"]:.2g} | {r["max_abs_error"]:.3g} | {r["rms_error"]:.3g} | '
               f'{r["late_max_abs_error"]:.2g} |')
 

@@ -15,9 +15,9 @@ from .param_table import TYPES
 def command_limit(p):
     """The controller's bound on its commands: torque_limit (N m; an array of one per joint on
     a URDF arm), or motor.v_max (V)."""
-    if p['command_interface'] == 'voltage':
-        return p['motor.v_max']
-    limit = p['torque_limit']
+    if p.command_interface == 'voltage':
+        return p.motor.v_max
+    limit = p.torque_limit
     return np.array(limit, float) if isinstance(limit, list) else limit
 
 
@@ -26,8 +26,8 @@ def joint_design(p):
     commands the motor's (`Motor.joint_model` of pd.Jp and pd.B; pd.K is not used)."""
     motor = build_motor(p)
     if motor is None:
-        return np.asarray(p['pd.Jp'], float), p['pd.B'], p['pd.K']
-    return motor.joint_model(p['pd.Jp'], p['pd.B'])
+        return np.asarray(p.pd.Jp, float), p.pd.B, p.pd.K
+    return motor.joint_model(p.pd.Jp, p.pd.B)
 
 
 def controller_model(p, model):
@@ -50,14 +50,14 @@ def check_controller(p):
     later switch of type cannot fail) designed, stable, and linear over LINEAR_RANGE.
     Raises ValueError.
     """
-    over = np.asarray(p['torque_limit']) > np.asarray(p['arm.tau_max'])
-    if p['command_interface'] == 'effort' and over.any():
-        at = f' on {p["joints"][int(np.argmax(over))]}' if over.ndim else ''
-        raise ValueError(f'torque_limit: {p["torque_limit"]} N m is above the arm\'s actuator '
-                         f'limit arm.tau_max = {p["arm.tau_max"]} N m{at}')
+    over = np.asarray(p.torque_limit) > np.asarray(p.arm.tau_max)
+    if p.command_interface == 'effort' and over.any():
+        at = f' on {p.joints[int(np.argmax(over))]}' if over.ndim else ''
+        raise ValueError(f'torque_limit: {p.torque_limit} N m is above the arm\'s actuator '
+                         f'limit arm.tau_max = {p.arm.tau_max} N m{at}')
     model = build_model(p)
     for kind in TYPES:
-        law = build_law({**p, 'type': kind}, model)
+        law = build_law(p.replace({'type': kind}), model)
         _check_linear_range(law, command_limit(p), f'{kind.upper()} ('
                             f'{_GAINS.get(kind, "pd.wn, pd.zeta, pd.Jp, pd.B, pd.K")})')
 
@@ -94,16 +94,16 @@ def build_law(p, model):
 
     Raises design.UnstableDesign (a ValueError) naming the offending poles.
     """
-    kind, limit, aw = p['type'], command_limit(p), p['antiwindup']
+    kind, limit, aw = p.type, command_limit(p), p.antiwindup
     model, gain = controller_model(p, model)
     if kind == 'ctc':
-        K = design.ctc_state_feedback(p['ctc.poles'])
-        design.check_stable(design.ctc_poles(K, p['ctc.ki']),
+        K = design.ctc_state_feedback(p.ctc.poles)
+        design.check_stable(design.ctc_poles(K, p.ctc.ki),
                             'CTC with its integrator (ctc.poles, ctc.ki)')
-        return control_laws.CTC(model, K, p['ctc.ki'], limit, aw, gain)
+        return control_laws.CTC(model, K, p.ctc.ki, limit, aw, gain)
     Jp, B, K = joint_design(p)
-    Kp, Kd = design.pd_gains(p['pd.zeta'], p['pd.wn'], Jp, B, K)
-    Ki = p['pid.ki'] if kind == 'pid' else None
+    Kp, Kd = design.pd_gains(p.pd.zeta, p.pd.wn, Jp, B, K)
+    Ki = p.pid.ki if kind == 'pid' else None
     for i, poles in enumerate(design.independent_joint_poles(Kp, Kd, Jp, B, K, Ki)):
         design.check_stable(poles, f'{kind.upper()} on joint {i + 1} (pd.*, pid.ki)')
     if kind == 'pid':

@@ -102,7 +102,8 @@ def _status(p, checks, values, states=()):
         worst = max(worst, lv)
         said.append(text)
     for name, value, what, show in checks:
-        warn, error = p[f'diagnostics.{name}.warn'], p[f'diagnostics.{name}.error']
+        levels = getattr(p.diagnostics, name)
+        warn, error = levels.warn, levels.error
         lv = level(value, warn, error)
         if lv:
             worst = max(worst, lv)
@@ -125,10 +126,10 @@ def plant(p, seconds, grown, totals, started, diverged):
     command_timeout). `started`: stepping (lockstep) or commanded (realtime); `diverged`:
     holding its last finite state.
     """
-    totals, lockstep, steps = collections.Counter(totals), p['mode'] == 'lockstep', grown['steps']
-    values = [('mode', p['mode']), ('rate set (Hz)', f'{p["rate_hz"]:g}'),
+    totals, lockstep, steps = collections.Counter(totals), p.mode == 'lockstep', grown['steps']
+    values = [('mode', p.mode), ('rate set (Hz)', f'{p.rate_hz:g}'),
               ('rate achieved (Hz)', f'{grown["published"] / seconds:.1f}'),
-              ('real-time factor', f'{steps / seconds / p["rate_hz"]:.3g}'),
+              ('real-time factor', f'{steps / seconds / p.rate_hz:.3g}'),
               ('steps', _count(grown, totals, 'steps'))]
     if lockstep:
         uncommanded, states = grown['misses'], []
@@ -136,8 +137,8 @@ def plant(p, seconds, grown, totals, started, diverged):
                    ('late commands dropped', _count(grown, totals, 'late commands'))]
         if started and not steps:
             states = [(ERROR, f'no step in {seconds:.2f} s: no command came (lockstep_timeout '
-                      f'{p["lockstep_timeout"]:g} s)')]
-        waiting = (f'waiting for {p["lockstep_listeners"]} joint_states subscriber(s) and a '
+                      f'{p.lockstep_timeout:g} s)')]
+        waiting = (f'waiting for {p.lockstep_listeners} joint_states subscriber(s) and a '
                    f'command publisher')
     else:
         uncommanded, states = grown['zero torque steps'], []
@@ -175,7 +176,7 @@ def controller(p, seconds, grown, totals, update, age, since, integrator):
     totals, states = collections.Counter(totals), grown['states']
     update_n, update_mean, update_max = update
     age_n, age_mean, age_max = age
-    law = p['type'] + (f', {p["antiwindup"]}' if integrator else '')
+    law = p.type + (f', {p.antiwindup}' if integrator else '')
     limit = ', '.join(f'{v:g}' for v in np.ravel(controllers.command_limit(p)))
     values = [('law', law), ('command limit', limit),
               ('states answered', _count(grown, totals, 'states')),

@@ -1,6 +1,7 @@
 """
 What a parameter is: its declaration (`Param`: name, default, description, check) and the
-error every refusal raises, naming the parameter.
+error every refusal raises, naming the parameter; and the typed, read-only values a node
+holds (`Params`: `p.arm.tau_max`).
 
 The parameters themselves are declared once, in `param_table`; `param_values` completes,
 validates and loads a node's values from them.
@@ -86,5 +87,93 @@ class Param:
 
 
 def defaults(specs):
-    """The default value of every parameter in `specs` on the source's arm, by name."""
-    return {p.name: copy.deepcopy(p.default) for p in specs}
+    """The default value of every parameter in `specs` on the source's arm (`Params`)."""
+    return Params({p.name: copy.deepcopy(p.default) for p in specs})
+
+
+class Params:
+    """
+    A node's parameter values, read-only, by attribute: the dotted names of the table become
+    nested attributes, `p.arm.tau_max`, `p.pd.wn`, `p.diagnostics.saturation.warn`, `p.type`
+    (as generate_parameter_library gives ros2_controllers `params_.pd.wn`).
+
+    `replace(changes)` is a new object with some values changed (by dotted name, unchecked;
+    `param_values.change` checks them); `to_dict()` gives the dotted names and values, as a
+    params file and the ROS parameter interface speak them. Values are as declared: a list
+    stays a list (compare it with the table's defaults), so do not change it in place.
+    """
+
+    def __init__(self, values=()):
+        flat = dict(values)
+        self.__dict__.update(_attributes('', _tree(flat)), _values=flat)
+
+    def replace(self, changes):
+        """A new Params: these values with `changes` ({dotted name: value}) set."""
+        return Params({**self._values, **changes})
+
+    def to_dict(self):
+        """{dotted name: value}, a copy."""
+        return dict(self._values)
+
+    def __contains__(self, name):
+        return name in self._values
+
+    def __eq__(self, other):
+        return isinstance(other, Params) and self._values == other._values
+
+    __hash__ = None
+
+    def __reduce__(self):
+        return Params, (self._values,)
+
+    def __repr__(self):
+        return f'Params({self._values!r})'
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f'parameters are read-only: replace({{{name!r}: ...}}) gives a new '
+                             'set, param_values.change a checked one')
+
+    def __delattr__(self, name):
+        self.__setattr__(name, None)
+
+    def __getattr__(self, name):    # only called for a name that is not there
+        raise AttributeError(f'no parameter {name!r} in this set')
+
+
+class _Group:
+    """The parameters under one prefix (`arm`, `pd`, `diagnostics.saturation`), read-only."""
+
+    def __init__(self, prefix, tree):
+        self.__dict__.update(_attributes(prefix + '.', tree), _prefix=prefix)
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f'parameters are read-only: {self._prefix}.{name} is changed by '
+                             'Params.replace or param_values.change')
+
+    def __delattr__(self, name):
+        self.__setattr__(name, None)
+
+    def __getattr__(self, name):
+        raise AttributeError(f'no parameter {self._prefix}.{name} in this set')
+
+    def __repr__(self):
+        names = [name for name in self.__dict__ if name != '_prefix']
+        return f'<parameters {self._prefix}.*: {", ".join(names)}>'
+
+
+def _attributes(prefix, tree):
+    """The attributes of a level of `tree`: its values, a `_Group` for each subtree."""
+    return {key: _Group(prefix + key, value) if isinstance(value, dict) else value
+            for key, value in tree.items()}
+
+
+def _tree(flat):
+    """{dotted name: value} as nested dicts of its parts."""
+    tree = {}
+    for name, value in flat.items():
+        *groups, leaf = name.split('.')
+        node = tree
+        for group in groups:
+            node = node.setdefault(group, {})
+        node[leaf] = value
+    return tree

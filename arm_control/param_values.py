@@ -13,19 +13,19 @@ import re
 from . import controllers, params_files, plants, references, robots, stability
 from .arms import arm_of
 from .param_table import ALL, NODES, ROS_OWN
-from .param_schema import ConfigError
+from .param_schema import ConfigError, Params
 
 
 def complete(specs, given):
     """
     Every parameter of `specs`: those `given`, the others at their default on the arm that
-    `given` names (`arm_of`). Not validated.
+    `given` ({dotted name: value}) names (`arm_of`), as `Params`. Not validated.
     """
-    arm = arm_of(given)
+    arm = arm_of(Params(given))
     values = {p.name: copy.deepcopy(arm.defaults[p.name]) for p in specs
               if arm.closed_form or not p.closed_form}
     values.update(given)
-    return values
+    return Params(values)
 
 
 def validate(specs, values):
@@ -34,13 +34,16 @@ def validate(specs, values):
     design stability, the plant's step); raise ConfigError naming the parameter, or the
     parameters a check of the whole set reads.
 
-    Returns the values unchanged, so `validate(specs, {**old, **new})` reads as an assignment.
+    `values` is {dotted name: value} or `Params`; returns them as `Params`, so
+    `p = validate(specs, values)` reads as an assignment.
     """
+    values = values.to_dict() if isinstance(values, Params) else dict(values)
     known = {p.name: p for p in specs}
     for name in values:
         if name not in known:
             raise ConfigError(f'unknown parameter {name!r}')
-    arm = arm_of(values)
+    p = Params(values)
+    arm = arm_of(p)
     joints = arm.defaults['joints']
     if 'joints' in values:
         if not arm.closed_form and values['joints'] != joints:
@@ -60,21 +63,22 @@ def validate(specs, values):
         reason = known[name].check(value, arm, joints)
         if reason:
             raise ConfigError(reason)
-    for reads, check in _whole_checks(values):
+    for reads, check in _whole_checks(p):
         try:
             check()
         except (ValueError, ArithmeticError) as err:
             raise ConfigError(_naming(str(err), reads, known)) from None
-    return values
+    return p
 
 
 def change(specs, values, new):
     """
-    `values` with the parameters `new` set, validated: what a runtime change is checked with.
-    A refusal names the parameters of `new` when its reason names none of them.
+    `values` (`Params`) with the parameters `new` ({dotted name: value}) set, validated: what a
+    runtime change is checked with. A refusal names the parameters of `new` when its reason
+    names none of them.
     """
     try:
-        return validate(specs, {**values, **new})
+        return validate(specs, values.replace(new))
     except ConfigError as err:
         raise ConfigError(_naming(str(err), ', '.join(new), new)) from None
 
@@ -96,11 +100,11 @@ def _whole_checks(p):
     if 'kind' in p:
         yield 'kind, step.*, sine.*, waypoints.*, trajectory.file', lambda: \
             references.build_trajectory(p)
-    if p.get('publish_robot_description') and p['robot'] == 'topic':
+    if getattr(p, 'publish_robot_description', False) and p.robot == 'topic':
         yield 'publish_robot_description', _no_echo
     if 'rate_hz' in p:
         yield 'rate_hz, substeps, arm.*, motor.*, backlash.*, sensor.*', lambda: \
-            stability.check_step(plants.build_plant(p), 1.0 / p['rate_hz'])
+            stability.check_step(plants.build_plant(p), 1.0 / p.rate_hz)
 
 
 def _no_echo():

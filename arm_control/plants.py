@@ -21,23 +21,23 @@ def build_model(p):
     (arm.b, arm.fc, arm.tau_max, arm.g), its masses scaled and a payload. A node's own section
     may give it other values than `/**` does (a controller's model that differs from the plant).
     """
-    arm, scale = arm_of(p), p['arm.mass_scale']
+    arm, scale = arm_of(p), p.arm.mass_scale
     if arm.closed_form:
-        return ArmModel(L=tuple(p['arm.L']), m=tuple(scale * m for m in p['arm.m']),
-                        lc=tuple(p['arm.lc']), I=tuple(scale * i for i in p['arm.I']),
-                        b=tuple(p['arm.b']), fc=tuple(p['arm.fc']), fs=tuple(p['arm.fs']),
-                        coulomb=p['arm.coulomb'], coulomb_band=p['arm.coulomb_band'],
-                        g=p['arm.g'], tau_max=p['arm.tau_max']).with_payload(p['arm.payload'])
+        return ArmModel(L=tuple(p.arm.L), m=tuple(scale * m for m in p.arm.m),
+                        lc=tuple(p.arm.lc), I=tuple(scale * i for i in p.arm.I),
+                        b=tuple(p.arm.b), fc=tuple(p.arm.fc), fs=tuple(p.arm.fs),
+                        coulomb=p.arm.coulomb, coulomb_band=p.arm.coulomb_band,
+                        g=p.arm.g, tau_max=p.arm.tau_max).with_payload(p.arm.payload)
     model = arm.model
-    if p['arm.g'] != model.g:
-        model = model.with_gravity(p['arm.g'])
-    if p['arm.b'] != model.b.tolist() or p['arm.fc'] != model.fc.tolist():
-        model = model.with_friction(p['arm.b'], p['arm.fc'])
-    if p['arm.tau_max'] != model.tau_max.tolist():
-        model = model.with_torque_limits(p['arm.tau_max'])
+    if p.arm.g != model.g:
+        model = model.with_gravity(p.arm.g)
+    if p.arm.b != model.b.tolist() or p.arm.fc != model.fc.tolist():
+        model = model.with_friction(p.arm.b, p.arm.fc)
+    if p.arm.tau_max != model.tau_max.tolist():
+        model = model.with_torque_limits(p.arm.tau_max)
     if scale != 1.0:
         model = model.with_mass_scale(scale)
-    return model.with_payload(p['arm.payload']) if p['arm.payload'] else model
+    return model.with_payload(p.arm.payload) if p.arm.payload else model
 
 
 def robot_urdf(p):
@@ -49,14 +49,15 @@ def robot_urdf(p):
     arm = arm_of(p)
     if not arm.closed_form:
         return arm.urdf
-    return build_model({**p, 'arm.payload': 0.0, 'arm.mass_scale': 1.0}).urdf(joints=p['joints'])
+    return build_model(p.replace({'arm.payload': 0.0, 'arm.mass_scale': 1.0})).urdf(
+        joints=p.joints)
 
 
 def build_motor(p):
     """The joints' DC motor (`motor.*`) with voltage commands, None with effort commands."""
-    if p['command_interface'] != 'voltage':
+    if p.command_interface != 'voltage':
         return None
-    return Motor(*(p[f'motor.{k}'] for k in ('Jm', 'Bm', 'Km', 'Ra', 'r', 'v_max')))
+    return Motor(*(getattr(p.motor, k) for k in ('Jm', 'Bm', 'Km', 'Ra', 'r', 'v_max')))
 
 
 def build_plant(p, q0=None, dq0=None):
@@ -64,16 +65,16 @@ def build_plant(p, q0=None, dq0=None):
     The simulated arm of the plant's parameters, each effect on only where it is set; with
     joint_limits the stops of `effects.JointLimits.for_model` where the arm has limits.
     """
-    gap, noise = p['backlash.gap'], (p['sensor.resolution'], p['sensor.position_noise'],
-                                     p['sensor.velocity_noise'])
-    model, q0 = build_model(p), p['initial_position'] if q0 is None else q0
+    gap, noise = p.backlash.gap, (p.sensor.resolution, p.sensor.position_noise,
+                                  p.sensor.velocity_noise)
+    model, q0 = build_model(p), p.initial_position if q0 is None else q0
     return simulate.Plant(
-        model, q0, p['initial_velocity'] if dq0 is None else dq0, p['substeps'],
-        motor=build_motor(p), deadzone=np.array(p['deadzone']) if any(p['deadzone']) else None,
-        backlash=effects.Backlash(tuple(gap), p['backlash.stiffness'], p['backlash.damping'],
-                                  p['backlash.inertia']) if any(gap) else None,
-        sensor=effects.Sensor(*noise, p['sensor.seed']) if any(noise) else None,
-        limits=joint_limits(model, q0) if p['joint_limits'] else None)
+        model, q0, p.initial_velocity if dq0 is None else dq0, p.substeps,
+        motor=build_motor(p), deadzone=np.array(p.deadzone) if any(p.deadzone) else None,
+        backlash=effects.Backlash(tuple(gap), p.backlash.stiffness, p.backlash.damping,
+                                  p.backlash.inertia) if any(gap) else None,
+        sensor=effects.Sensor(*noise, p.sensor.seed) if any(noise) else None,
+        limits=joint_limits(model, q0) if p.joint_limits else None)
 
 
 def joint_limits(model, q0):
@@ -104,9 +105,9 @@ def check_keeps_up(p, rounds=5):
     takes the steps of the periods it missed, so a plant slower than its rate falls further
     behind at every tick. Raises ConfigError naming substeps and rate_hz; lockstep passes.
     """
-    if p['mode'] != 'realtime':
+    if p.mode != 'realtime':
         return
-    plant, period, zero = build_plant(p), 1.0 / p['rate_hz'], np.zeros(len(p['joints']))
+    plant, period, zero = build_plant(p), 1.0 / p.rate_hz, np.zeros(len(p.joints))
     seconds, count = [], 1
     for _ in range(rounds):
         start = time.perf_counter()
@@ -116,26 +117,28 @@ def check_keeps_up(p, rounds=5):
         count = max(1, int(2e-3 / max(seconds[-1], 1e-9)))
     step = float(np.median(seconds))
     if step > REALTIME_SHARE * period:
-        fits = int(p['substeps'] * REALTIME_SHARE * period / step)
+        fits = int(p.substeps * REALTIME_SHARE * period / step)
         fix = f'substeps {fits} would fit' if fits else 'not even one substep fits'
-        raise ConfigError(f'substeps: a step of {p["substeps"]} substeps takes {step * 1e3:.3g} '
+        raise ConfigError(f'substeps: a step of {p.substeps} substeps takes {step * 1e3:.3g} '
                           f'ms here, over {REALTIME_SHARE:.0%} of the realtime period of '
-                          f'{period * 1e3:.3g} ms (rate_hz {p["rate_hz"]:g}): the plant could '
+                          f'{period * 1e3:.3g} ms (rate_hz {p.rate_hz:g}): the plant could '
                           f'not keep up; {fix}')
 
 
 def describe_plant(p):
     """One line on what the plant's commands are and which effects are on, for its log."""
-    on = [f'{k} {p[k]}' for k in ('deadzone', 'backlash.gap', 'arm.fc', 'sensor.resolution',
-                                  'sensor.position_noise', 'sensor.velocity_noise') if any(
-        np.atleast_1d(p[k]))]
-    stiction = p.get('arm.coulomb') == 'stiction' and any(p['arm.fs'])
-    if 'arm.coulomb' in p and (any(p['arm.fc']) or stiction):
-        on.append(f'coulomb {p["arm.coulomb"]}')
-    if p['joint_limits']:
+    values = p.to_dict()     # the effects by name, as the log names them
+    on = [f'{k} {values[k]}' for k in ('deadzone', 'backlash.gap', 'arm.fc', 'sensor.resolution',
+                                       'sensor.position_noise', 'sensor.velocity_noise') if any(
+        np.atleast_1d(values[k]))]
+    closed_form = 'arm.coulomb' in p
+    stiction = closed_form and p.arm.coulomb == 'stiction' and any(p.arm.fs)
+    if closed_form and (any(p.arm.fc) or stiction):
+        on.append(f'coulomb {p.arm.coulomb}')
+    if p.joint_limits:
         on.append('joint limits')
-    limit = (f'|tau| <= {p["arm.tau_max"]} N m' if p['command_interface'] != 'voltage' else
-             f'|v| <= {p["motor.v_max"]} V to DC motors (eqs. 33-34)')
-    return f'{p["command_interface"]} commands, {limit}; ' + (
+    limit = (f'|tau| <= {p.arm.tau_max} N m' if p.command_interface != 'voltage' else
+             f'|v| <= {p.motor.v_max} V to DC motors (eqs. 33-34)')
+    return f'{p.command_interface} commands, {limit}; ' + (
         ', '.join(on) if on else 'no dead-zone, backlash, Coulomb friction, joint limits or '
                                  'sensor effects')

@@ -70,9 +70,9 @@ def effect_runs(plant_p, controller_p, reference_p, duration=40.0, tune_ki=False
     `tune.sweep_ki` picks on that effect (from 0.5 to 40 in steps of 0.5).
     """
     from . import tune
-    reference_p = {**reference_p, 'step.target': UPRIGHT}
+    reference_p = reference_p.replace({'step.target': UPRIGHT})
     for effect, overrides in EFFECTS.items():
-        plant = {**plant_p, **overrides}
+        plant = plant_p.replace(overrides)
         laws = [(law, law, {}) for law in EFFECT_LAWS]
         if tune_ki:
             ki = tune.sweep_ki(plant, controller_p, reference_p, np.arange(0.5, 40.1, 0.5),
@@ -80,18 +80,18 @@ def effect_runs(plant_p, controller_p, reference_p, duration=40.0, tune_ki=False
             laws.append(('ctc_tuned', f'ctc, Ki = {ki:g} (tune ki)', {'ctc.ki': [ki, ki]}))
         for key, label, more in laws:
             s = Scenario(f'{effect}_{key}', key.split('_')[0], 'step', duration, 'issue 7')
-            yield effect, label, s, parameters(s, plant, {**controller_p, **more}, reference_p)
+            yield effect, label, s, parameters(s, plant, controller_p.replace(more), reference_p)
 
 
 def offline_reference(p):
     """The exact reference of `kind` (step or sine) from the reference parameters `p`; the
     points of waypoints or a trajectory file sampled from t = 0 (`followed` samples them as a
     controller does, from the state it starts at)."""
-    if p['kind'] == 'step':
-        return reference.Step(p['step.target'])
-    if p['kind'] == 'sine':
-        return reference.Sine(p['sine.amplitude'], p['sine.omega'], p['sine.phase'],
-                              p['sine.offset'])
+    if p.kind == 'step':
+        return reference.Step(p.step.target)
+    if p.kind == 'sine':
+        return reference.Sine(p.sine.amplitude, p.sine.omega, p.sine.phase,
+                              p.sine.offset)
     return references.build_trajectory(p)
 
 
@@ -115,17 +115,17 @@ def run_offline(plant_p, controller_p, reference_p, rate=None, duration=None, re
     follows it (`followed`). The plant's and the controller's joints must be the same (their
     arms may differ: a controller's model of another URDF).
     """
-    if plant_p['joints'] != controller_p['joints']:
-        raise param_schema.ConfigError(f'joints: the controller\'s {controller_p["joints"]} are '
-                                       f'not the plant\'s {plant_p["joints"]}')
-    if ref is None and reference_p['kind'] == 'trajectory':
-        ref = followed(cdr.JointTrajectory(0, reference_p['joints'], *references.trajectory_points(
-            reference_p)), controller_p['joints'], plant_p['initial_position'],
-            plant_p['initial_velocity'])
+    if plant_p.joints != controller_p.joints:
+        raise param_schema.ConfigError(f'joints: the controller\'s {controller_p.joints} are '
+                                       f'not the plant\'s {plant_p.joints}')
+    if ref is None and reference_p.kind == 'trajectory':
+        ref = followed(cdr.JointTrajectory(0, reference_p.joints, *references.trajectory_points(
+            reference_p)), controller_p.joints, plant_p.initial_position,
+            plant_p.initial_velocity)
     law = controllers.build_law(controller_p, plants.build_model(controller_p))
     return simulate.simulate(plants.build_plant(plant_p), law,
                              offline_reference(reference_p) if ref is None else ref,
-                             duration, plant_p['rate_hz'] if rate is None else rate)
+                             duration, plant_p.rate_hz if rate is None else rate)
 
 
 def parameters(scenario, plant_p, controller_p, reference_p):
@@ -136,5 +136,5 @@ def parameters(scenario, plant_p, controller_p, reference_p):
              if v is not None}
     trajectory = {} if scenario.trajectory is None else {
         'trajectory.file': robots.path(scenario.trajectory)}
-    return ({**plant_p, **start}, {**controller_p, 'type': scenario.controller},
-            {**reference_p, 'kind': scenario.reference, **trajectory})
+    return (plant_p.replace(start), controller_p.replace({'type': scenario.controller}),
+            reference_p.replace({'kind': scenario.reference, **trajectory}))

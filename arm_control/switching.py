@@ -25,16 +25,17 @@ def switch_run(plant_p, controller_p, reference_p, old, new, at=10.0, after=20.0
         state (N m, after the limit)
     e : array (steps after the switch, joints), the tracking error from the switch on
     """
-    rate, limit = plant_p['rate_hz'], controllers.command_limit(controller_p)
+    rate, limit = plant_p.rate_hz, controllers.command_limit(controller_p)
     plant, model = plants.build_plant(plant_p), plants.build_model(controller_p)
-    trackers = [tracking.Tracker(controller_p['joints'], controllers.build_law(
-        {**controller_p, 'type': old}, model), limit) for _ in range(2)]   # and one that stays
-    msg = cdr.JointTrajectory(0, controller_p['joints'],
+    trackers = [tracking.Tracker(controller_p.joints, controllers.build_law(
+        controller_p.replace({'type': old}), model), limit)
+        for _ in range(2)]   # and one that stays
+    msg = cdr.JointTrajectory(0, controller_p.joints,
                               *references.trajectory_points(reference_p))
     for tracker in trackers:
         tracker.trajectory(msg)
     dt_ns, switch = int(round(1e9 / rate)), int(round(at * rate))
-    new_law, errors = controllers.build_law({**controller_p, 'type': new}, model), []
+    new_law, errors = controllers.build_law(controller_p.replace({'type': new}), model), []
     for k in range(switch + int(round(after * rate))):
         q, dq = plant.measure()
         if k == switch:

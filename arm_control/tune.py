@@ -72,10 +72,10 @@ def _candidates(plant_p, ctrl_p, law, count, ref, duration):
     slice of them all for a batch): one batch on the closed form, one run after another on a
     URDF arm. A Run of arrays (N, count, n).
     """
-    rate = plant_p['rate_hz']
+    rate = plant_p.rate_hz
     if arms.arm_of(plant_p).closed_form and arms.arm_of(ctrl_p).closed_form:
-        plant = plants.build_plant(plant_p, np.tile(plant_p['initial_position'], (count, 1)),
-                                   np.tile(plant_p['initial_velocity'], (count, 1)))
+        plant = plants.build_plant(plant_p, np.tile(plant_p.initial_position, (count, 1)),
+                                   np.tile(plant_p.initial_velocity, (count, 1)))
         return simulate.simulate(plant, law(slice(None)), ref, duration, rate)
     runs = [simulate.simulate(plants.build_plant(plant_p), law(i), ref, duration, rate)
             for i in range(count)]
@@ -94,15 +94,15 @@ def sweep_wn(plant_p, ctrl_p, ref_p, values, settle=1.0, max_saturation=0.1, dur
     steps a joint's torque spends at the limit.
     """
     values = np.asarray(values, float)
-    wn = np.repeat(values[:, np.newaxis], len(ctrl_p['joints']), axis=1)
-    Kp, Kd = design.pd_gains(np.asarray(ctrl_p['pd.zeta']), wn, *controllers.joint_design(ctrl_p))
+    wn = np.repeat(values[:, np.newaxis], len(ctrl_p.joints), axis=1)
+    Kp, Kd = design.pd_gains(np.asarray(ctrl_p.pd.zeta), wn, *controllers.joint_design(ctrl_p))
     model, gain = controllers.controller_model(ctrl_p, plants.build_model(ctrl_p))
     laws = {'pd': lambda i: control_laws.PD(Kp[i], Kd[i]),
             'pdg': lambda i: control_laws.PDG(Kp[i], Kd[i], model, gain)}
     if law not in laws:
         raise ValueError(f'tune wn sweeps pd or pdg, not {law!r}')
     run = _candidates(plant_p, ctrl_p, laws[law], len(values),
-                      scenarios.offline_reference({**ref_p, 'kind': 'step'}), duration)
+                      scenarios.offline_reference(ref_p.replace({'kind': 'step'})), duration)
     size = run.q[-1] - run.q[0]
     settling = np.max(analysis.settling_time(run.t, run.q, run.q[-1], size), axis=-1)
     saturated = np.max(np.mean(np.abs(run.tau) >= run.tau_max * (1 - 1e-9), axis=0), axis=-1)
@@ -120,14 +120,14 @@ def sweep_ki(plant_p, ctrl_p, ref_p, values, duration=30.0, reference='step'):
     (`before_increase`).
     """
     values = np.asarray(values, float)
-    K = design.ctc_state_feedback(ctrl_p['ctc.poles'])
-    Ki = np.repeat(values[:, np.newaxis], len(ctrl_p['joints']), axis=1)
+    K = design.ctc_state_feedback(ctrl_p.ctc.poles)
+    Ki = np.repeat(values[:, np.newaxis], len(ctrl_p.joints), axis=1)
     for v in values:
         design.check_stable(design.ctc_poles(K, v), f'CTC with Ki = {v:g}')
     model, gain = controllers.controller_model(ctrl_p, plants.build_model(ctrl_p))
     run = _candidates(plant_p, ctrl_p, lambda i: control_laws.CTC(
-        model, K, Ki[i], controllers.command_limit(ctrl_p), ctrl_p['antiwindup'], gain),
-        len(values), scenarios.offline_reference({**ref_p, 'kind': reference}), duration)
+        model, K, Ki[i], controllers.command_limit(ctrl_p), ctrl_p.antiwindup, gain),
+        len(values), scenarios.offline_reference(ref_p.replace({'kind': reference})), duration)
     tail = np.abs(run.e[int(0.9 * len(run.t)):])
     error = np.max(np.mean(tail, axis=0), axis=-1)
     return Sweep('Ki', values, {'steady-state |e| (rad)': error}, before_increase(error))

@@ -64,7 +64,7 @@ def ur5_ctc(duration):
     design = robots.default_design('ur5_like', model)
     home = np.array(design['initial_position'])
     law = controllers.build_law(
-        {**param_schema.defaults(param_table.CONTROLLER), **design, 'type': 'ctc'}, model)
+        param_schema.defaults(param_table.CONTROLLER).replace({**design, 'type': 'ctc'}), model)
     half = duration / 2
     ref = Trajectory([0.0, half, duration], [home, home + 0.5, home], np.zeros((3, 6)),
                      np.zeros((3, 6)))

@@ -64,7 +64,7 @@ def default_parameters():
     """The plant and controller parameters of config's defaults, PD+G."""
     plant_p, ctrl_p = (param_values.validate(s, param_schema.defaults(s))
                        for s in (param_table.PLANT, param_table.CONTROLLER))
-    ctrl_p['type'] = 'pdg'
+    ctrl_p = ctrl_p.replace({'type': 'pdg'})
     return plant_p, ctrl_p
 
 
@@ -84,7 +84,7 @@ def random_scenarios(size, seed=2024):
 
 def design_pd(zeta, wn):
     """Eq. 38 with the source's Jp, B = 0, K = 1."""
-    return design.pd_gains(zeta, wn, param_schema.defaults(param_table.CONTROLLER)['pd.Jp'])
+    return design.pd_gains(zeta, wn, param_schema.defaults(param_table.CONTROLLER).pd.Jp)
 
 
 def package_run(model, Kp, Kd, duration, q0=(0.0, 0.0)):

@@ -30,8 +30,8 @@ def home(name):
 def law(kind, name, model=None, **changes):
     """The law `kind` of the arm's default design, built as the controller node builds it,
     with `model` as the controller's model of the arm (the arm itself by default)."""
-    p = {**param_schema.defaults(param_table.CONTROLLER), **robots.default_design(name, arm(name)),
-         'type': kind, **changes}
+    p = param_schema.defaults(param_table.CONTROLLER).replace(
+        {**robots.default_design(name, arm(name)), 'type': kind, **changes})
     return controllers.build_law(p, arm(name) if model is None else model)
 
 
@@ -86,8 +86,8 @@ def test_source_arm_design_is_the_source_and_configs():
     """The default design of source_2dof is the source's and the table's defaults."""
     d, c = robots.default_design('source_2dof'), param_schema.defaults(param_table.CONTROLLER)
     for name in ('pd.zeta', 'pd.wn', 'pd.Jp', 'pid.ki', 'ctc.poles', 'ctc.ki'):
-        assert d[name] == c[name], name
-    assert d['torque_limit'] == [c['torque_limit']] * 2
+        assert d[name] == c.to_dict()[name], name
+    assert d['torque_limit'] == [c.torque_limit] * 2
 
 
 # --- physics of the n-joint models -----------------------------------------------------------

@@ -135,9 +135,9 @@ def test_shared_trajectory_reference():
 def test_batch_of_the_default_configuration():
     """Four copies of the table's defaults (CTC on sin t from q' = 1) equal `run_offline`."""
     plant_p, ctrl_p, ref_p = (
-        param_values.validate(s, param_schema.defaults(s))
-        for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
-    ctrl_p['type'], ref_p['kind'], plant_p['initial_velocity'] = 'ctc', 'sine', [1.0, 1.0]
+        param_values.validate(s, param_schema.defaults(s).replace(changes)) for s, changes in (
+            (param_table.PLANT, {'initial_velocity': [1.0, 1.0]}),
+            (param_table.CONTROLLER, {'type': 'ctc'}), (param_table.REFERENCE, {'kind': 'sine'})))
     single = scenarios.run_offline(plant_p, ctrl_p, ref_p, duration=DURATION)
     model = ArmModel.stack([plants.build_model(plant_p)] * 4)
     law = controllers.build_law(ctrl_p, plants.build_model(ctrl_p))

@@ -246,7 +246,7 @@ def test_simulate_with_an_effect_on_the_plant_only(capsys):
         assert code == 0
         errors[effect] = np.array(json.loads(out)['steady_state_error'])
     c = param_schema.defaults(param_table.CONTROLLER)
-    Kp, _ = design.pd_gains(c['pd.zeta'], c['pd.wn'], c['pd.Jp'], c['pd.B'], c['pd.K'])
+    Kp, _ = design.pd_gains(c.pd.zeta, c.pd.wn, c.pd.Jp, c.pd.B, c.pd.K)
     assert np.max(errors['ideal']) < 1e-9
     width = scenarios.EFFECTS['deadzone']['deadzone']
     assert np.allclose(errors['deadzone'], np.array(width) / Kp, rtol=0.1)

@@ -22,8 +22,8 @@ def test_arm_yaml_is_the_defaults(node):
     want = param_schema.defaults(param_table.NODES[node])
     assert {'plant', 'controller', 'reference'} <= set(param_table.NODES)
     assert values == want
-    for name, value in values.items():
-        assert type(value) is type(want[name]), name
+    for name, value in values.to_dict().items():
+        assert type(value) is type(want.to_dict()[name]), name
 
 
 def test_arm_yaml_as_rcl_reads_it(monkeypatch):
@@ -38,7 +38,7 @@ def test_arm_yaml_as_rcl_reads_it(monkeypatch):
                                                          target_nodes=['controller'])
     seen = {name: rclpy_parameter.Parameter.from_parameter_msg(msg).value
             for name, msg in msgs.items()}
-    loaded = param_values.load(ARM_YAML, 'controller')
+    loaded = param_values.load(ARM_YAML, 'controller').to_dict()
     assert seen
     assert set(seen) <= set(loaded)
     # the controller's own section and the shared /** section both reach it
@@ -151,10 +151,10 @@ def test_load_node_section_overrides_wildcard(tmp_path):
                            'controller:\n  ros__parameters:\n    type: ctc\n'
                            'plant:\n  ros__parameters:\n    substeps: 3\n')
     controller = param_values.load(path, 'controller')
-    assert controller['type'] == 'ctc' and controller['arm.g'] == 1.62
+    assert controller.type == 'ctc' and controller.arm.g == 1.62
     assert 'rate_hz' not in controller
     plant = param_values.load(path, 'plant')
-    assert plant['substeps'] == 3 and plant['rate_hz'] == 200.0 and plant['arm.g'] == 1.62
+    assert plant.substeps == 3 and plant.rate_hz == 200.0 and plant.arm.g == 1.62
 
 
 def test_load_refuses_unknown_wildcard_parameter(tmp_path):
@@ -172,11 +172,11 @@ def test_load_does_not_share_lists_between_calls(tmp_path, text):
     saved = {p.name: copy.deepcopy(p.default) for p in param_table.CONTROLLER}
     try:
         values = param_values.load(path, 'controller')
-        values['pd.wn'][0] = 99.0
-        values['arm.m'].append(1.0)
-        assert param_schema.defaults(param_table.CONTROLLER)['pd.wn'] == [12.0, 12.0]
-        assert param_schema.defaults(param_table.CONTROLLER)['arm.m'] == [0.095, 0.37]
-        assert param_values.load(path, 'controller')['pd.wn'] == [12.0, 12.0]
+        values.pd.wn[0] = 99.0
+        values.arm.m.append(1.0)
+        assert param_schema.defaults(param_table.CONTROLLER).pd.wn == [12.0, 12.0]
+        assert param_schema.defaults(param_table.CONTROLLER).arm.m == [0.095, 0.37]
+        assert param_values.load(path, 'controller').pd.wn == [12.0, 12.0]
     finally:
         # leave the tables as they were for the other tests, whatever happened above
         for p in param_table.CONTROLLER:

@@ -212,7 +212,7 @@ def test_unknown_antiwindup_is_refused():
 def test_ctc_antiwindup_judges_the_torque_that_the_coupled_integral_moves():
     """Through D(q) joint 2's integral moves joint 1's torque: with joint 1 saturated and e1
     tiny, integrating lowers tau1 (e2 is large and negative), so joint 1 must not be frozen."""
-    p = {**param_schema.defaults(param_table.CONTROLLER), 'type': 'ctc', 'torque_limit': 0.1}
+    p = param_schema.defaults(param_table.CONTROLLER).replace({'type': 'ctc', 'torque_limit': 0.1})
     law = controllers.build_law(p, plants.build_model(p))
     q, dq = np.zeros(2), np.zeros(2)
     ref = reference.Sample(np.array([0.001, -0.5]), np.zeros(2), np.zeros(2))

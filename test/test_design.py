@@ -106,7 +106,7 @@ def test_checking_the_default_design_does_not_import_python_control():
     code = ('import sys; from arm_control import param_schema, param_table, param_values; '
             'specs = param_table.CONTROLLER; p = param_schema.defaults(specs); '
             'param_values.validate(specs, p); print("control" in sys.modules, end=" "); '
-            'param_values.validate(specs, {**p, "ctc.poles": [-1.0, -2.0, -3.0, -5.0]}); '
+            'param_values.validate(specs, p.replace({"ctc.poles": [-1.0, -2.0, -3.0, -5.0]})); '
             'print("control" in sys.modules)')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True).stdout
@@ -201,7 +201,7 @@ def test_check_stable_accepts_left_half_plane():
 
 def controller_params(**changes):
     """The default controller parameters with some changed."""
-    return {**param_schema.defaults(param_table.CONTROLLER), **changes}
+    return param_schema.defaults(param_table.CONTROLLER).replace(changes)
 
 
 def routh_bound(joint, wn=12.0):
@@ -258,4 +258,4 @@ def test_ctc_without_integral_gain_is_stable_and_accepted():
     np.testing.assert_allclose(np.sort(design.ctc_poles(K, 0.0).real), [-9, -9, -4, -4],
                                atol=1e-6)
     p = param_schema.defaults(param_table.CONTROLLER)
-    controllers.build_law({**p, 'type': 'ctc', 'ctc.ki': [0.0, 0.6]}, plants.build_model(p))
+    controllers.build_law(p.replace({'type': 'ctc', 'ctc.ki': [0.0, 0.6]}), plants.build_model(p))

@@ -13,14 +13,14 @@ N = 1000        # the events of a window: shares of it are exact at the threshol
 
 def plant(mode='lockstep', started=True, diverged=False, **counts):
     """The plant's status on a clean window of N steps, with `counts` changed; (p, Status)."""
-    p = {**param_schema.defaults(param_table.PLANT), 'mode': mode}
+    p = param_schema.defaults(param_table.PLANT).replace({'mode': mode})
     grown = collections.Counter({'steps': N, 'published': N, 'commands': N, **counts})
     return p, lambda p: diagnostics.plant(p, 1.0, grown, grown, started, diverged)
 
 
 def controller(law='pid', update=20e-6, age=1e-3, since=1e-3, **counts):
     """The controller's status on a clean window of N states, with `counts` changed."""
-    p = {**param_schema.defaults(param_table.CONTROLLER), 'type': law}
+    p = param_schema.defaults(param_table.CONTROLLER).replace({'type': law})
     grown = collections.Counter({'states': N, **counts})
     return p, lambda p: diagnostics.controller(p, 1.0, grown, grown, (N, update, 2 * update),
                                                (N, age, 2 * age), since, law in ('pid', 'ctc'))
@@ -49,7 +49,7 @@ def test_each_check_at_and_around_its_thresholds(check):
     name = check.split()[0]
     p, status = SHARES[check](0)
     assert status(p) == (OK, 'OK', status(p).values)
-    p = {**p, f'diagnostics.{name}.warn': 0.25, f'diagnostics.{name}.error': 0.5}
+    p = p.replace({f'diagnostics.{name}.warn': 0.25, f'diagnostics.{name}.error': 0.5})
     for n, want in ((250, OK), (251, WARN), (500, WARN), (501, ERROR)):
         _, status = SHARES[check](n)
         got = status(p)
@@ -64,7 +64,7 @@ def test_the_refused_trajectories_count_at_and_around_its_thresholds():
     for n, want in ((0, OK), (1, WARN), (2, WARN), (3, ERROR)):
         p, status = controller(**{'refused trajectory': n})
         assert status(p).level == want, n
-    p = {**p, 'diagnostics.refused_trajectories.error': 3}
+    p = p.replace({'diagnostics.refused_trajectories.error': 3})
     assert status(p).level == WARN
 
 

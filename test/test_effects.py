@@ -27,14 +27,15 @@ def _defaults():
 
 def defaults():
     """Fresh copies of the plant, controller and reference parameters of the table's defaults."""
-    return tuple({k: list(v) if isinstance(v, list) else v for k, v in p.items()}
+    return tuple(param_schema.Params({k: list(v) if isinstance(v, list) else v
+                                      for k, v in p.to_dict().items()})
                  for p in _defaults())
 
 
 def default_pd_gains(p):
     """Kp, Kd of eq. 38 as build_law designs them from the controller parameters p."""
     Jp, B, K = controllers.joint_design(p)
-    return design.pd_gains(p['pd.zeta'], p['pd.wn'], Jp, B, K)
+    return design.pd_gains(p.pd.zeta, p.pd.wn, Jp, B, K)
 
 
 def random_states(n, seed, speed=3.0):
@@ -119,7 +120,7 @@ def unit_motor(k):
     """r = 1, Km = Ra = k, no rotor: v is the joint torque up to the back-EMF k q'."""
     P, _, _ = defaults()
     return {**VOLTAGE, 'motor.r': [1.0, 1.0], 'motor.Km': [k, k], 'motor.Ra': [k, k],
-            'motor.Jm': [0.0, 0.0], 'motor.Bm': [0.0, 0.0], 'motor.v_max': P['arm.tau_max']}
+            'motor.Jm': [0.0, 0.0], 'motor.Bm': [0.0, 0.0], 'motor.v_max': P.arm.tau_max}
 
 
 def test_unit_motor_is_the_torque_plant_up_to_back_emf():
@@ -131,7 +132,7 @@ def test_unit_motor_is_the_torque_plant_up_to_back_emf():
     diffs = []
     for k in (1e-3, 1e-4):
         motor = unit_motor(k)
-        run = scenarios.run_offline({**P, **motor}, {**C, **motor}, R, duration=5.0)
+        run = scenarios.run_offline(P.replace(motor), C.replace(motor), R, duration=5.0)
         diffs.append(np.max(np.abs(run.q - torque.q)))
     assert diffs[0] < 1e-3
     assert 0 < diffs[1] < diffs[0] / 2
@@ -141,14 +142,14 @@ def test_pd_design_on_the_motor_is_critically_damped():
     """Eq. 38 on the motor's joint model (eq. 34: Jm + r^2 Jp, Bm + Km^2/Ra + r^2 B, r Km/Ra)
     puts each joint's two poles at -wn (zeta = 1)."""
     _, C, _ = defaults()
-    p = {**C, **VOLTAGE}
+    p = C.replace(VOLTAGE)
     m = plants.build_motor(p)
     Jp, B, K = controllers.joint_design(p)
-    np.testing.assert_allclose(Jp, m.Jm + m.r**2 * np.array(C['pd.Jp']), rtol=1e-12)
-    np.testing.assert_allclose(B, m.Bm + m.Km**2 / m.Ra + m.r**2 * C['pd.B'], rtol=1e-12)
+    np.testing.assert_allclose(Jp, m.Jm + m.r**2 * np.array(C.pd.Jp), rtol=1e-12)
+    np.testing.assert_allclose(B, m.Bm + m.Km**2 / m.Ra + m.r**2 * C.pd.B, rtol=1e-12)
     np.testing.assert_allclose(K, m.r * m.Km / m.Ra, rtol=1e-12)
     Kp, Kd = default_pd_gains(p)
-    wn = np.array(C['pd.wn'])
+    wn = np.array(C.pd.wn)
     np.testing.assert_allclose((B + K * Kd) / Jp, 2 * wn, rtol=1e-12)
     np.testing.assert_allclose(K * Kp / Jp, wn**2, rtol=1e-12)
     for poles, w in zip(design.independent_joint_poles(Kp, Kd, Jp, B, K), wn):
@@ -159,9 +160,9 @@ def test_pd_design_on_the_motor_is_critically_damped():
 def test_pd_on_the_motor_settles_where_the_voltage_holds_gravity():
     """PD step on the voltage plant comes to rest with gain Kp e = G(q): v = Kp e holds gravity."""
     P, C, R = defaults()
-    run = scenarios.run_offline({**P, **VOLTAGE}, {**C, **VOLTAGE}, R, duration=10.0)
-    gain = plants.build_motor({**P, **VOLTAGE}).gain
-    Kp, _ = default_pd_gains({**C, **VOLTAGE})
+    run = scenarios.run_offline(P.replace(VOLTAGE), C.replace(VOLTAGE), R, duration=10.0)
+    gain = plants.build_motor(P.replace(VOLTAGE)).gain
+    Kp, _ = default_pd_gains(C.replace(VOLTAGE))
     np.testing.assert_allclose(run.dq[-1], 0.0, atol=1e-6)
     assert np.all(np.abs(run.e[-1]) > 1e-3)
     G = ArmModel().G(run.q[-1])
@@ -172,7 +173,7 @@ def test_pd_on_the_motor_settles_where_the_voltage_holds_gravity():
 def test_pdg_on_the_motor_has_no_steady_state_error():
     """PD+G with G / gain (eq. 40 in volts) removes the steady-state error of the step."""
     P, C, R = defaults()
-    run = scenarios.run_offline({**P, **VOLTAGE}, {**C, **VOLTAGE, 'type': 'pdg'}, R,
+    run = scenarios.run_offline(P.replace(VOLTAGE), C.replace({**VOLTAGE, 'type': 'pdg'}), R,
                                 duration=10.0)
     steady, _ = analysis.residual(run.e)
     assert np.all(steady < 1e-6)
@@ -199,7 +200,7 @@ def test_dead_zone_function():
 def dead_zone_run(law, width=(0.1, 0.05)):
     """A step to the default target with the dead-zone `width` in the plant, 20 s."""
     P, C, R = defaults()
-    return scenarios.run_offline({**P, 'deadzone': list(width)}, {**C, 'type': law}, R,
+    return scenarios.run_offline(P.replace({'deadzone': list(width)}), C.replace({'type': law}), R,
                                  duration=20.0)
 
 
@@ -231,7 +232,7 @@ def test_plant_reports_the_dead_zoned_torque():
     P, _, _ = defaults()
     width = np.array([0.1, 0.05])
     run = dead_zone_run('pdg')
-    want = effects.dead_zone(np.clip(run.tau_command, -P['arm.tau_max'], P['arm.tau_max']),
+    want = effects.dead_zone(np.clip(run.tau_command, -P.arm.tau_max, P.arm.tau_max),
                              width)
     assert np.array_equal(run.tau, want)
     small = np.abs(run.tau_command) <= width
@@ -270,10 +271,10 @@ def test_backlash_makes_pdg_limit_cycle_upright():
     """At UPRIGHT gravity holds no gear closed: PD+G with backlash keeps oscillating (a limit
     cycle), while on the ideal plant it comes to rest."""
     P, C, R = defaults()
-    c, r = {**C, 'type': 'pdg'}, {**R, 'step.target': scenarios.UPRIGHT}
+    c, r = C.replace({'type': 'pdg'}), R.replace({'step.target': scenarios.UPRIGHT})
     _, ideal = analysis.residual(scenarios.run_offline(P, c, r, duration=10.0).e)
     _, gapped = analysis.residual(scenarios.run_offline(
-        {**P, **scenarios.EFFECTS['backlash']}, c, r, duration=10.0).e)
+        P.replace({**scenarios.EFFECTS['backlash']}), c, r, duration=10.0).e)
     assert np.all(ideal < 1e-9)
     assert np.max(gapped) > 1e-4
 
@@ -285,7 +286,7 @@ def test_stiff_backlash_without_gap_is_the_rigid_gear(motor):
     rotor's J_m / r^2, friction and back-EMF on the actuator side, as motor.arm puts them)."""
     _, C, _ = defaults()
     inertia, arm = 0.01, ArmModel()
-    law = controllers.build_law(C if motor is None else {**C, **VOLTAGE}, arm)
+    law = controllers.build_law(C if motor is None else C.replace(VOLTAGE), arm)
     bl = effects.Backlash(gap=(0.0, 0.0), stiffness=1e4, damping=5.0, inertia=inertia)
 
     def run(plant):
@@ -315,9 +316,9 @@ def test_backlash_keeps_the_actuator_within_the_gap(gap):
     x with k x^2 / 2 = tau_max (gap + x) (all the drive's work across the gap stored in the
     contact); at rest, holding gravity, it sits at sign(tau) (gap/2 + |tau| / k) with tau = G."""
     P, C, _ = defaults()
-    plant = plants.build_plant({**P, 'backlash.gap': [gap, gap]})
-    bl, tau_max = plant.backlash, P['arm.tau_max']
-    law = controllers.build_law({**C, 'type': 'pdg'}, plants.build_model(C))
+    plant = plants.build_plant(P.replace({'backlash.gap': [gap, gap]}))
+    bl, tau_max = plant.backlash, P.arm.tau_max
+    law = controllers.build_law(C.replace({'type': 'pdg'}), plants.build_model(C))
     q, motor_q = backlash_loop(plant, law, [1.0, 1.0], 5.0)
     x = (tau_max + np.sqrt(tau_max**2 + 2 * bl.stiffness * tau_max * gap)) / bl.stiffness
     delta = motor_q - q
@@ -436,9 +437,9 @@ def test_sensor_changes_what_the_law_sees_not_the_arm():
     state alone."""
     P, C, R = defaults()
     law = controllers.build_law(C, plants.build_model(C))
-    noisy_p = {**P, 'sensor.position_noise': 0.01, 'sensor.seed': 5}
-    noisy = simulate.simulate(plants.build_plant(noisy_p), law, Step(R['step.target']), 1.0)
-    clean = simulate.simulate(plants.build_plant(P), law, Step(R['step.target']), 1.0)
+    noisy_p = P.replace({'sensor.position_noise': 0.01, 'sensor.seed': 5})
+    noisy = simulate.simulate(plants.build_plant(noisy_p), law, Step(R.step.target), 1.0)
+    clean = simulate.simulate(plants.build_plant(P), law, Step(R.step.target), 1.0)
     assert np.max(np.abs(noisy.tau_command - clean.tau_command)) > 1e-3
     assert np.max(np.abs(noisy.q - clean.q)) > 0
     with_sensor, without = plants.build_plant(noisy_p), plants.build_plant(P)
@@ -470,40 +471,41 @@ def test_validate_refuses_bad_effect_parameters(override):
     """A negative width, gap, resolution or fs, an unknown Coulomb model or interface raise."""
     P, _, _ = defaults()
     with pytest.raises(param_schema.ConfigError, match=next(iter(override)).replace('.', r'\.')):
-        param_values.validate(param_table.PLANT, {**P, **override})
+        param_values.validate(param_table.PLANT, P.replace(override))
 
 
 def test_controller_refuses_unknown_coulomb():
     """arm.coulomb is checked in the controller's parameters too."""
     _, C, _ = defaults()
     with pytest.raises(param_schema.ConfigError, match='arm.coulomb'):
-        param_values.validate(param_table.CONTROLLER, {**C, 'arm.coulomb': 'tanh'})
+        param_values.validate(param_table.CONTROLLER, C.replace({'arm.coulomb': 'tanh'}))
 
 
 def test_command_limit_follows_the_interface():
     """command_limit is torque_limit for effort commands and motor.v_max for voltage."""
     _, C, _ = defaults()
-    c = {**C, 'torque_limit': 0.9, 'motor.v_max': 6.5}
+    c = C.replace({'torque_limit': 0.9, 'motor.v_max': 6.5})
     assert controllers.command_limit(c) == 0.9
-    assert controllers.command_limit({**c, **VOLTAGE}) == 6.5
+    assert controllers.command_limit(c.replace(VOLTAGE)) == 6.5
 
 
 def test_build_plant_turns_on_each_effect_given():
     """Each effect parameter set gives the plant that effect with its values, and no other."""
     P, _, _ = defaults()
-    plant = plants.build_plant({**P, 'deadzone': [0.1, 0.0]})
+    plant = plants.build_plant(P.replace({'deadzone': [0.1, 0.0]}))
     np.testing.assert_array_equal(plant.deadzone, [0.1, 0.0])
     assert plant.backlash is None and plant.sensor is None and plant.motor is None
-    plant = plants.build_plant({**P, 'backlash.gap': [0.0, 0.02], 'backlash.stiffness': 50.0})
-    assert plant.backlash == effects.Backlash((0.0, 0.02), 50.0, P['backlash.damping'],
-                                              P['backlash.inertia'])
+    plant = plants.build_plant(P.replace({'backlash.gap': [0.0, 0.02],
+                                          'backlash.stiffness': 50.0}))
+    assert plant.backlash == effects.Backlash((0.0, 0.02), 50.0, P.backlash.damping,
+                                              P.backlash.inertia)
     assert plant.deadzone is None and plant.sensor is None
-    plant = plants.build_plant({**P, 'sensor.velocity_noise': 0.1, 'sensor.seed': 7})
+    plant = plants.build_plant(P.replace({'sensor.velocity_noise': 0.1, 'sensor.seed': 7}))
     assert (plant.sensor.velocity_noise, plant.sensor.seed) == (0.1, 7)
     assert plant.backlash is None and plant.deadzone is None
-    plant = plants.build_plant({**P, **VOLTAGE, 'motor.r': [0.5, 0.4]})
-    assert plant.motor == Motor(P['motor.Jm'], P['motor.Bm'], P['motor.Km'], P['motor.Ra'],
-                                [0.5, 0.4], P['motor.v_max'])
-    assert plant.limit == P['motor.v_max']
-    plant = plants.build_plant({**P, 'arm.coulomb': 'stiction', 'arm.fs': [0.2, 0.1]})
+    plant = plants.build_plant(P.replace({**VOLTAGE, 'motor.r': [0.5, 0.4]}))
+    assert plant.motor == Motor(P.motor.Jm, P.motor.Bm, P.motor.Km, P.motor.Ra,
+                                [0.5, 0.4], P.motor.v_max)
+    assert plant.limit == P.motor.v_max
+    plant = plants.build_plant(P.replace({'arm.coulomb': 'stiction', 'arm.fs': [0.2, 0.1]}))
     assert plant.model.coulomb == 'stiction' and plant.model.fs == (0.2, 0.1)

@@ -59,7 +59,7 @@ def controller(ros, request):
 def assert_commands_safe(node):
     for tau in node.sent:
         assert tau.shape == (2,) and np.isfinite(tau).all()
-        assert np.all(np.abs(tau) <= node.p['torque_limit'])
+        assert np.all(np.abs(tau) <= node.p.torque_limit)
 
 
 @FUZZ
@@ -180,7 +180,7 @@ def finite_plant(p):
     plant = plants.build_plant(p)
     for k in range(300):
         tau = plant.step(plant.limit * np.array([1.0, -1.0]) * (-1) ** (k // 50),
-                         1.0 / p['rate_hz'])
+                         1.0 / p.rate_hz)
         q, dq = plant.measure()
         assert np.isfinite(q).all() and np.isfinite(dq).all() and np.isfinite(tau).all(), k
 
@@ -190,7 +190,7 @@ def finite_laws(p):
     model = plants.build_model(p)
     states = [np.zeros(2), np.array([1e3, -1e3]), np.array([0.3, -2.0])]
     for kind in param_table.TYPES:
-        law = controllers.build_law({**p, 'type': kind}, model)
+        law = controllers.build_law(p.replace({'type': kind}), model)
         for k, (q, dq) in enumerate(itertools.product(states, states)):
             ref = reference.Sample(-q, dq[::-1], 10 * dq)
             assert np.isfinite(law.update(0.001 * k, q, dq, ref)).all(), (kind, q, dq)
@@ -265,6 +265,7 @@ def run_plant(plant):
 def set_on(node, new, values):
     """Set `new` on `node` at once (the parameter services' call): the old values to set back,
     or None if refused, and then the reason must name one of them."""
+    values = values.to_dict() if isinstance(values, param_schema.Params) else values
     old = [Parameter(n, value=values[n]) for n in new]
     result = node.set_parameters_atomically([Parameter(n, value=v) for n, v in new.items()])
     event('taken' if result.successful else 'refused')
@@ -364,7 +365,7 @@ def controller6(ros, request):
 
 
 def assert_six_safe(node):
-    limit = np.array(node.p['torque_limit'])
+    limit = np.array(node.p.torque_limit)
     for tau in node.sent:
         assert tau.shape == (6,) and np.isfinite(tau).all() and np.all(np.abs(tau) <= limit)
 
@@ -417,13 +418,13 @@ def finite_plant6(p):
     checked = stability.top_speed(plant, min(np.linalg.eigvalsh(plant.model.D(q))[0]
                                              for q in stability.poses(plant)))
     ctrl_p = param_values.complete(param_table.CONTROLLER, UR5)
-    law = controllers.build_law({**ctrl_p, 'type': 'pdg'}, plants.build_model(ctrl_p))
+    law = controllers.build_law(ctrl_p.replace({'type': 'pdg'}), plants.build_model(ctrl_p))
     home = np.array(robots.DESIGNS['ur5_like']['home'])
     for k in range(1000):
         within = np.all(np.abs(plant.dq) <= checked)
         target = reference.Step(home + 0.1 * (k // 250 % 2)).sample(0.0)
         with np.errstate(over='ignore', invalid='ignore'):
-            tau = plant.step(law.update(k * 1e-3, *plant.measure(), target), 1 / p['rate_hz'])
+            tau = plant.step(law.update(k * 1e-3, *plant.measure(), target), 1 / p.rate_hz)
             q, dq = plant.measure()
         if not within:
             event('past the checked speed')
@@ -436,7 +437,7 @@ def finite_laws6(p):
     model = plants.build_model(p)
     states = [np.zeros(6), np.array([1e3, -1e3] * 3), np.array([0.3, -2.0, 1.0, 0.0, 1.0, 2.0])]
     for kind in param_table.TYPES:
-        law = controllers.build_law({**p, 'type': kind}, model)
+        law = controllers.build_law(p.replace({'type': kind}), model)
         for k, (q, dq) in enumerate(itertools.product(states, states)):
             assert np.isfinite(law.update(0.001 * k, q, dq,
                                           reference.Sample(-q, dq[::-1], 10 * dq))).all()
@@ -455,12 +456,12 @@ def test_any_parameter_change_on_the_6dof_arm_is_refused_or_gives_finite_output(
     base = param_values.validate(specs, param_values.complete(specs, UR5))
     chosen = data.draw(st.lists(st.sampled_from([p for p in NUMBERS[node] if p.name in base]),
                                 min_size=1, max_size=2, unique_by=lambda p: p.name))
-    new = {}
+    new, given = {}, base.to_dict()
     for p in chosen:
         element = st.sampled_from(edge_values(p))
-        new[p.name] = data.draw(element.map(lambda v, n=len(base[p.name]): [v] * n) |
+        new[p.name] = data.draw(element.map(lambda v, n=len(given[p.name]): [v] * n) |
                                 st.lists(element, max_size=7)
-                                if isinstance(base[p.name], list) else element)
+                                if isinstance(given[p.name], list) else element)
     try:
         p = param_values.change(specs, base, new)
     except param_schema.ConfigError as err:

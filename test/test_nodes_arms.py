@@ -86,7 +86,7 @@ def test_a_controller_takes_its_urdf_from_a_robot_description_published_after_it
     np.testing.assert_allclose(commands[0], want, atol=1e-12)
     description.publish(String(data=robots.urdf('ur5_like')))
     ros.spin_for(0.2)
-    assert ctl.p['joints'] == ['joint1', 'joint2', 'joint3']
+    assert ctl.p.joints == ['joint1', 'joint2', 'joint3']
 
 
 def test_a_plant_publishes_the_urdf_it_simulates_for_controllers_without_it(ros):
@@ -102,7 +102,7 @@ def test_a_plant_publishes_the_urdf_it_simulates_for_controllers_without_it(ros)
     ctl = ros.add(ControllerNode('pd', context=ros.context,
                                  parameter_overrides=overrides({'robot': 'topic'})))
     ros.spin_until(lambda: ctl.tracker is not None)
-    assert ctl.p['pd.Jp'] == [0.0263, 0.0236] and ctl.p['torque_limit'] == [1.18, 1.18]
+    assert ctl.p.pd.Jp == [0.0263, 0.0236] and ctl.p.torque_limit == [1.18, 1.18]
     ros.spin_until(lambda: plant.k > 200, timeout=30)
     with pytest.raises(ConfigError, match='^publish_robot_description: .*robot: topic'):
         param_values.validate(param_table.PLANT, param_values.complete(param_table.PLANT, {

@@ -24,7 +24,7 @@ CASES = {   # name: (law, plant's parameters, controller's)
 def test_effects_over_ros_reproduce_offline(ros, name):
     """Each effect over ROS in lockstep: every published state and effort is the offline run's."""
     law, plant_extra, ctrl_extra = CASES[name]
-    plant_p, ctrl_p, ref_p = ({**param_schema.defaults(s), **extra} for s, extra in (
+    plant_p, ctrl_p, ref_p = (param_schema.defaults(s).replace(extra) for s, extra in (
         (param_table.PLANT, plant_extra), (param_table.CONTROLLER, {**ctrl_extra, 'type': law}),
         (param_table.REFERENCE, {'step.target': scenarios.UPRIGHT})))
     n = 1500

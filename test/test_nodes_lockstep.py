@@ -22,15 +22,15 @@ def test_lockstep_reproduces_offline_simulation(ros, name):
     plant_p, ctrl_p, ref_p = scenarios.parameters(scenario, *base)
     n = 1500
     _, _, plant, states = start_loop(
-        ros, scenario.controller, {'kind': ref_p['kind']},
-        {'initial_position': plant_p['initial_position'],
-         'initial_velocity': plant_p['initial_velocity']})
+        ros, scenario.controller, {'kind': ref_p.kind},
+        {'initial_position': plant_p.initial_position,
+         'initial_velocity': plant_p.initial_velocity})
     ros.spin_until(lambda: len(states) > n, timeout=60)
     assert plant.misses == 0
 
     model = plants.build_model(plant_p)
     run = simulate.simulate(
-        simulate.Plant(model, plant_p['initial_position'], plant_p['initial_velocity']),
+        simulate.Plant(model, plant_p.initial_position, plant_p.initial_velocity),
         controllers.build_law(ctrl_p, model), references.build_trajectory(ref_p), n / 1000.0)
     stamps = np.array([s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states])
     assert np.array_equal(stamps[:n + 1], np.arange(n + 1) * 10**6)

@@ -129,7 +129,7 @@ def test_a_step_the_check_refuses_diverges_and_the_substeps_it_names_do_not(case
 
     def finite(substeps, share):
         """Whether 500 steps under +-share of the limit (alternating) stay finite."""
-        plant = plants.build_plant({**P, **STIFF[case], 'substeps': substeps})
+        plant = plants.build_plant(P.replace({**STIFF[case], 'substeps': substeps}))
         for k in range(500):
             plant.step(share * plant.limit * np.array([1.0, -1.0]) * (-1) ** (k // 100), 1e-3)
             if not (np.isfinite(plant.q).all() and np.isfinite(plant.dq).all()):
@@ -156,7 +156,7 @@ def test_with_voltage_commands_the_limit_is_the_supply():
     """With voltage commands torque_limit is not the command's limit: motor.v_max is."""
     p = param_values.change(param_table.CONTROLLER, C, {'command_interface': 'voltage',
                                                         'torque_limit': 5.0})
-    assert controllers.command_limit(p) == p['motor.v_max']
+    assert controllers.command_limit(p) == p.motor.v_max
 
 
 def test_gains_beyond_what_the_limit_can_use_are_refused():
@@ -164,7 +164,7 @@ def test_gains_beyond_what_the_limit_can_use_are_refused():
     bound is an error of LINEAR_RANGE reaching the limit: Kp = Jp wn^2 / K = 1.18 / 1e-3 on
     joint 1 (Jp = 0.0263) at wn = 211.8 rad/s."""
     assert 'pd.K' in refusal(param_table.CONTROLLER, C, **{'pd.K': 1e-12})
-    wn = float(np.sqrt(C['torque_limit'] / controllers.LINEAR_RANGE / C["pd.Jp"][0]))
+    wn = float(np.sqrt(C.torque_limit / controllers.LINEAR_RANGE / C.pd.Jp[0]))
     param_values.change(param_table.CONTROLLER, C, {'pd.wn': [0.99 * wn, 12.0]})
     assert 'pd.wn' in refusal(param_table.CONTROLLER, C, **{'pd.wn': [1.01 * wn, 12.0]})
     assert 'ctc.poles' in refusal(param_table.CONTROLLER, C, **{'ctc.poles': [-1e3] * 4})
@@ -181,10 +181,10 @@ def test_every_refusal_names_its_parameter():
 def test_a_realtime_plant_refuses_a_step_it_cannot_take_in_its_period():
     """substeps 1000 at 500 Hz is some 6 ms of RK4 per 2 ms period: refused, naming substeps
     and a count that fits. substeps 1 (about 10 us) is taken; lockstep is not timed."""
-    p = {**P, 'mode': 'realtime', 'rate_hz': 500.0}
+    p = P.replace({'mode': 'realtime', 'rate_hz': 500.0})
     with pytest.raises(ConfigError, match='^substeps: .*rate_hz 500') as err:
-        plants.check_keeps_up({**p, 'substeps': 1000})
+        plants.check_keeps_up(p.replace({'substeps': 1000}))
     fits = int(str(err.value).split('substeps ')[-1].split()[0])
     assert 1 <= fits < 1000
-    plants.check_keeps_up({**p, 'substeps': 1})
-    plants.check_keeps_up({**p, 'mode': 'lockstep', 'substeps': 1000})
+    plants.check_keeps_up(p.replace({'substeps': 1}))
+    plants.check_keeps_up(p.replace({'mode': 'lockstep', 'substeps': 1000}))

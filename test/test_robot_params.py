@@ -36,10 +36,10 @@ def test_every_per_joint_list_has_the_arms_length_and_its_urdfs_figures(robot):
         p = on(robot, specs)
         for param in specs:
             if param.per_joint and param.name in p:
-                assert len(p[param.name]) == param.per_joint * model.n, param.name
-        assert p['joints'] == list(model.joint_names)
-        assert p['arm.tau_max'] == model.tau_max.tolist()
-        assert p['arm.b'] == model.b.tolist() and p['arm.fc'] == model.fc.tolist()
+                assert len(p.to_dict()[param.name]) == param.per_joint * model.n, param.name
+        assert p.joints == list(model.joint_names)
+        assert p.arm.tau_max == model.tau_max.tolist()
+        assert p.arm.b == model.b.tolist() and p.arm.fc == model.fc.tolist()
         assert not any(param.closed_form for param in specs if param.name in p)
 
 
@@ -51,7 +51,7 @@ def test_a_list_of_the_wrong_length_is_refused_naming_it_its_length_and_the_join
     p = on('ur5_like', specs)
     if param.name == 'joints':
         return          # a URDF arm's joints are its own: test_joints_of_a_urdf_arm_are_its_own
-    short = p[param.name][:-1]
+    short = p.to_dict()[param.name][:-1]
     with pytest.raises(ConfigError) as err:
         param_values.change(specs, p, {param.name: short})
     message = str(err.value)
@@ -64,7 +64,7 @@ def test_joints_of_a_urdf_arm_are_its_own():
     p = on('planar_3dof')
     for joints in (['joint1', 'joint2'], ['joint2', 'joint1', 'joint3'], ['a', 'b', 'c']):
         with pytest.raises(ConfigError, match=r"^joints: .* which its URDF names \['joint1'"):
-            param_values.validate(param_table.CONTROLLER, {**p, 'joints': joints})
+            param_values.validate(param_table.CONTROLLER, p.replace({'joints': joints}))
 
 
 @pytest.mark.parametrize('name, value', [('arm.L', [0.2, 0.3]), ('arm.m', [1.0, 1.0]),
@@ -87,15 +87,15 @@ def test_urdf_figures_are_overridden_by_their_parameters():
     np.testing.assert_array_equal(same.D(q), urdf.D(q))
     np.testing.assert_array_equal(same.V(q, dq), urdf.V(q, dq))
     tau_max = [150.0, 150.0, 150.0, 28.0, 28.0, 10.0]
-    model = plants.build_model({**p, 'arm.tau_max': tau_max, 'arm.b': [1.0] * 6,
-                                'arm.fc': [0.5] * 6})
+    model = plants.build_model(p.replace({'arm.tau_max': tau_max, 'arm.b': [1.0] * 6,
+                                          'arm.fc': [0.5] * 6}))
     np.testing.assert_array_equal(model.tau_max, tau_max)
     np.testing.assert_allclose(model.F(dq), 1.0 * dq + 0.5 * np.sign(dq))
-    np.testing.assert_allclose(plants.build_model({**p, 'arm.g': 4.905}).G(q), urdf.G(q) / 2,
+    np.testing.assert_allclose(plants.build_model(p.replace({'arm.g': 4.905})).G(q), urdf.G(q) / 2,
                                rtol=1e-12)
-    np.testing.assert_allclose(plants.build_model({**p, 'arm.mass_scale': 1.1}).D(q),
+    np.testing.assert_allclose(plants.build_model(p.replace({'arm.mass_scale': 1.1})).D(q),
                                1.1 * urdf.D(q), rtol=1e-12)
-    heavier = plants.build_model({**p, 'arm.payload': 2.0})
+    heavier = plants.build_model(p.replace({'arm.payload': 2.0}))
     assert abs(heavier.G(q)[1]) > abs(urdf.G(q)[1]) + 1.0
     with pytest.raises(ConfigError, match=r'^torque_limit: .* above .*wrist_3_joint'):
         on('ur5_like', **{'arm.tau_max': tau_max})      # the controller's 28 N m default
@@ -104,7 +104,7 @@ def test_urdf_figures_are_overridden_by_their_parameters():
 def test_robot_description_is_the_arm_whatever_robot_says():
     """A non-empty robot_description is the arm; robot is not read then."""
     p = on('ur5_like', param_table.CONTROLLER, robot_description=robots.urdf('planar_3dof'))
-    assert p['joints'] == ['joint1', 'joint2', 'joint3']
+    assert p.joints == ['joint1', 'joint2', 'joint3']
     assert plants.build_model(p).n == 3
 
 
@@ -138,19 +138,20 @@ def test_joint_limits_hold_a_joint_driven_past_its_urdf_limit():
     ref_p = on('planar_3dof', param_table.REFERENCE, **{'step.target': [0.5, 3.5, 0.0]})
     upper = robots.load('planar_3dof').position_limits[1][1]
     free = scenarios.run_offline(plant_p, ctrl_p, ref_p, duration=2.0)
-    held = scenarios.run_offline({**plant_p, 'joint_limits': True}, ctrl_p, ref_p, duration=2.0)
+    held = scenarios.run_offline(plant_p.replace({'joint_limits': True}), ctrl_p, ref_p,
+                                 duration=2.0)
     assert free.q[-1, 1] > upper + 0.5
     assert upper < held.q[-1, 1] < upper + 0.01
-    plant = plants.build_plant({**plant_p, 'joint_limits': True,
-                                'initial_position': [0.5, 2.4, 0.0]})
+    plant = plants.build_plant(plant_p.replace({'joint_limits': True,
+                                                'initial_position': [0.5, 2.4, 0.0]}))
     for _ in range(300):    # gravity held, joint 2 pushed up
         plant.step(plant.model.G(plant.q) + [0.0, 1.0, 0.0], 1e-3)
     assert plant.at_limit.tolist() == [False, True, False]
     with pytest.raises(ConfigError, match=r'^initial_position: joint2 starts at 2\.6'):
-        param_values.validate(param_table.PLANT, {**plant_p, 'joint_limits': True,
-                                                  'initial_position': [0.5, 2.6, 0.0]})
-    source = param_values.validate(param_table.PLANT, {**param_schema.defaults(param_table.PLANT),
-                                                       'joint_limits': True})
+        param_values.validate(param_table.PLANT, plant_p.replace(
+            {'joint_limits': True, 'initial_position': [0.5, 2.6, 0.0]}))
+    source = param_values.validate(param_table.PLANT, param_schema.defaults(
+        param_table.PLANT).replace({'joint_limits': True}))
     assert plants.build_plant(source).limits is None
 
 
@@ -159,9 +160,9 @@ def test_the_step_check_holds_on_a_urdf_arm():
     naming the substeps that would do, and those substeps are taken."""
     p = on('ur5_like', param_table.PLANT)
     with pytest.raises(ConfigError, match=r'substeps (\d+) would do') as err:
-        param_values.change(param_table.PLANT, {**p, 'rate_hz': 20.0}, {'substeps': 1})
+        param_values.change(param_table.PLANT, p.replace({'rate_hz': 20.0}), {'substeps': 1})
     enough = int(str(err.value).split('substeps ')[-1].split()[0])
-    param_values.change(param_table.PLANT, {**p, 'rate_hz': 20.0}, {'substeps': enough})
+    param_values.change(param_table.PLANT, p.replace({'rate_hz': 20.0}), {'substeps': enough})
 
 
 # --- the command line on any arm -------------------------------------------------------------
@@ -224,7 +225,7 @@ def test_a_trajectory_file_is_followed_as_the_controller_follows_it(tmp_path, ca
     msg = cdr.JointTrajectory(0, ['joint3', 'joint1', 'joint2'], np.array([1.0, 2.5]),
                               np.array([[0.2, 0.8, 0.3], [0.6, 0.4, 0.9]]), np.zeros((2, 3)),
                               np.zeros((2, 3)), None)
-    tracker = tracking.Tracker(ctrl_p['joints'], controllers.build_law(
+    tracker = tracking.Tracker(ctrl_p.joints, controllers.build_law(
         ctrl_p, plants.build_model(ctrl_p)), controllers.command_limit(ctrl_p))
     tracker.trajectory(msg)
     rows = []
@@ -301,7 +302,7 @@ def test_an_arm_with_a_two_finger_gripper_runs(tmp_path, capsys):
                                '--json'], capsys)
     assert code == 0, err
     assert json.loads(out)['steady_state_error'][0] < 1e-6
-    assert on(str(path))['joints'] == ['shoulder', 'left', 'right']
+    assert on(str(path)).joints == ['shoulder', 'left', 'right']
 
 
 def test_the_step_check_includes_the_joint_limit_stops():

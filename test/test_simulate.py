@@ -25,7 +25,7 @@ def section_7_run(name, initial_velocity=None, duration=None):
     s = SCENARIOS[name]
     plant_p, controller_p, reference_p = scenarios.parameters(s, *default_parameters())
     if initial_velocity is not None:
-        plant_p['initial_velocity'] = list(initial_velocity)
+        plant_p = plant_p.replace({'initial_velocity': list(initial_velocity)})
     return scenarios.run_offline(plant_p, controller_p, reference_p,
                                  duration=duration or s.duration)
 
@@ -40,8 +40,8 @@ def test_section_7_scenarios_are_the_source_runs():
     assert [(s.controller, s.reference) for s in scenarios.SECTION_7] == [
         ('pd', 'step'), ('pdg', 'step'), ('pdg', 'sine'), ('ctc', 'sine')]
     p = default_parameters()
-    assert p[2]['step.target'] == [1.0, 1.0]
-    assert p[2]['sine.amplitude'] == [1.0, 1.0] and p[2]['sine.omega'] == [1.0, 1.0]
+    assert p[2].step.target == [1.0, 1.0]
+    assert p[2].sine.amplitude == [1.0, 1.0] and p[2].sine.omega == [1.0, 1.0]
 
 
 def test_pd_step_small_steady_state_error():

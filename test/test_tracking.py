@@ -15,7 +15,7 @@ MS = 1_000_000
 
 
 def law(kind='pid'):
-    p = {**param_schema.defaults(param_table.CONTROLLER), 'type': kind}
+    p = param_schema.defaults(param_table.CONTROLLER).replace({'type': kind})
     return controllers.build_law(p, plants.build_model(p))
 
 
@@ -136,7 +136,7 @@ def test_effort_is_fed_forward_linearly_between_points():
 
 def test_gravity_fed_forward_removes_pd_steady_state_error():
     """PD with G(q_d) as the trajectory's effort holds q_d; without it, Kp e = G(q) remains."""
-    p = {**param_schema.defaults(param_table.CONTROLLER), 'type': 'pd'}
+    p = param_schema.defaults(param_table.CONTROLLER).replace({'type': 'pd'})
     model = plants.build_model(p)
     target = np.array([0.6, 0.4])
     G = model.G(target)
@@ -184,7 +184,7 @@ def test_switch_runs_measure_the_jump_and_bumpless_removes_it():
     from arm_control import switching
     p, c, r = (param_schema.defaults(s)
                for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
-    r = {**r, 'kind': 'sine'}
+    r = r.replace({'kind': 'sine'})
     jump, e = switching.switch_run(p, c, r, 'pd', 'pid', at=2.0, after=0.2)
     assert np.max(np.abs(jump)) < 1e-12 and e.shape == (200, 2)
     jump, _ = switching.switch_run(p, c, r, 'pdg', 'ctc', at=2.0, after=0.2)

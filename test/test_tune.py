@@ -25,7 +25,8 @@ def test_wn_sweep_batch_agrees_with_a_single_run():
     """The batch's settling figure for one wn equals that of a single PD run with its gains."""
     plant_p, ctrl_p, ref_p = defaults()
     sweep = tune.sweep_wn(plant_p, ctrl_p, ref_p, [8.0, 12.0])
-    run = scenarios.run_offline(plant_p, {**ctrl_p, 'pd.wn': [12.0, 12.0]}, ref_p, duration=5.0)
+    run = scenarios.run_offline(plant_p, ctrl_p.replace({'pd.wn': [12.0, 12.0]}), ref_p,
+                                duration=5.0)
     single = np.max(analysis.settling_time(run.t, run.q, run.q[-1], run.q[-1] - run.q[0]))
     assert sweep.figures['settling (s)'][1] == pytest.approx(single, abs=1e-12)
 
@@ -47,15 +48,15 @@ def test_before_increase(error, chosen):
 def test_ki_sweep_reduces_the_error_a_payload_leaves():
     """With a payload the model lacks, more integral gain lowers CTC's steady-state error."""
     plant_p, ctrl_p, ref_p = defaults()
-    sweep = tune.sweep_ki({**plant_p, 'arm.payload': 0.05}, ctrl_p, ref_p, [0.0, 0.3, 0.6],
+    sweep = tune.sweep_ki(plant_p.replace({'arm.payload': 0.05}), ctrl_p, ref_p, [0.0, 0.3, 0.6],
                           duration=10.0)
     error = sweep.figures['steady-state |e| (rad)']
     assert error[0] > 1e-3 and np.all(np.diff(error) < 0)
     # each figure is the single CTC run's, from the batch
     model = plants.build_model(ctrl_p)
-    law = control_laws.CTC(model, design.ctc_state_feedback(ctrl_p['ctc.poles']), [0.6, 0.6],
-                           ctrl_p['torque_limit'])
-    plant = simulate.Plant(plants.build_model({**plant_p, 'arm.payload': 0.05}))
+    law = control_laws.CTC(model, design.ctc_state_feedback(ctrl_p.ctc.poles), [0.6, 0.6],
+                           ctrl_p.torque_limit)
+    plant = simulate.Plant(plants.build_model(plant_p.replace({'arm.payload': 0.05})))
     run = simulate.simulate(plant, law, scenarios.offline_reference(ref_p), 10.0)
     single = np.max(analysis.metrics(run)['steady_state_error'])
     assert error[2] == pytest.approx(single, rel=1e-9)
@@ -68,7 +69,7 @@ def test_tune_command_writes_a_params_file_the_nodes_read(tmp_path, capsys):
                      '--write', str(out), '--plot', str(plot)]) == 0
     text = capsys.readouterr().out
     chosen = float(text.split('chosen pd.wn = ')[1].split()[0])
-    assert param_values.load(out, 'controller')['pd.wn'] == [chosen, chosen]
+    assert param_values.load(out, 'controller').pd.wn == [chosen, chosen]
     assert plot.read_bytes()[:4] == b'\x89PNG'
     assert cli.main(['tune', 'ki', '--from', '0.1', '--to', '0.3', '--duration', '2']) == 0
     assert 'chosen ctc.ki = ' in capsys.readouterr().out

@@ -41,7 +41,7 @@ class ControllerNode(Node):
         self.p = ros_params.declare(self, param_table.CONTROLLER, self.configure,
                                     start={'type': law_type} if law_type else None,
                                     description=description)
-        self.joints = self.p['joints']
+        self.joints = self.p.joints
         self.tracker = tracking.Tracker(self.joints, report=logs.Throttled(self.get_logger()))
         self.configure(self.p)
         self.command_pub = convert.publisher(self, Float64MultiArray, 'effort_controller/commands')
@@ -59,25 +59,26 @@ class ControllerNode(Node):
         self.last_state_wall, self.waiting = None, False
         self.update_time, self.state_age = diagnostics.Durations(), diagnostics.Durations()
         self.reporter = reporter.Reporter(self, 'control loop', ', '.join(self.joints),
-                                          self.p['diagnostics.period'], time.monotonic_ns())
-        self.get_logger().info(f'{self.p["type"]} on joints {self.joints} of '
-                               f'{arms.arm_of(self.p).name}, {self.p["command_interface"]} '
+                                          self.p.diagnostics.period, time.monotonic_ns())
+        self.get_logger().info(f'{self.p.type} on joints {self.joints} of '
+                               f'{arms.arm_of(self.p).name}, {self.p.command_interface} '
                                f'commands within +-{np.ravel(self.tracker.limit).tolist()}')
 
     def configure(self, p):
         """Build the law of `type`: it takes over at the next state (`Tracker.switch`); a
         change of the diagnostics' thresholds alone leaves the law as it is."""
-        changed = self.p['type'] != p['type']
+        changed = self.p.type != p.type
+        new, old = p.to_dict(), self.p.to_dict()
         law = self.tracker.law is None or any(
-            p[k] != self.p[k] for k in p if not k.startswith('diagnostics.'))
+            new[k] != old[k] for k in new if not k.startswith('diagnostics.'))
         self.p = p
         self.tracker.limit = controllers.command_limit(p)
-        self.tracker.max_gap_ns = int(p['max_stamp_jump'] * 1e9)
+        self.tracker.max_gap_ns = int(p.max_stamp_jump * 1e9)
         if law:
-            self.tracker.switch(controllers.build_law(p, plants.build_model(p)), p['bumpless'])
+            self.tracker.switch(controllers.build_law(p, plants.build_model(p)), p.bumpless)
         if changed:
-            self.get_logger().info(f'switched to {p["type"]}' + (
-                ' (bumpless)' if p['bumpless'] and p['type'] in ('pid', 'ctc') else ''))
+            self.get_logger().info(f'switched to {p.type}' + (
+                ' (bumpless)' if p.bumpless and p.type in ('pid', 'ctc') else ''))
 
     def on_trajectory(self, data):
         try:
@@ -131,12 +132,12 @@ class ControllerNode(Node):
         """No state for state_timeout: zero torque once, integrators reset, wait."""
         if self.last_state_wall is None or self.waiting:
             return
-        if (time.monotonic_ns() - self.last_state_wall) * 1e-9 > self.p['state_timeout']:
+        if (time.monotonic_ns() - self.last_state_wall) * 1e-9 > self.p.state_timeout:
             self.waiting = True
             self.tracker.pause()
             self.command_pub.publish(convert.command(np.zeros(len(self.joints)),
                                                      self.tracker.last_ns))
-            self.get_logger().warning(f'no joint_states for {self.p["state_timeout"]} s: '
+            self.get_logger().warning(f'no joint_states for {self.p.state_timeout} s: '
                                       f'zero torque, waiting')
 
 

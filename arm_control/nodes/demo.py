@@ -48,19 +48,20 @@ def run_scenario(scenario, plant_p, ctrl_p, ref_p, out_dir, realtime=False, time
             executor.spin_once(timeout_sec=0.01)
 
     try:
-        add(ReferenceNode(context=ctx, parameter_overrides=_overrides(ref_p)))
-        ctl = add(ControllerNode(ctrl_p['type'], message_info=False, context=ctx,
+        add(ReferenceNode(context=ctx, parameter_overrides=_overrides(ref_p.to_dict())))
+        ctl = add(ControllerNode(ctrl_p.type, message_info=False, context=ctx,
                                  parameter_overrides=_overrides(
-                                     {k: v for k, v in ctrl_p.items() if k != 'joints'})))
+                                     {k: v for k, v in ctrl_p.to_dict().items()
+                                      if k != 'joints'})))
         rec = add(RecorderNode(context=ctx, parameter_overrides=_overrides(
             {'output_dir': str(out_dir), 'bag_name': scenario.name})))
         plant = add(PlantNode(context=ctx, parameter_overrides=_overrides(
-            {**{k: v for k, v in plant_p.items() if k != 'joints'},
+            {**{k: v for k, v in plant_p.to_dict().items() if k != 'joints'},
              'mode': 'realtime' if realtime else 'lockstep'})), spin=False)
         spin_until(lambda: ctl.tracker.pending is not None and len(rec.bag.connections) == 5 and
                    plant.state_pub.get_subscription_count() >= 2, 'nodes not connected')
         executor.add_node(plant)
-        steps, shown = int(round(scenario.duration * plant_p['rate_hz'])), -1
+        steps, shown = int(round(scenario.duration * plant_p.rate_hz)), -1
         start = time.monotonic()
         while plant.k < steps:
             executor.spin_once(timeout_sec=0.01)

@@ -42,39 +42,39 @@ class PlantNode(Node):
         """Declare the parameters on the arm and start simulating it (`ros_params.Robot`)."""
         self.p = ros_params.declare(self, param_table.PLANT, self.configure,
                                     check=plants.check_keeps_up, description=description)
-        self.dt_ns = int(round(1e9 / self.p['rate_hz']))
+        self.dt_ns = int(round(1e9 / self.p.rate_hz))
         self.configure(self.p)
         self.state_pub = convert.publisher(self, JointState, 'joint_states')
         self.state_msg = None           # the joint_states message, filled in again at each step
         self.command_sub = self.create_subscription(
             Float64MultiArray, 'effort_controller/commands', self.on_command, QoSProfile(depth=10))
         self.create_service(Trigger, '~/reset', self.on_reset)
-        self.zero = np.zeros(len(self.p['joints']))     # the torque of no command
+        self.zero = np.zeros(len(self.p.joints))     # the torque of no command
         self.k, self.misses, self.command, self.command_ns = 0, 0, self.zero, None
         self.refused, self.log = 0, logs.Throttled(self.get_logger())
         self.diverged = False
         self.counts = collections.Counter()     # for /diagnostics, beside misses and refused
-        self.reporter = reporter.Reporter(self, 'simulated arm', ', '.join(self.p['joints']),
-                                          self.p['diagnostics.period'], time.monotonic_ns())
+        self.reporter = reporter.Reporter(self, 'simulated arm', ', '.join(self.p.joints),
+                                          self.p.diagnostics.period, time.monotonic_ns())
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)   # timers in wall time, whatever
         # the ROS time; timeouts are measured with time.monotonic_ns, the same clock
-        self.lockstep = self.p['mode'] == 'lockstep'
+        self.lockstep = self.p.mode == 'lockstep'
         if self.lockstep:
             self.clock_pub = convert.publisher(self, ClockMsg, '/clock')
             self.clock_msg = ClockMsg()
             self.started, self.waiting_since = False, None
-            period = min(0.05, 0.5 * self.p['lockstep_timeout'])    # start and timeouts
+            period = min(0.05, 0.5 * self.p.lockstep_timeout)    # start and timeouts
             self.create_timer(period, self.watch_lockstep, clock=self.steady)
         else:
             self.origin_ns = None       # monotonic time at which step 0 began, set at first tick
             self.create_timer(self.dt_ns * 1e-9, self.tick, clock=self.steady)
-        if self.p['publish_robot_description']:
+        if self.p.publish_robot_description:
             self.description_pub = self.create_publisher(String, 'robot_description', QoSProfile(
                 depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
             self.description_pub.publish(String(data=plants.robot_urdf(self.p)))
         self.get_logger().info(
-            f'{self.p["mode"]} at {self.p["rate_hz"]:g} Hz, {arms.arm_of(self.p).name}, '
-            f'joints {self.p["joints"]}, q0 {self.p["initial_position"]}, '
+            f'{self.p.mode} at {self.p.rate_hz:g} Hz, {arms.arm_of(self.p).name}, '
+            f'joints {self.p.joints}, q0 {self.p.initial_position}, '
             f'{plants.describe_plant(self.p)}')
 
     def configure(self, p):
@@ -94,7 +94,7 @@ class PlantNode(Node):
                 convert.set_time(self.clock_msg.clock, t_ns)
                 self.clock_pub.publish(self.clock_msg)
             self.waiting_since = time.monotonic_ns()
-        self.state_msg = convert.joint_state(self.p['joints'], t_ns, *self.plant.measure(),
+        self.state_msg = convert.joint_state(self.p.joints, t_ns, *self.plant.measure(),
                                              self.plant.tau, self.state_msg)
         self.state_pub.publish(self.state_msg)
         self.counts['published'] += 1
@@ -104,7 +104,7 @@ class PlantNode(Node):
         non-finite values (the last valid command stays), all-NaN is "no command yet"."""
         self.counts['commands'] += 1
         try:
-            tau = convert.command_values(msg, self.p['joints'])
+            tau = convert.command_values(msg, self.p.joints)
             answered = convert.answered_ns(msg) if self.lockstep else None
         except ValueError as err:
             self.refused += 1
@@ -140,7 +140,7 @@ class PlantNode(Node):
         self.k += sum(count for _, count in spans)
         if self.plant.limits is not None and self.plant.at_limit.any():
             self.log('warning', 'joint limit', f'at their position limits: '
-                     f'{[j for j, at in zip(self.p["joints"], self.plant.at_limit) if at]}')
+                     f'{[j for j, at in zip(self.p.joints, self.plant.at_limit) if at]}')
         self.publish_state()
 
     def watch_lockstep(self):
@@ -149,15 +149,15 @@ class PlantNode(Node):
         if self.diverged:
             return
         if not self.started:
-            if (self.state_pub.get_subscription_count() >= self.p['lockstep_listeners'] and
+            if (self.state_pub.get_subscription_count() >= self.p.lockstep_listeners and
                     self.command_sub.get_publisher_count()):
                 self.started = True
                 self.publish_state()
             return
         waited = (time.monotonic_ns() - self.waiting_since) * 1e-9
-        if waited > self.p['lockstep_timeout']:
+        if waited > self.p.lockstep_timeout:
             self.misses += 1
-            self.get_logger().warning(f'no command within {self.p["lockstep_timeout"]} s at '
+            self.get_logger().warning(f'no command within {self.p.lockstep_timeout} s at '
                                       f'step {self.k}: zero torque ({self.misses} missed)',
                                       throttle_duration_sec=1.0)
             self.advance((self.zero, 1))
@@ -190,7 +190,7 @@ class PlantNode(Node):
                                       throttle_duration_sec=1.0)
         # step j of 1..steps stands for the tick at now - (steps - j) dt, and holds the command
         # if it had not expired by then
-        expires = self.command_ns + int(self.p['command_timeout'] * 1e9)
+        expires = self.command_ns + int(self.p.command_timeout * 1e9)
         held = min(steps, max(0, (expires - now) // self.dt_ns + steps))
         if held < steps:
             self.counts['zero torque steps'] += steps - held
@@ -214,7 +214,7 @@ class PlantNode(Node):
         self.diverged = False
         if not self.lockstep:
             self.origin_ns = None   # the next tick takes one step, not those of the time held
-        response.success, response.message = True, f'state reset to {self.p["initial_position"]}'
+        response.success, response.message = True, f'state reset to {self.p.initial_position}'
         return response
 
 

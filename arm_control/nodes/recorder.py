@@ -23,12 +23,12 @@ class RecorderNode(Node):
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
         self.p = ros_params.declare(self, param_table.RECORDER, lambda p: None)
-        name = self.p['bag_name'] or time.strftime('arm_control_%Y%m%d_%H%M%S')
+        name = self.p.bag_name or time.strftime('arm_control_%Y%m%d_%H%M%S')
         try:
-            self.bag = bag.BagWriter(Path(self.p['output_dir']) / name)
+            self.bag = bag.BagWriter(Path(self.p.output_dir) / name)
         except bag.BagError as err:
             raise param_schema.ConfigError(str(err)) from None
-        self.wanted = [self.resolve_topic_name(t) for t in self.p['topics']]
+        self.wanted = [self.resolve_topic_name(t) for t in self.p.topics]
         self.create_timer(0.1, self.discover)
         self.discover()
         self.get_logger().info(f'recording {self.wanted} to {self.bag.path}')

@@ -40,10 +40,10 @@ class ReferenceNode(Node):
 
     def publish(self, p):
         times, positions, velocities, accelerations, effort = references.trajectory_points(p)
-        self.msg = convert.trajectory(p['joints'], times, positions, velocities, accelerations,
+        self.msg = convert.trajectory(p.joints, times, positions, velocities, accelerations,
                                       effort=effort)
         self.pub.publish(self.msg)
-        self.get_logger().info(f'published {p["kind"]} reference: {len(times)} point(s), the '
+        self.get_logger().info(f'published {p.kind} reference: {len(times)} point(s), the '
                                f'last at time_from_start {times[-1]:g} s')
 
     def watch_subscribers(self):

@@ -74,19 +74,20 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
     rcl's merge would hide a later file's value of another type (`params_files`). Runtime
     changes are refused with a reason unless `param_values.validate` accepts the whole new set (and
     `check(values)`, a node's own check that raises param_schema.ConfigError, if given); accepted
-    ones call `on_change(values)` with every parameter's value. `start` values take precedence
+    ones call `on_change(values)` with every parameter's value (`param_schema.Params`, as
+    `declare` returns them). `start` values take precedence
     over the file's (an executable's own controller type).
     """
     given = {**_given(node, specs), **(start or {})}
     if description is not None:
         given['robot_description'] = description
-    values = param_values.complete(specs, given)
-    arm = arms.arm_of(values)
+    values = param_values.complete(specs, given).to_dict()   # by dotted name, as ROS has them
+    arm = arms.arm_of(param_schema.Params(values))
     param_values.check_given(specs, params_files.given(sys.argv, node.get_fully_qualified_name()),
                              arm)
-    param_values.validate(specs, values)
+    checked = param_values.validate(specs, values)
     if check:
-        check(values)
+        check(checked)
     node.declare_parameters('', [(p.name, values[p.name], _descriptor(p, arm.defaults[p.name]))
                                  for p in specs if p.name in values], ignore_override=True)
 
@@ -96,7 +97,7 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
 
     def on_set(params):
         try:
-            new = param_values.change(specs, values, ours(params))
+            new = param_values.change(specs, param_schema.Params(values), ours(params))
             if check:
                 check(new)
         except param_schema.ConfigError as err:
@@ -107,11 +108,11 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
         changed = ours(params)
         if changed:
             values.update(changed)
-            on_change(dict(values))
+            on_change(param_schema.Params(values))
 
     node.add_on_set_parameters_callback(on_set)
     node.add_post_set_parameters_callback(apply)
-    return dict(values)
+    return param_schema.Params(values)
 
 
 class Robot:
