@@ -8,7 +8,7 @@ ends with one line naming the problem and exit code 2.
 import argparse
 import sys
 
-from . import commands, config, robots, scenarios
+from . import commands, param_schema, param_table, robots, scenarios
 
 
 class _Parser(argparse.ArgumentParser):
@@ -43,7 +43,7 @@ def parser():
         "source's arm)")
 
     s = sub.add_parser('simulate', help='offline closed loop, prints metrics')
-    s.add_argument('--controller', choices=config.TYPES)
+    s.add_argument('--controller', choices=param_table.TYPES)
     s.add_argument('--reference', choices=('step', 'sine', 'trajectory'), default='step',
                    help='step or sine (the reference parameters), or trajectory '
                         '(trajectory.file, --trajectory)')
@@ -147,7 +147,7 @@ def main(argv=None):
         args.duration = args.duration or (5.0 if args.what == 'wn' else 30.0)
     try:
         args.func(args)
-    except (config.ConfigError, ValueError) as err:
+    except (param_schema.ConfigError, ValueError) as err:
         print(f'arm-control: error: {err}', file=sys.stderr)
         return 2
     return 0

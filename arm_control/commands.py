@@ -2,7 +2,7 @@
 What each subcommand of `arm-control` does (`cli` parses the command line and calls one): load
 the parameters, run, print, plot, write.
 
-Bad input raises `config.ConfigError` or ValueError, which `cli.main` prints as one line.
+Bad input raises `param_schema.ConfigError` or ValueError, which `cli.main` prints as one line.
 """
 
 import json
@@ -12,28 +12,32 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis, config, offline, report, robots, scenarios
+from . import analysis, arms, offline, param_table, param_values, plants, report, robots, scenarios
 
 
 def load_all(path, robot=None):
     """The plant, controller and reference parameters of a params file (or the defaults), on
     the arm `robot` if given (a shipped arm or a URDF file, for every node)."""
     given = {} if robot is None else {'robot': robot}
-    specs = (config.PLANT, config.CONTROLLER, config.REFERENCE)
+    specs = (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)
     if path is None:
-        return tuple(config.validate(s, config.complete(s, given)) for s in specs)
-    return tuple(config.load(path, node, given) for node in ('plant', 'controller', 'reference'))
+        return tuple(param_values.validate(s, param_values.complete(s, given)) for s in specs)
+    return tuple(param_values.load(path, node, given)
+                 for node in ('plant', 'controller', 'reference'))
+
+
+def _given(options):
+    """{parameter: value} of the (parameter, option value) pairs whose option was given."""
+    return {name: value for name, value in options if value is not None}
 
 
 def mismatch(plant_p, args):
-    """Plant-only values the controller's model does not know (--payload, --coulomb,
-    --mass-scale, --effect)."""
-    plant_p.update(scenarios.effect(args.effect or 'ideal', len(plant_p['joints'])))
-    for key, value in (('arm.payload', args.payload), ('arm.fc', args.coulomb),
-                       ('arm.mass_scale', args.mass_scale)):
-        if value is not None:
-            plant_p[key] = value
-    config.validate(config.PLANT, plant_p)
+    """`plant_p` with the plant-only values the controller's model does not know (--payload,
+    --coulomb, --mass-scale, --effect), checked."""
+    given = _given((('arm.payload', args.payload), ('arm.fc', args.coulomb),
+                    ('arm.mass_scale', args.mass_scale)))
+    return param_values.validate(param_table.PLANT, plant_p.replace(
+        {**scenarios.effect(args.effect or 'ideal', len(plant_p.joints)), **given}))
 
 
 def _print_metrics(results, as_json):
@@ -45,20 +49,16 @@ def _print_metrics(results, as_json):
 
 def simulate(args):
     plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
-    ctrl_p['type'] = args.controller or ctrl_p['type']
-    for key, value in (('initial_position', args.initial_position),
-                       ('initial_velocity', args.initial_velocity)):
-        if value is not None:
-            plant_p[key] = value
-    mismatch(plant_p, args)
-    config.validate(config.CONTROLLER, ctrl_p)
-    ref_p['kind'] = args.reference
-    for key, value in (('step.target', args.step_target), ('trajectory.file', args.trajectory)):
-        if value is not None:
-            ref_p[key] = value
-    config.validate(config.REFERENCE, ref_p)
+    ctrl_p = ctrl_p.replace({'type': args.controller or ctrl_p.type})
+    plant_p = mismatch(plant_p.replace(_given((('initial_position', args.initial_position),
+                                               ('initial_velocity', args.initial_velocity)))),
+                       args)
+    param_values.validate(param_table.CONTROLLER, ctrl_p)
+    ref_p = param_values.validate(param_table.REFERENCE, ref_p.replace(
+        {'kind': args.reference, **_given((('step.target', args.step_target),
+                                           ('trajectory.file', args.trajectory)))}))
     run = offline.run(plant_p, ctrl_p, ref_p, args.rate, args.duration)
-    name = f'{ctrl_p["type"]} {args.reference}'
+    name = f'{ctrl_p.type} {args.reference}'
     _print_metrics({name: analysis.metrics(run, args.metrics_from)}, args.json)
     if args.csv:
         n = run.q.shape[1]
@@ -103,8 +103,8 @@ def analyze(args):
             print(f'reindexed {path}: {count} messages' + (
                 f', {dropped} bytes of an unfinished chunk dropped' if dropped else ''),
                 file=sys.stderr)
-    runs = {Path(b).name: bag.read_run(b, plant_p['arm.tau_max'], ctrl_p['joints'],
-                                       ctrl_p['max_stamp_jump']) for b in args.bags}
+    runs = {Path(b).name: bag.read_run(b, plant_p.arm.tau_max, ctrl_p.joints,
+                                       ctrl_p.max_stamp_jump) for b in args.bags}
     results = {k: analysis.metrics(r, args.metrics_from, args.min_step) for k, r in runs.items()}
     _print_metrics(results, args.json)
     if not args.json:
@@ -133,7 +133,7 @@ def _over_ros():
 
     def run(scenario, params, out, realtime=False):
         path = run_scenario(scenario, *params, out, realtime=realtime)
-        return bag.read_run(path, params[0]['arm.tau_max'], params[1]['joints'])
+        return bag.read_run(path, params[0].arm.tau_max, params[1].joints)
     return run
 
 
@@ -151,7 +151,7 @@ def demo(args):
         params = scenarios.parameters(s, *bases[s.robot])
         runs[s.name] = over_ros(s, params, out, args.realtime)
         results[s.name] = analysis.metrics(runs[s.name], s.metrics_from)
-        same = offline.run(*params, duration=len(runs[s.name].t) / params[0]['rate_hz'])
+        same = offline.run(*params, duration=len(runs[s.name].t) / params[0].rate_hz)
         offline_results[s.name] = analysis.metrics(same, s.metrics_from)
         figures = f'the source\'s {s.figures}' if s.robot == robots.SOURCE else s.robot
         analysis.plot({s.name: runs[s.name]}, out / f'{s.name}.png',
@@ -163,7 +163,7 @@ def demo(args):
                   title='PD+G against CTC on ur5_like, through three poses and back')
     (out / 'report.md').write_text(report.demo(
         out.name, args.realtime, results, report.largest_gap(results, offline_results),
-        params[1]['joints']))
+        params[1].joints))
     print(analysis.table({k: v for k, v in results.items() if k not in six}))
     print()
     print(analysis.table({k: results[k] for k in six}))
@@ -174,14 +174,14 @@ def tune(args):
     """wn (section 7.2) or the CTC Ki (section 7.3) by the source's rule, on a batch."""
     from .tune import sweep_ki, sweep_wn
     plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
-    n = len(ctrl_p['joints'])
+    n = len(ctrl_p.joints)
     if args.what == 'ki':
         if args.payload is None and args.coulomb is None and args.mass_scale is None and \
                 args.effect in (None, 'ideal'):
             args.payload = 0.05     # an integrator needs a model error to act on
-        mismatch(plant_p, args)
+        plant_p = mismatch(plant_p, args)
     values = np.arange(args.start, args.stop + args.step / 2, args.step)
-    batched = config.arm_of(plant_p).closed_form and config.arm_of(ctrl_p).closed_form
+    batched = arms.arm_of(plant_p).closed_form and arms.arm_of(ctrl_p).closed_form
     how = 'in one batch' if batched else 'one after the other'
     print(f'simulating {len(values)} candidates {how} ...', file=sys.stderr)
     if args.what == 'wn':
@@ -214,7 +214,7 @@ def switch(args):
     """Every switch of law on the sine run, without and with bumpless transfer."""
     from . import switching
     plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
-    rows = switching.compare(plant_p, ctrl_p, {**ref_p, 'kind': 'sine'}, args.at, args.after,
+    rows = switching.compare(plant_p, ctrl_p, ref_p.replace({'kind': 'sine'}), args.at, args.after,
                              progress=lambda what: print(f'simulating {what} ...',
                                                          file=sys.stderr))
     print(json.dumps(rows) if args.json else report.switch(rows, args.at, args.after))
@@ -244,5 +244,5 @@ def effects(args):
 
 
 def urdf(args):
-    """The arm's URDF (`config.robot_urdf`), as the plant publishes it."""
-    print(config.robot_urdf(load_all(args.config, args.robot)[0]), end='')
+    """The arm's URDF (`plants.robot_urdf`), as the plant publishes it."""
+    print(plants.robot_urdf(load_all(args.config, args.robot)[0]), end='')

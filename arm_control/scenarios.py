@@ -70,9 +70,9 @@ def effect_runs(plant_p, controller_p, reference_p, duration=40.0, tune_ki=False
     EFFECT_LAWS, a step from rest to UPRIGHT; with `tune_ki` also CTC with the Ki that
     `tune.sweep_ki` picks on that effect (from 0.5 to 40 in steps of 0.5).
     """
-    reference_p = {**reference_p, 'step.target': UPRIGHT}
+    reference_p = reference_p.replace({'step.target': UPRIGHT})
     for effect, overrides in EFFECTS.items():
-        plant = {**plant_p, **overrides}
+        plant = plant_p.replace(overrides)
         laws = [(law, law, {}) for law in EFFECT_LAWS]
         if tune_ki:
             ki = tune.sweep_ki(plant, controller_p, reference_p, np.arange(0.5, 40.1, 0.5),
@@ -80,7 +80,7 @@ def effect_runs(plant_p, controller_p, reference_p, duration=40.0, tune_ki=False
             laws.append(('ctc_tuned', f'ctc, Ki = {ki:g} (tune ki)', {'ctc.ki': [ki, ki]}))
         for key, label, more in laws:
             s = Scenario(f'{effect}_{key}', key.split('_')[0], 'step', duration)
-            yield effect, label, s, parameters(s, plant, {**controller_p, **more}, reference_p)
+            yield effect, label, s, parameters(s, plant, controller_p.replace(more), reference_p)
 
 
 def parameters(scenario, plant_p, controller_p, reference_p):
@@ -91,5 +91,5 @@ def parameters(scenario, plant_p, controller_p, reference_p):
              if v is not None}
     trajectory = {} if scenario.trajectory is None else {
         'trajectory.file': robots.path(scenario.trajectory)}
-    return ({**plant_p, **start}, {**controller_p, 'type': scenario.controller},
-            {**reference_p, 'kind': scenario.reference, **trajectory})
+    return (plant_p.replace(start), controller_p.replace({'type': scenario.controller}),
+            reference_p.replace({'kind': scenario.reference, **trajectory}))

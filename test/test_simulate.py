@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from arm_control import analysis, config, control_laws, offline, scenarios, simulate
+from arm_control import (analysis, control_laws, offline, param_schema, param_table, param_values,
+                         scenarios, simulate)
 from arm_control.model import ArmModel
 from arm_control.reference import Sine, Step
 
@@ -13,18 +14,18 @@ TAU_MAX = 1.18
 
 
 def default_parameters():
-    """The plant, controller and reference parameters of config's defaults."""
-    return tuple(config.validate(s, config.defaults(s))
-                 for s in (config.PLANT, config.CONTROLLER, config.REFERENCE))
+    """The plant, controller and reference parameters of the table's defaults."""
+    return tuple(param_values.validate(s, param_schema.defaults(s))
+                 for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
 
 
 @functools.lru_cache(maxsize=None)
 def section_7_run(name, initial_velocity=None, duration=None):
-    """The run of the source's section 7 scenario `name` with config's defaults."""
+    """The run of the source's section 7 scenario `name` with the table's defaults."""
     s = SCENARIOS[name]
     plant_p, controller_p, reference_p = scenarios.parameters(s, *default_parameters())
     if initial_velocity is not None:
-        plant_p['initial_velocity'] = list(initial_velocity)
+        plant_p = plant_p.replace({'initial_velocity': list(initial_velocity)})
     return offline.run(plant_p, controller_p, reference_p, duration=duration or s.duration)
 
 
@@ -38,8 +39,8 @@ def test_section_7_scenarios_are_the_source_runs():
     assert [(s.controller, s.reference) for s in scenarios.SECTION_7] == [
         ('pd', 'step'), ('pdg', 'step'), ('pdg', 'sine'), ('ctc', 'sine')]
     p = default_parameters()
-    assert p[2]['step.target'] == [1.0, 1.0]
-    assert p[2]['sine.amplitude'] == [1.0, 1.0] and p[2]['sine.omega'] == [1.0, 1.0]
+    assert p[2].step.target == [1.0, 1.0]
+    assert p[2].sine.amplitude == [1.0, 1.0] and p[2].sine.omega == [1.0, 1.0]
 
 
 def test_pd_step_small_steady_state_error():

@@ -4,7 +4,7 @@ catch-up and command timeout, and the hold of a diverged state."""
 import numpy as np
 import pytest
 
-from arm_control import config, stepping
+from arm_control import param_schema, param_table, plants, stepping
 
 DT = 1_000_000          # ns: the default 1 kHz
 JOINTS = ['joint1', 'joint2']
@@ -12,7 +12,7 @@ T0 = 10**12             # ns of wall time at the first call
 
 
 def plant():
-    return config.build_plant(config.defaults(config.PLANT))
+    return plants.build_plant(param_schema.defaults(param_table.PLANT))
 
 
 def offline(torques):

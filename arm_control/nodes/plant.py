@@ -25,7 +25,7 @@ from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 from . import convert, logs, reporter, ros_params, run
-from .. import config, diagnostics, stepping
+from .. import arms, diagnostics, param_table, plants, stepping
 
 
 class PlantNode(Node):
@@ -37,12 +37,12 @@ class PlantNode(Node):
 
     def start(self, description):
         """Declare the parameters on the arm and start simulating it (`ros_params.Robot`)."""
-        self.p = ros_params.declare(self, config.PLANT, self.configure,
-                                    check=config.check_keeps_up, description=description)
-        self.lockstep = self.p['mode'] == 'lockstep'
+        self.p = ros_params.declare(self, param_table.PLANT, self.configure,
+                                    check=plants.check_keeps_up, description=description)
+        self.lockstep = self.p.mode == 'lockstep'
         self.log = logs.Throttled(self.get_logger())
         self.stepper = (stepping.Lockstep if self.lockstep else stepping.Realtime)(
-            None, int(round(1e9 / self.p['rate_hz'])), self.p['joints'], None, self.log)
+            None, int(round(1e9 / self.p.rate_hz)), self.p.joints, None, self.log)
         self.configure(self.p)
         self.state_pub = convert.publisher(self, JointState, 'joint_states')
         self.state_msg = None           # the joint_states message, filled in again at each step
@@ -51,30 +51,30 @@ class PlantNode(Node):
         self.create_service(Trigger, '~/reset', self.on_reset)
         self.refused = 0
         self.counts = collections.Counter()     # for /diagnostics, beside the stepper's
-        self.reporter = reporter.Reporter(self, 'simulated arm', ', '.join(self.p['joints']),
-                                          self.p['diagnostics.period'], time.monotonic_ns())
+        self.reporter = reporter.Reporter(self, 'simulated arm', ', '.join(self.p.joints),
+                                          self.p.diagnostics.period, time.monotonic_ns())
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)   # timers in wall time, whatever
         # the ROS time; timeouts are measured with time.monotonic_ns, the same clock
         if self.lockstep:
             self.clock_pub = convert.publisher(self, ClockMsg, '/clock')
             self.clock_msg = ClockMsg()
-            period = min(0.05, 0.5 * self.p['lockstep_timeout'])    # start and timeouts
+            period = min(0.05, 0.5 * self.p.lockstep_timeout)    # start and timeouts
             self.create_timer(period, self.watch_lockstep, clock=self.steady)
         else:
             self.create_timer(self.stepper.dt_ns * 1e-9, self.tick, clock=self.steady)
-        if self.p['publish_robot_description']:
+        if self.p.publish_robot_description:
             self.description_pub = self.create_publisher(String, 'robot_description', QoSProfile(
                 depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-            self.description_pub.publish(String(data=config.robot_urdf(self.p)))
+            self.description_pub.publish(String(data=plants.robot_urdf(self.p)))
         self.get_logger().info(
-            f'{self.p["mode"]} at {self.p["rate_hz"]:g} Hz, {config.arm_of(self.p).name}, '
-            f'joints {self.p["joints"]}, q0 {self.p["initial_position"]}, '
-            f'{config.describe_plant(self.p)}')
+            f'{self.p.mode} at {self.p.rate_hz:g} Hz, {arms.arm_of(self.p).name}, '
+            f'joints {self.p.joints}, q0 {self.p.initial_position}, '
+            f'{plants.describe_plant(self.p)}')
 
     def configure(self, p):
         """(Re)build the arm from the parameters, keeping its state."""
         old, self.p = self.plant, p
-        self.plant = self.stepper.plant = config.build_plant(p)
+        self.plant = self.stepper.plant = plants.build_plant(p)
         self.stepper.timeout = p['lockstep_timeout' if self.lockstep else 'command_timeout']
         if old is not None:
             self.plant.take_state(old)
@@ -87,7 +87,7 @@ class PlantNode(Node):
                 self.clock_pub.publish(self.clock_msg)
         else:
             t_ns = self.get_clock().now().nanoseconds
-        self.state_msg = convert.joint_state(self.p['joints'], t_ns, *self.plant.measure(),
+        self.state_msg = convert.joint_state(self.p.joints, t_ns, *self.plant.measure(),
                                              self.plant.tau, self.state_msg)
         self.state_pub.publish(self.state_msg)
         self.counts['published'] += 1
@@ -97,7 +97,7 @@ class PlantNode(Node):
         non-finite values (the last valid command stays), all-NaN is "no command yet"."""
         self.counts['commands'] += 1
         try:
-            tau = convert.command_values(msg, self.p['joints'])
+            tau = convert.command_values(msg, self.p.joints)
             answered = convert.answered_ns(msg) if self.stepper.answers else None
         except ValueError as err:
             self.refused += 1
@@ -109,7 +109,7 @@ class PlantNode(Node):
     def watch_lockstep(self):
         """Start once a controller listens; step with zero torque when no command comes."""
         self.report()
-        listening = (self.state_pub.get_subscription_count() >= self.p['lockstep_listeners'] and
+        listening = (self.state_pub.get_subscription_count() >= self.p.lockstep_listeners and
                      self.command_sub.get_publisher_count() > 0)
         if self.stepper.watch(time.monotonic_ns(), listening):
             self.publish_state()
@@ -134,7 +134,7 @@ class PlantNode(Node):
 
     def on_reset(self, request, response):
         self.stepper.reset()
-        response.success, response.message = True, f'state reset to {self.p["initial_position"]}'
+        response.success, response.message = True, f'state reset to {self.p.initial_position}'
         return response
 
 

@@ -1,0 +1,179 @@
+"""
+What a parameter is: its declaration (`Param`: name, default, description, check) and the
+error every refusal raises, naming the parameter; and the typed, read-only values a node
+holds (`Params`: `p.arm.tau_max`).
+
+The parameters themselves are declared once, in `param_table`; `param_values` completes,
+validates and loads a node's values from them.
+"""
+
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+
+
+class ConfigError(ValueError):
+    """A parameter file or value that cannot be used; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """
+    One parameter: its default fixes the type (float, int, bool, str, or a list of them).
+
+    A parameter `per_joint` is a list of that many values per joint of the arm in use when its
+    default on that arm is a list (`Arm.defaults`: its length follows the arm's joints); a
+    `closed_form` one belongs to the source's arm alone (its closed form) and a URDF arm has
+    none (its URDF holds what it would say).
+    """
+
+    name: str
+    default: object
+    description: str
+    low: float = None       # inclusive bound on the value (on each element of a list)
+    high: float = None
+    one_of: tuple = None
+    length: int = None      # required length of a list on any arm
+    read_only: bool = False
+    off: float = None       # a value below `low` that is accepted too: the effect is off
+    per_joint: int = 0
+    closed_form: bool = False
+
+    def check(self, value, arm=None, joints=None):
+        """
+        Return why `value` is not acceptable on `arm` (an `Arm`; None: the source's), whose
+        joints are `joints` (their names, for the message), or None.
+        """
+        default = arm.defaults.get(self.name, self.default) if arm else self.default
+        kind = type(default[0] if isinstance(default, list) else default)
+        items = value if isinstance(default, list) else [value]
+        if isinstance(default, list) and not isinstance(value, (list, tuple)):
+            each = ', one per joint' if self.per_joint == 1 else ''
+            return f'{self.name}: expected a list of {kind.__name__}{each}, got {value!r}'
+        joint = self.per_joint == 1 and joints is not None and len(items) == len(joints)
+        for k, v in enumerate(items):
+            reason = self._check_one(v, kind)
+            if reason:
+                return f'{self.name}: {reason}' + (f' ({joints[k]})' if joint else '')
+        if self.length is not None and len(items) != self.length:
+            return f'{self.name}: expected {self.length} values, got {len(items)}'
+        if self.per_joint and isinstance(default, list) and len(items) != len(default):
+            if arm is None:     # the tables import this module: read them when needed
+                from .arms import source_arm
+                arm = source_arm()
+            names = list(joints if joints is not None else arm.defaults['joints'])
+            need = '' if self.per_joint == 1 else \
+                f', needs {len(default)} ({self.per_joint} per joint)'
+            return (f'{self.name}: {len(items)} value{"s" if len(items) != 1 else ""}{need} '
+                    f'for the {len(names)} joints of {arm.name} {names}')
+        return None
+
+    def _check_one(self, v, kind):
+        if kind is float and isinstance(v, int) and not isinstance(v, bool):
+            return f'expected a floating-point value, got the integer {v} (write {v}.0)'
+        if type(v) is not kind:
+            return f'expected {kind.__name__}, got {v!r}'
+        if kind is float and not np.isfinite(v):
+            return f'must be finite, got {v}'
+        if self.low is not None and v < self.low and v != self.off:
+            off = f' (or {self.off:g}: off)' if self.off is not None else ''
+            return f'{v} is below its minimum {self.low}{off}'
+        if self.high is not None and v > self.high:
+            return f'{v} is above its maximum {self.high}'
+        if self.one_of is not None and v not in self.one_of:
+            return f'{v!r} is not one of {", ".join(self.one_of)}'
+        return None
+
+
+def defaults(specs):
+    """The default value of every parameter in `specs` on the source's arm (`Params`)."""
+    return Params({p.name: copy.deepcopy(p.default) for p in specs})
+
+
+class Params:
+    """
+    A node's parameter values, read-only, by attribute: the dotted names of the table become
+    nested attributes, `p.arm.tau_max`, `p.pd.wn`, `p.diagnostics.saturation.warn`, `p.type`
+    (as generate_parameter_library gives ros2_controllers `params_.pd.wn`).
+
+    `replace(changes)` is a new object with some values changed (by dotted name, unchecked;
+    `param_values.change` checks them); `to_dict()` gives the dotted names and values, as a
+    params file and the ROS parameter interface speak them. Values are as declared: a list
+    stays a list (compare it with the table's defaults), so do not change it in place.
+    """
+
+    def __init__(self, values=()):
+        flat = dict(values)
+        self.__dict__.update(_attributes('', _tree(flat)), _values=flat)
+
+    def replace(self, changes):
+        """A new Params: these values with `changes` ({dotted name: value}) set."""
+        return Params({**self._values, **changes})
+
+    def to_dict(self):
+        """{dotted name: value}, a copy."""
+        return dict(self._values)
+
+    def __contains__(self, name):
+        return name in self._values
+
+    def __eq__(self, other):
+        return isinstance(other, Params) and self._values == other._values
+
+    __hash__ = None
+
+    def __reduce__(self):
+        return Params, (self._values,)
+
+    def __repr__(self):
+        return f'Params({self._values!r})'
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f'parameters are read-only: replace({{{name!r}: ...}}) gives a new '
+                             'set, param_values.change a checked one')
+
+    def __delattr__(self, name):
+        self.__setattr__(name, None)
+
+    def __getattr__(self, name):    # only called for a name that is not there
+        raise AttributeError(f'no parameter {name!r} in this set')
+
+
+class _Group:
+    """The parameters under one prefix (`arm`, `pd`, `diagnostics.saturation`), read-only."""
+
+    def __init__(self, prefix, tree):
+        self.__dict__.update(_attributes(prefix + '.', tree), _prefix=prefix)
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f'parameters are read-only: {self._prefix}.{name} is changed by '
+                             'Params.replace or param_values.change')
+
+    def __delattr__(self, name):
+        self.__setattr__(name, None)
+
+    def __getattr__(self, name):
+        raise AttributeError(f'no parameter {self._prefix}.{name} in this set')
+
+    def __repr__(self):
+        names = [name for name in self.__dict__ if name != '_prefix']
+        return f'<parameters {self._prefix}.*: {", ".join(names)}>'
+
+
+def _attributes(prefix, tree):
+    """The attributes of a level of `tree`: its values, a `_Group` for each subtree."""
+    return {key: _Group(prefix + key, value) if isinstance(value, dict) else value
+            for key, value in tree.items()}
+
+
+def _tree(flat):
+    """{dotted name: value} as nested dicts of its parts."""
+    tree = {}
+    for name, value in flat.items():
+        *groups, leaf = name.split('.')
+        node = tree
+        for group in groups:
+            node = node.setdefault(group, {})
+        node[leaf] = value
+    return tree
