@@ -82,13 +82,28 @@ def cell(text):
     return str(text).replace('|', '\\|').replace('<', '&lt;').replace('>', '&gt;')
 
 
-def table(specs):
-    """A Markdown table of `specs`: name, type, default, range, description, read-only."""
+def row(p):
+    """A parameter's line of `table`."""
+    return (f'| `{p.name}` | {ros_type(p)} | `{cell(yaml_value(p.default))}` | '
+            f'{cell(bounds(p))} | {cell(p.description)} | {"yes" if p.read_only else ""} |')
+
+
+def table(specs, link=None):
+    """
+    A Markdown table of `specs`: name, type, default, range, description, read-only. With
+    `link` (the README's tables) the /diagnostics thresholds take one line that names them and
+    links to where each is described.
+    """
     rows = ['| name | type | default | range | description | read-only |',
             '| --- | --- | --- | --- | --- | --- |']
-    rows += [f'| `{p.name}` | {ros_type(p)} | `{cell(yaml_value(p.default))}` | '
-             f'{cell(bounds(p))} | {cell(p.description)} | {"yes" if p.read_only else ""} |'
-             for p in specs]
+    thresholds = [p for p in specs if p.name.endswith(('.warn', '.error'))]
+    rows += [row(p) for p in specs if not (link and p in thresholds)]
+    if link and thresholds:
+        checks = sorted({p.name.rsplit('.', 1)[0] for p in thresholds})
+        prefix = checks[0].split('.', 1)[0]
+        names = ', '.join(c.split('.', 1)[1] for c in checks)
+        rows.append(f'| `{prefix}.<check>.warn`, `.error` | double | | | /diagnostics '
+                    f'thresholds of {names} ([each described]({link})) | |')
     return '\n'.join(rows) + '\n'
 
 
@@ -168,7 +183,7 @@ def readme(current):
             raise StaleMarkers(f'{README}: no {begin.strip()} ... {end} lines for the {node} '
                                'table')
         before, rest = current.split(begin, 1)
-        current = before + begin + table(specs) + end + rest.split(end, 1)[1]
+        current = before + begin + table(specs, f'{PAGE}#{node}') + end + rest.split(end, 1)[1]
     return current
 
 
