@@ -75,7 +75,7 @@ class PlantNode(Node):
         """(Re)build the arm from the parameters, keeping its state."""
         old, self.p = self.plant, p
         self.plant = self.stepper.plant = plants.build_plant(p)
-        self.stepper.timeout = p['lockstep_timeout' if self.lockstep else 'command_timeout']
+        self.stepper.timeout = p.lockstep_timeout if self.lockstep else p.command_timeout
         if old is not None:
             self.plant.take_state(old)
 
