@@ -1,0 +1,29 @@
+"""
+The docstring linter every ROS Python package carries beside flake8: ament_pep257.
+
+It is pydocstyle with ament's convention, which ignores D100-D107 (a missing docstring: the
+numpydoc test, test_docstrings.py, asks for those where they matter), D203 (one blank line
+before a class docstring), D212 (a multi-line summary on the first line: ours starts on the
+second, D213) and D404 (a first word 'This').
+"""
+
+import os
+
+from ament_pep257.main import main
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+# Being restructured by parallel work (see test_docstrings.KNOWN_TO_FIX): skipped until they
+# settle, then this list empties.
+KNOWN_TO_FIX = [
+    f'arm_control/{name.replace(".", "/")}.py'
+    for name in ('config', 'cli', 'scenarios', 'tune', 'simulate', 'bag', 'analysis',
+                 'switching')] + ['arm_control/nodes']
+
+
+def test_pep257(monkeypatch, capsys):
+    monkeypatch.chdir(ROOT)
+    rc = main(argv=['arm_control', 'test', 'benchmarks', 'setup.py',
+                    '--exclude', *KNOWN_TO_FIX])
+    assert rc == 0, capsys.readouterr().out
