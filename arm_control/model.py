@@ -21,7 +21,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .batch import common_shape
+from .batch import common_shape, join_joints, split_joints
+from .model_urdf import urdf_text
+from .stiction import stick_slip
 
 
 def _sign(x):
@@ -32,23 +34,9 @@ _FLOAT_FUNCTIONS = (math.cos, math.sin, _sign)     # cos, sin, sign of one state
 _ARRAY_FUNCTIONS = (np.cos, np.sin, np.sign)      # and of a batch's
 
 
-def split_joints(x):
-    """
-    The two joint components of x (2,) or (..., 2): Python floats for a single state (several
-    times faster than numpy scalars in the inner loops), views of shape (...,) for a batch.
-    """
-    return x.tolist() if x.ndim == 1 else (x[..., 0], x[..., 1])
-
-
-def join_joints(x1, x2):
-    """The two joint components back into one array, (2,) or (..., 2)."""
-    return np.stack([x1, x2], -1) if getattr(x1, 'ndim', 0) else np.array([x1, x2])
-
-
 JOINT_PARAMETERS = ('L', 'm', 'I', 'b', 'lc', 'fc', 'fs', 'Jr')   # per joint: (2,) or (B, 2)
 SCALAR_PARAMETERS = ('g', 'tau_max', 'coulomb_band')     # shared by the joints: scalar or (B,)
 COULOMB = ('sign', 'smooth', 'stiction')
-STICK_TIME = 0.01   # s: a stuck joint's residual velocity (below coulomb_band) decays this fast
 
 
 @dataclass(frozen=True)
@@ -335,45 +323,9 @@ class ArmModel:
         d11, d12, d22, v1, v2 = self._terms(q1, q2, dq1, dq2, not stiction)
         r1, r2 = tau1 - v1, tau2 - v2
         if stiction:
-            return self._stick_slip(d11, d12, d22, r1, r2, dq1, dq2)
+            return stick_slip(self._p, d11, d12, d22, r1, r2, dq1, dq2)
         det = d11 * d22 - d12 * d12
         return (d22 * r1 - d12 * r2) / det, (d11 * r2 - d12 * r1) / det
-
-    def _stick_slip(self, d11, d12, d22, r1, r2, dq1, dq2):
-        """
-        Karnopp's friction model on D q'' = r - f, r = tau - (C q' + b q' + G).
-
-        A joint faster than coulomb_band slides: f = fc sign(q'). A slower one is held: its
-        acceleration is -q' / STICK_TIME (so it does not creep) and f is whatever torque that
-        takes, while |f| <= fs; a joint that needs more breaks away and slides against
-        fc sign(f). Two passes settle both joints (a joint breaking away changes the torque
-        that holds the other).
-        """
-        p = self._p
-        dq1, dq2 = np.asarray(dq1, float), np.asarray(dq2, float)
-        held1, held2 = np.abs(dq1) < p['band'], np.abs(dq2) < p['band']
-        f1, f2 = p['fc1'] * np.sign(dq1), p['fc2'] * np.sign(dq2)
-        h1, h2 = -dq1 / STICK_TIME, -dq2 / STICK_TIME      # a held joint's acceleration
-        det = d11 * d22 - d12 * d12
-
-        def solve():
-            """The accelerations, held joints' and sliding ones', and the holding torques."""
-            a1 = np.where(held1, h1, np.where(held2, (r1 - f1 - d12 * h2) / d11,
-                                              (d22 * (r1 - f1) - d12 * (r2 - f2)) / det))
-            a2 = np.where(held2, h2, np.where(held1, (r2 - f2 - d12 * h1) / d22,
-                                              (d11 * (r2 - f2) - d12 * (r1 - f1)) / det))
-            return a1, a2, r1 - d11 * a1 - d12 * a2, r2 - d12 * a1 - d22 * a2
-
-        a1, a2, hold1, hold2 = solve()
-        for _ in range(2):
-            slip1, slip2 = held1 & (np.abs(hold1) > p['fs1']), held2 & (np.abs(hold2) > p['fs2'])
-            if not (slip1.any() or slip2.any()):
-                break
-            f1 = np.where(slip1, p['fc1'] * np.sign(hold1), f1)
-            f2 = np.where(slip2, p['fc2'] * np.sign(hold2), f2)
-            held1, held2 = held1 & ~slip1, held2 & ~slip2
-            a1, a2, hold1, hold2 = solve()
-        return (a1, a2) if a1.ndim else (float(a1), float(a2))
 
     def inverse_dynamics(self, q, dq, ddq):
         """tau = D(q) q'' + V(q, q'), eq. 41."""
@@ -399,29 +351,4 @@ class ArmModel:
         if self.batch_shape:
             raise ValueError(f'urdf describes one arm, this model is a batch of '
                              f'{self.batch_shape[0]}: take one of unstack()')
-        links, joint_tags = ['  <link name="base_link"/>'], []
-        parent, origin = 'base_link', 0.0
-        for i in range(2):
-            m, lc, inertia = float(self.m[i]), float(self.lc[i]), float(self.I[i])
-            links.append(
-                f'  <link name="link{i + 1}">\n'
-                f'    <inertial>\n'
-                f'      <origin xyz="{lc!r} 0 0" rpy="0 0 0"/>\n'
-                f'      <mass value="{m!r}"/>\n'
-                f'      <inertia ixx="{inertia!r}" ixy="0" ixz="0" iyy="{inertia!r}" iyz="0"'
-                f' izz="{inertia!r}"/>\n'
-                f'    </inertial>\n'
-                f'  </link>')
-            joint_tags.append(
-                f'  <joint name="{joints[i]}" type="continuous">\n'
-                f'    <parent link="{parent}"/>\n'
-                f'    <child link="link{i + 1}"/>\n'
-                f'    <origin xyz="{origin!r} 0 0" rpy="0 0 0"/>\n'
-                f'    <axis xyz="0 -1 0"/>\n'
-                f'    <limit effort="{float(self.tau_max)!r}" velocity="100.0"/>\n'
-                f'    <dynamics damping="{float(self.b[i])!r}"'
-                f' friction="{float(self.fc[i])!r}"/>\n'
-                f'  </joint>')
-            parent, origin = f'link{i + 1}', float(self.L[i])
-        body = '\n'.join(links + joint_tags)
-        return f'<?xml version="1.0"?>\n<robot name="{name}">\n{body}\n</robot>\n'
+        return urdf_text(self, joints, name)
