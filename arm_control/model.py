@@ -50,20 +50,38 @@ class ArmModel:
 
     Parameters
     ----------
-    L : link lengths L1, L2 (m)
-    m : link masses m1, m2 (kg)
-    I : link inertias about their centres of mass, normal to the plane (kg m^2)
-    b : viscous friction coefficients b1, b2 (N m s/rad)
-    lc : distance of each centre of mass from its joint (m); default L / 2
-    fc : Coulomb friction torques (N m); default 0
-    fs : breakaway (static) friction torques of 'stiction' (N m); below fc counts as fc
-    Jr : rotor inertia reflected to each joint, J_m / r^2 (kg m^2), added to D's diagonal
-    g : gravitational acceleration (m/s^2)
-    tau_max : actuator torque limit, |tau_i| <= tau_max (N m)
-    coulomb : how Coulomb friction behaves near q' = 0: 'sign' (fc sign(q')), 'smooth'
+    L : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Link lengths L1, L2 (m).
+    m : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Link masses m1, m2 (kg).
+    I : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Link inertias about their centres of mass, normal to the plane (kg m^2).
+    b : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Viscous friction coefficients b1, b2 (N m s/rad).
+    lc : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Distance of each centre of mass from its joint (m); default L / 2.
+    fc : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Coulomb friction torques (N m); default 0.
+    fs : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Breakaway (static) friction torques of 'stiction' (N m); below fc counts as fc.
+    Jr : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Rotor inertia reflected to each joint, J_m / r^2 (kg m^2), added to D's diagonal.
+    g : float or ndarray, shape (B,), optional
+        Gravitational acceleration (m/s^2).
+    tau_max : float or ndarray, shape (B,), optional
+        Actuator torque limit, |tau_i| <= tau_max (N m).
+    coulomb_band : float or ndarray, shape (B,), optional
+        The velocity band of 'smooth' and 'stiction' (rad/s).
+    coulomb : {'sign', 'smooth', 'stiction'}, optional
+        How Coulomb friction behaves near q' = 0: 'sign' (fc sign(q')), 'smooth'
         (fc tanh(q' / coulomb_band)) or 'stiction' (Karnopp: a joint slower than coulomb_band
-        sticks while the torque needed to hold it is within fs, and slides against fc beyond)
-    coulomb_band : the velocity band of 'smooth' and 'stiction' (rad/s)
+        sticks while the torque needed to hold it is within fs, and slides against fc beyond).
+
+    Raises
+    ------
+    ValueError
+        A parameter of the wrong shape, a non-positive length, mass or inertia, a negative
+        friction, or an unknown `coulomb`, naming the parameter.
 
     Notes
     -----
@@ -74,6 +92,32 @@ class ArmModel:
     (..., B, 2)) and answers for each arm its own dynamics (`urdf` excepted). A single model
     keeps its parameters as tuples of floats; a batched one as read-only arrays of shape (B, 2)
     and (B,). `batch_shape` is () or (B,).
+
+    Examples
+    --------
+    The source's arm held stretched out horizontally (q = 0) needs the gravity torques G(0)
+    (N m), those of the links' weights at their centres of mass; gravity compensation cancels
+    them:
+
+    >>> arm = ArmModel()
+    >>> (m1, m2), (lc1, lc2), L1, g = arm.m, arm.lc, arm.L[0], arm.g
+    >>> q, dq = np.zeros(2), np.zeros(2)
+    >>> bool(np.allclose(arm.G(q), [(m1 * lc1 + m2 * L1 + m2 * lc2) * g, m2 * lc2 * g]))
+    True
+    >>> arm.G(q).round(4)
+    array([0.5706, 0.1815])
+    >>> arm.forward_dynamics(q, dq, arm.G(q))
+    array([0., 0.])
+
+    A batch of two arms, the second carrying 0.1 kg at its tip (L = (0.095, 0.1) m): its
+    payload's weight adds 0.1 g (L1 + L2) and 0.1 g L2:
+
+    >>> both = ArmModel.stack([arm, arm.with_payload(0.1)])
+    >>> both.batch_shape
+    (2,)
+    >>> tau = both.G(np.zeros((2, 2)))
+    >>> (tau[1] - tau[0]).round(4)
+    array([0.1913, 0.0981])
     """
 
     L: tuple = (0.095, 0.1)
@@ -182,9 +226,17 @@ class ArmModel:
     @classmethod
     def stack(cls, models):
         """
-        One batched model of B single models: parameters of shape (B, 2) and (B,).
+        Stack B single models into one batched model: parameters of shape (B, 2) and (B,).
 
-        `models[i]` is scenario i of the batch; `unstack` gives them back.
+        Parameters
+        ----------
+        models : iterable of ArmModel
+            Single models of one `coulomb` kind; `models[i]` is scenario i of the batch.
+
+        Returns
+        -------
+        ArmModel
+            The batch; `unstack` gives the models back.
         """
         models = list(models)
         if not models or any(model.batch_shape for model in models):
@@ -196,7 +248,14 @@ class ArmModel:
                       for name in JOINT_PARAMETERS + SCALAR_PARAMETERS})
 
     def unstack(self):
-        """The single models of a batch, in order (a single model gives [self])."""
+        """
+        Split a batch into its single models, in order.
+
+        Returns
+        -------
+        list of ArmModel
+            The B models of the batch; a single model gives [self].
+        """
         if not self.batch_shape:
             return [self]
         names = JOINT_PARAMETERS + SCALAR_PARAMETERS
@@ -205,10 +264,19 @@ class ArmModel:
 
     def with_payload(self, mass):
         """
-        The arm carrying a point mass `mass` (kg) at the tip of link 2: link 2's mass, centre
-        of mass and inertia about it (parallel-axis theorem) change; mass 0 is the arm itself.
+        Give the arm carrying a point mass at the tip of link 2.
 
-        `mass` may be an array of shape (B,) (one payload per arm of a batch).
+        Link 2's mass, centre of mass and inertia about it (parallel-axis theorem) change.
+
+        Parameters
+        ----------
+        mass : float or ndarray, shape (B,)
+            The payload (kg), one per arm of a batch; 0 gives the arm itself.
+
+        Returns
+        -------
+        ArmModel
+            The arm with its payload.
         """
         mass = np.asarray(mass, float)
         if np.any(~(mass >= 0)):
@@ -225,12 +293,37 @@ class ArmModel:
                        I=join_joints(*np.broadcast_arrays(I1, I2p)))
 
     def with_rotor(self, Jr, b):
-        """The arm with rotor inertia Jr added to D's diagonal and damping b added to each
-        joint's (a motor behind a rigid gear, `motor.Motor.arm`)."""
+        """
+        Give the arm driven through motors behind rigid gears (`motor.Motor.arm`).
+
+        Parameters
+        ----------
+        Jr : float or array_like, shape (2,) or (B, 2)
+            Rotor inertia reflected to each joint, J_m / r^2 (kg m^2), added to D's diagonal.
+        b : float or array_like, shape (2,) or (B, 2)
+            Viscous damping added to each joint's (N m s/rad).
+
+        Returns
+        -------
+        ArmModel
+            The arm with the rotors.
+        """
         return replace(self, Jr=np.add(self.Jr, Jr), b=np.add(self.b, b))
 
     def D(self, q):
-        """Inertia matrix D(q), shape (..., 2, 2)."""
+        """
+        Inertia matrix D(q) of eq. 41.
+
+        Parameters
+        ----------
+        q : ndarray, shape (2,) or (..., 2)
+            Joint angles (rad).
+
+        Returns
+        -------
+        ndarray, shape (2, 2) or (..., 2, 2)
+            D(q) (kg m^2), symmetric positive definite.
+        """
         p, c2 = self._p, np.cos(q[..., 1])
         d11 = p['d11'] + 2 * p['a2'] * c2
         d12 = p['a12'] + p['a2'] * c2
@@ -238,20 +331,62 @@ class ArmModel:
         return np.stack([np.stack([d11, d12], -1), np.stack([d12, d22], -1)], -2)
 
     def C(self, q, dq):
-        """Coriolis and centripetal matrix from the Christoffel symbols, shape (..., 2, 2)."""
+        """
+        Coriolis and centripetal matrix C(q, q') from the Christoffel symbols.
+
+        Parameters
+        ----------
+        q : ndarray, shape (2,) or (..., 2)
+            Joint angles (rad).
+        dq : ndarray, shape (2,) or (..., 2)
+            Joint velocities (rad/s).
+
+        Returns
+        -------
+        ndarray, shape (2, 2) or (..., 2, 2)
+            C(q, q') (kg m^2/s); D' - 2 C is skew-symmetric.
+        """
         h = -self._p['a2'] * np.sin(q[..., 1])
         dq1, dq2 = dq[..., 0], dq[..., 1]
         return np.stack([np.stack([h * dq2, h * (dq1 + dq2)], -1),
                          np.stack([-h * dq1, 0 * h], -1)], -2)
 
     def Cdq(self, q, dq):
-        """C(q, q') q' = (h (2 q1' q2' + q2'^2), -h q1'^2) with h = -m2 L1 lc2 sin q2."""
+        """
+        Coriolis and centripetal torques C(q, q') q'.
+
+        C(q, q') q' = (h (2 q1' q2' + q2'^2), -h q1'^2) with h = -m2 L1 lc2 sin q2.
+
+        Parameters
+        ----------
+        q : ndarray, shape (2,) or (..., 2)
+            Joint angles (rad).
+        dq : ndarray, shape (2,) or (..., 2)
+            Joint velocities (rad/s).
+
+        Returns
+        -------
+        ndarray, shape (2,) or (..., 2)
+            The torques (N m).
+        """
         h = -self._p['a2'] * np.sin(q[..., 1])
         dq1, dq2 = dq[..., 0], dq[..., 1]
         return np.stack([h * (2 * dq1 * dq2 + dq2**2), -h * dq1**2], -1)
 
     def G(self, q):
-        """Gravity torques G(q) = dP/dq."""
+        """
+        Gravity torques G(q) = dP/dq.
+
+        Parameters
+        ----------
+        q : ndarray, shape (2,) or (..., 2)
+            Joint angles (rad).
+
+        Returns
+        -------
+        ndarray, shape (2,) or (..., 2)
+            G(q) (N m).
+        """
         (q1, q2), p = split_joints(q), self._p
         cos = math.cos if type(q1) is float else np.cos
         try:
@@ -262,9 +397,22 @@ class ArmModel:
         return join_joints(p['g1'] * c1 + g12, g12)
 
     def F(self, dq):
-        """Friction torques: viscous b q' plus Coulomb fc sign(q') (fc tanh(q' / coulomb_band)
-        if 'smooth'; 'stiction' holds a slow joint in `forward_dynamics`, this is its sliding
-        friction)."""
+        """
+        Friction torques F(q'): viscous b q' plus Coulomb fc sign(q').
+
+        fc tanh(q' / coulomb_band) if 'smooth'; 'stiction' holds a slow joint in
+        `forward_dynamics`, this is its sliding friction.
+
+        Parameters
+        ----------
+        dq : ndarray, shape (2,) or (..., 2)
+            Joint velocities (rad/s).
+
+        Returns
+        -------
+        ndarray, shape (2,) or (..., 2)
+            F(q') (N m).
+        """
         shape = np.tanh(dq / self._band()) if self.coulomb == 'smooth' else np.sign(dq)
         return np.asarray(self.b) * dq + np.asarray(self.fc) * shape
 
@@ -273,7 +421,21 @@ class ArmModel:
         return np.asarray(self.coulomb_band)[..., np.newaxis]
 
     def V(self, q, dq):
-        """V(q, q') = C(q, q') q' + F(q') + G(q), the source's eq. 41."""
+        """
+        Velocity and gravity torques V(q, q') = C(q, q') q' + F(q') + G(q), eq. 41.
+
+        Parameters
+        ----------
+        q : ndarray, shape (2,) or (..., 2)
+            Joint angles (rad).
+        dq : ndarray, shape (2,) or (..., 2)
+            Joint velocities (rad/s).
+
+        Returns
+        -------
+        ndarray, shape (2,) or (..., 2)
+            V(q, q') (N m).
+        """
         return self.Cdq(q, dq) + self.F(dq) + self.G(q)
 
     def _terms(self, q1, q2, dq1, dq2, coulomb=True):
@@ -303,8 +465,24 @@ class ArmModel:
 
     def forward_dynamics(self, q, dq, tau):
         """
-        q'' = D(q)^-1 (tau - V(q, q')), the 2x2 system solved in closed form.
+        Accelerations q'' = D(q)^-1 (tau - V(q, q')), the 2x2 system solved in closed form.
 
+        Parameters
+        ----------
+        q : ndarray, shape (2,) or (..., 2)
+            Joint angles (rad).
+        dq : ndarray, shape (2,) or (..., 2)
+            Joint velocities (rad/s).
+        tau : ndarray, shape (2,) or (..., 2)
+            Joint torques (N m).
+
+        Returns
+        -------
+        ndarray, shape (2,) or (..., 2)
+            q'' (rad/s^2).
+
+        Notes
+        -----
         This and `inverse_dynamics` are the inner loops of the integrator and of CTC, so their
         terms are written out once in `_terms` rather than built from D, C, F, G (tests check
         that they agree).
@@ -314,8 +492,24 @@ class ArmModel:
 
     def accelerations(self, q1, q2, dq1, dq2, tau1, tau2):
         """
-        `forward_dynamics` on joint components (floats, or arrays of a batch): (q1'', q2'').
+        Compute `forward_dynamics` on joint components (floats, or arrays of a batch).
 
+        Parameters
+        ----------
+        q1, q2 : float or ndarray, shape (...,)
+            Joint angles (rad).
+        dq1, dq2 : float or ndarray, shape (...,)
+            Joint velocities (rad/s).
+        tau1, tau2 : float or ndarray, shape (...,)
+            Joint torques (N m).
+
+        Returns
+        -------
+        ddq1, ddq2 : float or ndarray, shape (...,)
+            Joint accelerations (rad/s^2).
+
+        Notes
+        -----
         The integrator steps the components, so a single state stays in Python floats and a
         batch in arrays of shape (B,), with no packing into (..., 2) arrays between stages.
         """
@@ -328,23 +522,79 @@ class ArmModel:
         return (d22 * r1 - d12 * r2) / det, (d11 * r2 - d12 * r1) / det
 
     def inverse_dynamics(self, q, dq, ddq):
-        """tau = D(q) q'' + V(q, q'), eq. 41."""
+        """
+        Torques tau = D(q) q'' + V(q, q') that give the accelerations q'', eq. 41.
+
+        Parameters
+        ----------
+        q : ndarray, shape (2,) or (..., 2)
+            Joint angles (rad).
+        dq : ndarray, shape (2,) or (..., 2)
+            Joint velocities (rad/s).
+        ddq : ndarray, shape (2,) or (..., 2)
+            Joint accelerations (rad/s^2).
+
+        Returns
+        -------
+        ndarray, shape (2,) or (..., 2)
+            tau (N m).
+        """
         d11, d12, d22, v1, v2 = self._terms(*split_joints(q), *split_joints(dq))
         a1, a2 = split_joints(ddq)
         return join_joints(d11 * a1 + d12 * a2 + v1, d12 * a1 + d22 * a2 + v2)
 
     def kinetic_energy(self, q, dq):
-        """T = q'^T D(q) q' / 2."""
+        """
+        Kinetic energy T = q'^T D(q) q' / 2.
+
+        Parameters
+        ----------
+        q : ndarray, shape (2,) or (..., 2)
+            Joint angles (rad).
+        dq : ndarray, shape (2,) or (..., 2)
+            Joint velocities (rad/s).
+
+        Returns
+        -------
+        float or ndarray, shape (...,)
+            T (J).
+        """
         return 0.5 * np.einsum('...i,...ij,...j->...', dq, self.D(q), dq)
 
     def potential_energy(self, q):
-        """P, zero with both links horizontal; G is its gradient."""
+        """
+        Potential energy P, zero with both links horizontal; G is its gradient.
+
+        Parameters
+        ----------
+        q : ndarray, shape (2,) or (..., 2)
+            Joint angles (rad).
+
+        Returns
+        -------
+        float or ndarray, shape (...,)
+            P (J).
+        """
         return self._p['g1'] * np.sin(q[..., 0]) + self._p['g2'] * np.sin(q[..., 0] + q[..., 1])
 
     def urdf(self, joints=('joint1', 'joint2'), name='arm_control_2dof'):
         """
-        The arm as URDF text, for ROS tools and other rigid-body libraries.
+        Write the arm as URDF text, for ROS tools and other rigid-body libraries.
 
+        Parameters
+        ----------
+        joints : tuple of str, optional
+            The names of the two joints.
+        name : str, optional
+            The robot's name.
+
+        Returns
+        -------
+        str
+            The URDF document (`model_urdf.urdf_text`).
+
+        Notes
+        -----
         The model's plane (x, y) with gravity along -y is the URDF's x-z plane with gravity along
         -z; both joints turn about -y, so a positive angle raises the link as in the model.
         """

@@ -29,84 +29,13 @@ of arms run on the closed form.
 Not thread-safe: each model keeps one Pinocchio `Data` for its computations.
 """
 
-import os
-import tempfile
-import xml.etree.ElementTree as ET
-from contextlib import contextmanager
-
 import numpy as np
 import pinocchio as pin
 
-JOINT_TYPES = ('revolute', 'continuous', 'prismatic', 'fixed')
+from .urdf_parse import (UrdfError, attribute, joints_of, local_tag, stderr_captured,
+                         urdfdom_reason)
+
 _FLOAT = np.dtype(float)
-
-
-class UrdfError(ValueError):
-    """A URDF that is not an arm this package simulates; the message is one line."""
-
-
-def _local(tag):
-    """An element's tag without its XML namespace."""
-    return tag.rsplit('}', 1)[-1] if isinstance(tag, str) else ''
-
-
-@contextmanager
-def _stderr_captured():
-    """
-    File descriptor 2 sent to a temporary file meanwhile; yields a function that reads it.
-
-    urdfdom reports why a URDF does not parse through console_bridge on stderr (the Python
-    exception only says "not a valid URDF"): its reason goes into the one-line error instead.
-    """
-    with tempfile.TemporaryFile() as captured:
-        saved = os.dup(2)
-        os.dup2(captured.fileno(), 2)
-        try:
-            yield lambda: (captured.seek(0), captured.read().decode(errors='replace'))[1]
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-
-
-def _urdfdom_reason(log):
-    """The first error urdfdom logged, without console_bridge's 'Error:' and source line."""
-    for line in log.splitlines():
-        if line.strip().startswith('Error:'):
-            return line.strip()[len('Error:'):].strip()
-    return None
-
-
-def _joints_of(text, source):
-    """
-    The URDF's joints as {name: element}, after the checks that need the XML itself: well
-    formed, a <robot> root, no floating or planar joint, known joint types.
-    """
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as err:
-        raise UrdfError(f'{source}: not well-formed XML ({err})') from None
-    if _local(root.tag) != 'robot':
-        raise UrdfError(f'{source}: the root element is <{_local(root.tag)}>, a URDF has <robot>')
-    joints = {}
-    for joint in root:
-        if _local(joint.tag) != 'joint':
-            continue
-        name, kind = joint.get('name'), joint.get('type')
-        if kind in ('floating', 'planar'):
-            raise UrdfError(f'{source}: joint {name!r} is {kind}: only a fixed base is '
-                            f'simulated (revolute, continuous, prismatic and fixed joints)')
-        if kind not in JOINT_TYPES:
-            raise UrdfError(f'{source}: joint {name!r} has type {kind!r}, not one of '
-                            f'{", ".join(JOINT_TYPES)}')
-        joints[name] = joint
-    return joints
-
-
-def _attribute(element, tag, name, default):
-    """A float attribute of the child `tag` of element (default if either is missing)."""
-    child = next((c for c in element if _local(c.tag) == tag), None)
-    value = None if child is None else child.get(name)
-    return default if value is None else float(value)     # urdfdom has checked it is a number
 
 
 class UrdfModel:
@@ -139,13 +68,13 @@ class UrdfModel:
     def __init__(self, text, g=9.81, source='URDF'):
         if not np.isfinite(g) or g < 0:
             raise UrdfError(f'need a finite g >= 0, got {g}')
-        xml_joints = _joints_of(text, source)
-        mimic = any(_local(c.tag) == 'mimic' for j in xml_joints.values() for c in j)
-        with _stderr_captured() as log:
+        xml_joints = joints_of(text, source)
+        mimic = any(local_tag(c.tag) == 'mimic' for j in xml_joints.values() for c in j)
+        with stderr_captured() as log:
             try:
                 model = pin.buildModelFromXML(text, mimic)
             except (ValueError, RuntimeError) as err:
-                reason = _urdfdom_reason(log()) or str(err).splitlines()[0]
+                reason = urdfdom_reason(log()) or str(err).splitlines()[0]
                 raise UrdfError(f'{source}: not a URDF Pinocchio builds ({reason})') from None
         model.gravity.linear = np.array([0.0, 0.0, -float(g)])
         self.name, self.g, self._source = model.name, float(g), source
@@ -193,11 +122,11 @@ class UrdfModel:
             joint = model.joints[mimicking].extract()
             k, offset, i = joint.scaling, joint.offset, index[mimicked]
             element = xml_joints[model.names[mimicking]]
-            self.b[i] += k * k * _attribute(element, 'dynamics', 'damping', 0.0)
-            self.fc[i] += abs(k) * _attribute(element, 'dynamics', 'friction', 0.0)
+            self.b[i] += k * k * attribute(element, 'dynamics', 'damping', 0.0)
+            self.fc[i] += abs(k) * attribute(element, 'dynamics', 'friction', 0.0)
             if element.get('type') != 'continuous' and k != 0:
-                bounds = sorted(((_attribute(element, 'limit', 'lower', 0.0) - offset) / k,
-                                 (_attribute(element, 'limit', 'upper', 0.0) - offset) / k))
+                bounds = sorted(((attribute(element, 'limit', 'lower', 0.0) - offset) / k,
+                                 (attribute(element, 'limit', 'upper', 0.0) - offset) / k))
                 lower[i], upper[i] = max(lower[i], bounds[0]), min(upper[i], bounds[1])
             found.append((model.names[mimicking], model.names[mimicked], k, offset))
         return tuple(found)
