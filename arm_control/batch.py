@@ -31,6 +31,7 @@ def common_shape(what, limit, **shapes):
     --------
     >>> common_shape('gains', 1, Kp=(3,), Kd=())
     (3,)
+
     """
     try:
         shape = np.broadcast_shapes(*shapes.values())
@@ -63,6 +64,7 @@ def split_joints(x):
     --------
     >>> split_joints(np.array([0.5, -0.25]))
     [0.5, -0.25]
+
     """
     return x.tolist() if x.ndim == 1 else (x[..., 0], x[..., 1])
 
@@ -80,5 +82,6 @@ def join_joints(x1, x2):
     -------
     ndarray, shape (2,) or (..., 2)
         The joint on the last axis.
+
     """
     return np.stack([x1, x2], -1) if getattr(x1, 'ndim', 0) else np.array([x1, x2])

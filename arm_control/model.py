@@ -118,6 +118,7 @@ class ArmModel:
     >>> tau = both.G(np.zeros((2, 2)))
     >>> (tau[1] - tau[0]).round(4)
     array([0.1913, 0.0981])
+
     """
 
     L: tuple = (0.095, 0.1)
@@ -237,6 +238,7 @@ class ArmModel:
         -------
         ArmModel
             The batch; `unstack` gives the models back.
+
         """
         models = list(models)
         if not models or any(model.batch_shape for model in models):
@@ -255,6 +257,7 @@ class ArmModel:
         -------
         list of ArmModel
             The B models of the batch; a single model gives [self].
+
         """
         if not self.batch_shape:
             return [self]
@@ -277,6 +280,7 @@ class ArmModel:
         -------
         ArmModel
             The arm with its payload.
+
         """
         mass = np.asarray(mass, float)
         if np.any(~(mass >= 0)):
@@ -307,12 +311,13 @@ class ArmModel:
         -------
         ArmModel
             The arm with the rotors.
+
         """
         return replace(self, Jr=np.add(self.Jr, Jr), b=np.add(self.b, b))
 
     def D(self, q):
         """
-        Inertia matrix D(q) of eq. 41.
+        Inertia matrix of eq. 41 at q.
 
         Parameters
         ----------
@@ -323,6 +328,7 @@ class ArmModel:
         -------
         ndarray, shape (2, 2) or (..., 2, 2)
             D(q) (kg m^2), symmetric positive definite.
+
         """
         p, c2 = self._p, np.cos(q[..., 1])
         d11 = p['d11'] + 2 * p['a2'] * c2
@@ -332,7 +338,7 @@ class ArmModel:
 
     def C(self, q, dq):
         """
-        Coriolis and centripetal matrix C(q, q') from the Christoffel symbols.
+        Coriolis and centripetal matrix from the Christoffel symbols.
 
         Parameters
         ----------
@@ -345,6 +351,7 @@ class ArmModel:
         -------
         ndarray, shape (2, 2) or (..., 2, 2)
             C(q, q') (kg m^2/s); D' - 2 C is skew-symmetric.
+
         """
         h = -self._p['a2'] * np.sin(q[..., 1])
         dq1, dq2 = dq[..., 0], dq[..., 1]
@@ -368,6 +375,7 @@ class ArmModel:
         -------
         ndarray, shape (2,) or (..., 2)
             The torques (N m).
+
         """
         h = -self._p['a2'] * np.sin(q[..., 1])
         dq1, dq2 = dq[..., 0], dq[..., 1]
@@ -375,7 +383,7 @@ class ArmModel:
 
     def G(self, q):
         """
-        Gravity torques G(q) = dP/dq.
+        Gravity torques, dP/dq.
 
         Parameters
         ----------
@@ -386,6 +394,7 @@ class ArmModel:
         -------
         ndarray, shape (2,) or (..., 2)
             G(q) (N m).
+
         """
         (q1, q2), p = split_joints(q), self._p
         cos = math.cos if type(q1) is float else np.cos
@@ -398,7 +407,7 @@ class ArmModel:
 
     def F(self, dq):
         """
-        Friction torques F(q'): viscous b q' plus Coulomb fc sign(q').
+        Friction torques: viscous b q' plus Coulomb fc sign(q').
 
         fc tanh(q' / coulomb_band) if 'smooth'; 'stiction' holds a slow joint in
         `forward_dynamics`, this is its sliding friction.
@@ -412,6 +421,7 @@ class ArmModel:
         -------
         ndarray, shape (2,) or (..., 2)
             F(q') (N m).
+
         """
         shape = np.tanh(dq / self._band()) if self.coulomb == 'smooth' else np.sign(dq)
         return np.asarray(self.b) * dq + np.asarray(self.fc) * shape
@@ -422,7 +432,7 @@ class ArmModel:
 
     def V(self, q, dq):
         """
-        Velocity and gravity torques V(q, q') = C(q, q') q' + F(q') + G(q), eq. 41.
+        Velocity and gravity torques C(q, q') q' + F(q') + G(q), eq. 41.
 
         Parameters
         ----------
@@ -435,13 +445,15 @@ class ArmModel:
         -------
         ndarray, shape (2,) or (..., 2)
             V(q, q') (N m).
+
         """
         return self.Cdq(q, dq) + self.F(dq) + self.G(q)
 
     def _terms(self, q1, q2, dq1, dq2, coulomb=True):
         """
-        d11, d12, d22 of D(q) and the components of V(q, q') = C q' + F + G, written out
-        (Coulomb friction left out of V with coulomb=False).
+        Write out d11, d12, d22 of D(q) and the components of V(q, q') = C q' + F + G.
+
+        Coulomb friction is left out of V with coulomb=False.
 
         The joint components are Python floats for a single state (see `split_joints`), arrays
         of shape (...,) or (..., B) for a batch of states or of arms.
@@ -486,6 +498,7 @@ class ArmModel:
         This and `inverse_dynamics` are the inner loops of the integrator and of CTC, so their
         terms are written out once in `_terms` rather than built from D, C, F, G (tests check
         that they agree).
+
         """
         return join_joints(*self.accelerations(*split_joints(q), *split_joints(dq),
                                                *split_joints(tau)))
@@ -512,6 +525,7 @@ class ArmModel:
         -----
         The integrator steps the components, so a single state stays in Python floats and a
         batch in arrays of shape (B,), with no packing into (..., 2) arrays between stages.
+
         """
         stiction = self._p['stiction']
         d11, d12, d22, v1, v2 = self._terms(q1, q2, dq1, dq2, not stiction)
@@ -538,6 +552,7 @@ class ArmModel:
         -------
         ndarray, shape (2,) or (..., 2)
             tau (N m).
+
         """
         d11, d12, d22, v1, v2 = self._terms(*split_joints(q), *split_joints(dq))
         a1, a2 = split_joints(ddq)
@@ -558,6 +573,7 @@ class ArmModel:
         -------
         float or ndarray, shape (...,)
             T (J).
+
         """
         return 0.5 * np.einsum('...i,...ij,...j->...', dq, self.D(q), dq)
 
@@ -574,6 +590,7 @@ class ArmModel:
         -------
         float or ndarray, shape (...,)
             P (J).
+
         """
         return self._p['g1'] * np.sin(q[..., 0]) + self._p['g2'] * np.sin(q[..., 0] + q[..., 1])
 
@@ -597,6 +614,7 @@ class ArmModel:
         -----
         The model's plane (x, y) with gravity along -y is the URDF's x-z plane with gravity along
         -z; both joints turn about -y, so a positive angle raises the link as in the model.
+
         """
         if self.batch_shape:
             raise ValueError(f'urdf describes one arm, this model is a batch of '

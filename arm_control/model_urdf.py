@@ -23,6 +23,7 @@ def urdf_text(model, joints=('joint1', 'joint2'), name='arm_control_2dof'):
     -------
     str
         The URDF document.
+
     """
     links, joint_tags = ['  <link name="base_link"/>'], []
     parent, origin = 'base_link', 0.0

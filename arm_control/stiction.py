@@ -36,6 +36,7 @@ def stick_slip(p, d11, d12, d22, r1, r2, dq1, dq2):
     -------
     ddq1, ddq2 : float or ndarray, shape (...,)
         The joint accelerations (rad/s^2): floats for a single state.
+
     """
     dq1, dq2 = np.asarray(dq1, float), np.asarray(dq2, float)
     held1, held2 = np.abs(dq1) < p['band'], np.abs(dq2) < p['band']
@@ -44,7 +45,7 @@ def stick_slip(p, d11, d12, d22, r1, r2, dq1, dq2):
     det = d11 * d22 - d12 * d12
 
     def solve():
-        """The accelerations, held joints' and sliding ones', and the holding torques."""
+        """Solve for the accelerations, held joints' and sliding ones', and the holding torques."""
         a1 = np.where(held1, h1, np.where(held2, (r1 - f1 - d12 * h2) / d11,
                                           (d22 * (r1 - f1) - d12 * (r2 - f2)) / det))
         a2 = np.where(held2, h2, np.where(held1, (r2 - f2 - d12 * h1) / d22,

@@ -44,23 +44,50 @@ class UrdfModel:
 
     Parameters
     ----------
-    text : the URDF as XML text
-    g : gravitational acceleration (m/s^2), along the URDF's -z
-    source : how the URDF is named in error messages (a file's path, 'robot_description')
+    text : str
+        The URDF as XML text.
+    g : float, optional
+        Gravitational acceleration (m/s^2), along the URDF's -z.
+    source : str, optional
+        How the URDF is named in error messages (a file's path, 'robot_description').
 
     Attributes
     ----------
-    n : joint count (mimic joints are not joints of the model)
-    joint_names : the joints in Pinocchio's order, the order of every per-joint array
-    joint_types : 'revolute', 'continuous' or 'prismatic' per joint
-    b, fc : viscous (N m s/rad) and Coulomb (N m) friction per joint, arrays (n,)
-    tau_max : torque limit per joint (N m, or N for a prismatic joint), array (n,); inf: none
-    position_limits : (lower, upper), arrays (n,); -inf and inf for a continuous joint
-    velocity_limits : the URDF's <limit velocity> per joint (rad/s, or m/s), array (n,); inf
-        where it gives none (or 0)
-    mimic : (joint, the joint it follows, multiplier, offset) of each mimic joint
+    n : int
+        Joint count (mimic joints are not joints of the model).
+    joint_names : tuple of str
+        The joints in Pinocchio's order, the order of every per-joint array.
+    joint_types : tuple of str
+        'revolute', 'continuous' or 'prismatic' per joint.
+    b, fc : ndarray, shape (n,)
+        Viscous (N m s/rad) and Coulomb (N m) friction per joint.
+    tau_max : ndarray, shape (n,)
+        Torque limit per joint (N m, or N for a prismatic joint); inf: none.
+    position_limits : tuple of ndarray, shape (n,)
+        (lower, upper) (rad, or m); -inf and inf for a continuous joint.
+    velocity_limits : ndarray, shape (n,)
+        The URDF's <limit velocity> per joint (rad/s, or m/s); inf where it gives none (or 0).
+    mimic : tuple of tuple
+        (joint, the joint it follows, multiplier, offset) of each mimic joint.
 
-    Raises UrdfError (a ValueError) with one line naming what is wrong.
+    Raises
+    ------
+    UrdfError
+        A ValueError with one line naming what is wrong.
+
+    Examples
+    --------
+    The closed-form arm's URDF gives the closed form's dynamics:
+
+    >>> from arm_control.model import ArmModel
+    >>> closed = ArmModel()
+    >>> urdf = UrdfModel(closed.urdf())
+    >>> urdf.n, urdf.joint_names
+    (2, ('joint1', 'joint2'))
+    >>> q = np.array([0.3, -0.4])
+    >>> bool(np.allclose(urdf.G(q), closed.G(q)) and np.allclose(urdf.D(q), closed.D(q)))
+    True
+
     """
 
     batch_shape = ()    # one arm; batches of arms are the closed form's
@@ -115,7 +142,7 @@ class UrdfModel:
         self._friction_changed()
 
     def _follow_mimics(self, xml_joints, ids, lower, upper):
-        """Each mimic joint's friction and limits moved onto the joint it follows."""
+        """Move each mimic joint's friction and limits onto the joint it follows."""
         model, found = self._model, []
         index = {j: i for i, j in enumerate(ids)}
         for mimicking, mimicked in zip(model.mimicking_joints, model.mimicked_joints):
@@ -133,7 +160,27 @@ class UrdfModel:
 
     @classmethod
     def from_file(cls, path, g=9.81):
-        """The model of the URDF file at `path`."""
+        """
+        Load the model of a URDF file.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The URDF file (UTF-8).
+        g : float, optional
+            Gravitational acceleration (m/s^2), along the URDF's -z.
+
+        Returns
+        -------
+        UrdfModel
+            The arm.
+
+        Raises
+        ------
+        UrdfError
+            A file that cannot be read or is not a URDF of an arm.
+
+        """
         try:
             with open(path, encoding='utf-8') as f:
                 text = f.read()
@@ -144,8 +191,12 @@ class UrdfModel:
         return cls(text, g, source=str(path))
 
     def _friction_changed(self):
-        """Check the per-joint figures and make them read-only (a variant is a new model, see
-        the with_ methods); cache what F needs: a sign per call only with Coulomb friction."""
+        """
+        Check the per-joint figures and make them read-only.
+
+        A variant is a new model (see the with_ methods); cache what F needs: a sign per call
+        only with Coulomb friction.
+        """
         if np.any(~(self.b >= 0)) or np.any(~(self.fc >= 0)):
             raise UrdfError(f'{self._source}: damping and friction must be >= 0, got '
                             f'{self.b.tolist()} and {self.fc.tolist()}')
@@ -154,7 +205,7 @@ class UrdfModel:
         self._coulomb = bool(np.any(self.fc))
 
     def _derived(self, model=None, **attributes):
-        """A copy of this model with another Pinocchio model and other attributes."""
+        """Copy this model with another Pinocchio model and other attributes."""
         new = object.__new__(UrdfModel)
         new.__dict__.update(self.__dict__, **attributes)
         if model is not None:
@@ -167,11 +218,11 @@ class UrdfModel:
 
     @property
     def torque_limit(self):
-        """The bound on torques of shape (n,): tau_max, one per joint."""
+        """Bound on torques of shape (n,): tau_max, one per joint (N m, or N)."""
         return self.tau_max
 
     def _vector(self, x, name):
-        """x as a float array of shape (n,): one state, one value per joint."""
+        """Give x as a float array of shape (n,): one state, one value per joint."""
         if type(x) is np.ndarray and x.dtype is _FLOAT and x.shape == self._shape:
             return x        # the inner loops' case, checked cheaply
         x = np.asarray(x, float)
@@ -182,8 +233,11 @@ class UrdfModel:
         return x
 
     def _configuration(self, q):
-        """Pinocchio's configuration of the joint angles q (n,): (cos, sin) of continuous
-        joints, q itself when there are none."""
+        """
+        Give Pinocchio's configuration of the joint angles q (n,).
+
+        (cos, sin) of continuous joints, q itself when there are none.
+        """
         if self._angles is None:
             return q
         q_index, joint, cos_index, continuous, nq = self._angles
@@ -193,46 +247,151 @@ class UrdfModel:
         return x
 
     def _friction(self, dq):
-        """F of a checked dq."""
+        """Give F of a checked dq."""
         return self.b * dq + self.fc * np.sign(dq) if self._coulomb else self.b * dq
 
     def D(self, q):
-        """Inertia matrix D(q) by CRBA, shape (n, n), symmetrised: CRBA computes the upper
-        triangle (pin 4.1's Python binding copies it to the lower one already)."""
+        """
+        Inertia matrix by CRBA, symmetrised.
+
+        CRBA computes the upper triangle (pin 4.1's Python binding copies it to the lower one
+        already).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+
+        Returns
+        -------
+        ndarray, shape (n, n)
+            D(q) (kg m^2, kg for a prismatic joint).
+
+        """
         M = pin.crba(self._model, self._data, self._configuration(self._vector(q, 'q')))
         M[self._lower] = M.T[self._lower]
         return M
 
     def C(self, q, dq):
-        """Coriolis matrix (Pinocchio's, D' - 2 C skew-symmetric), shape (n, n)."""
+        """
+        Coriolis matrix (Pinocchio's, D' - 2 C skew-symmetric).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+
+        Returns
+        -------
+        ndarray, shape (n, n)
+            C(q, q') (kg m^2/s).
+
+        """
         return pin.computeCoriolisMatrix(self._model, self._data,
                                          self._configuration(self._vector(q, 'q')),
                                          self._vector(dq, 'dq')).copy()
 
     def Cdq(self, q, dq):
-        """C(q, q') q' = nonLinearEffects - G."""
+        """
+        Coriolis and centripetal torques, nonLinearEffects - G.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            C(q, q') q' (N m, or N for a prismatic joint).
+
+        """
         x = self._configuration(self._vector(q, 'q'))
         return (pin.nonLinearEffects(self._model, self._data, x, self._vector(dq, 'dq'))
                 - pin.computeGeneralizedGravity(self._model, self._data, x))
 
     def G(self, q):
-        """Gravity torques G(q) = dP/dq."""
+        """
+        Gravity torques, dP/dq.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            G(q) (N m, or N for a prismatic joint).
+
+        """
         return pin.computeGeneralizedGravity(self._model, self._data,
                                              self._configuration(self._vector(q, 'q')))
 
     def F(self, dq):
-        """Friction torques b q' + fc sign(q')."""
+        """
+        Friction torques b q' + fc sign(q').
+
+        Parameters
+        ----------
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            F(q') (N m, or N for a prismatic joint).
+
+        """
         return self._friction(self._vector(dq, 'dq'))
 
     def V(self, q, dq):
-        """V(q, q') = C(q, q') q' + F(q') + G(q), the source's eq. 41."""
+        """
+        Velocity and gravity torques C(q, q') q' + F(q') + G(q), eq. 41.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            V(q, q') (N m, or N for a prismatic joint).
+
+        """
         dq = self._vector(dq, 'dq')
         return (pin.nonLinearEffects(self._model, self._data,
                                      self._configuration(self._vector(q, 'q')), dq)
                 + self._friction(dq))
 
     def forward_dynamics(self, q, dq, tau):
-        """q'' = D(q)^-1 (tau - V(q, q')): ABA on tau - F(q'), or a solve with mimic joints."""
+        """
+        Accelerations D(q)^-1 (tau - V(q, q')): ABA on tau - F(q').
+
+        A model with mimic joints solves D q'' = tau - V instead (ABA does not take them).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+        tau : array_like, shape (n,)
+            Joint torques (N m, or N).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            q'' (rad/s^2, or m/s^2); NaN for a non-finite state.
+
+        """
         q, dq, tau = self._vector(q, 'q'), self._vector(dq, 'dq'), self._vector(tau, 'tau')
         if self.mimic:
             try:
@@ -243,37 +402,122 @@ class UrdfModel:
                        tau - self._friction(dq))
 
     def accelerations(self, *components):
-        """`forward_dynamics` on joint components q_1..q_n, q_1'..q_n', tau_1..tau_n (floats),
-        as the plant's two-joint integrator steps them: (q_1'', ..., q_n'')."""
+        """
+        Compute `forward_dynamics` on joint components, as the two-joint integrator steps them.
+
+        Parameters
+        ----------
+        *components : float
+            q_1..q_n (rad), q_1'..q_n' (rad/s), tau_1..tau_n (N m): 3 n floats.
+
+        Returns
+        -------
+        tuple of float
+            (q_1'', ..., q_n'') (rad/s^2).
+
+        """
         n = self.n
         q, dq, tau = (np.array(components[k * n:(k + 1) * n], float) for k in range(3))
         return tuple(self.forward_dynamics(q, dq, tau).tolist())
 
     def inverse_dynamics(self, q, dq, ddq):
-        """tau = D(q) q'' + V(q, q') by RNEA, plus F(q'), eq. 41."""
+        """
+        Torques D(q) q'' + V(q, q') by RNEA, plus F(q'), eq. 41.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+        ddq : array_like, shape (n,)
+            Joint accelerations (rad/s^2, or m/s^2).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            tau (N m, or N for a prismatic joint).
+
+        """
         dq = self._vector(dq, 'dq')
         return (pin.rnea(self._model, self._data, self._configuration(self._vector(q, 'q')), dq,
                          self._vector(ddq, 'ddq')) + self._friction(dq))
 
     def kinetic_energy(self, q, dq):
-        """T = q'^T D(q) q' / 2."""
+        """
+        Kinetic energy q'^T D(q) q' / 2.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+
+        Returns
+        -------
+        float
+            T (J).
+
+        """
         dq = self._vector(dq, 'dq')
         return 0.5 * dq @ self.D(q) @ dq
 
     def potential_energy(self, q):
-        """P = -M g . c, c the centre of mass of the whole arm; G is its gradient."""
+        """
+        Potential energy -M g . c, c the centre of mass of the whole arm.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+
+        Returns
+        -------
+        float
+            P (J); G is its gradient.
+
+        """
         com = pin.centerOfMass(self._model, self._data, self._configuration(self._vector(q, 'q')))
         return -self._data.mass[0] * float(self._model.gravity.linear @ com)
 
     # --- variants of the arm -------------------------------------------------------------
 
     def with_friction(self, b=None, fc=None):
-        """The arm with other viscous (b) or Coulomb (fc) friction per joint; None keeps it."""
+        """
+        Give the arm with other friction per joint.
+
+        Parameters
+        ----------
+        b : array_like, shape (n,), optional
+            Viscous friction (N m s/rad); None keeps the arm's.
+        fc : array_like, shape (n,), optional
+            Coulomb friction (N m); None keeps the arm's.
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
+        """
         return self._derived(b=self.b if b is None else self._vector(b, 'b').copy(),
                              fc=self.fc if fc is None else self._vector(fc, 'fc').copy())
 
     def with_gravity(self, g):
-        """The arm under another gravitational acceleration g (m/s^2), along the URDF's -z."""
+        """
+        Give the arm under another gravitational acceleration.
+
+        Parameters
+        ----------
+        g : float
+            Gravitational acceleration (m/s^2), along the URDF's -z, finite and >= 0.
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
+        """
         if not (np.isfinite(g) and g >= 0):
             raise UrdfError(f'need a finite g >= 0, got {g}')
         model = self._model.copy()
@@ -281,23 +525,63 @@ class UrdfModel:
         return self._derived(model, g=float(g))
 
     def with_torque_limits(self, tau_max):
-        """The arm with other torque limits: a scalar for every joint or one per joint."""
+        """
+        Give the arm with other torque limits.
+
+        Parameters
+        ----------
+        tau_max : float or array_like, shape (n,)
+            One limit for every joint or one per joint (N m, or N), positive.
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
+        """
         tau_max = np.broadcast_to(np.asarray(tau_max, float), (self.n,)).copy()
         if not np.all(tau_max > 0):
             raise ValueError(f'torque limits must be positive, got {tau_max.tolist()}')
         return self._derived(tau_max=tau_max)
 
     def with_rotor(self, Jr, b):
-        """The arm with rotor inertia Jr (kg m^2) added to D's diagonal (Pinocchio's armature,
-        which CRBA, ABA and RNEA include) and damping b added to each joint's (a motor behind a
-        rigid gear, `motor.Motor.arm`); scalars or one value per joint."""
+        """
+        Give the arm driven through motors behind rigid gears (`motor.Motor.arm`).
+
+        Parameters
+        ----------
+        Jr : float or array_like, shape (n,)
+            Rotor inertia (kg m^2) added to D's diagonal (Pinocchio's armature, which CRBA, ABA
+            and RNEA include).
+        b : float or array_like, shape (n,)
+            Damping added to each joint's (N m s/rad).
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
+        """
         model = self._model.copy()
         model.armature = model.armature + np.broadcast_to(np.asarray(Jr, float), (self.n,))
         return self._derived(model, b=self.b + np.broadcast_to(np.asarray(b, float), (self.n,)))
 
     def with_mass_scale(self, factor):
-        """The arm with every link's mass and rotational inertia times `factor` (a model of
-        the arm with its masses wrong by factor - 1; friction and limits unchanged)."""
+        """
+        Give the arm with every link's mass and rotational inertia scaled.
+
+        Parameters
+        ----------
+        factor : float
+            The scale, positive: a model of the arm with its masses wrong by factor - 1
+            (friction and limits unchanged).
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
+        """
         if not (np.isfinite(factor) and factor > 0):
             raise ValueError(f'mass scale must be positive and finite, got {factor}')
         model = self._model.copy()
@@ -308,9 +592,23 @@ class UrdfModel:
 
     def with_payload(self, mass, link=None, xyz=(0.0, 0.0, 0.0)):
         """
-        The arm carrying a point mass `mass` (kg) at `xyz` (m) in the frame of `link`; the
-        default link is the last one Pinocchio lists (the end of the last branch: the flange
-        of a serial arm, when the URDF gives it a link).
+        Give the arm carrying a point mass.
+
+        Parameters
+        ----------
+        mass : float
+            The payload (kg), finite and >= 0.
+        link : str, optional
+            The link that carries it; default the last one Pinocchio lists (the end of the last
+            branch: the flange of a serial arm, when the URDF gives it a link).
+        xyz : tuple of float, optional
+            Where, in the frame of `link` (m).
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
         """
         if not (np.isfinite(mass) and mass >= 0):
             raise ValueError(f'payload mass must be non-negative and finite, got {mass}')
