@@ -30,14 +30,16 @@ ANTIWINDUP = ('conditional_integration', 'none')
 
 
 def _batch_shape(**shapes):
-    """The common batch shape of named batch shapes (each () or (B,)); ValueError names them."""
+    """Give the batch shape common to named ones (each () or (B,)); ValueError names them."""
     return batch.common_shape('batch sizes differ (each must be () or one (B,))', 1, **shapes)
 
 
 def _limit(tau_max, batch_shape, n):
     """
-    tau_max as a bound on torques of shape (n,) or (B, n): a float, (n,) (one per joint of a
-    single law), (B, 1) (one per scenario of a batched law) or (B, n); ValueError otherwise.
+    Shape tau_max as a bound on torques of shape (n,) or (B, n).
+
+    A float, (n,) (one per joint of a single law), (B, 1) (one per scenario of a batched law) or
+    (B, n); ValueError otherwise.
     """
     tau_max = np.asarray(tau_max, float)
     if tau_max.ndim == 0:
@@ -53,16 +55,57 @@ def _limit(tau_max, batch_shape, n):
 
 
 class PD:
-    """Independent-joint PD, eq. 35: tau = Kd e' + Kp e, e = q_d - q."""
+    """
+    Independent-joint PD, eq. 35: tau = Kd e' + Kp e, e = q_d - q.
+
+    Parameters
+    ----------
+    Kp : array_like, shape (n,) or (B, n)
+        Proportional gains (N m/rad).
+    Kd : array_like, shape (n,) or (B, n)
+        Derivative gains (N m s/rad).
+
+    Examples
+    --------
+    A 0.1 rad error on joint 1 and a 0.2 rad/s velocity error on joint 2:
+
+    >>> from arm_control.reference import Sample
+    >>> law = PD(Kp=[10.0, 10.0], Kd=[1.0, 1.0])
+    >>> ref = Sample(q=np.array([0.1, 0.0]), dq=np.array([0.0, 0.2]), ddq=np.zeros(2))
+    >>> law.update(0.0, np.zeros(2), np.zeros(2), ref)
+    array([1. , 0.2])
+
+    """
 
     def __init__(self, Kp, Kd):
         self.Kp, self.Kd = np.asarray(Kp, float), np.asarray(Kd, float)
         self.batch_shape = _batch_shape(Kp=self.Kp.shape[:-1], Kd=self.Kd.shape[:-1])
 
     def reset(self):
-        """PD has no state."""
+        """Do nothing: PD has no state."""
 
     def update(self, t, q, dq, reference):
+        """
+        Compute eq. 35's torque, plus the reference's effort.
+
+        Parameters
+        ----------
+        t : float
+            Time (s); dt is taken from successive values.
+        q : ndarray, shape (n,) or (B, n)
+            Joint angles (rad).
+        dq : ndarray, shape (n,) or (B, n)
+            Joint velocities (rad/s).
+        reference : reference.Sample
+            The reference at t: q_d (rad), q_d' (rad/s), q_d'' (rad/s^2) and a feed-forward
+            effort (N m) or None.
+
+        Returns
+        -------
+        ndarray, shape (n,) or (B, n)
+            The torque before saturation (N m; V with voltage commands).
+
+        """
         tau = self.Kd * (reference.dq - dq) + self.Kp * (reference.q - q)
         return tau if reference.effort is None else tau + reference.effort
 
@@ -71,8 +114,31 @@ class PDG(PD):
     """
     PD plus gravity compensation, eq. 40: tau = Kd e' + Kp e + G(q).
 
-    `gain` is the joint torque per unit of command: with voltage commands (`motor`) the
-    gravity term is G(q) / gain, the voltage that holds G at rest (the G' of eq. 40).
+    Parameters
+    ----------
+    Kp : array_like, shape (n,) or (B, n)
+        Proportional gains (N m/rad).
+    Kd : array_like, shape (n,) or (B, n)
+        Derivative gains (N m s/rad).
+    model : model.ArmModel or urdf_model.UrdfModel
+        The controller's model of the arm, whose G(q) is compensated.
+    gain : float or array_like, optional
+        The joint torque per unit of command (N m/V): with voltage commands (`motor`) the
+        gravity term is G(q) / gain, the voltage that holds G at rest (the G' of eq. 40).
+
+    Examples
+    --------
+    At the reference, with no error, the torque is the model's gravity torque:
+
+    >>> from arm_control.model import ArmModel
+    >>> from arm_control.reference import Sample
+    >>> arm = ArmModel()
+    >>> law = PDG(Kp=[10.0, 10.0], Kd=[1.0, 1.0], model=arm)
+    >>> q = np.array([0.3, -0.2])
+    >>> tau = law.update(0.0, q, np.zeros(2), Sample(q, np.zeros(2), np.zeros(2)))
+    >>> bool(np.allclose(tau, arm.G(q)))
+    True
+
     """
 
     def __init__(self, Kp, Kd, model, gain=1.0):
@@ -82,6 +148,27 @@ class PDG(PD):
                                         model=getattr(model, 'batch_shape', ()))
 
     def update(self, t, q, dq, reference):
+        """
+        Compute eq. 40's torque, plus the reference's effort.
+
+        Parameters
+        ----------
+        t : float
+            Time (s); dt is taken from successive values.
+        q : ndarray, shape (n,) or (B, n)
+            Joint angles (rad).
+        dq : ndarray, shape (n,) or (B, n)
+            Joint velocities (rad/s).
+        reference : reference.Sample
+            The reference at t: q_d (rad), q_d' (rad/s), q_d'' (rad/s^2) and a feed-forward
+            effort (N m) or None.
+
+        Returns
+        -------
+        ndarray, shape (n,) or (B, n)
+            The torque before saturation (N m; V with voltage commands).
+
+        """
         G = self.model.G(q)
         return super().update(t, q, dq, reference) + (G if self._unit_gain else G / self.gain)
 
@@ -96,9 +183,18 @@ class Integral:
     `frozen` counts the updates that froze a joint (since the integral was made: `reset` keeps
     it), for the controller's diagnostics.
 
-    `n` is the joint count, or the shape (B, n) of a batch; `tau_max` a scalar, one limit per
-    joint (n,), or for a batch per scenario (B,) or per scenario and joint (B, n). An integral
-    of shape (n,) grows to the shape of a batch of errors.
+    An integral of shape (n,) grows to the shape of a batch of errors.
+
+    Parameters
+    ----------
+    n : int or tuple of int
+        The joint count, or the shape (B, n) of a batch.
+    tau_max : float or array_like
+        The command limit (N m, or V): a scalar, one limit per joint (n,), or for a batch per
+        scenario (B,) or per scenario and joint (B, n).
+    antiwindup : {'conditional_integration', 'none'}, optional
+        The anti-windup.
+
     """
 
     def __init__(self, n, tau_max, antiwindup='conditional_integration'):
@@ -111,17 +207,41 @@ class Integral:
         self.reset()
 
     def reset(self):
+        """Zero the integral; the next update integrates nothing."""
         self.value, self._t = np.zeros(self.n), None
 
     def hold(self, t, value):
-        """Set the integral to `value` at time t: an update at t then integrates nothing."""
+        """
+        Set the integral at time t: an update at t then integrates nothing.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        value : ndarray, shape (n,) or (B, n)
+            The integral of e (rad s).
+
+        """
         self.value, self._t = value, t
 
     def update(self, t, e, torque):
         """
-        Integrate e up to t, where torque(epsilon) is the law's command for an integral value.
+        Integrate e up to t, freezing a joint that would wind up.
 
-        Returns the command for the integral kept.
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        e : ndarray, shape (n,) or (B, n)
+            The position error q_d - q (rad).
+        torque : callable
+            torque(epsilon): the law's command (N m, or V) for an integral value (rad s).
+
+        Returns
+        -------
+        ndarray, shape (n,) or (B, n)
+            The command for the integral kept.
+
         """
         dt = 0.0 if self._t is None else t - self._t
         if dt < 0:
@@ -146,7 +266,23 @@ class Integral:
 
 
 class PID(PD):
-    """PID, eq. 39: tau = Kd e' + Kp e + Ki integral(e), with anti-windup under saturation."""
+    """
+    PID, eq. 39: tau = Kd e' + Kp e + Ki integral(e), with anti-windup under saturation.
+
+    Parameters
+    ----------
+    Kp : array_like, shape (n,) or (B, n)
+        Proportional gains (N m/rad).
+    Kd : array_like, shape (n,) or (B, n)
+        Derivative gains (N m s/rad).
+    Ki : array_like, shape (n,) or (B, n)
+        Integral gains (N m/(rad s)).
+    tau_max : float or array_like
+        The command limit the anti-windup knows (N m), see `Integral`.
+    antiwindup : {'conditional_integration', 'none'}, optional
+        The anti-windup.
+
+    """
 
     def __init__(self, Kp, Kd, Ki, tau_max, antiwindup='conditional_integration'):
         super().__init__(Kp, Kd)
@@ -155,15 +291,55 @@ class PID(PD):
         self.integral = Integral(self.batch_shape + self.Ki.shape[-1:], tau_max, antiwindup)
 
     def reset(self):
+        """Zero the integral."""
         self.integral.reset()
 
     def update(self, t, q, dq, reference):
+        """
+        Compute eq. 39's torque, integrating e since the last update.
+
+        Parameters
+        ----------
+        t : float
+            Time (s); dt is taken from successive values.
+        q : ndarray, shape (n,) or (B, n)
+            Joint angles (rad).
+        dq : ndarray, shape (n,) or (B, n)
+            Joint velocities (rad/s).
+        reference : reference.Sample
+            The reference at t: q_d (rad), q_d' (rad/s), q_d'' (rad/s^2) and a feed-forward
+            effort (N m) or None.
+
+        Returns
+        -------
+        ndarray, shape (n,) or (B, n)
+            The torque before saturation (N m; V with voltage commands).
+
+        """
         tau_pd = super().update(t, q, dq, reference)
         return self.integral.update(t, reference.q - q, lambda eps: tau_pd + self.Ki * eps)
 
     def match(self, t, q, dq, reference, tau):
-        """Bumpless transfer: epsilon = (tau - tau_PD) / Ki, so that eq. 39 gives tau at this
-        state; a joint with Ki = 0 keeps a zero integral."""
+        """
+        Bumpless transfer: set epsilon = (tau - tau_PD) / Ki, so that eq. 39 gives tau here.
+
+        A joint with Ki = 0 keeps a zero integral.
+
+        Parameters
+        ----------
+        t : float
+            Time (s); dt is taken from successive values.
+        q : ndarray, shape (n,) or (B, n)
+            Joint angles (rad).
+        dq : ndarray, shape (n,) or (B, n)
+            Joint velocities (rad/s).
+        reference : reference.Sample
+            The reference at t: q_d (rad), q_d' (rad/s), q_d'' (rad/s^2) and a feed-forward
+            effort (N m) or None.
+        tau : ndarray, shape (n,) or (B, n)
+            The command to continue from (N m, or V).
+
+        """
         gap = tau - super().update(t, q, dq, reference)
         self.integral.hold(t, np.divide(gap, self.Ki, out=np.zeros_like(gap),
                                         where=self.Ki != 0))
@@ -180,9 +356,22 @@ class CTC:
     polynomial s^3 + Kd s^2 + Kp s - Ki, unstable, so the integral enters with the sign of the
     state feedback and the source's Ki = 0.6 is stable (`design.ctc_poles` checks it).
 
-    `model` is the controller's model of the arm, which may differ from the plant's. K has
-    shape (n, 2n), or (B, n, 2n) for a batch. With voltage commands `model` is the arm with its
-    motors (`Motor.arm`) and `gain` their joint torque per volt: the command is tau / gain.
+    Parameters
+    ----------
+    model : model.ArmModel or urdf_model.UrdfModel
+        The controller's model of the arm, which may differ from the plant's. With voltage
+        commands the arm with its motors (`Motor.arm`).
+    K : array_like, shape (n, 2n) or (B, n, 2n)
+        The outer loop's state feedback (1/s^2 on e, 1/s on e'), `design.ctc_state_feedback`.
+    Ki : array_like, shape (n,) or (B, n)
+        The outer loop's integral gains (1/s^3).
+    tau_max : float or array_like
+        The command limit the anti-windup knows (N m, or V), see `Integral`.
+    antiwindup : {'conditional_integration', 'none'}, optional
+        The anti-windup.
+    gain : float or array_like, optional
+        The motors' joint torque per volt (N m/V): the command is tau / gain.
+
     """
 
     def __init__(self, model, K, Ki, tau_max, antiwindup='conditional_integration', gain=1.0):
@@ -193,9 +382,31 @@ class CTC:
         self.integral = Integral(self.batch_shape + self.K.shape[-2:-1], tau_max, antiwindup)
 
     def reset(self):
+        """Zero the integral."""
         self.integral.reset()
 
     def update(self, t, q, dq, reference):
+        """
+        Compute eq. 42's torque with eq. 47's outer loop.
+
+        Parameters
+        ----------
+        t : float
+            Time (s); dt is taken from successive values.
+        q : ndarray, shape (n,) or (B, n)
+            Joint angles (rad).
+        dq : ndarray, shape (n,) or (B, n)
+            Joint velocities (rad/s).
+        reference : reference.Sample
+            The reference at t: q_d (rad), q_d' (rad/s), q_d'' (rad/s^2) and a feed-forward
+            effort (N m) or None.
+
+        Returns
+        -------
+        ndarray, shape (n,) or (B, n)
+            The torque before saturation (N m; V with voltage commands).
+
+        """
         e = reference.q - q
         x = np.concatenate([e, reference.dq - dq], -1)
         Kx = (self.K @ x[..., np.newaxis])[..., 0]    # K x for each scenario of a batch
@@ -209,9 +420,25 @@ class CTC:
 
     def match(self, t, q, dq, reference, tau):
         """
-        Bumpless transfer: the outer loop's u for which eq. 42 gives tau at this state,
-        q_d'' + K x + Ki epsilon = D(q)^-1 (gain (tau - effort) - V(q, q')), solved for
-        epsilon; a joint with Ki = 0 keeps a zero integral.
+        Bumpless transfer: set the integral so that eq. 42 gives tau at this state.
+
+        The outer loop's u is q_d'' + K x + Ki epsilon = D(q)^-1 (gain (tau - effort) -
+        V(q, q')), solved for epsilon; a joint with Ki = 0 keeps a zero integral.
+
+        Parameters
+        ----------
+        t : float
+            Time (s); dt is taken from successive values.
+        q : ndarray, shape (n,) or (B, n)
+            Joint angles (rad).
+        dq : ndarray, shape (n,) or (B, n)
+            Joint velocities (rad/s).
+        reference : reference.Sample
+            The reference at t: q_d (rad), q_d' (rad/s), q_d'' (rad/s^2) and a feed-forward
+            effort (N m) or None.
+        tau : ndarray, shape (n,) or (B, n)
+            The command to continue from (N m, or V).
+
         """
         tau = tau if reference.effort is None else tau - reference.effort
         V = self.model.inverse_dynamics(q, dq, np.zeros_like(q))

@@ -70,7 +70,8 @@ def test_ctc_state_feedback_per_joint_agrees_with_place():
                                SOURCE_K, rtol=0, atol=1e-9)
 
 
-PAIRS = [(-4.0, -9.0), (-8.0, -16.0), (-1.0, -30.0), (-2 + 3j, -2 - 3j), (-0.5 + 0.1j, -0.5 - 0.1j)]
+PAIRS = [(-4.0, -9.0), (-8.0, -16.0), (-1.0, -30.0), (-2 + 3j, -2 - 3j),
+         (-0.5 + 0.1j, -0.5 - 0.1j)]
 
 
 @pytest.mark.parametrize('n', [1, 2, 3, 6])
@@ -90,7 +91,8 @@ def test_per_joint_closed_form_agrees_with_place(n, pair):
 
 @pytest.mark.parametrize('poles', [[-1.0, -2.0, -3.0, -5.0], [-4.0, -4.0, -4.0, -9.0],
                                    [-4.0, -4.0, -5.0, -9.0], [-4.0, -4.0],
-                                   [-1 + 1j, -1 + 1j, -2 + 1j, -2 + 1j], [-1 + 1j, -1 + 1j, -1, -1],
+                                   [-1 + 1j, -1 + 1j, -2 + 1j, -2 + 1j],
+                                   [-1 + 1j, -1 + 1j, -1, -1],
                                    [-4.0, -9.0, -9.0, -9.0, -4.0, -1.0]])
 def test_per_joint_closed_form_only_for_one_pair_n_times(poles):
     """Poles that are not one pair given n times (distinct, a pole more often than the others,

@@ -149,6 +149,8 @@ def class_problems(name, cls):
     init = cls.__dict__.get('__init__')
     if init is None and '__dataclass_fields__' in cls.__dict__:
         init = cls.__init__
+    if init is None and issubclass(cls, tuple) and hasattr(cls, '_fields'):
+        init = cls.__dict__.get('__new__')      # a NamedTuple: its fields
     if init is not None and inspect.isfunction(init):
         found += problems_of(name, init, cls.__doc__, skip_first=True)
     elif not (cls.__doc__ or '').strip():
