@@ -119,6 +119,7 @@ def read_joint_trajectory(data, max_points=MAX_POINTS):
     ------
     ValueError for bytes that are not such a message, more than `max_points` points, or points
     whose fields differ in length (the message names the first that differs).
+
     """
     r = _Reader(data)
     stamp_ns = r.time_ns()

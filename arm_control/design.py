@@ -24,6 +24,7 @@ def pd_gains(zeta, wn, Jp, B=0.0, K=1.0):
     Returns
     -------
     Kp, Kd : arrays, one gain per joint
+
     """
     zeta, wn, Jp, K = np.broadcast_arrays(*(np.asarray(v, float) for v in (zeta, wn, Jp, K)))
     if np.any(~(wn > 0)) or np.any(~(zeta > 0)) or np.any(~(Jp > 0)) or np.any(~(K > 0)):

@@ -28,6 +28,7 @@ class Backlash:
     stiffness : contact stiffness (N m/rad)
     damping : contact damping (N m s/rad); a contact only pushes, never pulls
     inertia : inertia of the actuator side at the joint (kg m^2)
+
     """
 
     gap: tuple = (0.0, 0.0)
@@ -66,6 +67,7 @@ class JointLimits:
     integrator must resolve (RK4 at step h: well below 2.8 / h; `substeps` shortens h). A torque
     tau holds the joint tau / stiffness past its limit. `for_model` picks the stiffness from the
     inertia each joint moves.
+
     """
 
     lower: np.ndarray

@@ -35,6 +35,7 @@ class Motor:
     Ra : armature resistance (ohm)
     r : gear ratio, link angle / motor angle
     v_max : the supply's voltage limit, |v_i| <= v_max on every joint (V)
+
     """
 
     Jm: float = 1e-4

@@ -11,77 +11,17 @@ t0 + times[k]) and the last point is held. sine_points turns a Sine into such wa
 how a sine is published as a JointTrajectory.
 """
 
-from bisect import bisect_right
-from typing import NamedTuple
-
 import numpy as np
 
 from . import batch
+from .sample import MAX_POINTS, Sample, finite, rows
+from .trajectory import Trajectory
 
-# The most points a trajectory may have: a JointTrajectory beyond it is refused by the controller
-# and a reference of more is refused as a parameter. 20,000 points are 200 s of a sine at the
-# reference node's 0.01 s; they bound what one message may make a node allocate.
-MAX_POINTS = 20_000
-
-
-class Sample(NamedTuple):
-    """
-    Reference at one instant: q_d, q_d', q_d'' (float ndarrays of shape (n,) or (B, n)), and a
-    feed-forward effort added to the law's torque (a trajectory's `effort`; None: none).
-    """
-
-    q: np.ndarray
-    dq: np.ndarray
-    ddq: np.ndarray
-    effort: np.ndarray = None
-
-
-def _finite(name, value):
-    """Return value as a finite float."""
-    value = float(value)
-    if not np.isfinite(value):
-        raise ValueError(f'{name} must be finite, got {value}')
-    return value
-
-
-def _vector(name, value, n=None):
-    """Return value (a scalar or a sequence) as a finite 1-D float array, of length n if given."""
-    x = np.atleast_1d(np.asarray(value, dtype=float))
-    if x.ndim != 1 or x.size == 0 or (n is not None and x.size != n):
-        expected = f'shape ({n},)' if n is not None else 'a scalar or a non-empty 1-D sequence'
-        raise ValueError(f'{name} has shape {x.shape}, expected {expected}')
-    if not np.all(np.isfinite(x)):
-        raise ValueError(f'{name} contains non-finite values: {x}')
-    return x
-
-
-def _rows(name, value):
-    """Return value as a finite float array of shape (), (n,) or (B, n)."""
-    x = np.asarray(value, dtype=float)
-    if x.ndim > 2 or x.size == 0:
-        raise ValueError(f'{name} has shape {x.shape}, expected a scalar, (n,) or (B, n)')
-    if not np.all(np.isfinite(x)):
-        raise ValueError(f'{name} contains non-finite values: {x}')
-    return x
-
-
-def _points(name, value, m, n=None):
-    """Return value as a finite (m, n) float array: one row per trajectory point."""
-    x = np.asarray(value, dtype=float)
-    if x.ndim != 2:
-        raise ValueError(f'{name} must be 2-D (points x joints), got shape {x.shape}')
-    if x.shape[0] != m:
-        raise ValueError(f'{name} has {x.shape[0]} rows but times has {m} points')
-    if n is not None and x.shape[1] != n:
-        raise ValueError(f'{name} has {x.shape[1]} columns but positions has {n} joints')
-    bad = np.argwhere(~np.isfinite(x))
-    if bad.size:
-        raise ValueError(f'{name}[{bad[0][0]}, {bad[0][1]}] is not finite')
-    return x
+__all__ = ['MAX_POINTS', 'Sample', 'Sine', 'Step', 'Trajectory', 'sample_run', 'sine_points']
 
 
 def _common_shape(**shapes):
-    """The broadcast of named shapes, (n,) or (B, n); ValueError names them otherwise."""
+    """Broadcast named shapes, (n,) or (B, n); ValueError names them otherwise."""
     return batch.common_shape('batch sizes differ', 2, **shapes)
 
 
@@ -91,19 +31,29 @@ class Step:
 
     Parameters
     ----------
-    target : q_d from t0 on, scalar or shape (n,); shape (B, n) for a batch
-    t0 : time of the step (s), shared by a batch
-    initial : q_d before t0, shape (n,) (or (B, n)); default target (constant reference)
+    target : float or array_like, shape (n,) or (B, n)
+        q_d from t0 on (rad); shape (B, n) for a batch.
+    t0 : float, optional
+        Time of the step (s), shared by a batch.
+    initial : array_like, shape (n,) or (B, n), optional
+        q_d before t0 (rad); default target (a constant reference).
+
+    Examples
+    --------
+    >>> step = Step([0.5, -0.5], t0=1.0, initial=[0.0, 0.0])
+    >>> step.sample(0.5).q, step.sample(1.0).q
+    (array([0., 0.]), array([ 0.5, -0.5]))
+
     """
 
     def __init__(self, target, t0=0.0, initial=None):
-        self.target = np.atleast_1d(_rows('target', target))
+        self.target = np.atleast_1d(rows('target', target))
         self.n = self.target.shape[-1]
-        self.t0 = _finite('t0', t0)
+        self.t0 = finite('t0', t0)
         if initial is None:
             self.initial = self.target
         else:
-            initial = np.atleast_1d(_rows('initial', initial))
+            initial = np.atleast_1d(rows('initial', initial))
             if initial.shape[-1] != self.n:
                 raise ValueError(f'initial has shape {initial.shape}, expected ({self.n},) '
                                  f'like target')
@@ -114,9 +64,19 @@ class Step:
 
     def sample(self, t):
         """
-        Return the reference at time t (s).
+        Sample the step.
 
-        t may also be an array of times, of shape (m, 1) (of a batch: (m, 1, 1)), as for Sine.
+        Parameters
+        ----------
+        t : float or ndarray
+            Time (s). An array of times of shape (m, 1) (of a batch: (m, 1, 1)) gives a Sample of
+            arrays of shape (m, n) (or (m, B, n)).
+
+        Returns
+        -------
+        sample.Sample
+            q_d (rad), q_d' (rad/s), q_d'' (rad/s^2).
+
         """
         if isinstance(t, np.ndarray):
             q = np.where(t >= self.t0, self.target, self.initial)
@@ -135,15 +95,29 @@ class Sine:
 
     Parameters
     ----------
-    amplitude : A (rad)
-    omega : angular frequency w (rad/s)
-    phase : phi (rad)
-    offset : constant added to q_d (rad)
+    amplitude : float or array_like, shape (n,) or (B, n)
+        A (rad).
+    omega : float or array_like, shape (n,) or (B, n)
+        Angular frequency w (rad/s).
+    phase : float or array_like, shape (n,) or (B, n), optional
+        phi (rad).
+    offset : float or array_like, shape (n,) or (B, n), optional
+        Constant added to q_d (rad).
+
+    Examples
+    --------
+    A quarter period in, a sine of 0.2 rad at 2 rad/s is at its top and turns back:
+
+    >>> sine = Sine(amplitude=0.2, omega=2.0)
+    >>> s = sine.sample(np.pi / 4)
+    >>> float(s.q[0]), round(float(s.dq[0]), 12), float(s.ddq[0])
+    (0.2, 0.0, -0.8)
+
     """
 
     def __init__(self, amplitude, omega, phase=0.0, offset=0.0):
         raw = {'amplitude': amplitude, 'omega': omega, 'phase': phase, 'offset': offset}
-        given = {name: _rows(name, value) for name, value in raw.items()}
+        given = {name: rows(name, value) for name, value in raw.items()}
         per_joint = {name: x.shape[-1] for name, x in given.items() if x.ndim}
         if len(set(per_joint.values())) > 1:
             raise ValueError(f'per-joint parameters differ in length: {per_joint}')
@@ -157,10 +131,19 @@ class Sine:
 
     def sample(self, t):
         """
-        Return the reference at time t (s).
+        Sample the sine and its exact derivatives.
 
-        t may also be an array of shape (m, 1), giving a Sample of (m, n) arrays (of a batch:
-        t of shape (m, 1, 1) gives (m, B, n)).
+        Parameters
+        ----------
+        t : float or ndarray
+            Time (s). An array of times of shape (m, 1) (of a batch: (m, 1, 1)) gives a Sample of
+            arrays of shape (m, n) (or (m, B, n)).
+
+        Returns
+        -------
+        sample.Sample
+            q_d (rad), q_d' (rad/s), q_d'' (rad/s^2).
+
         """
         angle = self.omega * t + self.phase
         a_sin = self.amplitude * np.sin(angle)
@@ -170,13 +153,31 @@ class Sine:
 
 def sample_run(reference, t, shape):
     """
-    The reference at each time of `t` (shape (N,)) for a run whose states have `shape`: the
-    Samples one by one, and q_d, q_d' as arrays of shape (N,) + shape.
+    Sample a reference at each time of a run.
 
+    Parameters
+    ----------
+    reference : Step, Sine or Trajectory
+        Any object with ``sample(t) -> Sample``.
+    t : ndarray, shape (N,)
+        The run's times (s).
+    shape : tuple of int
+        The shape of the run's states, (n,) or (B, n).
+
+    Returns
+    -------
+    samples : iterator of sample.Sample
+        The Samples one by one.
+    q, dq : ndarray, shape (N,) + shape
+        q_d (rad) and q_d' (rad/s), complete once every Sample has been taken.
+
+    Notes
+    -----
     Step and Sine are sampled at all times at once (their `sample` takes an array of times and
     does the same arithmetic on each element as on one time, so the numbers are those of
     sampling one time at a time); any other reference one time at a time, as the run asks for
     them. The arrays are complete once every Sample has been taken.
+
     """
     q, dq = np.empty(t.shape + shape), np.empty(t.shape + shape)
     if isinstance(reference, (Step, Sine)):
@@ -185,6 +186,7 @@ def sample_run(reference, t, shape):
         return map(Sample, s.q, s.dq, s.ddq), q, dq
 
     def one_by_one():
+        """Sample one time after the other, filling q and dq."""
         for k, t_k in enumerate(t.tolist()):
             ref = reference.sample(t_k)
             q[k], dq[k] = ref.q, ref.dq
@@ -196,140 +198,35 @@ def sine_points(amplitude, omega, phase=0.0, offset=0.0, duration=10.0, dt=0.01)
     """
     Sample a Sine densely, as waypoints for a quintic Trajectory (or a JointTrajectory).
 
-    The parameters of the sine are those of Sine. The points are at times k dt for
-    k = 0, ..., round(duration / dt), so the last one is at duration (rounded to a whole
-    number of steps).
+    The points are at times k dt for k = 0, ..., round(duration / dt), so the last one is at
+    duration (rounded to a whole number of steps).
+
+    Parameters
+    ----------
+    amplitude, omega, phase, offset : float or array_like, shape (n,)
+        The sine's, as for Sine (rad, rad/s, rad, rad).
+    duration : float, optional
+        The last point's time (s), >= 0.
+    dt : float, optional
+        The time between points (s), > 0.
 
     Returns
     -------
-    times : shape (m,), time from start of each point (s)
-    positions, velocities, accelerations : shape (m, n), q_d, q_d', q_d'' at those times
+    times : ndarray, shape (m,)
+        Time from start of each point (s).
+    positions, velocities, accelerations : ndarray, shape (m, n)
+        q_d (rad), q_d' (rad/s), q_d'' (rad/s^2) at those times.
+
+    Examples
+    --------
+    >>> times, q, dq, ddq = sine_points(0.2, 2.0, duration=1.0, dt=0.5)
+    >>> times, q.shape
+    (array([0. , 0.5, 1. ]), (3, 1))
+
     """
-    duration, dt = _finite('duration', duration), _finite('dt', dt)
+    duration, dt = finite('duration', duration), finite('dt', dt)
     if duration < 0 or dt <= 0:
         raise ValueError(f'need duration >= 0 and dt > 0, got duration={duration}, dt={dt}')
     times = np.arange(round(duration / dt) + 1) * dt
     s = Sine(amplitude, omega, phase, offset).sample(times[:, np.newaxis])
     return times, s.q, s.dq, s.ddq
-
-
-class Trajectory:
-    """
-    Waypoint trajectory sampled as joint_trajectory_controller does.
-
-    Parameters
-    ----------
-    times : shape (m,), time from start of each point (s): finite, >= 0, strictly increasing
-    positions : shape (m, n), q at each point
-    velocities : shape (m, n), q' at each point; optional, makes the segments cubic Hermite
-    accelerations : shape (m, n), q'' at each point; optional (needs velocities), makes the
-        segments quintic
-    effort : shape (m, n), a feed-forward torque at each point (N m); optional, interpolated
-        linearly (as joint_trajectory_controller does) and held outside the points; the start
-        state has none
-    t0 : start time of the trajectory (s); point k is reached at t0 + times[k]
-    start : Sample, the state at t0. If given and times[0] > 0, q_d goes from start to the
-        first point with the same interpolation degree (a linear segment uses only start.q);
-        otherwise the first point is held until it is reached.
-
-    Attributes
-    ----------
-    n : joint count
-    degree : 1, 3 or 5, the interpolation degree given by the fields
-    end_time : t0 + times[-1] (s)
-
-    Before t0 (or before the first point, without start) the first knot's position is held with
-    zero velocity and acceleration, as the last point is held after end_time. Exactly on a point,
-    q and the derivatives given are that point's values; a derivative not given comes from the
-    segment that starts there (zero at the last point).
-    """
-
-    batch_shape = ()    # one trajectory; a batch of B scenarios shares it
-
-    def __init__(self, times, positions, velocities=None, accelerations=None, t0=0.0,
-                 start=None, effort=None):
-        times = np.asarray(times, dtype=float)
-        if times.ndim != 1 or times.size == 0:
-            raise ValueError(f'times must be a non-empty 1-D array, got shape {times.shape}')
-        if times.size > MAX_POINTS:
-            raise ValueError(f'{times.size} points, more than the {MAX_POINTS} a trajectory '
-                             f'may have')
-        for fault, bad in (('is not finite', ~np.isfinite(times)), ('is negative', times < 0),
-                           ('is not greater than the time before', np.append(
-                               False, ~(times[1:] > times[:-1])))):
-            if bad.any():
-                k = int(np.argmax(bad))
-                raise ValueError(f'times[{k}] = {times[k]} {fault}' + (
-                    f' ({times[k - 1]})' if fault.endswith('before') else ''))
-        if accelerations is not None and velocities is None:
-            raise ValueError('accelerations given without velocities')
-        m = times.size
-        q = _points('positions', positions, m)
-        self.n = n = q.shape[1]
-        self.degree = 1 if velocities is None else 3 if accelerations is None else 5
-        v = np.zeros((m, n)) if velocities is None else _points('velocities', velocities, m, n)
-        a = (np.zeros((m, n)) if accelerations is None
-             else _points('accelerations', accelerations, m, n))
-        f = None if effort is None else _points('effort', effort, m, n)
-        t0 = _finite('t0', t0)
-        knots = t0 + times
-        self._last = (q[-1], v[-1], a[-1])
-        if start is not None:
-            q_s = _vector('start.q', start.q, n)
-            v_s = _vector('start.dq', start.dq, n) if self.degree >= 3 else np.zeros(n)
-            a_s = _vector('start.ddq', start.ddq, n) if self.degree == 5 else np.zeros(n)
-            if times[0] > 0:
-                knots = np.concatenate(([t0], knots))
-                q, v, a = np.vstack((q_s, q)), np.vstack((v_s, v)), np.vstack((a_s, a))
-                f = None if f is None else np.vstack((np.zeros(n), f))
-        self.end_time = float(knots[-1])
-        self._knots = knots.tolist()
-        self._q_first = q[0]
-        c = self._coefficients(self.degree, np.diff(knots)[:, np.newaxis], q, v, a)
-        k = np.arange(self.degree + 1)[:, np.newaxis]
-        self._powers = k.ravel()
-        self._c = c
-        self._c1 = (k * c)[:, 1:]
-        self._c2 = (k * (k - 1) * c)[:, 2:]
-        self._effort = None if f is None else (f, self._coefficients(1, np.diff(knots)[:, None],
-                                                                     f, f, f))
-
-    @staticmethod
-    def _coefficients(degree, h, q, v, a):
-        """
-        Return the polynomial coefficients of each segment in the local time tau = t - t_k.
-
-        Returns an array of shape (segments, degree + 1, n): q(tau) = sum_j c[:, j] tau^j.
-        """
-        dq = np.diff(q, axis=0)
-        q0, v0, a0, v1, a1 = q[:-1], v[:-1], a[:-1], v[1:], a[1:]
-        if degree == 1:
-            c = [q0, dq / h]
-        elif degree == 3:
-            c = [q0, v0, (3 * dq - (2 * v0 + v1) * h) / h ** 2, (-2 * dq + (v0 + v1) * h) / h ** 3]
-        else:
-            c = [q0, v0, a0 / 2,
-                 (20 * dq - (8 * v1 + 12 * v0) * h - (3 * a0 - a1) * h ** 2) / (2 * h ** 3),
-                 (-30 * dq + (14 * v1 + 16 * v0) * h + (3 * a0 - 2 * a1) * h ** 2) / (2 * h ** 4),
-                 (12 * dq - 6 * (v1 + v0) * h + (a1 - a0) * h ** 2) / (2 * h ** 5)]
-        return np.stack(c, axis=1)
-
-    def sample(self, t):
-        """Return the reference at time t (s)."""
-        if t < self._knots[0]:
-            return Sample(self._q_first.copy(), np.zeros(self.n), np.zeros(self.n),
-                          self._held_effort(0))
-        if t >= self.end_time:
-            if t == self.end_time:
-                return Sample(*(x.copy() for x in self._last), self._held_effort(-1))
-            return Sample(self._last[0].copy(), np.zeros(self.n), np.zeros(self.n),
-                          self._held_effort(-1))
-        i = bisect_right(self._knots, t) - 1
-        tau = t - self._knots[i]
-        p = tau ** self._powers
-        effort = None if self._effort is None else \
-            self._effort[1][i, 0] + tau * self._effort[1][i, 1]
-        return Sample(p @ self._c[i], p[:-1] @ self._c1[i], p[:-2] @ self._c2[i], effort)
-
-    def _held_effort(self, k):
-        return None if self._effort is None else self._effort[0][k].copy()

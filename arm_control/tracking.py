@@ -136,6 +136,7 @@ class Tracker:
         'saturated' commands (a joint's clipped to the limit)
     reference : what the controller follows now (a reference.Step or Trajectory), None before
         the first state
+
     """
 
     def __init__(self, joints, law=None, limit=np.inf, max_gap=1.0, report=None):
