@@ -1,6 +1,4 @@
-"""
-Gain design of the source's sections 5-7 and the stability checks every design passes before use.
-"""
+"""Gain design of the source's sections 5-7 and the stability checks every design passes."""
 
 import numpy as np
 
@@ -17,13 +15,36 @@ def pd_gains(zeta, wn, Jp, B=0.0, K=1.0):
 
     Parameters
     ----------
-    zeta, wn, Jp : per joint (scalars broadcast): damping ratio, natural frequency (rad/s) and the
-        inertia the joint's motor sees (kg m^2)
-    B, K : the joint model's damping (N m s/rad) and input gain of eq. 34, scalars or per joint
+    zeta : float or array_like, shape (n,)
+        Damping ratio per joint (scalars broadcast), > 0.
+    wn : float or array_like, shape (n,)
+        Natural frequency per joint (rad/s), > 0.
+    Jp : float or array_like, shape (n,)
+        The inertia each joint's motor sees (kg m^2), > 0 (`joint_inertias`).
+    B : float or array_like, shape (n,), optional
+        The joint model's damping of eq. 34 (N m s/rad).
+    K : float or array_like, shape (n,), optional
+        The joint model's input gain of eq. 34 (N m per unit of command), > 0.
 
     Returns
     -------
-    Kp, Kd : arrays, one gain per joint
+    Kp : ndarray, shape (n,)
+        Proportional gains (N m/rad, per unit of command).
+    Kd : ndarray, shape (n,)
+        Derivative gains (N m s/rad, per unit of command).
+
+    Examples
+    --------
+    The source's design, zeta = 1 and wn = 12 rad/s on its joint inertias:
+
+    >>> Kp, Kd = pd_gains(zeta=1.0, wn=12.0, Jp=[0.0263, 0.0236])
+    >>> Kp.round(4), Kd.round(4)
+    (array([3.7872, 3.3984]), array([0.6312, 0.5664]))
+
+    Those gains put both poles of each joint at -wn (critical damping):
+
+    >>> [p.real.round(6) for p in independent_joint_poles(Kp, Kd, Jp=[0.0263, 0.0236])]
+    [array([-12., -12.]), array([-12., -12.])]
 
     """
     zeta, wn, Jp, K = np.broadcast_arrays(*(np.asarray(v, float) for v in (zeta, wn, Jp, K)))
@@ -35,13 +56,26 @@ def pd_gains(zeta, wn, Jp, B=0.0, K=1.0):
 
 def joint_inertias(model, q):
     """
-    Jp of eq. 38 for each joint of `model` at the position q: the diagonal of D(q).
+    Give Jp of eq. 38 for each joint of `model` at the position q: the diagonal of D(q).
 
     Eq. 34 sees each joint alone, an inertia Jp under its own torque, the other joints' motion a
     disturbance. d_ii(q) is that inertia: what joint i moves when the others stand still (for
     the source's arm d22 is its Jp2, 0.0236 kg m^2). It changes with the pose, the reach of
     the links beyond the joint, so eq. 38 takes it where the motion starts, the initial
     position; a user who knows better (a range of poses, a load) gives Jp instead.
+
+    Parameters
+    ----------
+    model : model.ArmModel or urdf_model.UrdfModel
+        The arm (a single one).
+    q : array_like, shape (n,)
+        The position (rad).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        d_ii(q) (kg m^2).
+
     """
     return np.diagonal(model.D(np.asarray(q, float))).copy()
 
@@ -51,7 +85,25 @@ def independent_joint_poles(Kp, Kd, Jp, B=0.0, K=1.0, Ki=None):
     Closed-loop poles of each joint's linear model (eqs. 34, 36) under PD or PID (eq. 39).
 
     PD: Jp s^2 + (B + K Kd) s + K Kp;  PID: Jp s^3 + (B + K Kd) s^2 + K Kp s + K Ki.
-    Returns one array of poles per joint.
+
+    Parameters
+    ----------
+    Kp, Kd : array_like, shape (n,)
+        Proportional (N m/rad) and derivative (N m s/rad) gains.
+    Jp : float or array_like, shape (n,)
+        The inertia each joint's motor sees (kg m^2).
+    B : float or array_like, shape (n,), optional
+        The joint model's damping (N m s/rad).
+    K : float or array_like, shape (n,), optional
+        The joint model's input gain.
+    Ki : array_like, shape (n,), optional
+        Integral gains (N m/(rad s)); None or 0: PD.
+
+    Returns
+    -------
+    list of ndarray
+        The poles of each joint (1/s), two for PD, three for PID.
+
     """
     Kp, Kd, Jp, B, K = np.broadcast_arrays(*(np.asarray(v, float) for v in (Kp, Kd, Jp, B, K)))
     Ki = np.zeros_like(Kp) if Ki is None else np.broadcast_to(np.asarray(Ki, float), Kp.shape)
@@ -60,15 +112,29 @@ def independent_joint_poles(Kp, Kd, Jp, B=0.0, K=1.0, Ki=None):
 
 
 def double_integrator(n=2):
-    """A, B of the linearized error dynamics e'' = u with x = (e, e'), eq. 46."""
+    """
+    Give A, B of the linearized error dynamics e'' = u with x = (e, e'), eq. 46.
+
+    Parameters
+    ----------
+    n : int, optional
+        The joint count.
+
+    Returns
+    -------
+    A : ndarray, shape (2n, 2n)
+        The state matrix.
+    B : ndarray, shape (2n, n)
+        The input matrix.
+
+    """
     Z, I = np.zeros((n, n)), np.eye(n)     # noqa: E741 (I: the identity matrix)
     return np.block([[Z, I], [Z, Z]]), np.vstack([Z, I])
 
 
 def ctc_state_feedback(poles):
     """
-    State feedback K placing the eigenvalues of A - B K of eq. 46 at `poles`, the 2n
-    eigenvalues of the double integrator of n joints.
+    Design the state feedback K placing the eigenvalues of A - B K of eq. 46 at `poles`.
 
     Joint i's e_i'' = u_i under u_i = -Kp_i e_i - Kd_i e_i' has the poles of
     s^2 + Kd_i s + Kp_i: a pair (p1, p2) gives Kp_i = p1 p2 and Kd_i = -(p1 + p2). When the 2n
@@ -78,6 +144,30 @@ def ctc_state_feedback(poles):
     closed form (`per_joint_gains`); `control.place` gives the same to rounding (tested to
     1e-12). The source's poles (-4, -4, -9, -9) give K = [[36, 0, 13, 0], [0, 36, 0, 13]].
     Any other set (distinct poles give a coupled K) is placed by `control.place`, imported then.
+
+    Parameters
+    ----------
+    poles : array_like, shape (2n,)
+        The 2n eigenvalues of the double integrator of n joints (1/s), in the left half-plane.
+
+    Returns
+    -------
+    ndarray, shape (n, 2n)
+        K of u = -K x, x = (e, e') (1/s^2 on e, 1/s on e').
+
+    Raises
+    ------
+    UnstableDesign
+        A pole not in the left half-plane.
+    ValueError
+        An odd count of poles, or a set `control.place` cannot place.
+
+    Examples
+    --------
+    >>> ctc_state_feedback([-4.0, -4.0, -9.0, -9.0])
+    array([[36.,  0., 13.,  0.],
+           [ 0., 36.,  0., 13.]])
+
     """
     poles = np.asarray(poles, complex if np.iscomplexobj(poles) else float)
     check_stable(poles, 'CTC state feedback (ctc.poles)')
@@ -98,8 +188,20 @@ def ctc_state_feedback(poles):
 
 def per_joint_gains(poles):
     """
-    (Kp, Kd) of each joint's s^2 + Kd s + Kp when the 2n `poles` are one pair (p1, p2) given
-    n times, p1 != p2, real or complex conjugates: Kp = p1 p2, Kd = -(p1 + p2). None otherwise.
+    Give (Kp, Kd) of each joint's s^2 + Kd s + Kp when the 2n poles are one pair n times.
+
+    The pair (p1, p2), p1 != p2, real or complex conjugates: Kp = p1 p2, Kd = -(p1 + p2).
+
+    Parameters
+    ----------
+    poles : array_like, shape (2n,)
+        The poles (1/s).
+
+    Returns
+    -------
+    tuple of float or None
+        (Kp, Kd) (1/s^2, 1/s); None for any other set of poles.
+
     """
     poles = np.asarray(poles).tolist()
     values = list(dict.fromkeys(poles))     # the distinct poles, in order
@@ -113,10 +215,19 @@ def per_joint_gains(poles):
 
 def ctc_state_feedback_per_joint(poles_per_joint):
     """
-    The same design joint by joint with Ackermann's formula (eq. 48, control.acker).
+    Design `ctc_state_feedback` joint by joint with Ackermann's formula (eq. 48, control.acker).
 
-    `poles_per_joint[i]` are the two poles of joint i's double integrator e_i'' = u_i; the gains
-    are assembled into the 2 x 4 K of x = (e1, e2, e1', e2').
+    Parameters
+    ----------
+    poles_per_joint : sequence of array_like, shape (2,)
+        `poles_per_joint[i]` are the two poles of joint i's double integrator e_i'' = u_i
+        (1/s).
+
+    Returns
+    -------
+    ndarray, shape (n, 2n)
+        The gains assembled into the K of x = (e1, ..., en, e1', ..., en').
+
     """
     import control
     n = len(poles_per_joint)
@@ -131,12 +242,35 @@ def ctc_state_feedback_per_joint(poles_per_joint):
 
 def ctc_poles(K, Ki):
     """
-    Closed-loop poles of the CTC outer loop with its integrator, state (epsilon, e, e').
+    Compute the closed-loop poles of the CTC outer loop with its integrator.
+
+    The state is (epsilon, e, e'):
 
         epsilon' = e,  e'' = u = -K (e, e') - Ki epsilon   (eqs. 44, 47)
 
     A joint with Ki = 0 has no integrator in the loop (its epsilon drives nothing), so its
     epsilon is left out rather than counted as a pole at 0.
+
+    Parameters
+    ----------
+    K : array_like, shape (n, 2n)
+        The outer loop's state feedback.
+    Ki : float or array_like, shape (n,)
+        The outer loop's integral gains (1/s^3).
+
+    Returns
+    -------
+    ndarray
+        The poles (1/s), 2n plus one per joint with Ki != 0.
+
+    Examples
+    --------
+    The source's CTC design (poles -4, -9 per joint, Ki = 0.6) is stable:
+
+    >>> poles = ctc_poles(ctc_state_feedback([-4.0, -4.0, -9.0, -9.0]), 0.6)
+    >>> len(poles), bool(np.all(poles.real < 0))
+    (6, True)
+
     """
     K = np.asarray(K, float)
     n = K.shape[0]
@@ -147,7 +281,27 @@ def ctc_poles(K, Ki):
 
 
 def check_stable(poles, what):
-    """Raise UnstableDesign naming the poles of `what` whose real part is not negative."""
+    """
+    Raise UnstableDesign naming the poles of `what` whose real part is not negative.
+
+    Parameters
+    ----------
+    poles : array_like
+        The poles (1/s).
+    what : str
+        What they are the poles of, for the message.
+
+    Returns
+    -------
+    ndarray
+        The poles, when all are in the left half-plane.
+
+    Raises
+    ------
+    UnstableDesign
+        Otherwise.
+
+    """
     poles = np.asarray(poles)
     bad = poles[~(np.real(poles) < 0)]
     if bad.size:
