@@ -1,6 +1,8 @@
 """
-Whether the plant's RK4 step is stable for its arm: the arm's modes, linearized at rest and at
-the speed its torque can drive it to, against the stability region of classical RK4.
+Check the plant's RK4 step is stable for its arm.
+
+The arm's modes, linearized at rest and at the speed its torque can drive it to, are checked
+against the stability region of classical RK4.
 
 RK4 advances a linear mode x' = lambda x by x <- R(lambda h) x, with
 
@@ -46,17 +48,32 @@ POSES = 16      # the poses drawn on an arm of more than two joints, besides its
 
 
 def _gravity_jacobian(model, q, dq=1e-6):
-    """dG/dq at q by central differences (G is smooth); column j is dG/dq_j."""
+    """Compute dG/dq at q by central differences (G is smooth); column j is dG/dq_j."""
     steps = dq * np.eye(q.size)
     return np.stack([(model.G(q + s) - model.G(q - s)) / (2 * dq) for s in steps], -1)
 
 
 def top_speed(plant, inertia):
     """
-    Per joint, the speed (rad/s) at which the torque limit equals the viscous friction, or the
-    speed the limit gives the smallest `inertia` in SPIN_UP seconds if that is less (a joint
-    with no or little friction), or the URDF's velocity limit if that is less still; the
-    initial speed if that is higher.
+    Give per joint the top speed the arm is checked at.
+
+    The speed at which the torque limit equals the viscous friction, or the speed the limit
+    gives the smallest `inertia` in SPIN_UP seconds if that is less (a joint with no or little
+    friction), or the URDF's velocity limit if that is less still; the initial speed if that is
+    higher.
+
+    Parameters
+    ----------
+    plant : simulate.Plant
+        The plant: its model, motor, backlash, joint limits, torque limit and substeps.
+    inertia : float
+        The smallest eigenvalue of D over the poses (kg m^2).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The speeds (rad/s).
+
     """
     model, motor = plant.model, plant.motor
     torque = plant.limit * (1.0 if motor is None else motor.gain)
@@ -69,8 +86,11 @@ def top_speed(plant, inertia):
 
 
 def _moving_modes(model, q, dq, step=1e-6):
-    """Eigenvalues of the arm linearized at (q, dq) by central differences of its forward
-    dynamics under zero torque; steps relative to the state's size."""
+    """
+    Compute the eigenvalues of the arm linearized at (q, dq) under zero torque.
+
+    By central differences of its forward dynamics; steps relative to the state's size.
+    """
     x, n = np.concatenate([q, dq]), q.size
     columns = []
     for j in range(2 * n):
@@ -82,7 +102,20 @@ def _moving_modes(model, q, dq, step=1e-6):
 
 
 def poses(plant):
-    """The configurations `modes` linearizes the arm at, shape (m, n) (module docstring)."""
+    """
+    Give the configurations `modes` linearizes the arm at (module docstring).
+
+    Parameters
+    ----------
+    plant : simulate.Plant
+        The plant: its model, motor, backlash, joint limits, torque limit and substeps.
+
+    Returns
+    -------
+    ndarray, shape (m, n)
+        The poses (rad).
+
+    """
     n = len(plant.model.b)
     if n <= 2:
         return np.array(list(itertools.product(GRID, repeat=n)))
@@ -92,8 +125,11 @@ def poses(plant):
 
 
 def _stopped_modes(plant, model, q, stop, damping):
-    """(the pose, q' = 0, the modes) of the arm at rest with every stop in contact, at the
-    limits nearest q (where the stops act; q itself for a joint without limits)."""
+    """
+    Linearize the arm at rest with every stop in contact: (the pose, q' = 0, the modes).
+
+    At the limits nearest q (where the stops act; q itself for a joint without limits).
+    """
     lower, upper = plant.limits.lower, plant.limits.upper
     at = np.where(np.abs(q - lower) <= np.abs(q - upper), lower, upper)
     at = np.where(np.isfinite(at), at, q)
@@ -105,8 +141,22 @@ def _stopped_modes(plant, model, q, stop, damping):
 
 
 def directions(n):
-    """The signs of the joint speeds `modes` checks the arm at: every direction of two joints,
-    four of more."""
+    """
+    Give the signs of the joint speeds `modes` checks the arm at.
+
+    Every direction of two joints, four of more.
+
+    Parameters
+    ----------
+    n : int
+        The joint count.
+
+    Returns
+    -------
+    list of ndarray, shape (n,)
+        The signs, +1 or -1 per joint.
+
+    """
     if n <= 2:
         return [np.array(s) for s in itertools.product((1.0, -1.0), repeat=n)]
     alternate = np.where(np.arange(n) % 2, -1.0, 1.0)
@@ -115,11 +165,22 @@ def directions(n):
 
 def modes(plant):
     """
-    Eigenvalues (1/s) of the plant's arm linearized at rest, and at its `top_speed` in each of
-    `directions`, at each of its `poses`.
+    Compute the modes of the plant's arm linearized at rest and at speed, at each of its poses.
 
-    Returns (lambdas, states): lambdas of shape (m,), states of shape (m, 2, n), the (q, q')
-    each mode is of.
+    At rest, and at its `top_speed` in each of `directions`, at each of its `poses`.
+
+    Parameters
+    ----------
+    plant : simulate.Plant
+        The plant: its model, motor, backlash, joint limits, torque limit and substeps.
+
+    Returns
+    -------
+    lambdas : ndarray, shape (m,)
+        The eigenvalues (1/s).
+    states : ndarray, shape (m, 2, n)
+        The (q, q') (rad, rad/s) each mode is of.
+
     """
     model, backlash = plant.model, plant.backlash
     n = len(model.b)
@@ -161,8 +222,30 @@ def modes(plant):
 
 def growth(lambdas, h):
     """
-    How much RK4 of step h amplifies each mode beyond what the arm itself does:
+    Compute how much RK4 of step h amplifies each mode beyond what the arm itself does.
+
     |R(lambda h)| / max(1, |exp(lambda h)|).
+
+    Parameters
+    ----------
+    lambdas : ndarray
+        The modes (1/s).
+    h : float
+        The RK4 step (s).
+
+    Returns
+    -------
+    ndarray
+        The growth per step of each mode.
+
+    Examples
+    --------
+    A mode at -1/s is safe with h = 1 s and grows with h = 3 s (beyond -2.785 on the real
+    axis):
+
+    >>> growth(np.array([-1.0]), 1.0) < 1, growth(np.array([-1.0]), 3.0) > 1
+    (array([ True]), array([ True]))
+
     """
     z = lambdas * h
     with np.errstate(over='ignore'):    # a mode the arm itself grows fast: exp is inf, ratio 0
@@ -171,17 +254,47 @@ def growth(lambdas, h):
 
 def stable(lambdas, h):
     """
-    Whether RK4 of step h amplifies no mode beyond what the arm does: a growth above 1 for a
-    mode the arm damps; for one it amplifies itself (an arm spinning fast), a growth above
-    1.001, as RK4's error of order (lambda h)^5 alone makes it exceed 1.
+    Tell whether RK4 of step h amplifies no mode beyond what the arm does.
+
+    A growth above 1 for a mode the arm damps; for one it amplifies itself (an arm spinning
+    fast), a growth above 1.001, as RK4's error of order (lambda h)^5 alone makes it exceed 1.
+
+    Parameters
+    ----------
+    lambdas : ndarray
+        The modes (1/s).
+    h : float
+        The RK4 step (s).
+
+    Returns
+    -------
+    bool
+        True if stable.
+
     """
     return bool(np.all(growth(lambdas, h) <= np.where(np.real(lambdas) > 0, 1.001, 1 + 1e-9)))
 
 
 def check_step(plant, dt, most_substeps=1000):
     """
-    Raise ValueError when RK4 with the plant's substeps is not stable on its arm at the control
-    step dt (s), naming the stiffest mode, where it is, and the substeps that would do.
+    Raise ValueError when RK4 with the plant's substeps is not stable on its arm.
+
+    The message names the stiffest mode, where it is, and the substeps that would do.
+
+    Parameters
+    ----------
+    plant : simulate.Plant
+        The plant: its model, motor, backlash, joint limits, torque limit and substeps.
+    dt : float
+        The control step (s), which the plant divides into its substeps.
+    most_substeps : int, optional
+        The most substeps the message looks for.
+
+    Raises
+    ------
+    ValueError
+        The step is not stable.
+
     """
     lambdas, states = modes(plant)
     if stable(lambdas, dt / plant.substeps):
