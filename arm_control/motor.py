@@ -23,18 +23,32 @@ PER_JOINT = ('Jm', 'Bm', 'Km', 'Ra', 'r')
 @dataclass(frozen=True, eq=False)
 class Motor:
     """
-    The motor and gear of each joint (eq. 33), SI units. Each of Jm, Bm, Km, Ra, r is one value
-    per joint, shape (2,), or one for both (eq. 34's "same motor type"); the properties and
-    `joint_model` then give one value per joint too.
+    The motor and gear of each joint (eq. 33), SI units.
+
+    Each of Jm, Bm, Km, Ra, r is one value per joint, shape (2,), or one for both (eq. 34's
+    "same motor type"); the properties and `joint_model` then give one value per joint too.
 
     Parameters
     ----------
-    Jm : rotor inertia (kg m^2)
-    Bm : rotor viscous friction (N m s/rad)
-    Km : torque constant (N m/A), also the back-EMF constant (V s/rad)
-    Ra : armature resistance (ohm)
-    r : gear ratio, link angle / motor angle
-    v_max : the supply's voltage limit, |v_i| <= v_max on every joint (V)
+    Jm : float or array_like, shape (2,), optional
+        Rotor inertia (kg m^2).
+    Bm : float or array_like, shape (2,), optional
+        Rotor viscous friction (N m s/rad).
+    Km : float or array_like, shape (2,), optional
+        Torque constant (N m/A), also the back-EMF constant (V s/rad).
+    Ra : float or array_like, shape (2,), optional
+        Armature resistance (ohm).
+    r : float or array_like, shape (2,), optional
+        Gear ratio, link angle / motor angle.
+    v_max : float, optional
+        The supply's voltage limit, |v_i| <= v_max on every joint (V).
+
+    Examples
+    --------
+    The default motor's joint torque per volt, K_m / (r R_a):
+
+    >>> float(Motor().gain)
+    0.125
 
     """
 
@@ -79,19 +93,66 @@ class Motor:
         return self.Bm / self.r ** 2
 
     def arm(self, model):
-        """The arm as the voltage sees it with a rigid gear: rotor inertia on D's diagonal,
-        rotor friction and back-EMF added to the joints' damping (eq. 33 divided by r^2)."""
+        """
+        Give the arm as the voltage sees it with a rigid gear (eq. 33 divided by r^2).
+
+        Rotor inertia on D's diagonal, rotor friction and back-EMF added to the joints' damping.
+
+        Parameters
+        ----------
+        model : model.ArmModel or urdf_model.UrdfModel
+            The arm driven in torque.
+
+        Returns
+        -------
+        model.ArmModel or urdf_model.UrdfModel
+            The arm with its rotors (`with_rotor`).
+
+        """
         return model.with_rotor(self.Jr, self.Br + self.emf)
 
     def joint_model(self, Jp, B):
         """
-        (J_p, B, K) of eq. 34 for eq. 38's design: J_p = J_m + r^2 Jp, B = B_m + K_m^2 / R_a +
-        r^2 B, K = r K_m / R_a, from the inertia Jp and damping B each link presents.
+        Give (J_p, B, K) of eq. 34 for eq. 38's design.
+
+        J_p = J_m + r^2 Jp, B = B_m + K_m^2 / R_a + r^2 B, K = r K_m / R_a.
+
+        Parameters
+        ----------
+        Jp : float or array_like, shape (2,)
+            The inertia each link presents (kg m^2).
+        B : float or array_like, shape (2,)
+            The damping each link presents (N m s/rad).
+
+        Returns
+        -------
+        J_p : ndarray
+            Inertia at the motor (kg m^2).
+        B : ndarray
+            Damping at the motor (N m s/rad).
+        K : ndarray
+            Input gain (N m/V at the motor).
+
         """
         r2 = self.r ** 2
         return (self.Jm + r2 * np.asarray(Jp, float), self.Bm + self.Km ** 2 / self.Ra + r2 * B,
                 self.r * self.Km / self.Ra * np.ones_like(r2))
 
     def torque(self, v, dq):
-        """Joint torque of voltage v at joint speed dq: K_m i / r, i = (v - K_m q' / r) / R_a."""
+        """
+        Compute the joint torque K_m i / r of a voltage, i = (v - K_m q' / r) / R_a.
+
+        Parameters
+        ----------
+        v : ndarray, shape (2,) or (B, 2)
+            The voltage (V).
+        dq : ndarray, shape (2,) or (B, 2)
+            The joint speed (rad/s).
+
+        Returns
+        -------
+        ndarray
+            The joint torque (N m).
+
+        """
         return self.gain * v - self.emf * dq
