@@ -24,11 +24,31 @@ FIELDS = ('positions', 'velocities', 'accelerations', 'effort')
 
 
 class JointTrajectory(NamedTuple):
-    """What a JointTrajectory holds: each field an array (points x values), or None if empty."""
+    """
+    What a JointTrajectory holds: each field an array (points x values), or None if empty.
+
+    Parameters
+    ----------
+    stamp_ns : int
+        The header's stamp (ns).
+    joint_names : list of str
+        The joints, in the order of the values.
+    times : ndarray, shape (m,)
+        time_from_start of each point (s).
+    positions : ndarray, shape (m, n) or None
+        Positions (rad, or m).
+    velocities : ndarray, shape (m, n) or None
+        Velocities (rad/s, or m/s).
+    accelerations : ndarray, shape (m, n) or None
+        Accelerations (rad/s^2, or m/s^2).
+    effort : ndarray, shape (m, n) or None
+        Efforts (N m, or N).
+
+    """
 
     stamp_ns: int
     joint_names: list
-    times: np.ndarray            # time_from_start of each point (s)
+    times: np.ndarray
     positions: np.ndarray
     velocities: np.ndarray
     accelerations: np.ndarray
@@ -86,9 +106,11 @@ class _Reader:
 
 def _point(r):
     """
-    Read one point, leaving r after it. Returns its field lengths, its values (each field's
-    array, then time_from_start in ns) and its layout: where, from the point's start, each
-    field's count and data lie, and where time_from_start lies.
+    Read one point, leaving r after it.
+
+    Returns its field lengths, its values (each field's array, then time_from_start in ns) and
+    its layout: where, from the point's start, each field's count and data lie, and where
+    time_from_start lies.
     """
     start, lengths, values, layout = r.pos, [], [], []
     for _ in FIELDS:
@@ -108,17 +130,21 @@ def read_joint_trajectory(data, max_points=MAX_POINTS):
 
     Parameters
     ----------
-    data : bytes, the message as DDS delivers it or a bag stores it (with its 4-byte header)
-    max_points : int, the most points taken; a message with more is refused before reading them
+    data : bytes
+        The message as DDS delivers it or a bag stores it (with its 4-byte header).
+    max_points : int, optional
+        The most points taken; a message with more is refused before reading them.
 
     Returns
     -------
-    JointTrajectory, its fields as arrays of shape (points, values) in message order
+    JointTrajectory
+        Its fields as arrays of shape (points, values) in message order.
 
     Raises
     ------
-    ValueError for bytes that are not such a message, more than `max_points` points, or points
-    whose fields differ in length (the message names the first that differs).
+    ValueError
+        Bytes that are not such a message, more than `max_points` points, or points whose
+        fields differ in length (the message names the first that differs).
 
     """
     r = _Reader(data)
@@ -148,9 +174,11 @@ def read_joint_trajectory(data, max_points=MAX_POINTS):
 
 def _at_stride(r, start, stride, count, lengths, layout):
     """
-    Each field of the `count` points from `start` on, `stride` bytes apart and laid out as
-    `layout`, as an array (count, length), and their times_from_start in ns: one numpy read per
-    field, after a check that every point has the field lengths of the first.
+    Read each field of `count` points at a fixed stride, one numpy read per field.
+
+    The points from `start` on, `stride` bytes apart and laid out as `layout`: each field as an
+    array (count, length), and their times_from_start in ns, after a check that every point has
+    the field lengths of the first.
     """
     if start + stride * count > len(r.data):
         raise ValueError(f'message ends at byte {len(r.data)}, inside a point')
