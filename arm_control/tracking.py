@@ -39,21 +39,52 @@ from . import cdr, reference
 
 
 class Step(NamedTuple):
-    """What the controller does at one state."""
+    """
+    What the controller does at one state.
 
-    t: float                    # s since the stream's first state
-    ref: reference.Sample       # the reference sampled at t
-    tau: np.ndarray             # the law's command before the limit (None without a law)
-    command: np.ndarray         # tau within +-limit, zero where the law failed
+    Parameters
+    ----------
+    t : float
+        Time since the stream's first state (s).
+    ref : reference.Sample
+        The reference sampled at t.
+    tau : ndarray, shape (n,) or None
+        The law's command before the limit (N m, or V); None without a law.
+    command : ndarray, shape (n,) or None
+        tau within +-limit, zero where the law failed.
+
+    """
+
+    t: float
+    ref: reference.Sample
+    tau: np.ndarray
+    command: np.ndarray
 
 
 def trajectory_arrays(msg, joints):
     """
-    times, positions, velocities, accelerations, effort of a `cdr.JointTrajectory` in the order
-    of `joints` (a field not given: None).
+    Give the fields of a `cdr.JointTrajectory` in the order of `joints`.
 
-    Raises ValueError unless the names are `joints` (in any order) and every point has one
-    value per joint in each field it gives.
+    Parameters
+    ----------
+    msg : cdr.JointTrajectory
+        The trajectory as read.
+    joints : sequence of str
+        The controller's joints, in the order of q.
+
+    Returns
+    -------
+    times : ndarray, shape (m,)
+        time_from_start of each point (s).
+    positions, velocities, accelerations, effort : ndarray, shape (m, n) or None
+        The fields (rad, rad/s, rad/s^2, N m); a field not given: None.
+
+    Raises
+    ------
+    ValueError
+        Unless the names are `joints` (in any order) and every point has positions and one
+        value per joint in each field it gives.
+
     """
     names = list(msg.joint_names)
     if sorted(names) != sorted(joints):
@@ -76,22 +107,44 @@ def trajectory_arrays(msg, joints):
 
 
 def finite(a):
-    """Whether every value of the array is finite (on a joint vector: faster than numpy)."""
+    """
+    Tell whether every value of an array is a finite number (faster than numpy on a joint vector).
+
+    Parameters
+    ----------
+    a : ndarray
+        The values.
+
+    Returns
+    -------
+    bool
+        True if all are finite.
+
+    """
     return all(map(math.isfinite, a.tolist()))
 
 
 class JointOrder:
     """
-    A JointState's values in the order of `joints`, whatever order the message lists them in
-    and whichever other joints it lists too. The index is kept for the names last seen: the
-    loop's messages list the same names every time.
+    Put a JointState's values in the order of `joints`.
+
+    Whatever order the message lists them in and whichever other joints it lists too. The index
+    is kept for the names last seen: the loop's messages list the same names every time. Called
+    as ``order(names, position, velocity) -> (q, dq)``, it raises ValueError naming what is
+    wrong (the state is skipped).
+
+    Parameters
+    ----------
+    joints : sequence of str
+        The controller's joints, in the order of q.
+
     """
 
     def __init__(self, joints):
         self.joints, self.names, self.index = list(joints), None, None
 
     def __call__(self, names, position, velocity):
-        """q and q' of a state; ValueError names what is wrong (the state is skipped)."""
+        """Give q (rad) and q' (rad/s) of a state; ValueError names what is wrong."""
         if names != self.names:
             if not set(self.joints) <= set(names) or len(set(names)) != len(names):
                 raise ValueError(f'names {list(names)} do not list each of {self.joints} once')
@@ -107,7 +160,20 @@ class JointOrder:
         return q, dq
 
     def take(self, values):
-        """Values of the names last read, in the order of `joints`."""
+        """
+        Give values of the names last read in the order of `joints`.
+
+        Parameters
+        ----------
+        values : sequence of float
+            One value per name of the message.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            The values of `joints`.
+
+        """
         values = np.array(values, float)
         return values if self.index is None else values[self.index]
 
@@ -122,20 +188,26 @@ class Tracker:
 
     Parameters
     ----------
-    joints : the joint names, in the order of q, q' and the commands
-    law : a `control_laws` law; None to rebuild only the reference (a bag's analysis)
-    limit : the bound on the commands (N m, or V), a scalar or one per joint
-    max_gap : s, the most a state's stamp may move time on before it needs the next state to
-        confirm it
-    report : called as report(level, kind, text) for what a log should say ('info',
-        'warning', 'error'; kind names the event, for throttling); `counts` counts the kinds
+    joints : sequence of str
+        The joint names, in the order of q, q' and the commands.
+    law : control_laws.PD, PDG, PID or CTC, optional
+        The law; None to rebuild only the reference (a bag's analysis).
+    limit : float or ndarray, shape (n,), optional
+        The bound on the commands (N m, or V), a scalar or one per joint.
+    max_gap : float, optional
+        The most a state's stamp may move time on before it needs the next state to confirm
+        it (s).
+    report : callable, optional
+        Called as report(level, kind, text) for what a log should say ('info', 'warning',
+        'error'; kind names the event, for throttling); `counts` counts the kinds.
 
     Attributes
     ----------
-    counts : collections.Counter of the events reported, of 'states' answered and of
-        'saturated' commands (a joint's clipped to the limit)
-    reference : what the controller follows now (a reference.Step or Trajectory), None before
-        the first state
+    counts : collections.Counter
+        The events reported, 'states' answered and 'saturated' commands (a joint's clipped to
+        the limit).
+    reference : reference.Step or reference.Trajectory
+        What the controller follows now; None before the first state.
 
     """
 
@@ -149,6 +221,19 @@ class Tracker:
         self.restart()
 
     def note(self, level, kind, text):
+        """
+        Count an event and report it.
+
+        Parameters
+        ----------
+        level : {'info', 'warning', 'error'}
+            How a log should say it.
+        kind : str
+            The event, for counting and throttling.
+        text : str
+            The message.
+
+        """
         self.counts[kind] += 1
         self._report(level, kind, text)
 
@@ -160,14 +245,24 @@ class Tracker:
             self.law.reset()
 
     def pause(self):
-        """No states for a while: the integrators are reset, the next state integrates nothing."""
+        """Reset the integrators after a pause in the states: the next one integrates nothing."""
         if self.law is not None:
             self.law.reset()
 
     def switch(self, law, bumpless=False):
         """
-        `law` takes over at the next state: integrators at zero, or with `bumpless` (a law
-        with `match`) set so that its first command equals the one the old law gives there.
+        Let `law` take over at the next state.
+
+        Its integrators at zero, or with `bumpless` (a law with `match`) set so that its first
+        command equals the one the old law gives there.
+
+        Parameters
+        ----------
+        law : control_laws.PD, PDG, PID or CTC
+            The new law.
+        bumpless : bool, optional
+            Match the old law's command.
+
         """
         if self.law is None or self.last_ns is None:
             self.law = law
@@ -177,8 +272,18 @@ class Tracker:
 
     def trajectory(self, msg):
         """
-        Take a `cdr.JointTrajectory`; it starts at the next state. Raises ValueError naming
-        what is wrong; a refused trajectory leaves no trace.
+        Take a trajectory; it starts at the next state.
+
+        Parameters
+        ----------
+        msg : cdr.JointTrajectory
+            The trajectory as read.
+
+        Raises
+        ------
+        ValueError
+            Naming what is wrong; a refused trajectory leaves no trace.
+
         """
         latest = self.pending or self.current
         if latest is not None and self._identical(latest[0], msg):
@@ -200,8 +305,22 @@ class Tracker:
 
     def state(self, t_ns, q, dq):
         """
-        The step at a state stamped t_ns (ns) with positions q and velocities dq in the order of
-        `joints`; None for a state that is skipped (a duplicate stamp).
+        Follow the stream to a state and compute the law's step there.
+
+        Parameters
+        ----------
+        t_ns : int
+            The state's stamp (ns).
+        q : ndarray, shape (n,)
+            Positions in the order of `joints` (rad).
+        dq : ndarray, shape (n,)
+            Velocities in the order of `joints` (rad/s).
+
+        Returns
+        -------
+        Step or None
+            The step; None for a state that is skipped (a duplicate stamp).
+
         """
         if self._saved is not None:
             self._decide(t_ns)
@@ -232,14 +351,14 @@ class Tracker:
         return last_ns < t_ns <= last_ns + self.max_gap_ns
 
     def _save(self, t_ns):
-        """What a provisional state may change, to go back to if it was an outlier."""
+        """Save what a provisional state may change, to go back to if it was an outlier."""
         integral = getattr(self.law, 'integral', None)
         fields = {k: getattr(self, k) for k in ('epoch_ns', 'last_ns', 'reference', 'pending',
                                                 'current')}
         return fields, None if integral is None else (integral.value, integral._t), t_ns
 
     def _decide(self, t_ns):
-        """The state after a provisional one: back to the stream before it, or go on."""
+        """Decide at the state after a provisional one: back to the stream before it, or on."""
         (fields, integral, outlier_ns), self._saved = self._saved, None
         jump = (outlier_ns - fields['last_ns']) * 1e-9
         if self._follows(fields['last_ns'], t_ns):
@@ -270,7 +389,7 @@ class Tracker:
             start=reference.Sample(q, dq, np.zeros_like(q)))
 
     def _update(self, t, q, dq, ref):
-        """The law's torque, through a switch of law; zero torque where the law fails."""
+        """Compute the law's torque, through a switch of law; zero where the law fails."""
         try:
             if self._next_law is not None:
                 (law, bumpless), self._next_law = self._next_law, None
