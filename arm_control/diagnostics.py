@@ -28,12 +28,48 @@ OK, WARN, ERROR = 0, 1, 2           # the levels of diagnostic_msgs/DiagnosticSt
 
 
 def level(value, warn, error):
-    """The level of a figure against its thresholds: above error ERROR, above warn WARN."""
+    """
+    Judge a figure against its thresholds: above error ERROR, above warn WARN, else OK.
+
+    Parameters
+    ----------
+    value : float
+        The figure (a share, a count, a time in s).
+    warn : float
+        The WARN threshold, in the figure's unit.
+    error : float
+        The ERROR threshold, in the figure's unit.
+
+    Returns
+    -------
+    int
+        OK, WARN or ERROR (0, 1, 2).
+
+    Examples
+    --------
+    A figure at a threshold is not above it:
+
+    >>> level(0.1, warn=0.1, error=0.5), level(0.2, 0.1, 0.5), level(0.6, 0.1, 0.5)
+    (0, 1, 2)
+
+    """
     return ERROR if value > error else WARN if value > warn else OK
 
 
 class Status(NamedTuple):
-    """One DiagnosticStatus: its level, message and (key, value) texts."""
+    """
+    One DiagnosticStatus.
+
+    Parameters
+    ----------
+    level : int
+        OK, WARN or ERROR.
+    message : str
+        What is wrong, or 'OK'.
+    values : list of tuple of str
+        The (key, value) texts.
+
+    """
 
     level: int
     message: str
@@ -45,13 +81,36 @@ class Window:
     What counters grew by since the last `take`, and the seconds since then.
 
     A counter that went back (the integrator of a new law counts from zero) grew by its value.
+
+    Parameters
+    ----------
+    now_ns : int
+        The time the window starts at (ns, steady time).
+
     """
 
     def __init__(self, now_ns):
         self.at_ns, self.last = now_ns, {}
 
     def take(self, now_ns, counts):
-        """(seconds since the last take, Counter of growth) of a dict of counts."""
+        """
+        Close the window and start the next.
+
+        Parameters
+        ----------
+        now_ns : int
+            The time (ns, steady time).
+        counts : dict of str to int
+            The counts since start.
+
+        Returns
+        -------
+        seconds : float
+            The time since the last take (s).
+        grown : collections.Counter
+            What each count grew by since then.
+
+        """
         grown = collections.Counter({k: v - self.last.get(k, 0) if v >= self.last.get(k, 0)
                                      else v for k, v in counts.items()})
         seconds = (now_ns - self.at_ns) * 1e-9
@@ -68,13 +127,32 @@ class Durations:
         self.count = self.total = self.longest = 0
 
     def add(self, ns):
+        """
+        Add one duration.
+
+        Parameters
+        ----------
+        ns : int
+            The duration (ns).
+
+        """
         self.count += 1
         self.total += ns
         if ns > self.longest:
             self.longest = ns
 
     def take(self):
-        """(count, mean s, largest s) since the last take, None for both without any."""
+        """
+        Give the durations since the last take and start again.
+
+        Returns
+        -------
+        count : int
+            How many.
+        mean, largest : float or None
+            Their mean and the largest (s); None without any.
+
+        """
         count, total, longest = self.count, self.total, self.longest
         self.__init__()
         return (count, total / count * 1e-9, longest * 1e-9) if count else (0, None, None)
@@ -94,8 +172,10 @@ def _ratio(part, whole):
 
 def _status(p, checks, values, states=()):
     """
-    A Status from checks (parameter group, figure, what it is, its format) and states (level,
-    message) of the node's own; the message names each figure above a threshold, or says OK.
+    Build a Status from checks and states of the node's own.
+
+    Checks are (parameter group, figure, what it is, its format), states (level, message); the
+    message names each figure above a threshold, or says OK.
     """
     worst, said = OK, []
     for lv, text in states:
@@ -116,14 +196,32 @@ def _count(grown, totals, name):
 
 def plant(p, seconds, grown, totals, started, diverged):
     """
-    The plant's Status over a window of `seconds`.
+    Judge the plant over a window.
 
-    `grown` (in the window) and `totals` (since start) count 'steps', 'published' states,
-    'commands' received and 'refused', lockstep 'misses' (steps under zero torque after
-    lockstep_timeout) and 'late commands' (dropped), and in realtime 'late ticks' (a tick
-    that took the steps of periods it missed), 'missed periods' and 'zero torque steps' (after
-    command_timeout). `started`: stepping (lockstep) or commanded (realtime); `diverged`:
-    holding its last finite state.
+    Parameters
+    ----------
+    p : dict
+        The plant node's parameters (mode, rate_hz, lockstep_timeout, lockstep_listeners and
+        the diagnostics.* thresholds).
+    seconds : float
+        The window's length (s).
+    grown : collections.Counter
+        Counts in the window: 'steps', 'published' states, 'commands' received and 'refused',
+        lockstep 'misses' (steps under zero torque after lockstep_timeout) and 'late commands'
+        (dropped), and in realtime 'late ticks' (a tick that took the steps of periods it
+        missed), 'missed periods' and 'zero torque steps' (after command_timeout).
+    totals : dict of str to int
+        The same counts since start.
+    started : bool
+        Stepping (lockstep) or commanded (realtime).
+    diverged : bool
+        Holding its last finite state.
+
+    Returns
+    -------
+    Status
+        The plant's status.
+
     """
     totals, lockstep, steps = collections.Counter(totals), p['mode'] == 'lockstep', grown['steps']
     values = [('mode', p['mode']), ('rate set (Hz)', f'{p["rate_hz"]:g}'),
@@ -164,13 +262,35 @@ def plant(p, seconds, grown, totals, started, diverged):
 
 def controller(p, seconds, grown, totals, update, age, since, integrator):
     """
-    The controller's Status over a window of `seconds`.
+    Judge the controller over a window.
 
-    `grown` (in the window) and `totals` (since start) hold `tracking.Tracker.counts` ('states'
-    answered, 'saturated' commands, 'refused state', 'duplicate', 'refused trajectory', 'law
-    failed', ...) and, with an `integrator` (pid, ctc), its 'frozen' updates. `update` and
-    `age` are `Durations.take()` of the time the tracker took per state and of the states' age
-    when handled; `since` is the time since the last state answered (s), None before the first.
+    Parameters
+    ----------
+    p : dict
+        The controller node's parameters (type, antiwindup, the command limit's and the
+        diagnostics.* thresholds).
+    seconds : float
+        The window's length (s).
+    grown : collections.Counter
+        `tracking.Tracker.counts` in the window ('states' answered, 'saturated' commands,
+        'refused state', 'duplicate', 'refused trajectory', 'law failed', ...) and, with an
+        integrator, its 'frozen' updates.
+    totals : dict of str to int
+        The same counts since start.
+    update : tuple
+        `Durations.take()` of the time the tracker took per state (s).
+    age : tuple
+        `Durations.take()` of the states' age when handled (s).
+    since : float or None
+        The time since the last state answered (s), None before the first.
+    integrator : bool
+        The law has an integrator (pid, ctc).
+
+    Returns
+    -------
+    Status
+        The controller's status.
+
     """
     totals, states = collections.Counter(totals), grown['states']
     update_n, update_mean, update_max = update
