@@ -32,7 +32,29 @@ _Loader.add_implicit_resolver(
 
 
 def flatten(tree, prefix=''):
-    """(dotted name, value) of every leaf of a ros__parameters map."""
+    """
+    Walk the leaves of a ros__parameters map, nested maps as dotted names.
+
+    Parameters
+    ----------
+    tree : dict
+        The map.
+    prefix : str, optional
+        The dotted name of the map itself, with its trailing '.'.
+
+    Yields
+    ------
+    name : str
+        The dotted name of a leaf.
+    value : object
+        Its value.
+
+    Examples
+    --------
+    >>> list(flatten({'pd': {'wn': 12.0, 'zeta': 1.0}, 'type': 'pd'}))
+    [('pd.wn', 12.0), ('pd.zeta', 1.0), ('type', 'pd')]
+
+    """
     for key, value in tree.items():
         if isinstance(value, dict):
             yield from flatten(value, f'{prefix}{key}.')
@@ -41,7 +63,25 @@ def flatten(tree, prefix=''):
 
 
 def read(path):
-    """The map of a params file; ParamsFileError for a missing, unreadable or non-map file."""
+    """
+    Read a params file as rcl does (1e-3 a float).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    dict
+        Its map of node names to sections.
+
+    Raises
+    ------
+    ParamsFileError
+        A missing, unreadable, non-YAML or non-map file.
+
+    """
     try:
         with open(path) as f:
             tree = yaml.load(f, Loader=_Loader)
@@ -57,7 +97,7 @@ def read(path):
 
 
 def _pattern(section):
-    """A regular expression of the node names a section's key matches (rcl's wildcards)."""
+    """Compile the node names a section's key matches (rcl's wildcards) as a pattern."""
     tokens = str(section).lstrip('/').split('/')
     parts = ['(/[^/]+)*' if t == '**' else '/' + re.escape(t).replace(r'\*', '[^/]*')
              for t in tokens]
@@ -66,8 +106,31 @@ def _pattern(section):
 
 def sections(tree, path, fqn):
     """
-    The (section, ros__parameters map) of a params file's tree that apply to the node of
-    fully qualified name `fqn`: the wildcard ones first, then its own (its values win).
+    Give the sections of a params file that apply to a node: the wildcard ones first.
+
+    Then its own (its values win).
+
+    Parameters
+    ----------
+    tree : dict
+        The file's map (`read`).
+    path : str
+        The file, for error messages.
+    fqn : str
+        The node's fully qualified name ('/controller').
+
+    Yields
+    ------
+    section : str
+        The section's key.
+    params : dict
+        Its ros__parameters map.
+
+    Raises
+    ------
+    ParamsFileError
+        A matching section with no ros__parameters map.
+
     """
     keys = [k for k in tree if _pattern(k).fullmatch(fqn)]
     for key in sorted(keys, key=lambda k: '*' not in str(k)):
@@ -80,8 +143,26 @@ def sections(tree, path, fqn):
 
 def given(argv, fqn):
     """
-    Every (where, name, value) the ROS arguments of `argv` give the node `fqn`: each
-    `--params-file`'s sections for it in order, then each `-p name:=value`.
+    List every value the ROS arguments of a command line give a node.
+
+    Each `--params-file`'s sections for it in order, then each `-p name:=value`.
+
+    Parameters
+    ----------
+    argv : sequence of str
+        The command line.
+    fqn : str
+        The node's fully qualified name.
+
+    Yields
+    ------
+    where : str
+        The file and section, or the -p argument.
+    name : str
+        The parameter's dotted name.
+    value : object
+        Its value as YAML reads it.
+
     """
     ros, files, values = False, [], []
     args = iter(argv)
