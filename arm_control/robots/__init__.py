@@ -1,7 +1,8 @@
 """
-The arms shipped with the package, each a URDF file of this folder with the sources of its
-figures in a comment, and the default design of each (gains under which PD+G and CTC hold a pose
-and track on it).
+The arms shipped with the package and the default design of each.
+
+Each is a URDF file of this folder with the sources of its figures in a comment; its design has
+the gains under which PD+G and CTC hold a pose and track on it.
 
 - source_2dof: the source's arm, the URDF `ArmModel().urdf()` prints (its model is the closed
   form, `model.ArmModel`);
@@ -44,9 +45,23 @@ DESIGNS = {
 
 def generic_design(model):
     """
-    The design of an arm of no shipped name (a URDF of one's own): that of the shipped n-joint
-    arms on each of its joints, from its home pose, the URDF's zero pose (q = 0) moved into
-    its position limits. A starting point to tune, not a design checked on that arm.
+    Give the design of an arm of no shipped name (a URDF of one's own).
+
+    That of the shipped n-joint arms on each of its joints, from its home pose, the URDF's zero
+    pose (q = 0) moved into its position limits. A starting point to tune, not a design checked
+    on that arm.
+
+    Parameters
+    ----------
+    model : urdf_model.UrdfModel
+        The arm.
+
+    Returns
+    -------
+    dict
+        As an entry of DESIGNS: home (rad), zeta, wn (rad/s), Jp (None: D's diagonal at home),
+        pid_ki (None), ctc_poles (1/s), ctc_ki (1/s^3).
+
     """
     n, (lower, upper) = model.n, model.position_limits
     return dict(home=tuple(np.clip(0.0, lower, upper).tolist()), zeta=(1.0,) * n,
@@ -55,21 +70,54 @@ def generic_design(model):
 
 
 def urdf(name):
-    """The URDF text of the shipped arm `name`."""
+    """
+    Read the URDF of a shipped arm.
+
+    Parameters
+    ----------
+    name : str
+        One of ARMS.
+
+    Returns
+    -------
+    str
+        The URDF text.
+
+    Examples
+    --------
+    >>> [name for name in ARMS if '<robot' in urdf(name)] == list(ARMS)
+    True
+
+    """
     if name not in ARMS:
         raise ValueError(f'no shipped arm {name!r}; the arms are {", ".join(ARMS)}')
     return (resources.files(__name__) / f'{name}.urdf').read_text(encoding='utf-8')
 
 
 def shipped(text):
-    """The shipped arm whose URDF `text` is, comments and whitespace aside (as the plant
-    publishes the source's arm, without its file's comment), or None."""
+    """
+    Name the shipped arm whose URDF a text is, comments and whitespace aside.
+
+    As the plant publishes the source's arm, without its file's comment.
+
+    Parameters
+    ----------
+    text : str
+        A URDF.
+
+    Returns
+    -------
+    str or None
+        The arm's name, or None.
+
+    """
     mine = _canonical(text)
     return next((name for name in ARMS if _canonical(urdf(name)) == mine), None)
 
 
 @functools.lru_cache(maxsize=8)
 def _canonical(text):
+    """Give the canonical XML of a text, without whitespace and comments (None if not XML)."""
     try:
         return ET.canonicalize(text, strip_text=True)
     except ET.ParseError:
@@ -77,17 +125,52 @@ def _canonical(text):
 
 
 def path(name):
-    """The path of the file `name` of this folder (a URDF, or the demo's trajectory)."""
+    """
+    Give the path of a file of this folder.
+
+    Parameters
+    ----------
+    name : str
+        The file's name (a URDF, or the demo's trajectory).
+
+    Returns
+    -------
+    str
+        Its path.
+
+    """
     return str(resources.files(__name__) / name)
 
 
 def load(robot, g=9.81):
     """
-    The model of `robot`: the name of a shipped arm, or the path of a URDF file.
+    Load the model of a robot.
 
     The source's arm is the closed form (`model.ArmModel`, the oracle its URDF is checked
-    against and the batched path); every other arm is a `urdf_model.UrdfModel`. Raises
-    `urdf_model.UrdfError` (a ValueError) with one line.
+    against and the batched path); every other arm is a `urdf_model.UrdfModel`.
+
+    Parameters
+    ----------
+    robot : str
+        The name of a shipped arm, or the path of a URDF file.
+    g : float, optional
+        Gravitational acceleration (m/s^2).
+
+    Returns
+    -------
+    model.ArmModel or urdf_model.UrdfModel
+        The arm.
+
+    Raises
+    ------
+    urdf_model.UrdfError
+        A ValueError with one line.
+
+    Examples
+    --------
+    >>> load('source_2dof').n, load('ur5_like').n
+    (2, 6)
+
     """
     if robot == 'source_2dof':
         from ..model import ArmModel
@@ -103,10 +186,22 @@ def load(robot, g=9.81):
 
 def default_design(name, model=None):
     """
-    The default controller design of the shipped arm `name` (`generic_design` for another
-    name: a URDF file's) as parameters named as the controller's (lists of one value per
-    joint): initial_position, pd.zeta, pd.wn, pd.Jp, pid.ki, ctc.poles, ctc.ki, torque_limit
-    (the URDF's effort limits). `model`: the arm's model, loaded if not given (for Jp at home).
+    Give the default controller design of an arm as the controller's parameters.
+
+    Parameters
+    ----------
+    name : str
+        A shipped arm (`generic_design` for another name: a URDF file's).
+    model : model.ArmModel or urdf_model.UrdfModel, optional
+        The arm's model, loaded if not given (for Jp at home).
+
+    Returns
+    -------
+    dict
+        Lists of one value per joint: initial_position (rad), pd.zeta, pd.wn (rad/s), pd.Jp
+        (kg m^2), pid.ki (N m/(rad s)), ctc.poles (1/s, 2n), ctc.ki (1/s^3), torque_limit
+        (N m, the URDF's effort limits).
+
     """
     from ..design import joint_inertias
     model = load(name) if model is None else model
