@@ -43,7 +43,7 @@ RATE = 1000.0
 
 
 def baseline_package(revision):
-    """The arm_control of `revision`, imported as arm_control_baseline from a temporary dir."""
+    """Import the arm_control of `revision` as arm_control_baseline from a temporary dir."""
     top = subprocess.run(['git', 'rev-parse', '--show-toplevel'], capture_output=True,
                          text=True, check=True, cwd=os.path.dirname(__file__)).stdout.strip()
     archive = subprocess.run(['git', 'archive', revision, 'arm_control'], capture_output=True,
@@ -72,7 +72,7 @@ def ur5_ctc(duration):
 
 
 def source_jobs(package, duration, batch_arm, Kp, Kd, batch_duration):
-    """The single and batched PD+G runs of the source's arm by `package` (a module)."""
+    """Run the single and batched PD+G runs of the source's arm by `package` (a module)."""
     sim, laws = importlib.import_module(package.__name__ + '.simulate'), \
         importlib.import_module(package.__name__ + '.control_laws')
     ArmModel = importlib.import_module(package.__name__ + '.model').ArmModel
@@ -93,6 +93,8 @@ def source_jobs(package, duration, batch_arm, Kp, Kd, batch_duration):
 
 def best_alternating(repeats, mine, theirs):
     """
+    Time two jobs by `best_of`, their order swapped at every repeat.
+
     `best_of` for two jobs with their order swapped at every repeat and a garbage collection
     before each: on this VM the job that ran first in each round of a batch pair was measured
     up to 15 % slower than the same job second.

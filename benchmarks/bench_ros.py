@@ -72,7 +72,7 @@ DT_NS = 1_000_000               # lockstep stamps advance by one period of arm.y
 # --- the bare loop and the sink: processes started by the benchmark ----------------------------
 
 def role_state(mode, rate_hz, joints):
-    """The plant's side of the bare ping-pong: a JointState per command (lockstep) or per tick."""
+    """Play the plant's side of the ping-pong: a JointState per command (lockstep) or per tick."""
     node = rclpy.create_node('pp_state')
     pub = node.create_publisher(JointState, 'joint_states', QoSProfile(depth=10))
     names, zeros = [f'joint{j + 1}' for j in range(joints)], [0.0] * joints
@@ -110,7 +110,7 @@ def role_state(mode, rate_hz, joints):
 
 
 def role_answer(mode, rate_hz, joints):
-    """The controller's side of the bare ping-pong: a Float64MultiArray for each JointState."""
+    """Play the controller's side of the ping-pong: a Float64MultiArray for each JointState."""
     node = rclpy.create_node('pp_answer')
     pub = node.create_publisher(Float64MultiArray, 'effort_controller/commands',
                                 QoSProfile(depth=10))
@@ -126,6 +126,8 @@ def role_answer(mode, rate_hz, joints):
 
 def role_sink(mode, rate_hz, joints):
     """
+    Subscribe to the controller's ~/reference and ~/error, raw, and do nothing with them.
+
     A subscriber to the controller's ~/reference and ~/error that does nothing with them, and
     takes them raw (no deserialization). Not EventsExecutor: in this rclpy it keeps spinning,
     busy, after SIGTERM has shut its context down.
@@ -228,7 +230,7 @@ def state_stamp(raw):
 
 
 def answered_stamp(raw):
-    """The `answers_stamp_ns=` label of a serialized Float64MultiArray's first dimension."""
+    """Read the `answers_stamp_ns=` label of a serialized Float64MultiArray's first dimension."""
     if struct.unpack_from('<I', raw, 4)[0] == 0:
         return None
     length = struct.unpack_from('<I', raw, 8)[0]
@@ -243,8 +245,11 @@ def cpu_seconds(pid):
 
 
 def sample_stamp(case, timeout=30.0):
-    """(wall time, stamp) of the first joint_states after subscribing; then unsubscribe, so
-    nothing but the loop itself runs during the window."""
+    """
+    Wait for the first joint_states after subscribing: (wall time, stamp).
+
+    Then unsubscribe, so nothing but the loop itself runs during the window.
+    """
     got = []
     sub = case.node.create_subscription(
         JointState, 'joint_states', lambda raw: got.append((time.monotonic(), state_stamp(raw))),
@@ -257,7 +262,7 @@ def sample_stamp(case, timeout=30.0):
 
 
 def lockstep_rate(case, names, warmup, window):
-    """Steps per second from the state stamps advancing over a wall window after warm-up."""
+    """Count steps per second from the state stamps advancing over a wall window after warm-up."""
     t0, s0 = sample_stamp(case, timeout=60.0)          # the loop runs (startup included)
     while True:                                         # and has left its start
         time.sleep(0.2)
@@ -350,8 +355,12 @@ class Bench:
         self.me = [sys.executable, os.path.abspath(__file__)]
 
     def nodes(self, rate_hz=None, sink=False, robot=None):
-        """plant and controller from .venv/bin, arm.yaml plus an overlay for realtime; on
-        another arm than the source's (arm.yaml's), `robot` and its defaults."""
+        """
+        Start the plant and controller from .venv/bin.
+
+        arm.yaml plus an overlay for realtime; on another arm than the source's (arm.yaml's),
+        `robot` and its defaults.
+        """
         params = ['--ros-args'] + (['-p', f'robot:={robot}'] if robot else
                                    ['--params-file', CONFIG])
         if rate_hz:

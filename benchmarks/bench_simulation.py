@@ -60,7 +60,7 @@ SINE = Sine([1.0, 1.0], [1.0, 1.0])     # q_d = sin t on both joints
 
 
 def default_parameters():
-    """The plant and controller parameters of config's defaults, PD+G."""
+    """Give the plant and controller parameters of config's defaults, PD+G."""
     plant_p, ctrl_p = (config.validate(s, config.defaults(s))
                        for s in (config.PLANT, config.CONTROLLER))
     ctrl_p['type'] = 'pdg'
@@ -94,7 +94,7 @@ def package_run(model, Kp, Kd, duration, q0=(0.0, 0.0)):
 
 def python_control_system(model, Kp, Kd, vector_rk4=False):
     """
-    The closed loop as a discrete-time nlsys: x = (q, q'), u = (q_d, q_d'), dt = 1 ms.
+    Build the closed loop as a discrete-time nlsys: x = (q, q'), u = (q_d, q_d'), dt = 1 ms.
 
     The update applies the saturated PD+G torque, held over the step, to one RK4 step of the
     plant: the package's `rk4_step`, or (vector_rk4) an RK4 written on x in the update.
@@ -186,7 +186,7 @@ def verdict(ok):
 
 
 def row(case, t, work, baseline=None, vs='-', target=None):
-    """A table row of timing t for `work` scenario-seconds, against `baseline` (a Timing)."""
+    """Format a table row of timing t for `work` scenario-seconds against `baseline` (a Timing)."""
     if baseline is None:
         return (case, f'{t.wall:.3g}', f'{t.cpu:.3g}', f'{work / t.wall:.4g}', '1', '1', vs, '-',
                 'baseline')

@@ -1,6 +1,8 @@
 """
-Start-up and whole-process speed: what a user waits for, every command and node run as a
-process and timed from its exec, each against its baseline in the same run.
+Start-up and whole-process speed: what a user waits for.
+
+Every command and node run as a process and timed from its exec, each against its baseline in
+the same run.
 
     python benchmarks/bench_startup.py [--repeats 9] [--long-repeats 3] [--only short,nodes,long]
 
@@ -100,7 +102,7 @@ def timed_here(argv):
 
 
 def medians(samples):
-    """The median wall and CPU time of (wall, cpu, ...) samples."""
+    """Give the median wall and CPU time of (wall, cpu, ...) samples."""
     return tuple(statistics.median(s[i] for s in samples) for i in (0, 1))
 
 
@@ -147,7 +149,7 @@ def short_case(args, rows):
 
 @contextlib.contextmanager
 def ros_domain():
-    """A domain of 191-199 that no test holds (test/conftest.py's lock files), held."""
+    """Hold a domain of 191-199 that no test holds (test/conftest.py's lock files), held."""
     locks = os.path.join(tempfile.gettempdir(), 'arm_control_ros_domains')
     os.makedirs(locks, exist_ok=True)
     for domain in range(191, 200):

@@ -1,6 +1,7 @@
 """
-The source's PD+G sine run (section 7.2, Figures 9, 10) as a python-control user writes it:
-the baseline that benchmarks/bench_startup.py runs as a whole process beside `arm-control`.
+The source's PD+G sine run (section 7.2, Figures 9, 10) as a python-control user writes it.
+
+The baseline that benchmarks/bench_startup.py runs as a whole process beside `arm-control`.
 
     python benchmarks/pc_pdg_sine.py [--duration 20]
 
@@ -31,7 +32,7 @@ def gravity(q):
 
 
 def closed_loop(t, x, u, params):
-    """x = (q, q'), u = (q_d, q_d'): the arm under the saturated PD+G torque."""
+    """Step the arm under the saturated PD+G torque: x = (q, q'), u = (q_d, q_d')."""
     q, dq = x[:2], x[2:]
     tau = np.clip(Kd * (u[2:] - dq) + Kp * (u[:2] - q) + gravity(q), -tau_max, tau_max)
     c2, h = np.cos(q[1]), -m2 * L1 * lc2 * np.sin(q[1])

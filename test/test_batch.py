@@ -86,8 +86,12 @@ def test_batch_of_one_equals_single_run(kind, reference_kind):
 @pytest.mark.parametrize('reference_kind', REFERENCES)
 @pytest.mark.parametrize('kind', LAWS)
 def test_batch_of_different_scenarios_equals_single_runs(kind, reference_kind):
-    """Seven scenarios (random gains, arms, limits, initial states, references) run as one
-    batch equal the seven single runs; the steps saturate, so the clip and anti-windup act."""
+    """
+    Run seven scenarios as one batch, equal to the seven single runs.
+
+    Random gains, arms, limits, initial states, references; the steps saturate, so the clip and
+    anti-windup act.
+    """
     size = 7
     s = random_batch(size, seed=2)
     batched = simulate.simulate(*build(kind, reference_kind, s), DURATION)

@@ -1,5 +1,8 @@
-"""cdr: JointTrajectory read from its bytes equals what rclpy deserializes, and any other bytes
-are refused with a ValueError."""
+"""
+cdr: a JointTrajectory read from its bytes equals what rclpy deserializes.
+
+Any other bytes are refused with a ValueError.
+"""
 
 import numpy as np
 import pytest

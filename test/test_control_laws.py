@@ -12,7 +12,7 @@ MODEL = ArmModel(L=(0.12, 0.09), m=(0.2, 0.3), I=(0.01, 0.02), b=(0.2, 0.1), fc=
 
 
 def random_cases(n, seed):
-    """n random (q, dq, reference) triples."""
+    """Draw n random (q, dq, reference) triples."""
     rng = np.random.default_rng(seed)
     return [(rng.uniform(-2, 2, 2), rng.uniform(-2, 2, 2),
              Sample(*(rng.uniform(-2, 2, 2) for _ in range(3)))) for _ in range(n)]
@@ -71,13 +71,13 @@ def test_ctc_with_zero_error_is_inverse_dynamics_of_reference():
 
 
 def constant_error_reference():
-    """q = q' = 0 against a constant reference: e = (0.2, -0.1), e' = 0."""
+    """Hold q = q' = 0 against a constant reference: e = (0.2, -0.1), e' = 0."""
     return np.zeros(2), np.zeros(2), Sample(np.array([0.2, -0.1]), np.zeros(2), np.zeros(2))
 
 
 @pytest.mark.parametrize('antiwindup', control_laws.ANTIWINDUP)
 def test_pid_integrates_error_over_time(antiwindup):
-    """PID's integral term is Ki times e integrated with dt from successive t (unsaturated)."""
+    """Integrate: PID's integral term is Ki times e dt, dt from successive t (unsaturated)."""
     Ki = np.array([0.5, 2.0])
     law = control_laws.PID(KP, KD, Ki, tau_max=100.0, antiwindup=antiwindup)
     q, dq, ref = constant_error_reference()
@@ -124,14 +124,14 @@ def test_pid_integral_with_varying_error():
 
 
 def make_law(kind, antiwindup, tau_max=1.18):
-    """A PID or CTC law with the source's gains."""
+    """Make a PID or CTC law with the source's gains."""
     if kind == 'pid':
         return control_laws.PID(KP, KD, [4.0, 4.0], tau_max, antiwindup)
     return control_laws.CTC(ArmModel(), K_SOURCE, [0.6, 0.6], tau_max, antiwindup)
 
 
 def integral(law):
-    """The integrator state of a PID or CTC law."""
+    """Give the integrator state of a PID or CTC law."""
     return law.integral.value
 
 
@@ -210,8 +210,12 @@ def test_unknown_antiwindup_is_refused():
 
 
 def test_ctc_antiwindup_judges_the_torque_that_the_coupled_integral_moves():
-    """Through D(q) joint 2's integral moves joint 1's torque: with joint 1 saturated and e1
-    tiny, integrating lowers tau1 (e2 is large and negative), so joint 1 must not be frozen."""
+    """
+    Do not freeze a joint whose torque another joint's integral moves through D(q).
+
+    With joint 1 saturated and e1 tiny, integrating lowers tau1 (e2 is large and negative), so
+    joint 1 must not be frozen.
+    """
     p = {**config.defaults(config.CONTROLLER), 'type': 'ctc', 'torque_limit': 0.1}
     law = config.build_law(p, config.build_model(p))
     q, dq = np.zeros(2), np.zeros(2)

@@ -18,7 +18,7 @@ def numbers(text):
 
 
 def closed_loop(K):
-    """A - B K of the double integrator of eq. 46, built here from its definition."""
+    """Build A - B K of the double integrator of eq. 46 from its definition."""
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [np.zeros((2, 2)), np.zeros((2, 2))]])
     B = np.vstack([np.zeros((2, 2)), np.eye(2)])
     return A - B @ np.asarray(K)
@@ -58,8 +58,11 @@ def test_pd_gains_refuses_non_positive_inputs(kwargs, name):
 
 
 def test_ctc_state_feedback_of_the_source():
-    """The double integrator's poles (-4, -4, -9, -9) give the source's K, exactly: -4 and -9
-    on each joint."""
+    """
+    Give the source's K exactly from the double integrator's poles (-4, -4, -9, -9).
+
+    -4 and -9 on each joint.
+    """
     K = design.ctc_state_feedback([-4, -4, -9, -9])
     np.testing.assert_array_equal(K, SOURCE_K)
 
@@ -77,8 +80,12 @@ PAIRS = [(-4.0, -9.0), (-8.0, -16.0), (-1.0, -30.0), (-2 + 3j, -2 - 3j),
 @pytest.mark.parametrize('n', [1, 2, 3, 6])
 @pytest.mark.parametrize('pair', PAIRS)
 def test_per_joint_closed_form_agrees_with_place(n, pair):
-    """One pair of poles given n times: the closed form Kp = p1 p2, Kd = -(p1 + p2) on each
-    joint is control.place's K (to 1e-12 of its largest gain), in any order of the poles."""
+    """
+    Match control.place with the closed form of one pair of poles given n times.
+
+    Kp = p1 p2, Kd = -(p1 + p2) on each joint is control.place's K (to 1e-12 of its largest
+    gain), in any order of the poles.
+    """
     import control
     poles = [pair[0]] * n + [pair[1]] * n
     A, B = design.double_integrator(n)
@@ -95,14 +102,20 @@ def test_per_joint_closed_form_agrees_with_place(n, pair):
                                    [-1 + 1j, -1 + 1j, -1, -1],
                                    [-4.0, -9.0, -9.0, -9.0, -4.0, -1.0]])
 def test_per_joint_closed_form_only_for_one_pair_n_times(poles):
-    """Poles that are not one pair given n times (distinct, a pole more often than the others,
-    a pair that is not conjugate) have no closed form: they are control.place's."""
+    """
+    Leave to control.place the poles that are not one pair given n times.
+
+    Distinct, a pole more often than the others, a pair that is not conjugate: no closed form.
+    """
     assert design.per_joint_gains(np.asarray(poles)) is None
 
 
 def test_checking_the_default_design_does_not_import_python_control():
-    """Validating the controller's defaults designs all four laws, CTC's K included, without
-    importing python-control (it takes a second); distinct poles import it."""
+    """
+    Design all four laws of the controller's defaults without importing python-control.
+
+    CTC's K included (python-control takes a second to import); distinct poles import it.
+    """
     code = ('import sys; from arm_control import config; '
             'p = config.defaults(config.CONTROLLER); config.validate(config.CONTROLLER, p); '
             'print("control" in sys.modules, end=" "); '
@@ -189,7 +202,7 @@ def test_ctc_state_feedback_refuses_wrong_pole_count(poles):
 
 
 def test_unstable_design_is_a_value_error():
-    """UnstableDesign is a ValueError, so callers refusing bad values catch it."""
+    """Raise UnstableDesign as a ValueError, so callers refusing bad values catch it."""
     assert issubclass(UnstableDesign, ValueError)
 
 
@@ -200,7 +213,7 @@ def test_check_stable_accepts_left_half_plane():
 
 
 def controller_params(**changes):
-    """The default controller parameters with some changed."""
+    """Give the default controller parameters with some changed."""
     return {**config.defaults(config.CONTROLLER), **changes}
 
 

@@ -12,14 +12,14 @@ N = 1000        # the events of a window: shares of it are exact at the threshol
 
 
 def plant(mode='lockstep', started=True, diverged=False, **counts):
-    """The plant's status on a clean window of N steps, with `counts` changed; (p, Status)."""
+    """Judge the plant on a clean window of N steps, with `counts` changed; (p, Status)."""
     p = {**config.defaults(config.PLANT), 'mode': mode}
     grown = collections.Counter({'steps': N, 'published': N, 'commands': N, **counts})
     return p, lambda p: diagnostics.plant(p, 1.0, grown, grown, started, diverged)
 
 
 def controller(law='pid', update=20e-6, age=1e-3, since=1e-3, **counts):
-    """The controller's status on a clean window of N states, with `counts` changed."""
+    """Judge the controller on a clean window of N states, with `counts` changed."""
     p = {**config.defaults(config.CONTROLLER), 'type': law}
     grown = collections.Counter({'states': N, **counts})
     return p, lambda p: diagnostics.controller(p, 1.0, grown, grown, (N, update, 2 * update),
@@ -44,8 +44,11 @@ SHARES = {
 
 @pytest.mark.parametrize('check', SHARES)
 def test_each_check_at_and_around_its_thresholds(check):
-    """A figure at a threshold keeps the level below it, one event more reaches it; only this
-    check's parameters decide, and the message names the figure and the threshold."""
+    """
+    Keep a figure at a threshold at the level below it; one event more reaches it.
+
+    Only this check's parameters decide, and the message names the figure and the threshold.
+    """
     name = check.split()[0]
     p, status = SHARES[check](0)
     assert status(p) == (OK, 'OK', status(p).values)
@@ -76,8 +79,11 @@ def test_level_is_above_a_threshold_not_at_it(value, want):
 
 
 def test_default_thresholds_as_documented():
-    """Any refused command or state and any lockstep miss is WARN; a dead controller ERROR;
-    a step response's saturation (3.5 % of PD's run) OK."""
+    """
+    Judge the default thresholds: any refused command or state or lockstep miss is WARN.
+
+    A dead controller ERROR; a step response's saturation (3.5 % of PD's run) OK.
+    """
     assert plant(refused=1)[1](plant()[0]).level == WARN
     assert plant(refused=N // 10 + 1)[1](plant()[0]).level == ERROR
     assert plant(misses=1)[1](plant()[0]).level == WARN

@@ -1,7 +1,9 @@
 """
-The docs hold together: every equation the code (or a params file) cites has its anchor in
-docs/theory.md, every relative link of the docs and the README reaches a file of the repository
-(and the heading or anchor it names), and every piece of code docs/theory.md names exists.
+The docs hold together.
+
+Every equation the code (or a params file) cites has its anchor in docs/theory.md, every
+relative link of the docs and the README reaches a file of the repository (and the heading or
+anchor it names), and every piece of code docs/theory.md names exists.
 """
 
 import glob
@@ -35,7 +37,7 @@ TEST_NAME = re.compile(r'`(test/\w+\.py)::(\w+)`')
 
 
 def cited_equations(text):
-    """The equation numbers a text cites: ranges expanded, lists split."""
+    """Find the equation numbers a text cites: ranges expanded, lists split."""
     numbers = set()
     text = re.sub(r'\n[ \t]*#[ \t]*', ' ', text)      # a comment's continuation lines
     for match in CITATION.finditer(text):
@@ -51,14 +53,14 @@ def prose(markdown):
 
 
 def slug(heading):
-    """GitHub's anchor of a heading: the text lowercased, punctuation dropped, spaces '-'."""
+    """Make GitHub's anchor of a heading: the text lowercased, punctuation dropped, spaces '-'."""
     text = re.sub(r'!?\[([^\]]*)\]\([^)]*\)', r'\1', heading)    # a link: its text
     text = re.sub(r'<[^>]+>|[`*]', '', text).strip().lower()
     return re.sub(r'[^\w\- ]', '', text).replace(' ', '-')
 
 
 def anchors(markdown):
-    """The anchors of a Markdown page: explicit ids and names, and its headings' slugs."""
+    """Find the anchors of a Markdown page: explicit ids and names, and its headings' slugs."""
     found = set(ANCHOR.findall(markdown))
     seen = {}
     for heading in HEADING.findall(FENCE.sub('', markdown)):
@@ -75,7 +77,7 @@ def read(path):
 
 
 def broken_links(path, root=ROOT):
-    """The relative links of a Markdown file that reach no file, or no anchor, of `root`."""
+    """Find the relative links of a Markdown file that reach no file, or no anchor, of `root`."""
     text, here = read(path), os.path.dirname(path)
     targets = LINK.findall(prose(text)) + REFERENCE_LINK.findall(prose(text))
     broken = []
@@ -122,12 +124,14 @@ def test_relative_links_resolve(path):
 
 
 def arm_control_modules():
-    """The modules and subpackages of arm_control by their short names (`model`, `robots`)."""
+    """List the modules and subpackages of arm_control by short name (`model`, `robots`)."""
     return {info.name for info in pkgutil.iter_modules(arm_control.__path__)}
 
 
 def test_the_code_and_tests_theory_cites_exist():
     """
+    Find each code name and test docs/theory.md names.
+
     `module.name` in backticks names arm_control code (or a declared parameter, `pd.wn`);
     `test/file.py::test_x` a test that the file defines.
     """

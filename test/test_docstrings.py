@@ -37,7 +37,7 @@ ENTRY = re.compile(r'^(\*{0,2}\w+(?:\s*,\s*\*{0,2}\w+)*)\s*(?::.*)?$')
 
 
 def modules():
-    """The short names of arm_control's modules and subpackages ('model', 'nodes.plant')."""
+    """List arm_control's modules and subpackages by short name ('model', 'nodes.plant')."""
     names = ['']
     for info in pkgutil.walk_packages(arm_control.__path__, 'arm_control.'):
         names.append(info.name[len('arm_control.'):])
@@ -45,7 +45,7 @@ def modules():
 
 
 def sections(docstring):
-    """A numpydoc docstring's sections: {'Parameters': body, ...} (the summary under '')."""
+    """Split a numpydoc docstring into sections: {'Parameters': body, ...}, the summary ''."""
     text = inspect.cleandoc(docstring)
     parts, found = SECTION.split(text), {}
     found[''] = parts[0]
@@ -55,7 +55,7 @@ def sections(docstring):
 
 
 def documented_parameters(docstring):
-    """The names the Parameters (and Other Parameters) sections of a docstring document."""
+    """Find the names the Parameters (and Other Parameters) sections of a docstring document."""
     names = []
     for title, body in sections(docstring).items():
         if title not in ('Parameters', 'Other Parameters'):
@@ -67,7 +67,7 @@ def documented_parameters(docstring):
 
 
 def signature_parameters(function, skip_first=False):
-    """The argument names of a signature, '*args' and '**kwargs' written so."""
+    """List the argument names of a signature, '*args' and '**kwargs' written so."""
     names = []
     parameters = list(inspect.signature(function).parameters.values())
     for parameter in parameters[1:] if skip_first else parameters:
@@ -100,7 +100,7 @@ class _Returns(ast.NodeVisitor):
 
 
 def returns_value(function):
-    """(returns, yields) of a function, read from its source."""
+    """Tell (returns, yields) of a function, read from its source."""
     try:
         source = textwrap.dedent(inspect.getsource(function))
     except (OSError, TypeError):
@@ -113,7 +113,7 @@ def returns_value(function):
 
 
 def problems_of(name, function, docstring, skip_first=False):
-    """What the docstring of one callable lacks or has wrong, as sentences."""
+    """Say what the docstring of one callable lacks or has wrong, as sentences."""
     if not docstring or not docstring.strip():
         return [f'{name}: no docstring']
     found = []
@@ -135,7 +135,7 @@ def problems_of(name, function, docstring, skip_first=False):
 
 
 def public_members(module):
-    """The public functions and classes a module defines (not those it imports)."""
+    """Yield the public functions and classes a module defines (not those it imports)."""
     for name, obj in sorted(vars(module).items()):
         if name.startswith('_') or getattr(obj, '__module__', None) != module.__name__:
             continue
@@ -144,7 +144,7 @@ def public_members(module):
 
 
 def class_problems(name, cls):
-    """A class: its docstring documents its constructor; each public method its own."""
+    """Check a class: its docstring documents its constructor; each public method its own."""
     found = []
     init = cls.__dict__.get('__init__')
     if init is None and '__dataclass_fields__' in cls.__dict__:
@@ -207,7 +207,7 @@ def test_examples_run(short):
 
 def _documented(q, dq=0.0):
     """
-    A function with a documented signature.
+    Add, a function with a documented signature.
 
     Parameters
     ----------
@@ -220,6 +220,7 @@ def _documented(q, dq=0.0):
     -------
     float
         Their sum.
+
     """
     return q + dq
 
@@ -251,13 +252,14 @@ def test_the_check_fails_on_what_it_checks():
         ----------
         mass : float
             Mass (kg).
+
         """
 
         def __init__(self, mass, length):
             self.mass = mass
 
         def weight(self, g):
-            """The weight."""
+            """Give the weight."""
             return self.mass * g
     assert class_problems('Arm', Arm) == [
         "Arm: argument 'length' is not in its Parameters section",

@@ -8,7 +8,7 @@ from arm_control.simulate import rk4_step
 
 
 def random_model(seed, **override):
-    """A valid ArmModel with random parameters (explicit lc, friction)."""
+    """Make a valid ArmModel with random parameters (explicit lc, friction)."""
     rng = np.random.default_rng(seed)
     L = rng.uniform(0.05, 0.5, 2)
     p = dict(L=tuple(L.tolist()), m=tuple(rng.uniform(0.05, 2.0, 2).tolist()),
@@ -29,7 +29,7 @@ MODELS = {
 
 
 def random_states(n, seed=0, scale=3.0):
-    """n random (q, dq, ddq) rows, shape (n, 2) each."""
+    """Draw n random (q, dq, ddq) rows, shape (n, 2) each."""
     rng = np.random.default_rng(seed)
     return (rng.uniform(-np.pi, np.pi, (n, 2)), rng.uniform(-scale, scale, (n, 2)),
             rng.uniform(-scale, scale, (n, 2)))
@@ -143,7 +143,7 @@ def test_friction_dissipates_energy(fc):
 
 
 def model_with_coulomb(name):
-    """The named model with Coulomb friction fc > 0."""
+    """Make the named model with Coulomb friction fc > 0."""
     base = MODELS[name]
     return ArmModel(L=base.L, m=base.m, I=base.I, lc=base.lc, b=base.b, fc=(0.07, 0.03),
                     g=base.g)
@@ -201,14 +201,14 @@ def test_forward_and_inverse_dynamics_are_inverses(name):
 @pytest.mark.parametrize('param', ['L', 'm', 'I', 'lc'])
 @pytest.mark.parametrize('value', [(0.1, 0.0), (-0.1, 0.1), (0.1, float('nan'))])
 def test_model_refuses_non_positive_parameters(param, value):
-    """ArmModel raises ValueError naming a length, mass, inertia or com that is not positive."""
+    """Refuse a length, mass, inertia or com that is not positive, naming it (ValueError)."""
     with pytest.raises(ValueError, match=rf'\b{param}\b'):
         ArmModel(**{param: value})
 
 
 @pytest.mark.parametrize('param', ['b', 'fc'])
 def test_model_refuses_negative_friction(param):
-    """ArmModel raises ValueError naming a negative friction coefficient."""
+    """Refuse a negative friction coefficient, naming it (ValueError)."""
     with pytest.raises(ValueError, match=rf'\b{param}\b'):
         ArmModel(**{param: (0.1, -0.01)})
 
@@ -226,7 +226,7 @@ URDF_MODELS = {
 
 
 def floats(text):
-    """The whitespace-separated numbers of a URDF attribute."""
+    """Read the whitespace-separated numbers of a URDF attribute."""
     return np.array([float(v) for v in text.split()])
 
 

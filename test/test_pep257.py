@@ -26,4 +26,4 @@ def test_pep257(monkeypatch, capsys):
     monkeypatch.chdir(ROOT)
     rc = main(argv=['arm_control', 'test', 'benchmarks', 'setup.py',
                     '--exclude', *KNOWN_TO_FIX])
-    assert rc == 0, capsys.readouterr().out
+    assert rc == 0, capsys.readouterr().err

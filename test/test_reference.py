@@ -56,8 +56,11 @@ def test_step_sample_is_a_copy():
     Sine([[0.5, 1.2], [1.0, 0.3], [2.0, 0.1]], 3.0, phase=0.2),
 ])
 def test_sampling_many_times_at_once_gives_each_time_sampled_alone(reference):
-    """Step and Sine take an array of times, shape (m, 1) or (m, 1, 1) for a batch, and give
-    for each time exactly (bit for bit) its sample alone: what `sample_run` relies on."""
+    """
+    Sample Step and Sine at an array of times as at each time alone, bit for bit.
+
+    Times of shape (m, 1), or (m, 1, 1) for a batch: what `sample_run` relies on.
+    """
     t = np.linspace(0.0, 7.0, 701)
     at_once = reference.sample(t.reshape((-1,) + (1,) * (1 + len(reference.batch_shape))))
     for k, t_k in enumerate(t.tolist()):
