@@ -19,7 +19,7 @@ def law(kind='pid'):
 
 
 def traj(*points, stamp_ns=0, names=JOINTS, **fields):
-    """A JointTrajectory as the controller gets it: (time_from_start, positions) points."""
+    """Make a JointTrajectory as the controller gets it: (time_from_start, positions) points."""
     msg = JointTrajectory(joint_names=names, points=[
         JointTrajectoryPoint(positions=p, time_from_start=Duration(
             sec=int(t), nanosec=int(round((t - int(t)) * 1e9))),
@@ -29,7 +29,7 @@ def traj(*points, stamp_ns=0, names=JOINTS, **fields):
 
 
 def run(tracker, stamps, q=lambda k: np.array([0.01 * k, -0.02 * k])):
-    """The tracker's step at each stamp, the arm moving as q(k)."""
+    """Give the tracker's step at each stamp, the arm moving as q(k)."""
     return [tracker.state(t_ns, q(k), np.zeros(2)) for k, t_ns in enumerate(stamps)]
 
 
@@ -38,8 +38,11 @@ def commands(steps):
 
 
 def test_a_trajectory_refused_at_its_start_leaves_no_trace():
-    """One that ends before the state it would start at is refused then; after a restart the
-    controller follows the current trajectory, not the refused one."""
+    """
+    Refuse a trajectory that ends before the state it would start at.
+
+    After a restart the controller follows the current trajectory, not the refused one.
+    """
     tracker = tracking.Tracker(JOINTS, law('pd'), limit=1.18)
     tracker.trajectory(traj((1.0, [0.5, 0.5])))
     run(tracker, [0, MS])
@@ -66,8 +69,12 @@ def test_a_trajectory_refused_when_it_arrives_changes_nothing():
 
 @pytest.mark.parametrize('outlier_ns', [1000 * 10**9, 0, 5 * MS - 1, 10**18])
 def test_a_single_stray_stamp_does_not_take_the_stream(outlier_ns):
-    """Far ahead, back at 0, or just behind: the state is answered provisionally, and the next
-    state goes on from the stream as if the stray one had never come (PID's integral too)."""
+    """
+    Answer a stray stamp provisionally: far ahead, back at 0, or just behind.
+
+    The next state goes on from the stream as if the stray one had never come (PID's integral
+    too).
+    """
     start = 1_700_000_000 * 10**9     # a realtime stream: wall-clock stamps
     stamps = [start + k * 2 * MS for k in range(10)]
     clean = tracking.Tracker(JOINTS, law('pid'), limit=1.18)
@@ -84,8 +91,12 @@ def test_a_single_stray_stamp_does_not_take_the_stream(outlier_ns):
 
 
 def test_a_restarted_plant_is_answered_from_its_first_state():
-    """A lockstep plant restarted (stamps from 0 again): its first state is answered as the
-    first state of a new stream, the law reset and the trajectory started again."""
+    """
+    Follow a lockstep plant restarted (stamps from 0 again) as a new stream.
+
+    Its first state is answered as the first state of a new stream, the law reset and the
+    trajectory started again.
+    """
     tracker = tracking.Tracker(JOINTS, law('pid'), limit=1.18)
     fresh = tracking.Tracker(JOINTS, law('pid'), limit=1.18)
     for t in (tracker, fresh):
@@ -119,8 +130,11 @@ def test_the_same_trajectory_again_keeps_it_running():
 
 
 def test_effort_is_fed_forward_linearly_between_points():
-    """Each command is the law's plus the effort interpolated linearly, as
-    joint_trajectory_controller does, ramped from zero at the trajectory's start."""
+    """
+    Add the trajectory's effort to the law's command, interpolated linearly.
+
+    As joint_trajectory_controller does, ramped from zero at the trajectory's start.
+    """
     with_ff, without = (tracking.Tracker(JOINTS, law('pd'), limit=100.0) for _ in range(2))
     points = ((1.0, [0.5, 0.5]), (2.0, [0.2, 0.3]))
     with_ff.trajectory(traj(*points, effort=[[0.2, -0.1], [0.4, 0.3]]))
@@ -178,8 +192,12 @@ def test_a_switch_without_bumpless_starts_the_integrator_at_zero():
 
 
 def test_switch_runs_measure_the_jump_and_bumpless_removes_it():
-    """On the sine run: PID with a zero integral is PD (no jump); PD+G to CTC jumps, and with
-    bumpless transfer does not."""
+    """
+    Switch laws on the sine run, with and without bumpless transfer.
+
+    PID with a zero integral is PD (no jump); PD+G to CTC jumps, and with bumpless transfer
+    does not.
+    """
     from arm_control import switching
     p, c, r = (config.defaults(s) for s in (config.PLANT, config.CONTROLLER, config.REFERENCE))
     r = {**r, 'kind': 'sine'}
@@ -192,8 +210,12 @@ def test_switch_runs_measure_the_jump_and_bumpless_removes_it():
 
 
 def test_taking_trajectories_retains_nothing_but_the_one_in_hand():
-    """Many large, malformed and refused trajectories and the states between them: the memory
-    Python and numpy hold (tracemalloc) does not grow from round to round."""
+    """
+    Hold no more memory after many large, malformed and refused trajectories.
+
+    And the states between them: the memory Python and numpy hold (tracemalloc) does not grow
+    from round to round.
+    """
     import random
     import tracemalloc
     rng = random.Random(3)
@@ -248,10 +270,14 @@ events = st.lists(st.one_of(
 @example(sequence=[('state', 900, 0.0), ('state', 900, 0.0), ('trajectory', 'good', 0.3),
                    ('trajectory', 'late', 0.1), ('state', 1, 0.0), ('state', 2, 0.0)])
 def test_a_refused_trajectory_leaves_no_trace(sequence):
-    """Any sequence of states (on, repeated, back in time as a restart, far ahead) and of
+    """
+    Leave no trace of refused trajectories, whatever the sequence of states.
+
+    Any sequence of states (on, repeated, back in time as a restart, far ahead) and of
     trajectories (good, stamped, refused for their joints, values, times or for ending in the
-    past): a controller that saw the refused ones answers every state exactly as one that
-    never did."""
+    past): a controller that saw the refused ones answers every state exactly as one that never
+    did.
+    """
     seen, clean = (tracking.Tracker(JOINTS, law('pid'), limit=1.18) for _ in range(2))
     t_ns, got, want = 0, [], []
     for kind, what, x in sequence:

@@ -1,7 +1,8 @@
 """
-The Pinocchio model of a URDF: the closed form of the source's arm is its oracle (on the URDF
-`ArmModel.urdf()` prints, to 1e-12), and URDFs as they come (trees, fixed and mimic joints,
-vendor files) load or are refused with one clear line.
+The Pinocchio model of a URDF, with the closed form of the source's arm as its oracle.
+
+On the URDF `ArmModel.urdf()` prints, to 1e-12; URDFs as they come (trees, fixed and mimic
+joints, vendor files) load or are refused with one clear line.
 """
 
 import numpy as np
@@ -27,9 +28,12 @@ def states(count, n, seed, scale=3.0):
 
 @pytest.mark.parametrize('name', CLOSED_FORMS)
 def test_pinocchio_equals_the_closed_form_on_the_printed_urdf(name):
-    """D, C q', G, F and both dynamics of the printed URDF equal the closed form at 200 random
-    states to 1e-12 (relative, absolute near 0; friction from <dynamics>, one angle per
-    continuous joint)."""
+    """
+    Match the closed form with the printed URDF's D, C q', G, F and both dynamics.
+
+    At 200 random states to 1e-12 (relative, absolute near 0; friction from <dynamics>, one
+    angle per continuous joint).
+    """
     closed = CLOSED_FORMS[name]
     model = UrdfModel(closed.urdf())
     assert model.n == 2 and model.joint_types == ('continuous', 'continuous')
@@ -48,15 +52,18 @@ def test_pinocchio_equals_the_closed_form_on_the_printed_urdf(name):
 
 
 def test_the_shipped_source_arm_is_the_printed_urdf():
-    """robots' source_2dof.urdf is `ArmModel().urdf()` plus its comment."""
+    """Ship as robots' source_2dof.urdf what `ArmModel().urdf()` prints, plus its comment."""
     text = robots.urdf('source_2dof')
     start, end = text.index('<!--'), text.index('-->') + len('-->\n')
     assert text[:start] + text[end:] == ArmModel().urdf()
 
 
 def test_plant_runs_either_model_alike():
-    """PD+G on a sine, the same plant and law code, with the closed form and with Pinocchio's
-    model of its URDF: the runs agree to 1e-9."""
+    """
+    Run PD+G on a sine with the closed form and with Pinocchio's model of its URDF alike.
+
+    The same plant and law code: the runs agree to 1e-9.
+    """
     closed = ArmModel()
     runs = [simulate.simulate(simulate.Plant(model, (0.3, -0.2)),
                               control_laws.PDG([3.7872, 3.3984], [0.6312, 0.5664], model),
@@ -69,13 +76,16 @@ def test_plant_runs_either_model_alike():
 
 
 def add_to(urdf, xml):
-    """The URDF text with `xml` added before </robot>."""
+    """Add `xml` to the URDF text before </robot>."""
     return urdf.replace('</robot>', xml + '</robot>')
 
 
 def test_fixed_joints_are_merged_into_their_parent():
-    """A point mass on a link fixed at link 2's tip is the closed form's payload there;
-    with_payload at the same point gives the same arm."""
+    """
+    Match the closed form's payload with a point mass on a link fixed at link 2's tip.
+
+    with_payload at the same point gives the same arm.
+    """
     mass = 0.25
     payload = ArmModel().with_payload(mass)
     fixed = UrdfModel(add_to(ArmModel().urdf(), f'''
@@ -95,8 +105,11 @@ def test_fixed_joints_are_merged_into_their_parent():
 
 
 def test_a_continuous_joint_takes_one_angle():
-    """q and q + 2 pi are the same pose of a continuous joint; a revolute joint's limits are
-    the URDF's, a continuous joint has none."""
+    """
+    Take q and q + 2 pi as the same pose of a continuous joint.
+
+    A revolute joint's limits are the URDF's, a continuous joint has none.
+    """
     model = UrdfModel(ArmModel().urdf())
     q = np.array([0.4, -1.1])
     np.testing.assert_allclose(model.G(q + 2 * np.pi), model.G(q), atol=1e-12)
@@ -107,9 +120,13 @@ def test_a_continuous_joint_takes_one_angle():
 
 
 def test_variants_of_the_arm():
-    """with_mass_scale scales D and G; with_friction replaces b and fc; with_torque_limits the
+    """
+    Make the variants of a URDF arm as the closed form makes its own.
+
+    with_mass_scale scales D and G; with_friction replaces b and fc; with_torque_limits the
     limits the plant clips to; with_rotor adds Jr to D's diagonal, as Motor.arm does for the
-    closed form."""
+    closed form.
+    """
     model = robots.load('planar_3dof')
     q, dq, _ = states(1, 3, seed=4)
     q, dq = q[0], dq[0]
@@ -158,8 +175,12 @@ GRIPPER = '''<?xml version="1.0"?>
 
 
 def test_a_gripper_branch_runs():
-    """An arm with two fingers (a tree): three joints in Pinocchio's order, the fingers'
-    limits and friction as the URDF gives them; PD+G holds the arm up and the fingers open."""
+    """
+    Simulate an arm with two fingers (a tree).
+
+    Three joints in Pinocchio's order, the fingers' limits and friction as the URDF gives them;
+    PD+G holds the arm up and the fingers open.
+    """
     model = UrdfModel(GRIPPER.replace('MIMIC', ''))
     assert model.joint_names == ('shoulder', 'left', 'right')
     assert model.joint_types == ('revolute', 'prismatic', 'prismatic')
@@ -175,7 +196,7 @@ def test_a_gripper_branch_runs():
 
 
 def mimic_model(multiplier, offset):
-    """The gripper with its right finger following the left one."""
+    """Make the gripper with its right finger following the left one."""
     return UrdfModel(GRIPPER.replace('MIMIC', f'<mimic joint="left" multiplier="{multiplier}" '
                                               f'offset="{offset}"/>'))
 
@@ -183,6 +204,8 @@ def mimic_model(multiplier, offset):
 @pytest.mark.parametrize('multiplier, offset', [(1.0, 0.0), (-0.5, 0.01)])
 def test_a_mimic_joint_is_followed(multiplier, offset):
     """
+    Follow a mimic joint through its Jacobian.
+
     With the right finger mimicking the left, the model has the two other joints, and its
     D, G, C q' are those of the free gripper through the mimic's Jacobian J (q_right =
     k q_left + offset): J^T D J, J^T G, J^T C q'; the mimic's friction acts through k and its
@@ -240,14 +263,17 @@ VENDOR = '''<?xml version="1.0" encoding="utf-8"?>
 
 
 def vendor_links():
-    """The printed 2-DOF arm's links and joints, hung below `base_link` (the ones of VENDOR)."""
+    """Hang the printed 2-DOF arm's links and joints below `base_link` (the ones of VENDOR)."""
     text = ArmModel().urdf()
     return text[text.index('<link name="link1">'):text.index('</robot>')]
 
 
 def test_a_vendor_urdf_loads_as_it_is():
-    """xacro output with package:// meshes, materials, transmissions, gazebo and ros2_control
-    tags loads as it is, and its dynamics are those of its links and joints alone."""
+    """
+    Load xacro output as it is, its dynamics those of its links and joints alone.
+
+    With package:// meshes, materials, transmissions, gazebo and ros2_control tags.
+    """
     model = UrdfModel(VENDOR.replace('LINKS', vendor_links()))
     plain = UrdfModel(ArmModel().urdf())
     assert model.joint_names == plain.joint_names
@@ -278,8 +304,11 @@ FLOATING = '''<robot name="mobile"><link name="world"/><link name="body"><inerti
 ], ids=['floating', 'planar', 'malformed', 'empty', 'not-urdf', 'missing-link',
         'revolute-without-limits', 'effort-0', 'mimic-of-nothing', 'no-joint'])
 def test_unusable_urdfs_are_refused_in_one_line(text, words, capfd):
-    """A URDF the package cannot simulate raises UrdfError (a ValueError) with one line naming
-    the cause; urdfdom's own log on stderr is not let through."""
+    """
+    Refuse a URDF the package cannot simulate with UrdfError (a ValueError) in one line.
+
+    The line names the cause; urdfdom's own log on stderr is not let through.
+    """
     with pytest.raises(UrdfError) as err:
         UrdfModel(text, source='robot_description')
     message = str(err.value)
@@ -291,8 +320,11 @@ def test_unusable_urdfs_are_refused_in_one_line(text, words, capfd):
 
 
 def test_files_and_names_of_robots():
-    """robots.load takes a shipped arm's name or a URDF file's path; anything else is refused
-    in one line naming the arms."""
+    """
+    Load a shipped arm's name or a URDF file's path with robots.load.
+
+    Anything else is refused in one line naming the arms.
+    """
     assert isinstance(robots.load('source_2dof'), ArmModel)
     assert robots.load('ur5_like').n == 6
     with pytest.raises(UrdfError, match='neither a shipped arm.*ur5_like'):
