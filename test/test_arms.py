@@ -1,6 +1,8 @@
 """
-The arms shipped with the package (robots): their figures against their sources, the physics
-of their models, and the n-joint laws and designs on them (PD, PID, PD+G, CTC), joint limits.
+The arms shipped with the package (robots).
+
+Their figures against their sources, the physics of their models, and the n-joint laws and
+designs on them (PD, PID, PD+G, CTC), joint limits.
 """
 
 import functools
@@ -27,8 +29,11 @@ def home(name):
 
 
 def law(kind, name, model=None, **changes):
-    """The law `kind` of the arm's default design, built as the controller node builds it,
-    with `model` as the controller's model of the arm (the arm itself by default)."""
+    """
+    Build the law `kind` of the arm's default design as the controller node builds it.
+
+    With `model` as the controller's model of the arm (the arm itself by default).
+    """
     p = {**config.defaults(config.CONTROLLER), **robots.default_design(name, arm(name)),
          'type': kind, **changes}
     return config.build_law(p, arm(name) if model is None else model)
@@ -50,7 +55,7 @@ UR5_COM = [(0.0, -0.02561, 0.00193), (0.2125, 0.0, 0.11336), (0.15, 0.0, 0.0265)
 
 
 def dh_frames(q):
-    """The DH frames 1..6 of the UR5 at q, from UR's table (standard DH)."""
+    """Give the DH frames 1..6 of the UR5 at q, from UR's table (standard DH)."""
     T, frames = np.eye(4), []
     for theta, (a, d, alpha) in zip(q, UR5_DH):
         ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
@@ -61,8 +66,11 @@ def dh_frames(q):
 
 
 def test_ur5_like_is_urs_kinematics_and_masses():
-    """The flange of ur5_like is where UR's DH table puts it, its link masses are UR's, and
-    each link's centre of mass is UR's published point in that link's DH frame."""
+    """
+    Place ur5_like's flange where UR's DH table puts it, with UR's masses and centres of mass.
+
+    Each link's centre of mass is UR's published point in that link's DH frame.
+    """
     import pinocchio as pin
     model = arm('ur5_like')
     pm, data = model._model, model._model.createData()
@@ -111,7 +119,7 @@ def test_gravity_is_gradient_of_potential_energy(name):
 
 
 def energy_drift(model, q0, dq0, dt, duration=10.0):
-    """The largest |E(t) - E(0)| of the arm left to itself (zero torque), the plant at dt."""
+    """Give the largest |E(t) - E(0)| of the arm left to itself (zero torque), the plant at dt."""
     plant = simulate.Plant(model, q0, dq0)
     energy = [model.kinetic_energy(q0, dq0) + model.potential_energy(q0)]
     for _ in range(int(round(duration / dt))):
@@ -122,9 +130,12 @@ def energy_drift(model, q0, dq0, dt, duration=10.0):
 
 @pytest.mark.parametrize('name', N_JOINT_ARMS)
 def test_energy_conserved_without_friction(name):
-    """With no friction and zero torque T + P stays within the RK4 error over 10 s at 1 kHz:
-    below 1e-5 of E, and more than 4 times smaller at half the step (the drift is the
-    integrator's, shrinking with its step, not the model's)."""
+    """
+    Keep T + P within the RK4 error over 10 s at 1 kHz with no friction and zero torque.
+
+    Below 1e-5 of E, and more than 4 times smaller at half the step (the drift is the
+    integrator's, shrinking with its step, not the model's).
+    """
     model = arm(name)
     free = model.with_friction(b=np.zeros(model.n), fc=np.zeros(model.n))
     q0, dq0 = home(name) + 0.3, np.ones(model.n)
@@ -147,8 +158,11 @@ def test_eq_38_takes_jp_from_d_at_the_initial_position():
 
 
 def test_ctc_state_feedback_is_per_joint_for_n_joints():
-    """Each joint's pair of poles given n times: place gives K = [a b I, (a + b) I] (each
-    joint's own e_i'' = u_i, no coupling), as the source's K for two joints."""
+    """
+    Give K = [a b I, (a + b) I] for each joint's pair of poles given n times.
+
+    Each joint's own e_i'' = u_i, no coupling, as the source's K for two joints.
+    """
     K = design.ctc_state_feedback(robots.default_design('ur5_like')['ctc.poles'])
     first, second = robots.DESIGNS['ur5_like']['ctc_poles']
     np.testing.assert_allclose(K, np.hstack([first * second * np.eye(6),
@@ -156,8 +170,11 @@ def test_ctc_state_feedback_is_per_joint_for_n_joints():
 
 
 def test_unstable_n_joint_designs_are_refused():
-    """A joint's PID integral beyond the Routh bound, or CTC's Ki negative on one joint, is
-    refused naming that joint or the design."""
+    """
+    Refuse a PID integral beyond the Routh bound or a negative CTC Ki, naming it.
+
+    Naming that joint or the design.
+    """
     ki = [1.0] * 6
     ki[5] = 1e3
     with pytest.raises(UnstableDesign, match='joint 6'):
@@ -171,15 +188,18 @@ def test_unstable_n_joint_designs_are_refused():
 
 
 def quintic(q0, q1, move=2.0, hold=2.0):
-    """A quintic JointTrajectory from rest at q0 to rest at q1, then holding q1."""
+    """Make a quintic JointTrajectory from rest at q0 to rest at q1, then holding q1."""
     n = len(q0)
     return Trajectory([0.0, move, move + hold], [q0, q1, q1], np.zeros((3, n)), np.zeros((3, n)))
 
 
 @functools.lru_cache(maxsize=None)
 def run(name, kind, mass=1.0, duration=4.0):
-    """The arm's law `kind` (its model's masses times `mass`) on a quintic move of 0.5 rad on
-    every joint from home, from rest at home."""
+    """
+    Run the arm's law `kind` on a quintic move of 0.5 rad on every joint from home.
+
+    Its model's masses times `mass`, from rest at home.
+    """
     q0 = home(name)
     model = arm(name) if mass == 1.0 else arm(name).with_mass_scale(mass)
     return simulate.simulate(simulate.Plant(arm(name), q0), law(kind, name, model),
@@ -198,8 +218,12 @@ def test_pdg_holds_a_pose_with_no_steady_state_error(name):
 
 @pytest.mark.parametrize('name', N_JOINT_ARMS)
 def test_pd_steady_state_error_is_gravity_over_kp(name):
-    """PD stops where Kp e = G(q): the arm settles at the root of Kp (q_d - q) = G(q), solved
-    here on its own, with e = Kp^-1 G(q) there."""
+    """
+    Stop PD where Kp e = G(q).
+
+    The arm settles at the root of Kp (q_d - q) = G(q), solved here on its own, with
+    e = Kp^-1 G(q) there.
+    """
     q_d, pd = home(name), law('pd', name)
     result = simulate.simulate(simulate.Plant(arm(name), q_d), pd, Step(q_d), 8.0)
     rest = fsolve(lambda q: pd.Kp * (q_d - q) - arm(name).G(q), q_d, xtol=1e-12)
@@ -210,8 +234,11 @@ def test_pd_steady_state_error_is_gravity_over_kp(name):
 
 @pytest.mark.parametrize('name', N_JOINT_ARMS)
 def test_ctc_tracks_a_quintic_trajectory(name):
-    """CTC with the exact model keeps every joint within 1e-3 rad of a quintic move of 0.5
-    rad, without saturating; PD+G on the same move errs far more."""
+    """
+    Track a quintic move of 0.5 rad to 1e-3 rad by CTC with the exact model.
+
+    Without saturating; PD+G on the same move errs far more.
+    """
     ctc, pdg = run(name, 'ctc'), run(name, 'pdg')
     assert np.max(np.abs(ctc.e)) < 1e-3
     assert np.all(np.abs(ctc.tau) < arm(name).tau_max)
@@ -220,9 +247,12 @@ def test_ctc_tracks_a_quintic_trajectory(name):
 
 @pytest.mark.parametrize('name', N_JOINT_ARMS)
 def test_ctc_stays_stable_with_ten_percent_mass_error(name):
-    """CTC whose model has every mass 10 % high stays stable on the same move: its error
-    stays below 0.1 rad (0.042 rad on planar_3dof, 0.016 on ur5_like when measured) and its
-    integrator takes it down during the hold (the last 0.5 s below half the largest)."""
+    """
+    Stay stable on the same move by CTC whose model has every mass 10 % high.
+
+    Its error stays below 0.1 rad (0.042 rad on planar_3dof, 0.016 on ur5_like when measured)
+    and its integrator takes it down during the hold (the last 0.5 s below half the largest).
+    """
     result = run(name, 'ctc', mass=1.1, duration=6.0)
     assert np.all(np.isfinite(result.q))
     peak = np.max(np.abs(result.e))
@@ -232,15 +262,21 @@ def test_ctc_stays_stable_with_ten_percent_mass_error(name):
 
 @pytest.mark.parametrize('name', N_JOINT_ARMS)
 def test_pid_removes_the_steady_state_error(name):
-    """PID (eq. 39) takes the arm to the end of the move: the integral does what G does for
-    PD+G."""
+    """
+    Take the arm to the end of the move by PID (eq. 39).
+
+    The integral does what G does for PD+G.
+    """
     result = run(name, 'pid', duration=8.0)
     assert np.max(np.abs(result.e[-1])) < 1e-3
 
 
 def test_per_joint_torque_limits_clip_each_joint():
-    """The plant clips each joint to its own limit; PID's anti-windup freezes exactly the joint
-    whose torque passes its own limit."""
+    """
+    Clip each joint to its own limit in the plant.
+
+    PID's anti-windup freezes exactly the joint whose torque passes its own limit.
+    """
     model = arm('ur5_like')
     plant = simulate.Plant(model, home('ur5_like'))
     applied = plant.step(np.full(6, 100.0), 1e-3)
@@ -256,9 +292,12 @@ def test_per_joint_torque_limits_clip_each_joint():
 # --- joint limits ----------------------------------------------------------------------------
 
 def test_joint_limits_stop_a_joint_and_report_it():
-    """Driven past its limit, a joint stops near it (within its torque over the stop's
-    stiffness) and is reported at its limit; the others are not; without the stop it passes
-    the limit; within the limits the stop changes nothing."""
+    """
+    Stop a joint driven past its limit near it, and report it at its limit.
+
+    Within its torque over the stop's stiffness; the others are not at a limit; without the
+    stop it passes the limit; within the limits the stop changes nothing.
+    """
     model, q0 = arm('planar_3dof'), np.array([0.5, 2.3, 0.0])
     limits = effects.JointLimits.for_model(model, q0)
     target = np.array([0.5, 3.5, 0.0])                # beyond joint 2's upper limit 2.5
@@ -283,8 +322,11 @@ def test_joint_limits_stop_a_joint_and_report_it():
 
 
 def test_joint_limits_hold_the_closed_form_too():
-    """The source's arm has no limits of its own; given some, its plant stops there as well
-    (the array path of the plant with the closed form's forward dynamics)."""
+    """
+    Stop the source's arm at limits given to it (it has none of its own).
+
+    The array path of the plant with the closed form's forward dynamics.
+    """
     model = ArmModel()
     limits = effects.JointLimits([-0.5, -0.5], [0.5, 0.5], stiffness=200.0, damping=2.0)
     plant = simulate.Plant(model, limits=limits)
@@ -297,8 +339,12 @@ def test_joint_limits_hold_the_closed_form_too():
 
 
 def test_a_stop_pushes_and_never_pulls():
-    """Past a limit the stop is a spring and a damper pushing the joint back; moving back out
-    faster than the spring pushes, the damper would pull: the stop gives nothing then."""
+    """
+    Push a joint back past a limit by a spring and a damper, never pull.
+
+    Moving back out faster than the spring pushes, the damper would pull: the stop gives
+    nothing then.
+    """
     stop = effects.JointLimits([-1.0, -1.0, -1.0], [1.0, 1.0, 1.0], stiffness=100.0,
                                damping=10.0)
     np.testing.assert_allclose(stop.torque(np.array([1.01, -1.02, 0.5]),

@@ -1,7 +1,8 @@
 """
-The plant's non-ideal effects (issue 7) in the pure-Python core: the DC motor drive (eqs. 33-34,
-38, 40), the dead-zone, backlash, Coulomb friction with stiction, the sensor, and their
-parameters. No ROS here.
+The plant's non-ideal effects in the pure-Python core; no ROS here.
+
+The DC motor drive (eqs. 33-34, 38, 40), the dead-zone, backlash, Coulomb friction with
+stiction, the sensor, and their parameters.
 """
 
 import functools
@@ -37,7 +38,7 @@ def default_pd_gains(p):
 
 
 def random_states(n, seed, speed=3.0):
-    """n random (q, q') rows, shape (n, 2) each."""
+    """Draw n random (q, q') rows, shape (n, 2) each."""
     rng = np.random.default_rng(seed)
     return rng.uniform(-np.pi, np.pi, (n, 2)), rng.uniform(-speed, speed, (n, 2))
 
@@ -84,8 +85,11 @@ ARM = ArmModel(L=(0.2, 0.15), m=(0.5, 0.3), I=(3e-3, 2e-3), b=(0.05, 0.08), fc=(
 
 
 def test_motor_arm_satisfies_eq_33():
-    """The rigid motor plant's q'' solves (r^2 D + Jm) q'' + (Bm + Km^2/Ra) q' + r^2 (C q' +
-    F + G) = (r Km / Ra) v, written from the plain arm's D, C, F, G."""
+    """
+    Solve eq. 33 with the rigid motor plant's q'', written from the plain arm's D, C, F, G.
+
+    (r^2 D + Jm) q'' + (Bm + Km^2/Ra) q' + r^2 (C q' + F + G) = (r Km / Ra) v.
+    """
     m, r = MOTOR, MOTOR.r
     qs, dqs = random_states(50, seed=3)
     vs = np.random.default_rng(4).uniform(-m.v_max, m.v_max, (50, 2))
@@ -99,8 +103,11 @@ def test_motor_arm_satisfies_eq_33():
 
 
 def test_motor_plant_integrates_the_motor_arm():
-    """Plant(motor=) clips v to +-v_max, integrates motor.arm under gain v and reports the joint
-    torque gain v - emf q' = Km i / r with i = (v - Km q' / r) / Ra."""
+    """
+    Clip v to +-v_max in Plant(motor=) and integrate motor.arm under gain v.
+
+    It reports the joint torque gain v - emf q' = Km i / r with i = (v - Km q' / r) / Ra.
+    """
     m = MOTOR
     qs, dqs = random_states(20, seed=5)
     vs = np.random.default_rng(6).uniform(-2 * m.v_max, 2 * m.v_max, (20, 2))
@@ -115,16 +122,19 @@ def test_motor_plant_integrates_the_motor_arm():
 
 
 def unit_motor(k):
-    """r = 1, Km = Ra = k, no rotor: v is the joint torque up to the back-EMF k q'."""
+    """Drive in torque with r = 1, Km = Ra = k, no rotor: v is tau up to the back-EMF k q'."""
     P, _, _ = defaults()
     return {**VOLTAGE, 'motor.r': [1.0, 1.0], 'motor.Km': [k, k], 'motor.Ra': [k, k],
             'motor.Jm': [0.0, 0.0], 'motor.Bm': [0.0, 0.0], 'motor.v_max': P['arm.tau_max']}
 
 
 def test_unit_motor_is_the_torque_plant_up_to_back_emf():
-    """A motor with r = 1, Km = Ra, Jm = Bm = 0 and v_max = tau_max gives the torque-driven PD
-    step to 1e-3 rad (the design takes the back-EMF into Kd; it differs only while v saturates),
-    and 10 times smaller Km = Ra give a smaller difference."""
+    """
+    Match the torque-driven PD step with a motor of r = 1, Km = Ra, Jm = Bm = 0.
+
+    And v_max = tau_max: to 1e-3 rad (the design takes the back-EMF into Kd; it differs only
+    while v saturates), and 10 times smaller Km = Ra give a smaller difference.
+    """
     P, C, R = defaults()
     torque = scenarios.run_offline(P, C, R, duration=5.0)
     diffs = []
@@ -137,8 +147,11 @@ def test_unit_motor_is_the_torque_plant_up_to_back_emf():
 
 
 def test_pd_design_on_the_motor_is_critically_damped():
-    """Eq. 38 on the motor's joint model (eq. 34: Jm + r^2 Jp, Bm + Km^2/Ra + r^2 B, r Km/Ra)
-    puts each joint's two poles at -wn (zeta = 1)."""
+    """
+    Put each joint's two poles at -wn (zeta = 1) by eq. 38 on the motor's joint model.
+
+    Eq. 34: Jm + r^2 Jp, Bm + Km^2/Ra + r^2 B, r Km/Ra.
+    """
     _, C, _ = defaults()
     p = {**C, **VOLTAGE}
     m = config.build_motor(p)
@@ -196,15 +209,19 @@ def test_dead_zone_function():
 
 @functools.lru_cache(maxsize=None)
 def dead_zone_run(law, width=(0.1, 0.05)):
-    """A step to the default target with the dead-zone `width` in the plant, 20 s."""
+    """Run a step to the default target with the dead-zone `width` in the plant, 20 s."""
     P, C, R = defaults()
     return scenarios.run_offline({**P, 'deadzone': list(width)}, {**C, 'type': law}, R,
                                  duration=20.0)
 
 
 def test_dead_zone_leaves_pdg_an_error_of_width_over_kp():
-    """PD+G under a dead-zone w rests with Kp e = w sign(u): the dead-zone eats w of the command,
-    so |e| = w / Kp per joint, of the sign of the gravity torque held."""
+    """
+    Rest with Kp e = w sign(u) under PD+G and a dead-zone w.
+
+    The dead-zone eats w of the command, so |e| = w / Kp per joint, of the sign of the gravity
+    torque held.
+    """
     _, C, _ = defaults()
     width = np.array([0.1, 0.05])
     run = dead_zone_run('pdg')
@@ -217,7 +234,7 @@ def test_dead_zone_leaves_pdg_an_error_of_width_over_kp():
 
 
 def test_dead_zone_error_removed_by_pid():
-    """PID's integral supplies the missing w: its error ends below a tenth of w / Kp."""
+    """Supply the missing w by PID's integral: its error ends below a tenth of w / Kp."""
     _, C, _ = defaults()
     width = np.array([0.1, 0.05])
     Kp, _ = default_pd_gains(C)
@@ -243,8 +260,12 @@ def test_plant_reports_the_dead_zoned_torque():
 
 
 def test_backlash_torque_pushes_and_never_pulls():
-    """Backlash.torque: zero within +-gap/2, beyond it k (delta - gap/2 sign) + c delta' of
-    delta's sign; damping that would reverse the sign gives zero, not a pull."""
+    """
+    Push through the gear only beyond the gap, never pull (Backlash.torque).
+
+    Zero within +-gap/2, beyond it k (delta - gap/2 sign) + c delta' of delta's sign; damping
+    that would reverse the sign gives zero, not a pull.
+    """
     bl = effects.Backlash(gap=(0.04, 0.1), stiffness=50.0, damping=0.5)
     half = np.array([0.02, 0.05])
     rng = np.random.default_rng(8)
@@ -266,8 +287,11 @@ def test_backlash_torque_pushes_and_never_pulls():
 
 
 def test_backlash_makes_pdg_limit_cycle_upright():
-    """At UPRIGHT gravity holds no gear closed: PD+G with backlash keeps oscillating (a limit
-    cycle), while on the ideal plant it comes to rest."""
+    """
+    Keep oscillating at UPRIGHT under PD+G with backlash, where gravity holds no gear closed.
+
+    A limit cycle, while on the ideal plant it comes to rest.
+    """
     P, C, R = defaults()
     c, r = {**C, 'type': 'pdg'}, {**R, 'step.target': scenarios.UPRIGHT}
     _, ideal = analysis.residual(scenarios.run_offline(P, c, r, duration=10.0).e)
@@ -279,9 +303,13 @@ def test_backlash_makes_pdg_limit_cycle_upright():
 
 @pytest.mark.parametrize('motor', [None, Motor()], ids=['effort', 'voltage'])
 def test_stiff_backlash_without_gap_is_the_rigid_gear(motor):
-    """No gap and a stiff contact: the actuator side moves with the link, so the plant is the
-    rigid one with the actuator's inertia on D's diagonal (with a motor: the drive gain v, the
-    rotor's J_m / r^2, friction and back-EMF on the actuator side, as motor.arm puts them)."""
+    """
+    Move the actuator side with the link when there is no gap and a stiff contact.
+
+    The plant is then the rigid one with the actuator's inertia on D's diagonal (with a motor:
+    the drive gain v, the rotor's J_m / r^2, friction and back-EMF on the actuator side, as
+    motor.arm puts them).
+    """
     _, C, _ = defaults()
     inertia, arm = 0.01, ArmModel()
     law = config.build_law(C if motor is None else {**C, **VOLTAGE}, arm)
@@ -297,7 +325,7 @@ def test_stiff_backlash_without_gap_is_the_rigid_gear(motor):
 
 
 def backlash_loop(plant, law, target, duration, dt=1e-3):
-    """simulate's loop, also returning the actuator side's angle after each step."""
+    """Run simulate's loop, also returning the actuator side's angle after each step."""
     ref, law_q, motor_q = Step(target), [], []
     law.reset()
     for k in range(int(round(duration / dt))):
@@ -310,9 +338,12 @@ def backlash_loop(plant, law, target, duration, dt=1e-3):
 
 @pytest.mark.parametrize('gap', [0.05, 0.2])
 def test_backlash_keeps_the_actuator_within_the_gap(gap):
-    """The actuator side stays within gap/2 plus the contact's deflection of the link: at most
-    x with k x^2 / 2 = tau_max (gap + x) (all the drive's work across the gap stored in the
-    contact); at rest, holding gravity, it sits at sign(tau) (gap/2 + |tau| / k) with tau = G."""
+    """
+    Keep the actuator side within gap/2 plus the contact's deflection of the link.
+
+    At most x with k x^2 / 2 = tau_max (gap + x) (all the drive's work across the gap stored in
+    the contact); at rest, holding gravity, it sits at sign(tau) (gap/2 + |tau| / k) with tau = G.
+    """
     P, C, _ = defaults()
     plant = config.build_plant({**P, 'backlash.gap': [gap, gap]})
     bl, tau_max = plant.backlash, P['arm.tau_max']
@@ -338,7 +369,7 @@ STICKY = ArmModel(g=0.0, b=(0.0, 0.0), fc=(0.05, 0.05), fs=(0.1, 0.1), coulomb='
 
 
 def hold_torque(model, tau, duration=1.0, dt=1e-3):
-    """The plant of `model` from rest after `duration` s under the constant torque tau."""
+    """Run the plant of `model` from rest for `duration` s under the constant torque tau."""
     plant = simulate.Plant(model)
     for _ in range(int(round(duration / dt))):
         plant.step(np.array(tau), dt)
@@ -347,8 +378,11 @@ def hold_torque(model, tau, duration=1.0, dt=1e-3):
 
 @pytest.mark.parametrize('tau', [(0.08, -0.08), (0.099, 0.0), (-0.06, 0.095)])
 def test_stiction_holds_below_breakaway(tau):
-    """Without gravity, a torque between fc and fs leaves the arm at rest under 'stiction' (the
-    'sign' model with the same fc would move)."""
+    """
+    Hold the arm at rest under 'stiction' with a torque between fc and fs, without gravity.
+
+    The 'sign' model with the same fc would move.
+    """
     plant = hold_torque(STICKY, tau)
     assert np.max(np.abs(plant.q)) < 1e-9
     sliding = hold_torque(replace(STICKY, coulomb='sign'), tau)
@@ -356,8 +390,11 @@ def test_stiction_holds_below_breakaway(tau):
 
 
 def test_stiction_breaks_away_above_fs():
-    """tau1 = 0.12 > fs breaks joint 1 free against fc while joint 2 stays held:
-    q1 = (tau1 - fc1) t^2 / (2 d11) with g = b = 0 and q2 = 0 (no Coriolis at q2 = 0)."""
+    """
+    Break joint 1 free against fc with tau1 = 0.12 > fs while joint 2 stays held.
+
+    q1 = (tau1 - fc1) t^2 / (2 d11) with g = b = 0 and q2 = 0 (no Coriolis at q2 = 0).
+    """
     tau1 = 0.12
     plant = hold_torque(STICKY, (tau1, 0.0))
     d11 = STICKY.D(np.zeros(2))[0, 0]
@@ -415,8 +452,11 @@ def noise_sequence(sensor, n=500):
 
 
 def test_sensor_noise_is_seeded():
-    """Same seed, same noise; another seed, other noise; reset() starts the sequence again;
-    the noise has the standard deviations asked for."""
+    """
+    Draw the same noise from the same seed, and other noise from another.
+
+    reset() starts the sequence again; the noise has the standard deviations asked for.
+    """
     kwargs = dict(position_noise=0.01, velocity_noise=0.2)
     a = effects.Sensor(**kwargs, seed=3)
     first = noise_sequence(a)
@@ -430,9 +470,12 @@ def test_sensor_noise_is_seeded():
 
 
 def test_sensor_changes_what_the_law_sees_not_the_arm():
-    """A noisy sensor changes a PD run (the law sees the noise), but replaying that run's
-    commands on a plant without sensor gives its recorded q bit for bit: measure() leaves the
-    state alone."""
+    """
+    Leave the state alone in measure(): a noisy run replays bit for bit without the sensor.
+
+    A noisy sensor changes a PD run (the law sees the noise), but replaying that run's commands
+    on a plant without sensor gives its recorded q bit for bit.
+    """
     P, C, R = defaults()
     law = config.build_law(C, config.build_model(C))
     noisy_p = {**P, 'sensor.position_noise': 0.01, 'sensor.seed': 5}
