@@ -2,10 +2,10 @@
 Every public function, class and method of arm_control has a numpydoc docstring.
 
 In the spirit of python-control's docstrings test: each argument of a signature is named in the
-docstring's Parameters section (a class's constructor arguments in the class docstring, as
-numpydoc has it), no documented parameter is missing from the signature, and a function that
-returns a value has a Returns section (a generator, Yields). The runnable examples (``>>>``) of
-the modules run as doctests.
+docstring's Parameters section with a type (a class's constructor arguments in the class
+docstring, as numpydoc has it), no documented parameter is missing from the signature, and a
+function that returns a value has a Returns section (a generator, Yields). The runnable
+examples (``>>>``) of the modules run as doctests.
 """
 
 import ast
@@ -54,15 +54,22 @@ def sections(docstring):
     return found
 
 
-def documented_parameters(docstring):
-    """Find the names the Parameters (and Other Parameters) sections of a docstring document."""
+def documented_parameters(docstring, untyped=None):
+    """
+    Find the names the Parameters (and Other Parameters) sections of a docstring document.
+
+    The names of entries without a type (no ' : type') are added to the list `untyped`.
+    """
     names = []
     for title, body in sections(docstring).items():
         if title not in ('Parameters', 'Other Parameters'):
             continue
         for line in body.split('\n'):
             if line[:1].strip() and ENTRY.match(line):
-                names += [n.strip() for n in ENTRY.match(line).group(1).split(',')]
+                entry = [n.strip() for n in ENTRY.match(line).group(1).split(',')]
+                names += entry
+                if untyped is not None and not re.search(r'\s:\s*\S', line):
+                    untyped += entry
     return names
 
 
@@ -116,9 +123,11 @@ def problems_of(name, function, docstring, skip_first=False):
     """Say what the docstring of one callable lacks or has wrong, as sentences."""
     if not docstring or not docstring.strip():
         return [f'{name}: no docstring']
-    found = []
-    documented = documented_parameters(docstring)
+    found, untyped = [], []
+    documented = documented_parameters(docstring, untyped)
     signature = signature_parameters(function, skip_first)
+    for argument in untyped:
+        found.append(f'{name}: parameter {argument!r} has no type (name : type)')
     for argument in signature:
         if argument not in documented:
             found.append(f'{name}: argument {argument!r} is not in its Parameters section')
@@ -239,6 +248,8 @@ def test_the_check_fails_on_what_it_checks():
         return q
     assert problems_of('f', stale, _documented.__doc__) == [
         "f: documents 'dq', which its signature lacks"]
+    untyped = _documented.__doc__.replace('\n    q : float\n', '\n    q\n')
+    assert problems_of('f', _documented, untyped) == ["f: parameter 'q' has no type (name : type)"]
     no_returns = _documented.__doc__.split('Returns')[0]
     assert problems_of('f', _documented, no_returns) == [
         'f: returns a value but has no Returns section']
