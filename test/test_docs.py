@@ -106,7 +106,7 @@ ISSUE = re.compile(r'\bissues?\s+#?\d+|(?<![\w/#&.-])#\d+\b', re.IGNORECASE)
 
 
 def issue_citations(markdown):
-    """The issue numbers the prose of a Markdown page cites (code is not prose)."""
+    """Find the issue numbers the prose of a Markdown page cites (code is not prose)."""
     return ISSUE.findall(prose(markdown))
 
 
