@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import batch, effects
+from . import batch, effects, saturation
 from .model import join_joints, split_joints
 from .reference import sample_run
 
@@ -160,8 +160,7 @@ class Plant:
 
     def step(self, command, dt):
         """Apply the limited command for dt seconds; return the joint torque (`tau`)."""
-        low, high = self._bounds    # np.clip, without its wrapper's overhead
-        u = np.minimum(np.maximum(command, low), high)
+        u = saturation.clip(command, *self._bounds)
         if self.deadzone is not None:
             u = effects.dead_zone(u, self.deadzone)
         if self.backlash is not None:
@@ -216,6 +215,9 @@ class Plant:
         return self.tau
 
 
+SERIES = ('q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')     # a Run's arrays besides t
+
+
 @dataclass
 class Run:
     """
@@ -247,9 +249,14 @@ class Run:
         """Scenario i of a batched run as a single Run (for `analysis.metrics`, plots)."""
         if not self.batch_shape:
             raise ValueError('scenario(i) needs a batched run; this one is single')
-        return Run(t=self.t, **{k: getattr(self, k)[:, i] for k in (
-            'q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')},
-            tau_max=self.tau_max[i] if np.ndim(self.tau_max) else self.tau_max)
+        return Run(t=self.t, **{k: getattr(self, k)[:, i] for k in SERIES},
+                   tau_max=self.tau_max[i] if np.ndim(self.tau_max) else self.tau_max)
+
+    def last(self, seconds):
+        """The last `seconds` of the run, where a residual error or a limit cycle shows."""
+        keep = self.t >= self.t[-1] - seconds
+        return Run(t=self.t[keep], **{k: getattr(self, k)[keep] for k in SERIES},
+                   tau_max=self.tau_max)
 
 
 def _check_batch(plant, law, reference):

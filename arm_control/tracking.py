@@ -34,7 +34,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import cdr, reference
+from . import cdr, reference, saturation
 from .joint_messages import JointOrder, finite, trajectory_arrays
 
 # the message helpers are joint_messages'; the nodes, the bag reader and config use them as
@@ -229,7 +229,7 @@ class Tracker:
             return Step(t, ref, None, None)
         self.counts['states'] += 1
         tau = self._update(t, q, dq, ref)
-        command = np.minimum(np.maximum(tau, -self.limit), self.limit)
+        command = saturation.clip(tau, -self.limit, self.limit)
         if command.tolist() != tau.tolist():    # lists: cheaper than numpy on a joint vector
             self.counts['saturated'] += 1
         return Step(t, ref, tau, command)
@@ -283,8 +283,7 @@ class Tracker:
                 old = self.law.update(t, q, dq, ref)
                 self.law = law
                 if bumpless and hasattr(law, 'match'):
-                    law.match(t, q, dq, ref, np.minimum(np.maximum(old, -self.limit),
-                                                        self.limit))
+                    law.match(t, q, dq, ref, saturation.clip(old, -self.limit, self.limit))
                 else:
                     law.reset()
             tau = self.law.update(t, q, dq, ref)

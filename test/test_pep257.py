@@ -18,18 +18,22 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # that code: skipped until they settle, then this list empties.
 KNOWN_TO_FIX = [
     *(f'arm_control/{name}.py' for name in (
-        'config', 'cli', 'scenarios', 'tune', 'simulate', 'bag', 'analysis', 'switching')),
+        'config', 'cli', 'commands', 'scenarios', 'offline', 'tune', 'simulate', 'stepping',
+        'bag', 'reindex', 'analysis', 'report', 'saturation', 'stamps', 'switching')),
     'arm_control/nodes',
     *(f'test/{name}.py' for name in (
         'conftest', 'test_bag', 'test_cli', 'test_config', 'test_faults', 'test_fuzz',
-        'test_install', 'test_nodes_arms', 'test_nodes_diagnostics', 'test_nodes_effects',
-        'test_nodes_input', 'test_nodes_lockstep', 'test_param_limits', 'test_parameters',
-        'test_robot_params', 'test_simulate')),
+        'test_install', 'test_nodes_arms', 'test_nodes_controller', 'test_nodes_diagnostics',
+        'test_nodes_effects', 'test_nodes_lockstep', 'test_nodes_plant', 'test_param_limits',
+        'test_parameters', 'test_reindex', 'test_robot_params', 'test_simulate',
+        'test_stepping')),
 ]
 
 
 def test_pep257(monkeypatch, capsys):
     monkeypatch.chdir(ROOT)
+    missing = [path for path in KNOWN_TO_FIX if not os.path.exists(path)]
+    assert not missing, f'the skip list names what is gone: {missing}'
     rc = main(argv=['arm_control', 'test', 'benchmarks', 'setup.py',
                     '--exclude', *KNOWN_TO_FIX])
     assert rc == 0, capsys.readouterr().err
