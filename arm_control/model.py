@@ -16,66 +16,68 @@ parameter of its own, see `ArmModel`), which then answers states of shape (B, 2)
 with each arm's own dynamics: `simulate` runs B scenarios in one vectorized loop that way.
 """
 
-import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .batch import common_shape
+from .batch import common_shape, join_joints, split_joints
+from .model_dynamics import ClosedFormDynamics
+from .model_urdf import urdf_text
 
-
-def _sign(x):
-    return float((x > 0) - (x < 0))
-
-
-_FLOAT_FUNCTIONS = (math.cos, math.sin, _sign)     # cos, sin, sign of one state's components
-_ARRAY_FUNCTIONS = (np.cos, np.sin, np.sign)      # and of a batch's
-
-
-def split_joints(x):
-    """
-    The two joint components of x (2,) or (..., 2): Python floats for a single state (several
-    times faster than numpy scalars in the inner loops), views of shape (...,) for a batch.
-    """
-    return x.tolist() if x.ndim == 1 else (x[..., 0], x[..., 1])
-
-
-def join_joints(x1, x2):
-    """The two joint components back into one array, (2,) or (..., 2)."""
-    return np.stack([x1, x2], -1) if getattr(x1, 'ndim', 0) else np.array([x1, x2])
+# the joint components' helpers are batch's; the simulation imports them from here too
+__all__ = ['COULOMB', 'JOINT_PARAMETERS', 'SCALAR_PARAMETERS', 'ArmModel', 'join_joints',
+           'split_joints']
 
 
 JOINT_PARAMETERS = ('L', 'm', 'I', 'b', 'lc', 'fc', 'fs', 'Jr')   # per joint: (2,) or (B, 2)
 SCALAR_PARAMETERS = ('g', 'tau_max', 'coulomb_band')     # shared by the joints: scalar or (B,)
 COULOMB = ('sign', 'smooth', 'stiction')
-STICK_TIME = 0.01   # s: a stuck joint's residual velocity (below coulomb_band) decays this fast
 
 
 @dataclass(frozen=True)
-class ArmModel:
+class ArmModel(ClosedFormDynamics):
     """
     Parameters of the two-link arm (SI units), defaults from the source's section 7.1.
 
     The closed form of the model interface (docs/DESIGN.md), which `urdf_model.UrdfModel`
     shares: n, joint_names, D, C, Cdq, G, F, V, forward and inverse dynamics, torque and
-    position limits. Both joints are continuous (no position limits).
+    position limits. Both joints are continuous (no position limits). The dynamics are those of
+    its base, `model_dynamics.ClosedFormDynamics`; this class holds the parameters.
 
     Parameters
     ----------
-    L : link lengths L1, L2 (m)
-    m : link masses m1, m2 (kg)
-    I : link inertias about their centres of mass, normal to the plane (kg m^2)
-    b : viscous friction coefficients b1, b2 (N m s/rad)
-    lc : distance of each centre of mass from its joint (m); default L / 2
-    fc : Coulomb friction torques (N m); default 0
-    fs : breakaway (static) friction torques of 'stiction' (N m); below fc counts as fc
-    Jr : rotor inertia reflected to each joint, J_m / r^2 (kg m^2), added to D's diagonal
-    g : gravitational acceleration (m/s^2)
-    tau_max : actuator torque limit, |tau_i| <= tau_max (N m)
-    coulomb : how Coulomb friction behaves near q' = 0: 'sign' (fc sign(q')), 'smooth'
+    L : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Link lengths L1, L2 (m).
+    m : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Link masses m1, m2 (kg).
+    I : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Link inertias about their centres of mass, normal to the plane (kg m^2).
+    b : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Viscous friction coefficients b1, b2 (N m s/rad).
+    lc : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Distance of each centre of mass from its joint (m); default L / 2.
+    fc : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Coulomb friction torques (N m); default 0.
+    fs : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Breakaway (static) friction torques of 'stiction' (N m); below fc counts as fc.
+    Jr : tuple of float or ndarray, shape (2,) or (B, 2), optional
+        Rotor inertia reflected to each joint, J_m / r^2 (kg m^2), added to D's diagonal.
+    g : float or ndarray, shape (B,), optional
+        Gravitational acceleration (m/s^2).
+    tau_max : float or ndarray, shape (B,), optional
+        Actuator torque limit, |tau_i| <= tau_max (N m).
+    coulomb_band : float or ndarray, shape (B,), optional
+        The velocity band of 'smooth' and 'stiction' (rad/s).
+    coulomb : {'sign', 'smooth', 'stiction'}, optional
+        How Coulomb friction behaves near q' = 0: 'sign' (fc sign(q')), 'smooth'
         (fc tanh(q' / coulomb_band)) or 'stiction' (Karnopp: a joint slower than coulomb_band
-        sticks while the torque needed to hold it is within fs, and slides against fc beyond)
-    coulomb_band : the velocity band of 'smooth' and 'stiction' (rad/s)
+        sticks while the torque needed to hold it is within fs, and slides against fc beyond).
+
+    Raises
+    ------
+    ValueError
+        A parameter of the wrong shape, a non-positive length, mass or inertia, a negative
+        friction, or an unknown `coulomb`, naming the parameter.
 
     Notes
     -----
@@ -86,6 +88,33 @@ class ArmModel:
     (..., B, 2)) and answers for each arm its own dynamics (`urdf` excepted). A single model
     keeps its parameters as tuples of floats; a batched one as read-only arrays of shape (B, 2)
     and (B,). `batch_shape` is () or (B,).
+
+    Examples
+    --------
+    The source's arm held stretched out horizontally (q = 0) needs the gravity torques G(0)
+    (N m), those of the links' weights at their centres of mass; gravity compensation cancels
+    them:
+
+    >>> arm = ArmModel()
+    >>> (m1, m2), (lc1, lc2), L1, g = arm.m, arm.lc, arm.L[0], arm.g
+    >>> q, dq = np.zeros(2), np.zeros(2)
+    >>> bool(np.allclose(arm.G(q), [(m1 * lc1 + m2 * L1 + m2 * lc2) * g, m2 * lc2 * g]))
+    True
+    >>> arm.G(q).round(4)
+    array([0.5706, 0.1815])
+    >>> arm.forward_dynamics(q, dq, arm.G(q))
+    array([0., 0.])
+
+    A batch of two arms, the second carrying 0.1 kg at its tip (L = (0.095, 0.1) m): its
+    payload's weight adds 0.1 g (L1 + L2) and 0.1 g L2:
+
+    >>> both = ArmModel.stack([arm, arm.with_payload(0.1)])
+    >>> both.batch_shape
+    (2,)
+    >>> tau = both.G(np.zeros((2, 2)))
+    >>> (tau[1] - tau[0]).round(4)
+    array([0.1913, 0.0981])
+
     """
 
     L: tuple = (0.095, 0.1)
@@ -194,9 +223,18 @@ class ArmModel:
     @classmethod
     def stack(cls, models):
         """
-        One batched model of B single models: parameters of shape (B, 2) and (B,).
+        Stack B single models into one batched model: parameters of shape (B, 2) and (B,).
 
-        `models[i]` is scenario i of the batch; `unstack` gives them back.
+        Parameters
+        ----------
+        models : iterable of ArmModel
+            Single models of one `coulomb` kind; `models[i]` is scenario i of the batch.
+
+        Returns
+        -------
+        ArmModel
+            The batch; `unstack` gives the models back.
+
         """
         models = list(models)
         if not models or any(model.batch_shape for model in models):
@@ -208,7 +246,15 @@ class ArmModel:
                       for name in JOINT_PARAMETERS + SCALAR_PARAMETERS})
 
     def unstack(self):
-        """The single models of a batch, in order (a single model gives [self])."""
+        """
+        Split a batch into its single models, in order.
+
+        Returns
+        -------
+        list of ArmModel
+            The B models of the batch; a single model gives [self].
+
+        """
         if not self.batch_shape:
             return [self]
         names = JOINT_PARAMETERS + SCALAR_PARAMETERS
@@ -217,10 +263,20 @@ class ArmModel:
 
     def with_payload(self, mass):
         """
-        The arm carrying a point mass `mass` (kg) at the tip of link 2: link 2's mass, centre
-        of mass and inertia about it (parallel-axis theorem) change; mass 0 is the arm itself.
+        Give the arm carrying a point mass at the tip of link 2.
 
-        `mass` may be an array of shape (B,) (one payload per arm of a batch).
+        Link 2's mass, centre of mass and inertia about it (parallel-axis theorem) change.
+
+        Parameters
+        ----------
+        mass : float or ndarray, shape (B,)
+            The payload (kg), one per arm of a batch; 0 gives the arm itself.
+
+        Returns
+        -------
+        ArmModel
+            The arm with its payload.
+
         """
         mass = np.asarray(mass, float)
         if np.any(~(mass >= 0)):
@@ -237,191 +293,47 @@ class ArmModel:
                        I=join_joints(*np.broadcast_arrays(I1, I2p)))
 
     def with_rotor(self, Jr, b):
-        """The arm with rotor inertia Jr added to D's diagonal and damping b added to each
-        joint's (a motor behind a rigid gear, `motor.Motor.arm`)."""
+        """
+        Give the arm driven through motors behind rigid gears (`motor.Motor.arm`).
+
+        Parameters
+        ----------
+        Jr : float or array_like, shape (2,) or (B, 2)
+            Rotor inertia reflected to each joint, J_m / r^2 (kg m^2), added to D's diagonal.
+        b : float or array_like, shape (2,) or (B, 2)
+            Viscous damping added to each joint's (N m s/rad).
+
+        Returns
+        -------
+        ArmModel
+            The arm with the rotors.
+
+        """
         return replace(self, Jr=np.add(self.Jr, Jr), b=np.add(self.b, b))
-
-    def D(self, q):
-        """Inertia matrix D(q), shape (..., 2, 2)."""
-        p, c2 = self._p, np.cos(q[..., 1])
-        d11 = p['d11'] + 2 * p['a2'] * c2
-        d12 = p['a12'] + p['a2'] * c2
-        d22 = p['d22'] + 0 * c2
-        return np.stack([np.stack([d11, d12], -1), np.stack([d12, d22], -1)], -2)
-
-    def C(self, q, dq):
-        """Coriolis and centripetal matrix from the Christoffel symbols, shape (..., 2, 2)."""
-        h = -self._p['a2'] * np.sin(q[..., 1])
-        dq1, dq2 = dq[..., 0], dq[..., 1]
-        return np.stack([np.stack([h * dq2, h * (dq1 + dq2)], -1),
-                         np.stack([-h * dq1, 0 * h], -1)], -2)
-
-    def Cdq(self, q, dq):
-        """C(q, q') q' = (h (2 q1' q2' + q2'^2), -h q1'^2) with h = -m2 L1 lc2 sin q2."""
-        h = -self._p['a2'] * np.sin(q[..., 1])
-        dq1, dq2 = dq[..., 0], dq[..., 1]
-        return np.stack([h * (2 * dq1 * dq2 + dq2**2), -h * dq1**2], -1)
-
-    def G(self, q):
-        """Gravity torques G(q) = dP/dq."""
-        (q1, q2), p = split_joints(q), self._p
-        cos = math.cos if type(q1) is float else np.cos
-        try:
-            c1, c12 = cos(q1), cos(q1 + q2)
-        except ValueError:      # math's answer to an infinite angle; numpy's is NaN
-            c1 = c12 = math.nan
-        g12 = p['g2'] * c12
-        return join_joints(p['g1'] * c1 + g12, g12)
-
-    def F(self, dq):
-        """Friction torques: viscous b q' plus Coulomb fc sign(q') (fc tanh(q' / coulomb_band)
-        if 'smooth'; 'stiction' holds a slow joint in `forward_dynamics`, this is its sliding
-        friction)."""
-        shape = np.tanh(dq / self._band()) if self.coulomb == 'smooth' else np.sign(dq)
-        return np.asarray(self.b) * dq + np.asarray(self.fc) * shape
-
-    def _band(self):
-        """coulomb_band shaped to divide velocities of shape (2,) or (B, 2)."""
-        return np.asarray(self.coulomb_band)[..., np.newaxis]
-
-    def V(self, q, dq):
-        """V(q, q') = C(q, q') q' + F(q') + G(q), the source's eq. 41."""
-        return self.Cdq(q, dq) + self.F(dq) + self.G(q)
-
-    def _terms(self, q1, q2, dq1, dq2, coulomb=True):
-        """
-        d11, d12, d22 of D(q) and the components of V(q, q') = C q' + F + G, written out
-        (Coulomb friction left out of V with coulomb=False).
-
-        The joint components are Python floats for a single state (see `split_joints`), arrays
-        of shape (...,) or (..., B) for a batch of states or of arms.
-        """
-        p = self._p
-        minus_a2, two_a2, a2, a12, d11, d22, b1, b2, g1, g2 = p['terms']
-        cos, sin, sign = _FLOAT_FUNCTIONS if type(q1) is float else _ARRAY_FUNCTIONS
-        try:
-            c1, c2, s2, c12 = cos(q1), cos(q2), sin(q2), cos(q1 + q2)
-        except ValueError:      # math's answer to an infinite angle; numpy's is NaN
-            c1 = c2 = s2 = c12 = math.nan
-        h, g12 = minus_a2 * s2, g2 * c12
-        v1 = h * (2 * dq1 * dq2 + dq2 * dq2) + b1 * dq1
-        v2 = -h * dq1 * dq1 + b2 * dq2
-        if coulomb and p['coulomb']:    # optional: no work for it when fc is zero
-            s1, s2 = ((np.tanh(dq1 / p['band']), np.tanh(dq2 / p['band']))
-                      if p['coulomb'] == 'smooth' else (sign(dq1), sign(dq2)))
-            v1, v2 = v1 + p['fc1'] * s1, v2 + p['fc2'] * s2
-        v1, v2 = v1 + g1 * c1 + g12, v2 + g12
-        return d11 + two_a2 * c2, a12 + a2 * c2, d22, v1, v2
-
-    def forward_dynamics(self, q, dq, tau):
-        """
-        q'' = D(q)^-1 (tau - V(q, q')), the 2x2 system solved in closed form.
-
-        This and `inverse_dynamics` are the inner loops of the integrator and of CTC, so their
-        terms are written out once in `_terms` rather than built from D, C, F, G (tests check
-        that they agree).
-        """
-        return join_joints(*self.accelerations(*split_joints(q), *split_joints(dq),
-                                               *split_joints(tau)))
-
-    def accelerations(self, q1, q2, dq1, dq2, tau1, tau2):
-        """
-        `forward_dynamics` on joint components (floats, or arrays of a batch): (q1'', q2'').
-
-        The integrator steps the components, so a single state stays in Python floats and a
-        batch in arrays of shape (B,), with no packing into (..., 2) arrays between stages.
-        """
-        stiction = self._p['stiction']
-        d11, d12, d22, v1, v2 = self._terms(q1, q2, dq1, dq2, not stiction)
-        r1, r2 = tau1 - v1, tau2 - v2
-        if stiction:
-            return self._stick_slip(d11, d12, d22, r1, r2, dq1, dq2)
-        det = d11 * d22 - d12 * d12
-        return (d22 * r1 - d12 * r2) / det, (d11 * r2 - d12 * r1) / det
-
-    def _stick_slip(self, d11, d12, d22, r1, r2, dq1, dq2):
-        """
-        Karnopp's friction model on D q'' = r - f, r = tau - (C q' + b q' + G).
-
-        A joint faster than coulomb_band slides: f = fc sign(q'). A slower one is held: its
-        acceleration is -q' / STICK_TIME (so it does not creep) and f is whatever torque that
-        takes, while |f| <= fs; a joint that needs more breaks away and slides against
-        fc sign(f). Two passes settle both joints (a joint breaking away changes the torque
-        that holds the other).
-        """
-        p = self._p
-        dq1, dq2 = np.asarray(dq1, float), np.asarray(dq2, float)
-        held1, held2 = np.abs(dq1) < p['band'], np.abs(dq2) < p['band']
-        f1, f2 = p['fc1'] * np.sign(dq1), p['fc2'] * np.sign(dq2)
-        h1, h2 = -dq1 / STICK_TIME, -dq2 / STICK_TIME      # a held joint's acceleration
-        det = d11 * d22 - d12 * d12
-
-        def solve():
-            """The accelerations, held joints' and sliding ones', and the holding torques."""
-            a1 = np.where(held1, h1, np.where(held2, (r1 - f1 - d12 * h2) / d11,
-                                              (d22 * (r1 - f1) - d12 * (r2 - f2)) / det))
-            a2 = np.where(held2, h2, np.where(held1, (r2 - f2 - d12 * h1) / d22,
-                                              (d11 * (r2 - f2) - d12 * (r1 - f1)) / det))
-            return a1, a2, r1 - d11 * a1 - d12 * a2, r2 - d12 * a1 - d22 * a2
-
-        a1, a2, hold1, hold2 = solve()
-        for _ in range(2):
-            slip1, slip2 = held1 & (np.abs(hold1) > p['fs1']), held2 & (np.abs(hold2) > p['fs2'])
-            if not (slip1.any() or slip2.any()):
-                break
-            f1 = np.where(slip1, p['fc1'] * np.sign(hold1), f1)
-            f2 = np.where(slip2, p['fc2'] * np.sign(hold2), f2)
-            held1, held2 = held1 & ~slip1, held2 & ~slip2
-            a1, a2, hold1, hold2 = solve()
-        return (a1, a2) if a1.ndim else (float(a1), float(a2))
-
-    def inverse_dynamics(self, q, dq, ddq):
-        """tau = D(q) q'' + V(q, q'), eq. 41."""
-        d11, d12, d22, v1, v2 = self._terms(*split_joints(q), *split_joints(dq))
-        a1, a2 = split_joints(ddq)
-        return join_joints(d11 * a1 + d12 * a2 + v1, d12 * a1 + d22 * a2 + v2)
-
-    def kinetic_energy(self, q, dq):
-        """T = q'^T D(q) q' / 2."""
-        return 0.5 * np.einsum('...i,...ij,...j->...', dq, self.D(q), dq)
-
-    def potential_energy(self, q):
-        """P, zero with both links horizontal; G is its gradient."""
-        return self._p['g1'] * np.sin(q[..., 0]) + self._p['g2'] * np.sin(q[..., 0] + q[..., 1])
 
     def urdf(self, joints=('joint1', 'joint2'), name='arm_control_2dof'):
         """
-        The arm as URDF text, for ROS tools and other rigid-body libraries.
+        Write the arm as URDF text, for ROS tools and other rigid-body libraries.
 
+        Parameters
+        ----------
+        joints : tuple of str, optional
+            The names of the two joints.
+        name : str, optional
+            The robot's name.
+
+        Returns
+        -------
+        str
+            The URDF document (`model_urdf.urdf_text`).
+
+        Notes
+        -----
         The model's plane (x, y) with gravity along -y is the URDF's x-z plane with gravity along
         -z; both joints turn about -y, so a positive angle raises the link as in the model.
+
         """
         if self.batch_shape:
             raise ValueError(f'urdf describes one arm, this model is a batch of '
                              f'{self.batch_shape[0]}: take one of unstack()')
-        links, joint_tags = ['  <link name="base_link"/>'], []
-        parent, origin = 'base_link', 0.0
-        for i in range(2):
-            m, lc, inertia = float(self.m[i]), float(self.lc[i]), float(self.I[i])
-            links.append(
-                f'  <link name="link{i + 1}">\n'
-                f'    <inertial>\n'
-                f'      <origin xyz="{lc!r} 0 0" rpy="0 0 0"/>\n'
-                f'      <mass value="{m!r}"/>\n'
-                f'      <inertia ixx="{inertia!r}" ixy="0" ixz="0" iyy="{inertia!r}" iyz="0"'
-                f' izz="{inertia!r}"/>\n'
-                f'    </inertial>\n'
-                f'  </link>')
-            joint_tags.append(
-                f'  <joint name="{joints[i]}" type="continuous">\n'
-                f'    <parent link="{parent}"/>\n'
-                f'    <child link="link{i + 1}"/>\n'
-                f'    <origin xyz="{origin!r} 0 0" rpy="0 0 0"/>\n'
-                f'    <axis xyz="0 -1 0"/>\n'
-                f'    <limit effort="{float(self.tau_max)!r}" velocity="100.0"/>\n'
-                f'    <dynamics damping="{float(self.b[i])!r}"'
-                f' friction="{float(self.fc[i])!r}"/>\n'
-                f'  </joint>')
-            parent, origin = f'link{i + 1}', float(self.L[i])
-        body = '\n'.join(links + joint_tags)
-        return f'<?xml version="1.0"?>\n<robot name="{name}">\n{body}\n</robot>\n'
+        return urdf_text(self, joints, name)
