@@ -17,7 +17,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _per_joint(name):
-    """An option of one value per joint of the arm (its length is checked with the arm's)."""
+    """Give an option's keywords: one value per joint (its length is checked with the arm's)."""
     return dict(nargs='+', type=float, metavar=name)
 
 
@@ -34,6 +34,16 @@ def _mismatch_options(p):
 
 
 def parser():
+    """
+    Build the parser of the `arm-control` command line, each subcommand's `func` set.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser; `parse_args` gives a namespace whose `func` is the `commands` function of
+        the subcommand, to be called with that namespace. A usage error exits with code 2.
+
+    """
     p = _Parser(prog='arm-control', description=__doc__.splitlines()[1])
     sub = p.add_subparsers(dest='command', required=True, parser_class=_Parser)
     conf = dict(metavar='FILE', help='ROS 2 params file (default: the built-in values, '
@@ -141,6 +151,22 @@ def parser():
 
 
 def main(argv=None):
+    """
+    Run `arm-control` with the arguments argv.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program's name; default sys.argv[1:].
+
+    Returns
+    -------
+    int
+        The exit code: 0, or 2 after one line on stderr naming the problem when the config or
+        an option is bad (`param_schema.ConfigError` or ValueError). A usage error exits with 2
+        in the parser.
+
+    """
     args = parser().parse_args(argv)
     if args.command == 'tune':
         args.stop = args.stop if args.stop is not None else (30.0 if args.what == 'wn' else 3.0)

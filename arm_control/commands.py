@@ -1,6 +1,7 @@
 """
-What each subcommand of `arm-control` does (`cli` parses the command line and calls one): load
-the parameters, run, print, plot, write.
+Run the subcommands of `arm-control`: load the parameters, run, print, plot, write.
+
+`cli` parses the command line and calls one of these functions with the options.
 
 Bad input raises `param_schema.ConfigError` or ValueError, which `cli.main` prints as one line.
 """
@@ -16,8 +17,28 @@ from . import analysis, arms, offline, param_table, param_values, plants, report
 
 
 def load_all(path, robot=None):
-    """The plant, controller and reference parameters of a params file (or the defaults), on
-    the arm `robot` if given (a shipped arm or a URDF file, for every node)."""
+    """
+    Load the plant, controller and reference parameters of a params file, or the defaults.
+
+    Parameters
+    ----------
+    path : str or None
+        The ROS 2 params file; None for the built-in values (those of config/arm.yaml).
+    robot : str, optional
+        The arm for every node: a shipped arm's name or a URDF file; default the params file's,
+        or the source's arm.
+
+    Returns
+    -------
+    tuple of param_schema.Params
+        The validated parameters of the plant, the controller and the reference nodes.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        A missing or unreadable file, an unknown parameter or a bad value, naming it.
+
+    """
     given = {} if robot is None else {'robot': robot}
     specs = (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)
     if path is None:
@@ -27,13 +48,33 @@ def load_all(path, robot=None):
 
 
 def _given(options):
-    """{parameter: value} of the (parameter, option value) pairs whose option was given."""
+    """Give {parameter: value} of the (parameter, option value) pairs whose option was given."""
     return {name: value for name, value in options if value is not None}
 
 
 def mismatch(plant_p, args):
-    """`plant_p` with the plant-only values the controller's model does not know (--payload,
-    --coulomb, --mass-scale, --effect), checked."""
+    """
+    Add to the plant's parameters the model errors the controller's model does not know.
+
+    Parameters
+    ----------
+    plant_p : param_schema.Params
+        The plant's parameters.
+    args : argparse.Namespace
+        Options with the attributes payload (kg), coulomb (N m, one per joint), mass_scale and
+        effect (a name of `scenarios.EFFECTS`), each None when not given.
+
+    Returns
+    -------
+    param_schema.Params
+        `plant_p` with those given and the effect's parameters replaced, validated.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        A value the plant refuses, naming the parameter.
+
+    """
     given = _given((('arm.payload', args.payload), ('arm.fc', args.coulomb),
                     ('arm.mass_scale', args.mass_scale)))
     return param_values.validate(param_table.PLANT, plant_p.replace(
@@ -48,6 +89,15 @@ def _print_metrics(results, as_json):
 
 
 def simulate(args):
+    """
+    Run one offline closed loop and print its metrics; optionally write a CSV and a plot.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control simulate` (`cli.parser`).
+
+    """
     plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
     ctrl_p = ctrl_p.replace({'type': args.controller or ctrl_p.type})
     plant_p = mismatch(plant_p.replace(_given((('initial_position', args.initial_position),
@@ -71,7 +121,15 @@ def simulate(args):
 
 
 def compare(args):
-    """The source's section 7 offline: the four runs, their metrics and plots."""
+    """
+    Run the source's section 7 offline: the four runs, their metrics and plots.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control compare` (`cli.parser`).
+
+    """
     base = load_all(args.config)
     results, runs = {}, {}
     for s in scenarios.SECTION_7:
@@ -94,7 +152,20 @@ def compare(args):
 
 
 def analyze(args):
-    """Metrics and plots of recorded runs, several side by side."""
+    """
+    Print the metrics of recorded runs and plot them, several side by side.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control analyze` (`cli.parser`).
+
+    Raises
+    ------
+    bag.BagError
+        A bag that is missing, unfinished (without --reindex) or holds no run.
+
+    """
     from . import bag, reindex  # imported here, as the other commands' own: rosbags is slow
     plant_p, ctrl_p, _ = load_all(args.config, args.robot)
     for path in args.bags if args.reindex else ():
@@ -122,10 +193,13 @@ def analyze(args):
 
 def _over_ros():
     """
-    A function that runs a scenario over ROS in this process, recorded to out/<name>, and reads
-    the bag back. `nodes.demo.run_scenario` is the nodes' in-process entry point: reference,
-    controller, recorder and plant on one executor (a process each would run the lockstep loop
-    several times slower). From here on a Ctrl-C waits for the bag write in progress.
+    Build a function that runs a scenario over ROS in this process and reads its bag back.
+
+    The function, run(scenario, params, out, realtime=False), records to out/<name> and
+    returns the bag's `simulate.Run`. `nodes.demo.run_scenario` is the nodes' in-process entry
+    point: reference, controller, recorder and plant on one executor (a process each would run
+    the lockstep loop several times slower). From here on a Ctrl-C waits for the bag write in
+    progress.
     """
     from . import bag
     from .nodes.demo import run_scenario
@@ -139,8 +213,16 @@ def _over_ros():
 
 def demo(args):
     """
-    The source's section 7 over ROS, then PD+G against CTC on the 6-DOF arm: record each run,
-    analyse the bags, write a report (`report.demo`).
+    Run the source's section 7 over ROS, then PD+G against CTC on the 6-DOF arm.
+
+    Each run is recorded under args.out/<timestamp>, its bag analysed against the same run
+    offline, and a report written there (`report.demo`).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control demo` (`cli.parser`).
+
     """
     over_ros = _over_ros()
     bases = {robots.SOURCE: load_all(args.config), 'ur5_like': load_all(None, 'ur5_like')}
@@ -171,7 +253,18 @@ def demo(args):
 
 
 def tune(args):
-    """wn (section 7.2) or the CTC Ki (section 7.3) by the source's rule, on a batch."""
+    """
+    Tune wn (section 7.2) or the CTC Ki (section 7.3) by the source's rule, on a batch.
+
+    Prints the sweep's table and the chosen value; optionally plots the sweep and writes the
+    value as a params file.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control tune` (`cli.parser`).
+
+    """
     from .tune import sweep_ki, sweep_wn
     plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
     n = len(ctrl_p.joints)
@@ -211,7 +304,15 @@ LAST = 0.25   # effects: the window of the residual figures, long enough for a s
 
 
 def switch(args):
-    """Every switch of law on the sine run, without and with bumpless transfer."""
+    """
+    Print every switch of law on the sine run, without and with bumpless transfer.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control switch` (`cli.parser`).
+
+    """
     from . import switching
     plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
     rows = switching.compare(plant_p, ctrl_p, ref_p.replace({'kind': 'sine'}), args.at, args.after,
@@ -221,7 +322,15 @@ def switch(args):
 
 
 def effects(args):
-    """Each plant effect under PD+G, PID and CTC: residual error and limit cycle."""
+    """
+    Print each plant effect under PD+G, PID and CTC: residual error and limit cycle.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control effects` (`cli.parser`).
+
+    """
     out = Path(args.out) / time.strftime('effects_%Y%m%d_%H%M%S') if args.ros else None
     over_ros = _over_ros() if args.ros else None
     rows, runs = [], {}
@@ -244,5 +353,13 @@ def effects(args):
 
 
 def urdf(args):
-    """The arm's URDF (`plants.robot_urdf`), as the plant publishes it."""
+    """
+    Print the arm's URDF (`plants.robot_urdf`), as the plant publishes it.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control urdf` (`cli.parser`).
+
+    """
     print(plants.robot_urdf(load_all(args.config, args.robot)[0]), end='')
