@@ -33,6 +33,17 @@ class BagWriter:
 
     With `hold_sigint` installed, a Ctrl-C that comes while a record is written takes effect
     when the write is done: a KeyboardInterrupt inside the MCAP writer can cut a chunk in half.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The bag's directory, created with its parents.
+
+    Raises
+    ------
+    BagError
+        A bag at `path` exists already.
+
     """
 
     def __init__(self, path):
@@ -45,7 +56,22 @@ class BagWriter:
         self.connections, self.count = {}, 0
 
     def add_topic(self, topic, msgtype):
-        """Register `topic` of ROS type `msgtype` (e.g. 'sensor_msgs/msg/JointState')."""
+        """
+        Register a topic, whose messages `write` then takes.
+
+        Parameters
+        ----------
+        topic : str
+            The topic's name, e.g. '/joint_states'.
+        msgtype : str
+            Its ROS type, e.g. 'sensor_msgs/msg/JointState'.
+
+        Raises
+        ------
+        BagError
+            A type the Jazzy typestore does not know, naming the topic.
+
+        """
         if msgtype not in TYPESTORE.types:
             raise BagError(f'{topic}: type {msgtype} is not known to the Jazzy typestore')
         with _sigint_held():
@@ -53,6 +79,19 @@ class BagWriter:
                                                                  typestore=TYPESTORE)
 
     def write(self, topic, t_ns, data):
+        """
+        Write one serialized message.
+
+        Parameters
+        ----------
+        topic : str
+            A topic registered with `add_topic`.
+        t_ns : int
+            The message's time in the bag (ns).
+        data : bytes
+            The message, serialized CDR as DDS delivers it.
+
+        """
         with _sigint_held():
             self.writer.write(self.connections[topic], t_ns, data)
             self.count += 1
@@ -68,9 +107,11 @@ _sigint = {'holding': False, 'pending': False}
 
 def hold_sigint():
     """
-    Make Ctrl-C wait for the end of any bag write in progress (`BagWriter`), then raise
-    KeyboardInterrupt as usual. Call it from the main thread before rclpy.init, whose own
-    SIGINT handler then calls this one after shutting its context down.
+    Make Ctrl-C wait for the end of any bag write in progress (`BagWriter`).
+
+    Then it raises KeyboardInterrupt as usual. Call it from the main thread before rclpy.init,
+    whose own SIGINT handler then calls this one after shutting its context down. A process
+    that ignores SIGINT (a background job) keeps ignoring it.
     """
     def on_sigint(signum, frame):
         if _sigint['holding']:
@@ -98,11 +139,29 @@ TRAJECTORY = 'trajectory_msgs/msg/JointTrajectory'
 
 def trajectory_file(path):
     """
-    The JointTrajectory of a YAML file in the form `ros2 topic pub` takes and `ros2 topic echo`
-    prints (joint_names; points of positions, velocities, accelerations, effort and
-    time_from_start {sec, nanosec}; header.stamp), as a `cdr.JointTrajectory`: serialized and
-    read back as the controller reads one off the wire, with its checks. The first document of
-    the file (echo ends each message with ---). Raises ValueError naming the file.
+    Read the JointTrajectory of a YAML file as the controller reads one off the wire.
+
+    The file is in the form `ros2 topic pub` takes and `ros2 topic echo` prints (joint_names;
+    points of positions, velocities, accelerations, effort and time_from_start {sec, nanosec};
+    header.stamp); its first document is read (echo ends each message with ---). The message
+    is serialized and read back with the controller's checks (`cdr.read_joint_trajectory`).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The YAML file.
+
+    Returns
+    -------
+    cdr.JointTrajectory
+        The trajectory: times (s), positions (rad), velocities (rad/s), accelerations
+        (rad/s^2) and effort (N m) of its points.
+
+    Raises
+    ------
+    ValueError
+        An unreadable file or a trajectory the controller refuses, naming the file.
+
     """
     types = TYPESTORE.types
     try:
@@ -137,17 +196,37 @@ def trajectory_file(path):
 
 def read_run(path, tau_max, joints=('joint1', 'joint2'), max_gap=1.0):
     """
-    The run recorded in a bag: joint_states joined by stamp with the reference the controller
-    followed, its ~/reference where the bag has it.
+    Read the run recorded in a bag: joint_states joined by stamp with the reference followed.
 
-    A bag of joint_states and the trajectories alone (`/joint_trajectory`, or a
-    joint_trajectory_controller's `/<name>/joint_trajectory`), as `ros2 bag record` gives for
-    any ros2_control robot, has its reference rebuilt: the trajectories and states go through
-    a `tracking.Tracker`, the controller's own stream logic, in the order they were recorded.
-    `joints` orders q then, and `max_gap` is the controller's max_stamp_jump. `tau_max`: one
-    torque limit, or one per joint (a URDF arm's).
+    The reference is the controller's ~/reference where the bag has it. A bag of joint_states
+    and the trajectories alone (`/joint_trajectory`, or a joint_trajectory_controller's
+    `/<name>/joint_trajectory`), as `ros2 bag record` gives for any ros2_control robot, has its
+    reference rebuilt: the trajectories and states go through a `tracking.Tracker`, the
+    controller's own stream logic, in the order they were recorded. The command before
+    saturation is the controller's ~/error effort, NaN where the bag does not have it.
 
-    Raises BagError naming a missing, unfinished or incomplete bag.
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The bag (a directory with metadata.yaml, MCAP or sqlite3).
+    tau_max : float or array_like, shape (n,)
+        The torque limit (N m): one, or one per joint (a URDF arm's).
+    joints : sequence of str, optional
+        The joints, the order of q when the reference is rebuilt from trajectories.
+    max_gap : float, optional
+        The controller's max_stamp_jump (s), used when the reference is rebuilt.
+
+    Returns
+    -------
+    simulate.Run
+        One row per state that has a reference of its stamp and a next state; t from 0 (s).
+
+    Raises
+    ------
+    BagError
+        A missing, unfinished (no metadata.yaml), unreadable or incomplete bag, saying what is
+        missing.
+
     """
     path, tau_max = Path(path), np.asarray(tau_max, float) if np.ndim(tau_max) else tau_max
     if not path.exists():
@@ -206,7 +285,8 @@ def read_run(path, tau_max, joints=('joint1', 'joint2'), max_gap=1.0):
 
 def _joint_arrays(msg, order):
     """
-    q, q' and the effort of a JointState in the order of the joints (`tracking.JointOrder`);
+    Give q, q' and the effort of a JointState in the order of the joints (`tracking.JointOrder`).
+
     None for a state the controller skips. An effort not given is NaN.
     """
     try:
@@ -220,7 +300,7 @@ def _joint_arrays(msg, order):
 
 def _join(path, rows, ref_rows, cmd_rows, tau_max):
     """
-    One Run row per state that has a reference of its stamp and a next state.
+    Join the rows into a Run: one row per state with a reference of its stamp and a next state.
 
     A state's effort is the torque applied over the step before it, so row k takes the effort of
     the next state; the command before saturation (the controller's ~/error effort) is NaN where
