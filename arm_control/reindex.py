@@ -1,6 +1,8 @@
 """
-A bag its recorder did not close (SIGKILL, power loss) made readable again, as `ros2 bag reindex`
-does: the MCAP files cut after their last whole record and ended, metadata.yaml rebuilt from them.
+Make a bag its recorder did not close (SIGKILL, power loss) readable again.
+
+As `ros2 bag reindex` does: the MCAP files cut after their last whole record and ended,
+metadata.yaml rebuilt from them.
 """
 
 import collections
@@ -22,14 +24,32 @@ FOOTER = struct.pack('<BQQQI', 0x02, 20, 0, 0, 0)       # no summary section
 
 def reindex(path):
     """
-    Rebuild the metadata.yaml of an MCAP bag whose recorder did not close it (SIGKILL, power
-    loss), as `ros2 bag reindex` does: topics, types, QoS, message counts and times, read from
-    the MCAP files themselves.
+    Rebuild the metadata.yaml of an MCAP bag whose recorder did not close it.
 
-    An MCAP file cut short also lacks its footer, which rosbags needs: it is cut after its last
-    whole record (a chunk the kill left half written is dropped) and ended with a data end
-    record and a footer without summary, as the MCAP format allows; readers then scan it. The
-    whole chunks keep their bytes. Returns (messages found, bytes dropped).
+    As `ros2 bag reindex` does after a SIGKILL or a power loss: topics, types, QoS, message
+    counts and times, read from the MCAP files themselves. An MCAP file cut short also lacks its
+    footer, which rosbags needs: it is cut after its last whole record (a chunk the kill left
+    half written is dropped) and ended with a data end record and a footer without summary, as
+    the MCAP format allows; readers then scan it. The whole chunks keep their bytes.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The bag's directory; its metadata.yaml is written (over any there).
+
+    Returns
+    -------
+    count : int
+        The messages found in the bag.
+    dropped : int
+        The bytes cut from the ends of its MCAP files.
+
+    Raises
+    ------
+    BagError
+        No MCAP file in `path` (a sqlite3 bag keeps nothing before its transaction commits),
+        or a file that is not MCAP.
+
     """
     path = Path(path)
     files = sorted(path.glob('*.mcap')) if path.is_dir() else []
@@ -72,14 +92,33 @@ def reindex(path):
 
 
 def unfinished(path):
-    """Whether a bag lacks its metadata.yaml or an MCAP file of it its footer (`reindex`)."""
+    """
+    Tell whether a bag lacks its metadata.yaml or an MCAP file of it its footer (`reindex`).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The bag.
+
+    Returns
+    -------
+    bool
+        True for a bag directory `reindex` would repair; False for a closed one or a path that
+        is not a directory.
+
+    Raises
+    ------
+    BagError
+        A .mcap file that is not MCAP in a bag that has its metadata.yaml.
+
+    """
     path = Path(path)
     return path.is_dir() and (not (path / 'metadata.yaml').exists() or not all(
         _closed(f) for f in path.glob('*.mcap')))
 
 
 def _closed(file):
-    """Whether an MCAP file ends with its footer; BagError if it is no MCAP file."""
+    """Tell whether an MCAP file ends with its footer; BagError if it is no MCAP file."""
     with open(file, 'rb') as f:
         size = f.seek(0, 2)
         f.seek(0)
@@ -91,7 +130,7 @@ def _closed(file):
 
 
 def _end_mcap(file):
-    """End an MCAP file cut before its footer after its last whole record; the bytes dropped."""
+    """End an MCAP file cut before its footer after its last whole record; give bytes dropped."""
     if _closed(file):
         return 0
     with open(file, 'r+b') as f:
@@ -111,8 +150,10 @@ def _end_mcap(file):
 
 def _scan_mcap(file):
     """
-    The channels of an MCAP file, {id: (topic, type, encoding, QoS text)}, its messages per
-    channel and (first, last) log time, or None without messages.
+    Read the channels of an MCAP file, its messages per channel and its span of log times.
+
+    The channels as {id: (topic, type, encoding, QoS text)}, the span as (first, last) log time
+    (ns), or None without messages.
     """
     schemas, channels, counts, span = {}, {}, collections.Counter(), None
     with open(file, 'rb') as f:
