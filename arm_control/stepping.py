@@ -23,8 +23,10 @@ def _silent(level, kind, text):
 
 class _Stepping:
     """
-    The stepping both modes share: the plant, the step count `k`, the command held, `counts`
-    for /diagnostics (beside `k` and `misses`), and the hold of a diverged state.
+    Step a plant as both modes do, holding a diverged state.
+
+    It keeps the plant, the step count `k`, the command held, `counts` for /diagnostics
+    (beside `k` and `misses`), and the hold of a diverged state.
     """
 
     def __init__(self, plant, dt_ns, joints, timeout, report=None):
@@ -36,15 +38,16 @@ class _Stepping:
         self._report = report or _silent
 
     def take(self, tau, wall_ns):
-        """Hold the command tau from wall_ns on (None, all-NaN: no command yet: zero)."""
+        """Hold the command tau from wall_ns (ns) on; None (no command yet) holds zero torque."""
         self.command = self.zero if tau is None else tau
         self.command_ns = wall_ns
 
     def advance(self, *spans):
         """
-        The steps of each (torque, count) span in turn; True if the state they reach is to be
-        published. A state that is not finite is not taken: the plant holds the last finite
-        one and says so, and stays held until `reset`.
+        Take the steps of each (torque, count) span in turn; True if their state is published.
+
+        A state that is not finite is not taken: the plant holds the last finite one and says
+        so, and stays held until `reset`.
         """
         if self.diverged:
             return False
@@ -66,16 +69,34 @@ class _Stepping:
         return True
 
     def reset(self):
-        """The plant back to its initial state, a diverged one included."""
+        """Put the plant back to its initial state, a diverged one included."""
         self.plant.reset()
         self.diverged = False
 
 
 class Lockstep(_Stepping):
     """
-    One step per command, stamped k dt. Stepping starts once the node has its listeners
-    (`watch`); a command must answer the state of the current step (an older one is dropped);
-    with no command for `timeout` seconds of wall time, a step under zero torque (a miss).
+    Step once per command, stamped k dt: the plant node's lockstep mode.
+
+    Stepping starts once the node has its listeners (`watch`); a command must answer the state
+    of the current step (an older one is dropped); with no command for `timeout` seconds of
+    wall time, a step under zero torque (a miss).
+
+    Parameters
+    ----------
+    plant : simulate.Plant
+        The plant stepped: its q (rad), dq (rad/s), `step(tau, dt)`, `reset()` and position
+        limits.
+    dt_ns : int
+        The step (ns).
+    joints : sequence of str
+        The joints, in the order of the commands' values.
+    timeout : float
+        The wall time a state waits for its command before a step under zero torque (s).
+    report : callable, optional
+        report(level, kind, text), called with what is to be logged (`logs.Throttled`);
+        default none.
+
     """
 
     answers = True      # commands name the stamp of the state they answer
@@ -85,12 +106,37 @@ class Lockstep(_Stepping):
         self.started, self.waiting_since = False, None
 
     def now_ns(self):
-        """The simulated time of the current state."""
+        """
+        Give the simulated time of the current state, k dt.
+
+        Returns
+        -------
+        int
+            The time (ns).
+
+        """
         return self.k * self.dt_ns
 
     def on_command(self, tau, answered_ns, wall_ns):
-        """A command that answers the state of stamp answered_ns (None: unnamed); True if a
-        step was taken and its state is to be published."""
+        """
+        Take a command and step under it, if it answers the current state.
+
+        Parameters
+        ----------
+        tau : ndarray, shape (n,) or None
+            The command (N m, or V with voltage commands); None for none yet (zero torque).
+        answered_ns : int or None
+            The stamp of the state it answers (ns); None for a command that names none.
+        wall_ns : int
+            The steady clock's time (ns).
+
+        Returns
+        -------
+        bool
+            True if a step was taken and its state is to be published; False for a late
+            command (dropped), before the start or when the plant is held diverged.
+
+        """
         if answered_ns is not None and answered_ns != self.now_ns():
             self.counts['late commands'] += 1
             self._report('warning', 'late command',
@@ -101,9 +147,23 @@ class Lockstep(_Stepping):
 
     def watch(self, wall_ns, listening):
         """
-        From a wall-clock timer: start once `listening` (the subscribers and the command
-        publisher are there), then step under zero torque when no command came for `timeout`
-        seconds. True if a state is to be published.
+        Start once the node has its listeners, then step under zero torque on a missed command.
+
+        Called from a wall-clock timer: a step under zero torque is taken when no command came
+        for `timeout` seconds.
+
+        Parameters
+        ----------
+        wall_ns : int
+            The steady clock's time (ns).
+        listening : bool
+            Whether the subscribers and the command publisher are there.
+
+        Returns
+        -------
+        bool
+            True if a state is to be published (the first, or that of a missed command).
+
         """
         if self.diverged:
             return False
@@ -125,15 +185,33 @@ class Lockstep(_Stepping):
 
 class Realtime(_Stepping):
     """
-    As many steps as wall-clock periods have passed, under the latest command while it is
-    younger than `timeout` seconds, under zero torque after. A tick that comes late (the
-    machine did not run the process) takes the steps of the periods it missed, as a real arm
-    moves on under a held command, so the state published is that of its stamp's time.
+    Step as many times as wall-clock periods have passed: the plant node's realtime mode.
+
+    The steps are under the latest command while it is younger than `timeout` seconds, under
+    zero torque after. A tick that comes late (the machine did not run the process) takes the
+    steps of the periods it missed, as a real arm moves on under a held command, so the state
+    published is that of its stamp's time.
 
     Until the first command the arm is held where it is (brakes on) and its state published:
     a plant restarted under a running controller gets that controller's commands only some
     time after its first state (DDS took 1.3-1.8 s to deliver them to a plant started again
     after a SIGKILL), and it would fall under zero torque meanwhile.
+
+    Parameters
+    ----------
+    plant : simulate.Plant
+        The plant stepped: its q (rad), dq (rad/s), `step(tau, dt)`, `reset()` and position
+        limits.
+    dt_ns : int
+        The step (ns).
+    joints : sequence of str
+        The joints, in the order of the commands' values.
+    timeout : float
+        The age past which a command is no longer held and the torque is zero (s).
+    report : callable, optional
+        report(level, kind, text), called with what is to be logged (`logs.Throttled`);
+        default none.
+
     """
 
     answers = False
@@ -148,13 +226,43 @@ class Realtime(_Stepping):
         return self.command_ns is not None
 
     def on_command(self, tau, answered_ns, wall_ns):
-        """Hold the command for the next ticks; no step of its own (False)."""
+        """
+        Hold the command for the next ticks; no step of its own.
+
+        Parameters
+        ----------
+        tau : ndarray, shape (n,) or None
+            The command (N m, or V with voltage commands); None for none yet (zero torque).
+        answered_ns : int or None
+            The stamp of the state it answers (ns); not used in realtime.
+        wall_ns : int
+            The steady clock's time (ns), from which the command's age counts.
+
+        Returns
+        -------
+        bool
+            False: the state is published by `tick`.
+
+        """
         self.take(tau, wall_ns)
         return False
 
     def tick(self, wall_ns):
-        """The steps of the periods passed since the last tick; True if a state is to be
-        published (always, but after a diverged step)."""
+        """
+        Take the steps of the periods passed since the last tick.
+
+        Parameters
+        ----------
+        wall_ns : int
+            The steady clock's time (ns).
+
+        Returns
+        -------
+        bool
+            True if a state is to be published: always (the held state before the first
+            command) but when the plant is held diverged.
+
+        """
         if self.command_ns is None:
             return True
         if self.origin_ns is None:
@@ -177,6 +285,6 @@ class Realtime(_Stepping):
         return self.advance((self.command, held), (self.zero, steps - held))
 
     def reset(self):
-        """As `_Stepping.reset`; the next tick takes one step, not those of the time held."""
+        """Put the plant back to its initial state; the next tick takes one step, no catch-up."""
         super().reset()
         self.origin_ns = None
