@@ -31,7 +31,7 @@ TYPES = {'/joint_states': 'sensor_msgs/msg/JointState',
 
 @pytest.fixture
 def recorded(ros, tmp_path):
-    """A 1.5 s PD+G step in lockstep, recorded in-process; returns (bag path, states seen)."""
+    """Record a 1.5 s PD+G step in lockstep, in-process; give (bag path, states seen)."""
     rec = ros.add(RecorderNode(context=ros.context, parameter_overrides=overrides(
         {'output_dir': str(tmp_path), 'bag_name': 'run'})))
     _, _, plant, states = start_loop(ros, 'pdg', {'kind': 'step'}, listeners=3,
@@ -46,10 +46,13 @@ def recorded(ros, tmp_path):
 @pytest.mark.parametrize('law, kind', [('pdg', 'waypoints'), ('ctc', 'sine')])
 def test_a_bag_of_joint_states_and_trajectories_gives_the_metrics_of_the_full_bag(
         ros, tmp_path, law, kind):
-    """What `ros2 bag record /joint_states /joint_trajectory` gives: the reference rebuilt from
-    the recorded trajectories (waypoints: positions only, linear from the measured state at
-    (0.3, -0.2); sine: quintic) equals the controller's own ~/reference of the same run, and so
-    do the metrics."""
+    """
+    Analyse what `ros2 bag record /joint_states /joint_trajectory` gives as the full bag.
+
+    The reference rebuilt from the recorded trajectories (waypoints: positions only, linear
+    from the measured state at (0.3, -0.2); sine: quintic) equals the controller's own
+    ~/reference of the same run, and so do the metrics.
+    """
     recorders = [ros.add(RecorderNode(context=ros.context, parameter_overrides=overrides(
         {'output_dir': str(tmp_path), 'bag_name': name, **topics}))) for name, topics in (
         ('full', {}), ('two', {'topics': ['joint_states', 'joint_trajectory']}))]
@@ -76,8 +79,12 @@ def test_a_bag_of_joint_states_and_trajectories_gives_the_metrics_of_the_full_ba
 
 
 def test_recorded_trajectories_are_replayed_in_recorded_order(tmp_path, capsys):
-    """Each trajectory starts at the first state recorded after it, from that measured state,
-    at its stamp if it has one; a refused one changes nothing; joints are matched by name."""
+    """
+    Start each trajectory at the first state recorded after it.
+
+    It starts from that measured state, at its stamp if it has one; a refused one changes
+    nothing; joints are matched by name.
+    """
     joints, names = ['joint1', 'joint2'], ['joint2', 'gripper', 'joint1']
     epoch, n = 5 * 10**9, 1000
     t = np.arange(n) * 10**6 * 1e-9      # as the stamps give it
@@ -163,8 +170,11 @@ def test_metrics_from_bag_equal_the_offline_run(recorded):
 
 
 def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path, capsys):
-    """A sqlite3 copy (as `ros2 bag record -s sqlite3` writes) analyses the same; bad bags fail
-    with one clear line."""
+    """
+    Analyse a sqlite3 copy (as `ros2 bag record -s sqlite3` writes) the same.
+
+    Bad bags fail with one clear line.
+    """
     path, _ = recorded
     sqlite = tmp_path / 'sqlite_run'
     with AnyReader([path]) as reader:
@@ -209,7 +219,7 @@ def test_recorder_refuses_to_overwrite(ros, recorded):
 
 
 def recorder_process(ros, tmp_path, bag_name):
-    """The installed recorder executable writing tmp_path/bag_name, in the test's domain."""
+    """Start the installed recorder executable writing tmp_path/bag_name, in the test's domain."""
     overlay = tmp_path / 'rec.yaml'
     overlay.write_text(f'recorder:\n  ros__parameters:\n    output_dir: {tmp_path}\n'
                        f'    bag_name: {bag_name}\n')
@@ -245,9 +255,13 @@ def test_recorder_stopped_by_a_signal_leaves_a_complete_bag(ros, tmp_path, sig):
 
 
 def test_a_sigint_during_a_write_comes_after_it(tmp_path, monkeypatch):
-    """With hold_sigint (the recorder's), a Ctrl-C that arrives while a record is written takes
-    effect once the write is done, also with other threads running (DDS has many): a
-    KeyboardInterrupt inside the MCAP writer once left a chunk cut in half."""
+    """
+    Hold a Ctrl-C that arrives during a record's write until the write is done.
+
+    With hold_sigint (the recorder's) it takes effect once the write is done, also with other
+    threads running (DDS has many): a KeyboardInterrupt inside the MCAP writer can leave a
+    chunk cut in half.
+    """
     events = []
     write = Writer.write
 

@@ -22,7 +22,7 @@ PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 
 
 def executable():
-    """The installed arm-control command of this interpreter's environment."""
+    """Find the installed arm-control command of this interpreter's environment."""
     here = Path(sys.executable).parent / 'arm-control'
     return str(here) if here.exists() else shutil.which('arm-control')
 
@@ -34,8 +34,12 @@ SLOW_IMPORTS = ('control', 'scipy', 'matplotlib', 'rosbags', 'mcap', 'pinocchio'
                                   ['simulate', '--controller', 'ctc', '--reference', 'sine',
                                    '--duration', '0.1', '--config', str(ARM_YAML)]])
 def test_simulate_imports_only_what_it_needs(argv):
-    """A simulation imports none of the slow packages (python-control, scipy, matplotlib,
-    rosbags, pinocchio, rclpy: together over a second) unless it plots or reads a bag."""
+    """
+    Import none of the slow packages in a simulation, unless it plots or reads a bag.
+
+    The slow packages: python-control, scipy, matplotlib, rosbags, pinocchio, rclpy, together
+    over a second.
+    """
     code = (f'import sys; from arm_control import cli; cli.main({argv!r}); '
             f'print(*sorted({{m.split(".")[0] for m in sys.modules}} & {set(SLOW_IMPORTS)!r}))')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
@@ -61,7 +65,7 @@ def assert_metrics(metrics):
 
 
 def test_simulate_json_prints_only_metrics(capsys):
-    """simulate --json prints one JSON object of the metrics, two numbers per metric."""
+    """`simulate --json` prints one JSON object of the metrics, two numbers per metric."""
     code, out, err = run_main(['simulate', '--json', '--duration', '2'], capsys)
     assert code == 0
     metrics = json.loads(out)
@@ -74,7 +78,7 @@ def test_simulate_json_prints_only_metrics(capsys):
 
 @pytest.mark.parametrize('controller', ['pd', 'pid', 'pdg', 'ctc'])
 def test_simulate_each_controller(capsys, controller):
-    """simulate --controller X runs X on a sine; CTC started on the reference tracks closest."""
+    """`simulate --controller X` runs X on a sine; CTC started on the reference tracks closest."""
     code, out, _ = run_main(['simulate', '--json', '--controller', controller, '--reference',
                              'sine', '--duration', '3', '--initial-velocity', '1', '1',
                              '--metrics-from', '1'], capsys)
@@ -114,7 +118,7 @@ def test_simulate_plot_writes_png(tmp_path, capsys):
 
 
 def params_file(tmp_path, controller_body):
-    """A params file with the given controller ros__parameters lines."""
+    """Write a params file with the given controller ros__parameters lines."""
     lines = ''.join(f'    {line}\n' for line in controller_body.splitlines())
     path = tmp_path / 'bad.yaml'
     path.write_text(f'controller:\n  ros__parameters:\n{lines}')
@@ -122,7 +126,7 @@ def params_file(tmp_path, controller_body):
 
 
 def write(tmp_path, content):
-    """A file bad.yaml with `content` (text or bytes)."""
+    """Write a file bad.yaml with `content` (text or bytes)."""
     path = tmp_path / 'bad.yaml'
     if isinstance(content, bytes):
         path.write_bytes(content)
@@ -200,7 +204,7 @@ def test_installed_command_bad_config_exits_2(tmp_path):
 
 
 def test_urdf_prints_xml(capsys):
-    """urdf prints a URDF robot with the two joints of the params file."""
+    """`urdf` prints a URDF robot with the two joints of the params file."""
     code, out, _ = run_main(['urdf', '--config', str(ARM_YAML)], capsys)
     assert code == 0
     root = ET.fromstring(out)
@@ -213,7 +217,7 @@ def test_urdf_prints_xml(capsys):
 
 
 def test_urdf_joint_names_from_config(tmp_path, capsys):
-    """urdf names the joints after the params file's joints parameter."""
+    """`urdf` names the joints after the params file's joints parameter."""
     path = tmp_path / 'names.yaml'
     path.write_text('/**:\n  ros__parameters:\n    joints: [shoulder, elbow]\n')
     code, out, _ = run_main(['urdf', '--config', str(path)], capsys)
@@ -222,7 +226,7 @@ def test_urdf_joint_names_from_config(tmp_path, capsys):
 
 
 def test_compare_json_runs_the_four_scenarios(tmp_path, capsys):
-    """compare --json gives the source's four runs; CTC beats PD+G on the sine, PD+G the step."""
+    """`compare --json` gives the source's four runs; CTC beats PD+G on the sine, PD+G the step."""
     code, out, err = run_main(['compare', '--json'], capsys)
     assert code == 0
     results = json.loads(out)
@@ -267,7 +271,7 @@ JOINTS = ['joint1', 'joint2']
 
 
 def reference_bag(path, t, q, q_d):
-    """A bag of joint_states (q) and controller/reference (q_d), as the recorder writes them."""
+    """Write a bag of joint_states (q) and controller/reference (q_d), as the recorder does."""
     messages = []
     for tk, qk, qdk in zip(t, q, q_d):
         ns, zero = round(tk * 1e9), np.zeros(len(qk))
@@ -283,14 +287,14 @@ HOLD = np.array([0.3, -0.2])
 
 
 def held(offset=1e-16, wiggle=1e-4):
-    """q of an arm holding HOLD: a first state off by `offset`, then a decaying wiggle."""
+    """Give q of an arm holding HOLD: a first state off by `offset`, then a decaying wiggle."""
     q = HOLD + wiggle * (np.exp(-T) * np.sin(20 * T))[:, None] * np.ones(2)
     q[0] += offset
     return q
 
 
 def second_order(size, zeta=0.5, wn=8.0):
-    """A step of `size` from 0: the underdamped response and its overshoot (%)."""
+    """Give a step of `size` from 0: the underdamped response and its overshoot (%)."""
     wd = wn * np.sqrt(1 - zeta**2)
     y = 1 - np.exp(-zeta * wn * T) * (np.cos(wd * T) + zeta / np.sqrt(1 - zeta**2)
                                       * np.sin(wd * T))
@@ -304,8 +308,12 @@ def run_of(q, q_d):
 
 
 def test_holding_position_has_no_overshoot_or_settling():
-    """An arm holding its position: the 'step' is the first state's offset from the reference
-    (1e-16 rad here), far below what an encoder resolves, so neither figure applies."""
+    """
+    Give no settling time or overshoot for an arm holding its position.
+
+    The 'step' is the first state's offset from the reference (1e-16 rad here), far below what
+    an encoder resolves, so neither figure applies.
+    """
     m = analysis.metrics(run_of(held(), HOLD))
     assert m['overshoot'] == [None, None] and m['settling_time'] == [None, None]
     assert m['min_step'] == pytest.approx([analysis.COUNT / analysis.BAND] * 2, rel=1e-12)
@@ -327,8 +335,12 @@ def test_a_step_is_measured_from_min_step_on(scale, applies):
 
 
 def test_a_step_lost_in_the_noise_is_not_measured():
-    """A 0.05 rad step under noise of 1 mrad (a 2 % band of 1 mrad): min_step is 200 sigma and
-    the step too small; with 10 microrad of noise the encoder count decides and it is measured."""
+    """
+    Leave a 0.05 rad step under 1 mrad of noise unmeasured (a 2 % band of 1 mrad).
+
+    min_step is then 200 sigma and the step too small; with 10 microrad of noise the encoder
+    count decides and it is measured.
+    """
     q, overshoot = second_order(0.05)
     noise = np.random.default_rng(1).normal(0.0, 1.0, q.shape)
     loud = analysis.metrics(run_of(q + 1e-3 * noise, [0.05, 0.05]))
@@ -340,8 +352,12 @@ def test_a_step_lost_in_the_noise_is_not_measured():
 
 
 def test_analyze_a_hold_prints_no_overshoot_and_states_min_step(tmp_path, capsys):
-    """analyze of a bag that holds position: '-' for settling and overshoot, the threshold under
-    the table and in the JSON; --min-step sets it (and must be positive)."""
+    """
+    Print '-' for settling and overshoot in `analyze` of a bag that holds position.
+
+    The threshold is under the table and in the JSON; --min-step sets it (and must be
+    positive).
+    """
     reference_bag(tmp_path / 'hold', T, held(), np.broadcast_to(HOLD, (len(T), 2)))
     code, out, err = run_main(['analyze', str(tmp_path / 'hold')], capsys)
     assert code == 0, err

@@ -16,9 +16,10 @@ from test_bag import TYPES, mcap_messages, recorder_process
 
 def whole_chunks(file):
     """
-    The messages (channel id, log time, data) of each chunk of an MCAP file that the file holds
-    whole, read with the mcap library: a cut chunk's data comes back short of its size (the
-    recorder writes uncompressed chunks).
+    Read the messages (channel id, log time, data) of each whole chunk of an MCAP file.
+
+    Read with the mcap library: a cut chunk's data comes back short of its size (the recorder
+    writes uncompressed chunks).
     """
     chunks = []
     with open(file, 'rb') as f:
@@ -37,9 +38,12 @@ def whole_chunks(file):
 
 
 def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_path, capsys):
-    """SIGKILL leaves no metadata.yaml and no MCAP footer: `analyze --reindex` rebuilds them, as
-    `ros2 bag reindex` does, and every message of every whole chunk written before the kill is
-    read back, in order; the bag then analyses, each state as the plant published it."""
+    """
+    Rebuild with `analyze --reindex` the metadata.yaml and MCAP footer a SIGKILL leaves out.
+
+    As `ros2 bag reindex` does: every message of every whole chunk written before the kill is
+    read back, in order; the bag then analyses, each state as the plant published it.
+    """
     proc = recorder_process(ros, tmp_path, 'killed')
     try:
         _, _, plant, states = start_loop(ros, 'pd', {'kind': 'step'}, listeners=3)
@@ -77,7 +81,7 @@ def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_pat
 
 
 def string_bag(path, n):
-    """A closed bag of n std_msgs/String messages on /x, log times 0 .. n - 1."""
+    """Write a closed bag of n std_msgs/String messages on /x, log times 0 .. n - 1."""
     writer = bag.BagWriter(path)
     writer.add_topic('/x', 'std_msgs/msg/String')
     String = bag.TYPESTORE.types['std_msgs/msg/String']
@@ -89,8 +93,11 @@ def string_bag(path, n):
 
 
 def test_reindex_drops_a_half_written_chunk_and_leaves_closed_bags_alone(tmp_path, capsys):
-    """A file cut inside its third chunk (what a kill mid-write leaves) keeps its two whole
-    chunks; a closed bag is not touched by --reindex; a bag without MCAP file is refused."""
+    """
+    Keep the two whole chunks of a file cut inside its third (what a kill mid-write leaves).
+
+    A closed bag is not touched by --reindex; a bag without MCAP file is refused.
+    """
     closed = string_bag(tmp_path / 'closed', 12000)          # about 2.6 MiB: 3 chunks
     cut = tmp_path / 'cut'
     cut.mkdir()

@@ -1,5 +1,9 @@
-"""The plant's two modes without ROS: lockstep's start, answers and misses, realtime's
-catch-up and command timeout, and the hold of a diverged state."""
+"""
+The plant's two modes without ROS.
+
+Lockstep's start, answers and misses, realtime's catch-up and command timeout, and the hold of a
+diverged state.
+"""
 
 import numpy as np
 import pytest
@@ -16,7 +20,7 @@ def plant():
 
 
 def offline(torques):
-    """The plant after the steps of `torques`, one per step."""
+    """Give the plant after the steps of `torques`, one per step."""
     arm = plant()
     for tau in torques:
         arm.step(np.array(tau, float), DT * 1e-9)
@@ -72,8 +76,12 @@ def test_realtime_holds_the_arm_until_the_first_command():
 
 
 def test_realtime_late_tick_takes_the_missed_steps_under_the_command_then_zero():
-    """A tick 10 periods late takes the 10 steps: the command while younger than the timeout
-    (5 periods), zero torque after; the state is the offline plant's after the same steps."""
+    """
+    Take the 10 steps of a tick 10 periods late: the command's, then zero torque.
+
+    The command while younger than the timeout (5 periods), zero torque after; the state is
+    the offline plant's after the same steps.
+    """
     s = realtime()
     s.on_command(np.array([0.5, -0.5]), None, T0)
     assert s.tick(T0) and s.k == 1
