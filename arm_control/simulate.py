@@ -1,6 +1,8 @@
 """
-Offline closed loop: the controller sampled at a fixed rate, its torque saturated and held over
-the step (zero-order hold), the arm integrated by classical RK4.
+Run the closed loop offline: a fixed-rate controller, a zero-order hold, RK4 on the arm.
+
+The controller is sampled at a fixed rate, its torque saturated and held over the step
+(zero-order hold), the arm integrated by classical RK4 (eq. 30).
 
 `Plant` is the one integrator of the package: the ROS plant node steps the same object, so a
 lockstep run over ROS reproduces `simulate` exactly. It takes any model of the model interface
@@ -28,7 +30,31 @@ from .reference import sample_run
 
 
 def rk4_step(model, q, dq, tau, dt):
-    """One classical Runge-Kutta step of x = (q, q') under a constant torque."""
+    """
+    Take one classical Runge-Kutta step of x = (q, q') under a constant torque.
+
+    Parameters
+    ----------
+    model : model.ArmModel or urdf_model.UrdfModel
+        The arm: two joints are stepped per component (`model.accelerations`), n on arrays
+        (`model.forward_dynamics`).
+    q : array_like, shape (n,) or (B, 2)
+        Joint positions at the step's start (rad).
+    dq : array_like, shape (n,) or (B, 2)
+        Joint velocities at the step's start (rad/s).
+    tau : array_like, shape (n,) or (B, 2)
+        Joint torque held over the step (N m).
+    dt : float
+        Step length (s).
+
+    Returns
+    -------
+    q : ndarray, shape of q
+        Joint positions after dt (rad).
+    dq : ndarray, shape of dq
+        Joint velocities after dt (rad/s).
+
+    """
     if model.n != 2:
         return _rk4_n(model.forward_dynamics, q, dq, tau, dt)
     x = _rk4(model, [*split_joints(q), *split_joints(dq)], split_joints(tau), dt)
@@ -37,8 +63,11 @@ def rk4_step(model, q, dq, tau, dt):
 
 def _rk4_n(acceleration, q, dq, tau, dt):
     """
-    One RK4 step of x = (q, q') on arrays of n joints, q'' = acceleration(q, q', tau) (a model's
-    forward dynamics, or that with joint-limit torques added).
+    Take one RK4 step of x = (q, q') on arrays of n joints.
+
+    q'' = acceleration(q, q', tau): a model's forward dynamics, or that with joint-limit torques
+    added.
+
     """
     h = 0.5 * dt
     a1 = acceleration(q, dq, tau)
@@ -54,9 +83,12 @@ def _rk4_n(acceleration, q, dq, tau, dt):
 
 def _rk4(model, x, tau, dt):
     """
-    `rk4_step` on the components x = [q1, q2, q1', q2'] and tau = (tau1, tau2): Python floats
-    for one arm, arrays of shape (B,) for a batch (`model.accelerations` takes both). Written
-    out per component: this is the innermost loop of every simulation.
+    Take `rk4_step` on the components x = [q1, q2, q1', q2'] and tau = (tau1, tau2).
+
+    The components are Python floats for one arm, arrays of shape (B,) for a batch
+    (`model.accelerations` takes both). Written out per component: this is the innermost loop
+    of every simulation.
+
     """
     acc, (tau1, tau2), h = model.accelerations, tau, 0.5 * dt
     q1, q2, v1, v2 = x
@@ -79,26 +111,38 @@ class Plant:
 
     Parameters
     ----------
-    model : a model of n joints (`ArmModel`, single or a batch of B arms each saturated to its
-        own tau_max, or `UrdfModel`): the commands are limited to its `torque_limit`
-    q0, dq0 : initial joint positions (rad) and velocities (rad/s), shape (n,), or (B, 2) for
-        a batch of B scenarios (a single q0 is shared by a batched model's arms); default 0
-    substeps : RK4 steps per control step (1 = one RK4 step per zero-order-hold interval)
-    motor : a `motor.Motor`: the commands are voltages, limited to +-v_max (eqs. 33-34);
-        None: torques, limited to +-tau_max
-    deadzone : the actuator's dead-zone width per joint, in the commands' unit (`effects`)
-    backlash : an `effects.Backlash` in the gear; the actuator side is then a body of its own
-    sensor : an `effects.Sensor` for what `measure` reports (the integration stays exact)
-    limits : an `effects.JointLimits`: a stiff, damped stop at each joint's position limits
+    model : model.ArmModel or urdf_model.UrdfModel
+        A model of n joints (an `ArmModel` single or a batch of B arms, each saturated to its
+        own tau_max): the commands are limited to its `torque_limit`.
+    q0, dq0 : array_like, shape (n,) or (B, 2), optional
+        Initial joint positions (rad) and velocities (rad/s); (B, 2) for a batch of B
+        scenarios (a single q0 is shared by a batched model's arms). Default 0.
+    substeps : int, optional
+        RK4 steps per control step (1 = one RK4 step per zero-order-hold interval), >= 1.
+    motor : motor.Motor, optional
+        With a motor the commands are voltages, limited to +-v_max (eqs. 33-34); without
+        (None), torques limited to +-tau_max.
+    deadzone : float or array_like, shape (n,), optional
+        The actuator's dead-zone width per joint, in the commands' unit (`effects`).
+    backlash : effects.Backlash, optional
+        Backlash in the gear; the actuator side is then a body of its own.
+    sensor : effects.Sensor, optional
+        What `measure` reports (the integration stays exact).
+    limits : effects.JointLimits, optional
+        A stiff, damped stop at each joint's position limits.
 
     Attributes
     ----------
-    batch_shape : () for one arm, (B,) for a batch
-    tau : the joint torque of the last step: the command after its limit and the dead-zone,
-        or the motor's torque through the gear (joint_states' effort); a stop's torque is not
-        in it
-    at_limit : per joint, True where the joint was at or past a position limit after the last
-        step (all False without `limits`)
+    batch_shape : tuple
+        () for one arm, (B,) for a batch.
+    tau : ndarray, shape of q
+        The joint torque of the last step (N m): the command after its limit and the
+        dead-zone, or the motor's torque through the gear (joint_states' effort); a stop's
+        torque is not in it.
+    at_limit : ndarray of bool, shape of q
+        Per joint, True where the joint was at or past a position limit after the last step
+        (all False without `limits`).
+
     """
 
     def __init__(self, model, q0=None, dq0=None, substeps=1, motor=None, deadzone=None,
@@ -143,23 +187,58 @@ class Plant:
                          self.limits.at_limit(self.q))
 
     def _stopped(self, q, dq, tau):
-        """The forward dynamics with the joint limits' stop torques added to tau."""
+        """Give the forward dynamics with the joint limits' stop torques added to tau."""
         return self.model.forward_dynamics(q, dq, tau + self.limits.torque(q, dq))
 
     def take_state(self, other):
-        """Go on from another plant's state (new parameters, same arm): a gear that gains
-        backlash starts with the actuator where the link is."""
+        """
+        Go on from another plant's state (new parameters, same arm).
+
+        A gear that gains backlash starts with the actuator where the link is.
+
+        Parameters
+        ----------
+        other : Plant
+            The plant whose state (q, q', tau, the actuator's angle and rate) this one takes.
+
+        """
         self.q, self.dq, self.tau = other.q, other.dq, other.tau
         self.motor_q, self.motor_dq = ((other.motor_q, other.motor_dq) if other.backlash
                                        is not None else (other.q, other.dq))
         self._update_at_limit()
 
     def measure(self):
-        """(q, q') as the encoders report them: the state itself without a sensor."""
+        """
+        Read (q, q') as the encoders report them: the state itself without a sensor.
+
+        Returns
+        -------
+        q : ndarray, shape of q
+            Measured joint positions (rad).
+        dq : ndarray, shape of q
+            Measured joint velocities (rad/s).
+
+        """
         return (self.q, self.dq) if self.sensor is None else self.sensor.measure(self.q, self.dq)
 
     def step(self, command, dt):
-        """Apply the limited command for dt seconds; return the joint torque (`tau`)."""
+        """
+        Apply the limited command for dt seconds.
+
+        Parameters
+        ----------
+        command : array_like, shape of q
+            The controller's command (N m, or V with a motor), limited to +-`limit` and held
+            over the step.
+        dt : float
+            Step length (s), divided into `substeps` RK4 steps.
+
+        Returns
+        -------
+        ndarray, shape of q
+            The joint torque of the step (`tau`, N m).
+
+        """
         u = saturation.clip(command, *self._bounds)
         if self.deadzone is not None:
             u = effects.dead_zone(u, self.deadzone)
@@ -176,7 +255,7 @@ class Plant:
         return self.tau
 
     def _step_arrays(self, u, dt):
-        """`step` of n joints (or with joint limits): RK4 on arrays."""
+        """Take `step` on n joints (or with joint limits): RK4 on arrays."""
         h, drive = dt / self.substeps, u if self.motor is None else self.motor.gain * u
         self.tau = u if self.motor is None else self.motor.torque(u, self.dq)
         q, dq = self.q, self.dq
@@ -189,9 +268,12 @@ class Plant:
 
     def _step_backlash(self, u, dt):
         """
-        The arm and the actuator side as two bodies joined by `backlash.torque`: x = (q, q',
-        actuator angle, its rate), RK4 on arrays. With a motor the actuator side carries the
-        rotor's inertia, friction and back-EMF (`motor.Motor`), the arm its links alone.
+        Take `step` with backlash: the arm and the actuator side as two bodies.
+
+        They are joined by `backlash.torque`: x = (q, q', actuator angle, its rate), RK4 on
+        arrays. With a motor the actuator side carries the rotor's inertia, friction and
+        back-EMF (`motor.Motor`), the arm its links alone.
+
         """
         motor, bl = self.motor, self.backlash
         (inertia, damping), drive = self._actuator, u if motor is None else motor.gain * u
@@ -221,9 +303,30 @@ SERIES = ('q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')     # a Run's arrays b
 @dataclass
 class Run:
     """
-    Time series of a closed-loop run, one row per control step: arrays of shape (N, n), or
-    (N, B, 2) for a batch of B scenarios. tau_max is the model's: a float for the closed form
-    (shape (B,) for a batch), one limit per joint, shape (n,), for a URDF's arm.
+    Time series of a closed-loop run, one row per control step.
+
+    The series are arrays of shape (N, n), or (N, B, 2) for a batch of B scenarios.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Time of each control step (s).
+    q : ndarray, shape (N, n) or (N, B, 2)
+        Joint positions (rad).
+    dq : ndarray, shape (N, n) or (N, B, 2)
+        Joint velocities (rad/s).
+    q_d : ndarray, shape (N, n) or (N, B, 2)
+        Reference positions (rad).
+    dq_d : ndarray, shape (N, n) or (N, B, 2)
+        Reference velocities (rad/s).
+    tau_command : ndarray, shape (N, n) or (N, B, 2)
+        The law's command before its limit (N m, or V with a motor).
+    tau : ndarray, shape (N, n) or (N, B, 2)
+        The joint torque applied (N m, `Plant.tau`).
+    tau_max : float or ndarray, shape (B,) or (n,)
+        The model's torque limit (N m): a float for the closed form (shape (B,) for a batch),
+        one limit per joint, shape (n,), for a URDF's arm.
+
     """
 
     t: np.ndarray
@@ -237,30 +340,56 @@ class Run:
 
     @property
     def e(self):
-        """Tracking error e = q_d - q (eq. 43)."""
+        """Tracking error e = q_d - q (eq. 43), rad."""
         return self.q_d - self.q
 
     @property
     def batch_shape(self):
-        """() for a single run, (B,) for a batch."""
+        """Give the batch's shape: () for a single run, (B,) for a batch."""
         return self.q.shape[1:-1]
 
     def scenario(self, i):
-        """Scenario i of a batched run as a single Run (for `analysis.metrics`, plots)."""
+        """
+        Take scenario i of a batched run out as a single Run (for `analysis.metrics`, plots).
+
+        Parameters
+        ----------
+        i : int
+            The scenario's index in the batch.
+
+        Returns
+        -------
+        Run
+            Its series, of shape (N, 2), and its tau_max.
+
+        """
         if not self.batch_shape:
             raise ValueError('scenario(i) needs a batched run; this one is single')
         return Run(t=self.t, **{k: getattr(self, k)[:, i] for k in SERIES},
                    tau_max=self.tau_max[i] if np.ndim(self.tau_max) else self.tau_max)
 
     def last(self, seconds):
-        """The last `seconds` of the run, where a residual error or a limit cycle shows."""
+        """
+        Keep the last `seconds` of the run, where a residual error or a limit cycle shows.
+
+        Parameters
+        ----------
+        seconds : float
+            Length of the window kept, counted back from the last step (s).
+
+        Returns
+        -------
+        Run
+            The rows with t >= t[-1] - seconds.
+
+        """
         keep = self.t >= self.t[-1] - seconds
         return Run(t=self.t[keep], **{k: getattr(self, k)[keep] for k in SERIES},
                    tau_max=self.tau_max)
 
 
 def _check_batch(plant, law, reference):
-    """Law and reference are single or of the plant's batch; ValueError names the misfit."""
+    """Check that law and reference are single or of the plant's batch (ValueError names it)."""
     shapes = {'law': getattr(law, 'batch_shape', ()),
               'reference': getattr(reference, 'batch_shape', ())}
     batch = getattr(plant, 'batch_shape', ())
@@ -275,12 +404,48 @@ def simulate(plant, law, reference, duration, rate=1000.0):
     """
     Run the closed loop for `duration` seconds at `rate` Hz from the plant's current state.
 
-    At step k (t = k / rate) the law sees the state and the reference sampled at t; its command is
-    saturated and held until t + 1 / rate. Returns a `Run` of the N = round(duration * rate)
-    steps.
+    At step k (t = k / rate) the law sees the state (as `Plant.measure` reports it) and the
+    reference sampled at t; its command is saturated and held until t + 1 / rate.
 
     With a batched plant (B states) the B scenarios advance together, each with its own arm,
     law and reference where those are batched, and the Run's arrays have shape (N, B, 2).
+
+    Parameters
+    ----------
+    plant : Plant
+        The arm, stepped on from its current state.
+    law : control_laws.PD, PDG, PID or CTC
+        The controller, reset before the first step.
+    reference : reference.Step, reference.Sine or reference.Trajectory
+        What the arm follows: anything with `sample(t)`.
+    duration : float
+        Length of the run (s), > 0 and at least one control step.
+    rate : float, optional
+        Control rate (Hz), > 0.
+
+    Returns
+    -------
+    Run
+        The N = round(duration * rate) steps.
+
+    Examples
+    --------
+    PD plus gravity compensation (eq. 40) on the source's arm, tuned by eq. 38 (zeta = 1,
+    wn = 12 rad/s), for a step of 0.5 rad on each joint: the torque stays within its limit and
+    the arm settles on the step.
+
+    >>> from arm_control.control_laws import PDG
+    >>> from arm_control.design import joint_inertias, pd_gains
+    >>> from arm_control.model import ArmModel
+    >>> from arm_control.reference import Step
+    >>> arm = ArmModel()
+    >>> Kp, Kd = pd_gains(zeta=1.0, wn=12.0, Jp=joint_inertias(arm, np.zeros(2)))
+    >>> run = simulate(Plant(arm), PDG(Kp, Kd, model=arm), Step([0.5, -0.5]), 2.0, rate=500.0)
+    >>> run.q.shape
+    (1000, 2)
+    >>> bool(np.all(np.abs(run.tau) <= arm.tau_max)), bool(np.all(np.abs(run.e[-1]) < 1e-3))
+    (True, True)
+
     """
     if not (rate > 0 and duration > 0):
         raise ValueError(f'need rate > 0 and duration > 0, got rate={rate}, duration={duration}')

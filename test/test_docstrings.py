@@ -26,8 +26,8 @@ import arm_control
 # test_known_to_fix_lists_real_modules keeps it honest.
 KNOWN_TO_FIX = {
     'param_schema', 'param_table', 'arms', 'param_values', 'plants', 'controllers', 'references',
-    'param_docs', 'cli', 'commands', 'scenarios', 'offline', 'tune', 'simulate', 'stepping', 'bag',
-    'reindex', 'analysis', 'report', 'saturation', 'stamps', 'switching',
+    'param_docs', 'cli', 'commands', 'stepping', 'bag',
+    'reindex', 'saturation', 'stamps',
     'nodes.controller', 'nodes.convert', 'nodes.demo', 'nodes.logs', 'nodes.plant',
     'nodes.recorder', 'nodes.reference', 'nodes.reporter', 'nodes.ros_params', 'nodes.run',
 }
