@@ -14,14 +14,14 @@ TAU_MAX = 1.18
 
 
 def default_parameters():
-    """The plant, controller and reference parameters of the table's defaults."""
+    """Give the plant, controller and reference parameters of the table's defaults."""
     return tuple(param_values.validate(s, param_schema.defaults(s))
                  for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
 
 
 @functools.lru_cache(maxsize=None)
 def section_7_run(name, initial_velocity=None, duration=None):
-    """The run of the source's section 7 scenario `name` with the table's defaults."""
+    """Run the source's section 7 scenario `name` with the table's defaults."""
     s = SCENARIOS[name]
     plant_p, controller_p, reference_p = scenarios.parameters(s, *default_parameters())
     if initial_velocity is not None:
@@ -59,7 +59,7 @@ def test_pd_step_steady_state_error_balances_gravity():
 
 
 def test_pd_step_saturates_briefly():
-    """PD's torques reach the limit, but for less than a tenth of the 10 s run, Figure 7."""
+    """Under PD the torques reach the limit, for less than a tenth of the 10 s run, Figure 7."""
     m = section_7_metrics('pd_step')
     for j in range(2):
         assert 0 < m['saturation_fraction'][j] < 0.1
@@ -93,7 +93,7 @@ def test_ctc_sine_error_at_most_a_hundredth():
 
 @pytest.mark.parametrize('pdg_start', [None, (1.0, 1.0)], ids=['pdg_from_rest', 'pdg_on_ref'])
 def test_ctc_tracks_sine_much_better_than_pdg(pdg_start):
-    """CTC's max |e| after 2 s is at least 5 times smaller than PD+G's, from rest or on ref."""
+    """Under CTC max |e| after 2 s is at least 5 times smaller than PD+G's, from rest or on ref."""
     ctc = max(section_7_metrics('ctc_sine')['max_abs_error'])
     pdg = max(section_7_metrics('pdg_sine', initial_velocity=pdg_start)['max_abs_error'])
     assert 5 * ctc <= pdg
@@ -116,7 +116,7 @@ def test_ctc_stays_bounded_over_ten_minutes():
 
 
 def exact_step(model, q, dq, tau, dt):
-    """The state after dt under a constant torque, by a tight adaptive integrator."""
+    """Integrate dt under a constant torque by a tight adaptive integrator: the exact state."""
     def f(_, x):
         return np.concatenate([x[2:], model.forward_dynamics(x[:2], x[2:], tau)])
     x = solve_ivp(f, (0, dt), np.concatenate([q, dq]), method='DOP853', rtol=1e-12,
@@ -155,19 +155,19 @@ def test_plant_reset_restores_initial_state():
 
 @pytest.mark.parametrize('substeps', [0, -1])
 def test_plant_refuses_no_substeps(substeps):
-    """substeps below 1 raises ValueError naming substeps."""
+    """Plant(substeps < 1) raises ValueError naming substeps."""
     with pytest.raises(ValueError, match='substeps'):
         simulate.Plant(ArmModel(), substeps=substeps)
 
 
 def pd_step_run(plant, rate=100.0, duration=1.0):
-    """A PD step run of `plant`, by default at a coarse rate."""
+    """Run a PD step on `plant`, by default at a coarse rate."""
     law = control_laws.PD([3.7872, 3.3984], [0.6312, 0.5664])
     return simulate.simulate(plant, law, Step([1.0, 1.0]), duration, rate)
 
 
 def test_substeps_converge_at_fourth_order():
-    """substeps = k approaches the fine solution as k^-4; substeps = 1 is already close."""
+    """Plant(substeps=k) approaches the fine solution as k^-4; substeps = 1 is already close."""
     fine = pd_step_run(simulate.Plant(ArmModel(), substeps=64))
     errors = [np.max(np.abs(pd_step_run(simulate.Plant(ArmModel(), substeps=k)).q - fine.q))
               for k in (1, 2, 4)]
@@ -204,8 +204,13 @@ def test_simulate_resets_the_law():
 
 
 class OneAtATime:
-    """A reference that samples one time at a time: the simulation takes its samples as it
-    goes, where it samples a Step or a Sine at every time at once."""
+    """
+    A reference that samples one time at a time.
+
+    The simulation takes its samples as it goes, where it samples a Step or a Sine at every time
+    at once.
+
+    """
 
     def __init__(self, reference):
         self.reference, self.batch_shape = reference, reference.batch_shape
@@ -226,8 +231,12 @@ class OneAtATime:
 ])
 def test_a_reference_sampled_at_once_gives_the_run_sampled_one_time_at_a_time(law, reference,
                                                                               q0):
-    """Step and Sine sampled at every time before the loop give the same run, bit for bit, as
-    taking each sample at its step (single runs, a batched sine, a step shared by a batch)."""
+    """
+    Sample Step and Sine at every time before the loop: the same run as sampling step by step.
+
+    Bit for bit: single runs, a batched sine, a step shared by a batch.
+
+    """
     runs = [simulate.simulate(simulate.Plant(ArmModel(), q0), law, r, 1.5, 1000.0)
             for r in (reference, OneAtATime(reference))]
     for name in simulate.SERIES:
@@ -238,7 +247,7 @@ def test_a_reference_sampled_at_once_gives_the_run_sampled_one_time_at_a_time(la
 @pytest.mark.parametrize('duration, rate', [(0.0, 1000.0), (-1.0, 1000.0), (1.0, 0.0),
                                             (1.0, -5.0)])
 def test_simulate_refuses_non_positive_duration_or_rate(duration, rate):
-    """simulate raises ValueError for duration <= 0 or rate <= 0."""
+    """Refuse duration <= 0 or rate <= 0 in simulate (ValueError)."""
     with pytest.raises(ValueError, match='rate|duration'):
         simulate.simulate(simulate.Plant(ArmModel()), control_laws.PD([1, 1], [1, 1]),
                           Step([0.0, 0.0]), duration, rate)
@@ -256,7 +265,7 @@ def test_simulate_refuses_run_without_samples():
 
 
 def synthetic_run(t, q, q_d, tau=None, tau_max=TAU_MAX):
-    """A Run of given positions and references (velocities unused by the metrics)."""
+    """Build a Run of given positions and references (velocities unused by the metrics)."""
     q, q_d = np.asarray(q, float), np.asarray(q_d, float)
     tau = np.zeros_like(q) if tau is None else np.asarray(tau, float)
     return simulate.Run(t=t, q=q, dq=np.zeros_like(q), q_d=q_d, dq_d=np.zeros_like(q),
