@@ -1,6 +1,4 @@
-"""
-The numbers and plots of the source's section 7 from a run (`simulate.Run`, offline or from a bag).
-"""
+"""Measure and plot a run as the source's section 7 does (`simulate.Run`, offline or a bag)."""
 
 import contextlib
 
@@ -21,10 +19,29 @@ METRICS = {   # key: (heading, unit)
 
 def settling_time(t, y, final, size, band=0.02):
     """
-    Time from t[0] after which |y - final| stays within band |size|, NaN if the run ends outside.
+    Find the time from t[0] after which |y - final| stays within band |size|.
 
     y has time on its first axis; final and size broadcast against y[0], so one call serves a
     joint, or every joint of every scenario of a batch.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Sample times (s).
+    y : ndarray, shape (N, ...)
+        The signal, e.g. a joint position (rad).
+    final : float or ndarray, shape of y[0]
+        The value y settles on (rad).
+    size : float or ndarray, shape of y[0]
+        The step's size (rad), the band's scale.
+    band : float, optional
+        Half-width of the band, a share of |size| (0.02: the 2 % band).
+
+    Returns
+    -------
+    ndarray, shape of y[0]
+        Settling time (s): 0 if y never leaves the band, NaN if the run ends outside it.
+
     """
     outside = np.abs(y - final) > band * np.abs(size)
     last = len(t) - 1 - np.argmax(outside[::-1], axis=0)       # the last sample outside
@@ -38,7 +55,7 @@ COUNT = 2 * np.pi / 2**16       # one count of a 16-bit encoder on a turn of the
 
 def min_step(q, last=0.1):
     """
-    The smallest step (rad) whose overshoot and settling a run can measure, per joint.
+    Give the smallest step (rad) whose overshoot and settling a run can measure, per joint.
 
     A step is measured through its 2 % band, so the band must be wider than what the error can
     resolve: one encoder count, taken as a 16-bit encoder on a turn (2 pi / 2^16 = 9.6e-5 rad,
@@ -46,6 +63,19 @@ def min_step(q, last=0.1):
     measured q (the largest of thousands of Gaussian samples is about 4 sigma), so at least
     200 sigma. sigma is taken from successive differences over the `last` share of q (time on
     the first axis), where the arm has come to rest: std(q[k+1] - q[k]) / sqrt(2).
+
+    Parameters
+    ----------
+    q : ndarray, shape (N, n)
+        Joint positions (rad), time on the first axis.
+    last : float, optional
+        The share of q, at its end, the noise is taken from.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The smallest measurable step per joint (rad).
+
     """
     tail = last_share(q, last)
     noise = np.std(np.diff(tail, axis=0), axis=0) / np.sqrt(2) if len(tail) > 1 else 0.0
@@ -54,7 +84,7 @@ def min_step(q, last=0.1):
 
 def metrics(run, start=0.0, smallest=None):
     """
-    Per-joint metrics of `run` over t >= start, each a list with one value per joint.
+    Compute the per-joint metrics of `run` over t >= start.
 
     max_abs_error, rms_error: of e = q_d - q. steady_state_error: mean |e| over the last 10 % of
     the window. saturation_fraction: share of steps with the applied torque at the limit.
@@ -62,6 +92,44 @@ def metrics(run, start=0.0, smallest=None):
     reference is constant over the window, a step, of at least min_step (rad, `smallest` if
     given, else `min_step(q)`; it is in the result); they are None otherwise, and settling_time
     is None when the run ends outside the band.
+
+    Parameters
+    ----------
+    run : simulate.Run
+        A single run (`Run.scenario` takes one out of a batch).
+    start : float, optional
+        Start of the window measured (s).
+    smallest : float, optional
+        The smallest step (rad) settling and overshoot are measured on, > 0; None: `min_step`
+        of the window's q.
+
+    Returns
+    -------
+    dict of str to list
+        Each of `METRICS`' keys and 'min_step' to a list with one value per joint (in the
+        units `METRICS` gives; None where a metric does not apply).
+
+    Raises
+    ------
+    ValueError
+        If no sample is at or after `start`, or `smallest` is not > 0.
+
+    Examples
+    --------
+    A first-order approach to a step of 1 rad on joint 1, q1 = 1 - exp(-10 t), joint 2 held
+    at 0: q1 enters the 2 % band when exp(-10 t) = 0.02, at t = 0.39 s (the next sample is
+    0.4 s); joint 2 has no step, so no settling time or overshoot.
+
+    >>> from arm_control.simulate import Run
+    >>> t = np.arange(0.0, 1.0, 0.01)
+    >>> q = np.stack([1 - np.exp(-10 * t), np.zeros_like(t)], axis=1)
+    >>> q_d, zero = np.stack([np.ones_like(t), np.zeros_like(t)], axis=1), np.zeros_like(q)
+    >>> run = Run(t=t, q=q, dq=zero, q_d=q_d, dq_d=zero, tau_command=zero, tau=zero,
+    ...           tau_max=1.0)
+    >>> m = metrics(run)
+    >>> m['max_abs_error'], m['settling_time'], m['overshoot']
+    ([1.0, 0.0], [0.4, None], [0.0, None])
+
     """
     w = run.t >= start
     if not w.any():
@@ -92,15 +160,46 @@ def metrics(run, start=0.0, smallest=None):
 
 
 def last_share(x, last=0.1):
-    """The rows of x (time on the first axis) in its `last` share, where a run has settled."""
+    """
+    Keep the rows of x in its `last` share, where a run has settled.
+
+    Parameters
+    ----------
+    x : ndarray, shape (N, ...)
+        A series, time on the first axis.
+    last : float, optional
+        The share of the rows kept, at the end.
+
+    Returns
+    -------
+    ndarray
+        The last rows of x.
+
+    """
     return x[int((1 - last) * len(x)):]
 
 
 def residual(e, last=0.1):
     """
-    (steady-state |e|, oscillation) per joint over the `last` share of the errors e (time on
-    the first axis): the mean |e| and half the peak-to-peak of e, so that a residual error and
-    a limit cycle read apart. The window must hold a whole cycle for the amplitude to be one.
+    Measure the steady-state |e| and the oscillation per joint over the `last` share of e.
+
+    The mean |e| and half the peak-to-peak of e, so that a residual error and a limit cycle
+    read apart. The window must hold a whole cycle for the amplitude to be one.
+
+    Parameters
+    ----------
+    e : ndarray, shape (N, ...)
+        Tracking errors (rad), time on the first axis.
+    last : float, optional
+        The share of e, at its end, measured.
+
+    Returns
+    -------
+    steady : ndarray, shape of e[0]
+        Mean |e| over the window (rad).
+    oscillation : ndarray, shape of e[0]
+        Half the peak-to-peak of e over the window (rad).
+
     """
     tail = last_share(e, last)
     return np.mean(np.abs(tail), axis=0), 0.5 * np.ptp(tail, axis=0)
@@ -108,9 +207,18 @@ def residual(e, last=0.1):
 
 def table(results):
     """
-    A plain-text table of metrics: one column per (run, joint).
+    Format metrics as a plain-text table: one column per (run, joint).
 
-    `results` maps a run's name to its `metrics` dict.
+    Parameters
+    ----------
+    results : dict of str to dict
+        A run's name to its `metrics` dict.
+
+    Returns
+    -------
+    str
+        The table, one line per metric of `METRICS`.
+
     """
     heads = [f'{name} q{j + 1}' for name, m in results.items()
              for j in range(len(m['max_abs_error']))]
@@ -126,19 +234,42 @@ def table(results):
 
 
 def fmt(v):
-    """A metric as the tables show it: 4 significant digits, - for None."""
+    """
+    Format a metric as the tables show it: 4 significant digits, - for None.
+
+    Parameters
+    ----------
+    v : float or None
+        The metric.
+
+    Returns
+    -------
+    str
+        Its text.
+
+    """
     return '-' if v is None else f'{v:.4g}'
 
 
 def plot(runs, path, title=None):
     """
-    Write a figure of one or more runs: positions against the reference, tracking errors, and
-    torques with the saturation limits (the source's Figures 6-11). `runs` maps names to runs.
+    Write a figure of one or more runs (the source's Figures 6-11).
 
-    Up to three joints are columns (the rows: position, error, torque); an arm of more has a
-    row per joint (the columns: position, error, torque), so that each plot stays wide enough
-    to read, and its torque limits are drawn where a torque comes within half of them (else
-    they are only named: a 6-DOF arm's wrists use a hundredth of theirs).
+    It shows positions against the reference, tracking errors, and torques with the saturation
+    limits. Up to three joints are columns (the rows: position, error, torque); an arm of more
+    has a row per joint (the columns: position, error, torque), so that each plot stays wide
+    enough to read, and its torque limits are drawn where a torque comes within half of them
+    (else they are only named: a 6-DOF arm's wrists use a hundredth of theirs).
+
+    Parameters
+    ----------
+    runs : dict of str to simulate.Run
+        The runs by name (single runs of the same arm).
+    path : str or path-like
+        The PNG file written.
+    title : str, optional
+        The figure's title.
+
     """
     n = next(iter(runs.values())).q.shape[1]
     by_column = n <= 3
@@ -148,7 +279,7 @@ def plot(runs, path, title=None):
 
 
 def _plot_runs(runs, axes, n, by_column):
-    """`plot`'s curves, limits and labels on its axes."""
+    """Draw `plot`'s curves, limits and labels on its axes."""
     def ax(kind, j):    # kind 0: position, 1: error, 2: torque
         return axes[kind, j] if by_column else axes[j, kind]
 
@@ -188,9 +319,29 @@ def _plot_runs(runs, axes, n, by_column):
 @contextlib.contextmanager
 def figure(path, rows, columns, size, title=None):
     """
-    The axes of a figure, rows x columns sharing their x axes, gridded; written to `path`
-    (PNG, 100 dpi) at the end of the block. matplotlib is imported here, where a plot is
-    made: it takes a second.
+    Give the axes of a figure, written to `path` (PNG, 100 dpi) at the end of the block.
+
+    The rows x columns axes share their x axes and are gridded. matplotlib is imported here,
+    where a plot is made: it takes a second.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The PNG file written.
+    rows : int
+        Rows of axes.
+    columns : int
+        Columns of axes.
+    size : tuple of float
+        The figure's (width, height) (inches).
+    title : str, optional
+        The figure's title.
+
+    Yields
+    ------
+    ndarray of matplotlib.axes.Axes, shape (rows, columns)
+        The axes to draw on.
+
     """
     import matplotlib
     matplotlib.use('Agg')
