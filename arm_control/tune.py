@@ -1,5 +1,5 @@
 """
-The source's trial-and-error tuning, automated on the batched simulator.
+Tune the gains as the source did by trial and error, automated on the batched simulator.
 
 - `sweep_wn` (section 7.2): "we started from wn = 0.1 and increased it until the step response
   of the closed loop is fast enough, and the control torques reach saturation for a small time
@@ -24,7 +24,21 @@ from . import (analysis, arms, control_laws, controllers, design, offline, plant
 
 @dataclass
 class Sweep:
-    """A sweep: the candidate values, their figures by name, and the index chosen."""
+    """
+    A sweep: the candidate values, their figures by name, and the index chosen.
+
+    Parameters
+    ----------
+    parameter : str
+        The swept parameter's name ('wn', 'Ki').
+    values : ndarray, shape (m,)
+        The candidate values (wn in rad/s, or Ki).
+    figures : dict of str to ndarray
+        Each figure's name (with its unit) to its value per candidate, shape (m,).
+    chosen : int
+        The index of the value chosen.
+
+    """
 
     parameter: str
     values: np.ndarray
@@ -33,9 +47,19 @@ class Sweep:
 
     @property
     def value(self):
+        """Give the value chosen, values[chosen]."""
         return float(self.values[self.chosen])
 
     def table(self):
+        """
+        Format the sweep as a plain-text table: one line per candidate, the chosen one marked.
+
+        Returns
+        -------
+        str
+            The table.
+
+        """
         names = list(self.figures)
         lines = [f'{self.parameter:>8} | ' + ' | '.join(f'{n:>16}' for n in names)]
         lines.append('-' * len(lines[0]))
@@ -46,7 +70,17 @@ class Sweep:
         return '\n'.join(lines)
 
     def plot(self, path, limits=None):
-        """The figures against the swept value, the choice marked, bounds dotted."""
+        """
+        Plot the figures against the swept value, the choice marked, bounds dotted.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The PNG file written.
+        limits : dict of str to float, optional
+            A bound per figure's name, drawn as a dotted line.
+
+        """
         with analysis.figure(path, len(self.figures), 1, (8, 2.6 * len(self.figures))) as axes:
             for ax, (name, y) in zip(axes[:, 0], self.figures.items()):
                 ax.plot(self.values, y, '.-')
@@ -61,9 +95,11 @@ class Sweep:
 
 def _candidates(plant_p, ctrl_p, law, count, ref, duration):
     """
-    The run of each of `count` candidates, law(i) the law of candidate i (i an index, or a
-    slice of them all for a batch): one batch on the closed form, one run after another on a
-    URDF arm. A Run of arrays (N, count, n).
+    Run each of `count` candidates: a Run of arrays (N, count, n).
+
+    law(i) is the law of candidate i (i an index, or a slice of them all for a batch): one batch
+    on the closed form, one run after another on a URDF arm.
+
     """
     rate = plant_p.rate_hz
     if arms.arm_of(plant_p).closed_form and arms.arm_of(ctrl_p).closed_form:
@@ -79,11 +115,42 @@ def _candidates(plant_p, ctrl_p, law, count, ref, duration):
 def sweep_wn(plant_p, ctrl_p, ref_p, values, settle=1.0, max_saturation=0.1, duration=5.0,
              law='pd'):
     """
-    Step responses for each wn (every joint), eq. 38 gains; choose as the source did.
+    Simulate step responses for each wn (every joint), eq. 38 gains; choose as the source did.
 
     Settling is to within 2 % of the response's own final value (a PD keeps a steady-state
     error, so it never enters a band around the reference); saturation is the largest share of
-    steps a joint's torque spends at the limit.
+    steps a joint's torque spends at the limit. The first value that settles within `settle`
+    while saturating for at most `max_saturation` is chosen.
+
+    Parameters
+    ----------
+    plant_p : param_schema.Params
+        The plant's parameters (the arm simulated, its rate and initial state).
+    ctrl_p : param_schema.Params
+        The controller's parameters (its model of the arm, zeta, the joints).
+    ref_p : param_schema.Params
+        The reference's parameters: its step is the one responded to.
+    values : array_like, shape (m,)
+        The candidate wn (rad/s), in the order tried.
+    settle : float, optional
+        The longest settling time accepted (s).
+    max_saturation : float, optional
+        The largest share of the run a joint's torque may spend at the limit.
+    duration : float, optional
+        Length of each run (s).
+    law : {'pd', 'pdg'}, optional
+        PD (eq. 35) or PD plus gravity compensation (eq. 40).
+
+    Returns
+    -------
+    Sweep
+        The figures 'settling (s)' and 'saturated' per wn, and the wn chosen.
+
+    Raises
+    ------
+    ValueError
+        If `law` is neither, or no wn meets both bounds.
+
     """
     values = np.asarray(values, float)
     wn = np.repeat(values[:, np.newaxis], len(ctrl_p.joints), axis=1)
@@ -107,9 +174,37 @@ def sweep_wn(plant_p, ctrl_p, ref_p, values, settle=1.0, max_saturation=0.1, dur
 
 def sweep_ki(plant_p, ctrl_p, ref_p, values, duration=30.0, reference='step'):
     """
-    CTC runs for each Ki (every joint); the steady-state error is the largest joint's mean |e|
-    over the last 10 % of the run. The chosen value is the one before the error first grows
-    (`before_increase`).
+    Simulate CTC for each Ki (every joint); keep the value before the error first grows.
+
+    The steady-state error is the largest joint's mean |e| over the last 10 % of the run; the
+    chosen value is the one before it first grows (`before_increase`).
+
+    Parameters
+    ----------
+    plant_p : param_schema.Params
+        The plant's parameters: it should differ from the controller's model, the error an
+        integrator acts on.
+    ctrl_p : param_schema.Params
+        The controller's parameters (its model of the arm, the CTC poles, the antiwindup).
+    ref_p : param_schema.Params
+        The reference's parameters.
+    values : array_like, shape (m,)
+        The candidate Ki, in the order tried; each must keep the loop stable.
+    duration : float, optional
+        Length of each run (s).
+    reference : str, optional
+        The kind of reference followed: step, sine, waypoints or trajectory.
+
+    Returns
+    -------
+    Sweep
+        The figure 'steady-state |e| (rad)' per Ki, and the Ki chosen.
+
+    Raises
+    ------
+    design.UnstableDesign
+        If a candidate Ki makes the loop unstable (`design.check_stable`).
+
     """
     values = np.asarray(values, float)
     K = design.ctc_state_feedback(ctrl_p.ctc.poles)
@@ -126,8 +221,29 @@ def sweep_ki(plant_p, ctrl_p, ref_p, values, duration=30.0, reference='step'):
 
 def before_increase(error, rtol=0.01, floor=1e-9):
     """
-    The index before the first step at which `error` grows by more than rtol and floor (growth
-    within rounding noise is not growth); the last index if it never grows.
+    Find the index before the first step at which `error` grows by more than rtol and floor.
+
+    Growth within rounding noise is not growth.
+
+    Parameters
+    ----------
+    error : array_like, shape (m,)
+        The error per candidate, in the order tried.
+    rtol : float, optional
+        The relative growth that counts.
+    floor : float, optional
+        The absolute growth that counts, added to rtol's (in the error's unit).
+
+    Returns
+    -------
+    int
+        The index before the first growth; the last index if it never grows.
+
+    Examples
+    --------
+    >>> before_increase([0.3, 0.2, 0.1, 0.1, 0.2])
+    3
+
     """
     error = np.asarray(error, float)
     grows = np.flatnonzero(error[1:] > error[:-1] * (1 + rtol) + floor)
