@@ -1,7 +1,9 @@
 """
-The closed loop offline from the three nodes' parameters (as `param_values.load` returns them): the
-plant, the controller and the reference they describe, simulated by `simulate.simulate`, the
-reference as the controller follows it.
+Simulate the closed loop offline from the three nodes' parameters.
+
+The parameters are as `param_values.load` returns them: the plant, the controller and the
+reference they describe, simulated by `simulate.simulate`, the reference as the controller
+follows it.
 """
 
 import numpy as np
@@ -10,9 +12,23 @@ from . import cdr, controllers, param_schema, plants, reference, references, sim
 
 
 def reference_of(p):
-    """The exact reference of `kind` (step or sine) from the reference parameters `p`; the
-    points of waypoints or a trajectory file sampled from t = 0 (`followed` samples them as a
-    controller does, from the state it starts at)."""
+    """
+    Build the exact reference of `kind` from the reference parameters `p`.
+
+    A step or a sine exactly; the points of waypoints or a trajectory file sampled from t = 0
+    (`followed` samples them as a controller does, from the state it starts at).
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The reference node's parameters.
+
+    Returns
+    -------
+    reference.Step, reference.Sine or reference.Trajectory
+        The reference.
+
+    """
     if p.kind == 'step':
         return reference.Step(p.step.target)
     if p.kind == 'sine':
@@ -23,10 +39,32 @@ def reference_of(p):
 
 def followed(msg, joints, q0, dq0):
     """
-    The reference a controller follows when it has the trajectory `msg` (a
-    `cdr.JointTrajectory`) at its first state, (q0, dq0) at t = 0: its own rules
-    (`tracking.Tracker`: joints by name, from the measured state, the degree the fields give).
-    Raises ValueError as the controller refuses a trajectory.
+    Give the reference a controller follows when it has the trajectory `msg` at its first state.
+
+    The controller's own rules (`tracking.Tracker`: joints by name, from the measured state, the
+    degree the fields give).
+
+    Parameters
+    ----------
+    msg : cdr.JointTrajectory
+        The trajectory.
+    joints : sequence of str
+        The controller's joint names.
+    q0 : array_like, shape (n,)
+        Joint positions of the first state, at t = 0 (rad).
+    dq0 : array_like, shape (n,)
+        Joint velocities of the first state (rad/s).
+
+    Returns
+    -------
+    reference.Trajectory
+        The trajectory as the controller samples it.
+
+    Raises
+    ------
+    ValueError
+        As the controller refuses a trajectory.
+
     """
     tracker = tracking.Tracker(joints)
     tracker.trajectory(msg)
@@ -36,10 +74,38 @@ def followed(msg, joints, q0, dq0):
 
 def run(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None):
     """
-    Simulate with the three nodes' parameters (as `param_values.load` returns them), or with the
-    reference `ref` instead of the reference node's; a trajectory file as the controller
-    follows it (`followed`). The plant's and the controller's joints must be the same (their
-    arms may differ: a controller's model of another URDF).
+    Simulate with the three nodes' parameters (as `param_values.load` returns them).
+
+    Or with the reference `ref` instead of the reference node's; a trajectory file as the
+    controller follows it (`followed`). The plant's and the controller's joints must be the
+    same (their arms may differ: a controller's model of another URDF).
+
+    Parameters
+    ----------
+    plant_p : param_schema.Params
+        The plant node's parameters.
+    controller_p : param_schema.Params
+        The controller node's parameters.
+    reference_p : param_schema.Params
+        The reference node's parameters.
+    rate : float, optional
+        Control rate (Hz); None: the plant's rate_hz.
+    duration : float
+        Length of the run (s); needed: with the default None `simulate.simulate` raises
+        TypeError.
+    ref : reference.Step, reference.Sine or reference.Trajectory, optional
+        The reference followed instead of the reference node's.
+
+    Returns
+    -------
+    simulate.Run
+        The run.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        If the plant's and the controller's joints differ.
+
     """
     if plant_p.joints != controller_p.joints:
         raise param_schema.ConfigError(f'joints: the controller\'s {controller_p.joints} are '

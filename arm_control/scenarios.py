@@ -1,8 +1,9 @@
 """
-The named runs: the source's section 7, for the offline comparison and the ROS demo, the 6-DOF
-arm's runs of the demo, and the runs that show the plant's non-ideal effects (`arm-control
-effects`). Each is a `Scenario`; `parameters` gives the three nodes' parameters of one, which
-`offline.run` simulates and the demo runs over ROS.
+Name the runs: the source's section 7, the 6-DOF arm's demo runs, the non-ideal effects' runs.
+
+The source's section 7 is for the offline comparison and the ROS demo; the runs that show the
+plant's non-ideal effects are `arm-control effects`'. Each is a `Scenario`; `parameters` gives
+the three nodes' parameters of one, which `offline.run` simulates and the demo runs over ROS.
 """
 
 import math
@@ -16,8 +17,32 @@ from . import robots, tune
 @dataclass(frozen=True)
 class Scenario:
     """
-    A controller, a reference and an initial state on an arm; metrics are taken from
-    `metrics_from` s. An initial state of None is the arm's default (its home, at rest).
+    A controller, a reference and an initial state on an arm.
+
+    Parameters
+    ----------
+    name : str
+        The run's name (its figure's and its table column's).
+    controller : str
+        The controller's type: 'pd', 'pdg', 'pid' or 'ctc'.
+    reference : str
+        'step' or 'sine', with the reference parameters of the config, or 'trajectory', the
+        shipped file `trajectory`.
+    duration : float
+        Length of the run (s).
+    figures : str, optional
+        The source's figures the run stands for; None: the package's own.
+    initial_position : tuple of float or None, optional
+        Initial joint positions (rad); None: the arm's default (its home).
+    initial_velocity : tuple of float or None, optional
+        Initial joint velocities (rad/s); None: the arm's default (at rest).
+    metrics_from : float, optional
+        Time the metrics are taken from (s).
+    robot : str, optional
+        The arm (`robots`), the source's by default.
+    trajectory : str, optional
+        The shipped trajectory file (`robots.path`) of a 'trajectory' reference.
+
     """
 
     name: str
@@ -59,16 +84,63 @@ EFFECT_LAWS = ('pdg', 'pid', 'ctc')
 
 
 def effect(name, n):
-    """The plant's parameters of EFFECTS[name] on an arm of n joints: each per-joint value of
-    the source's arm's on every joint."""
+    """
+    Give the plant's parameters of EFFECTS[name] on an arm of n joints.
+
+    Each per-joint value is the source's arm's first, on every joint.
+
+    Parameters
+    ----------
+    name : str
+        A key of EFFECTS: 'ideal', 'deadzone', 'backlash' or 'stiction'.
+    n : int
+        The arm's joint count.
+
+    Returns
+    -------
+    dict
+        Dotted parameter name to value, for `param_schema.Params.replace`.
+
+    Examples
+    --------
+    >>> effect('deadzone', 3)
+    {'deadzone': [0.1, 0.1, 0.1]}
+
+    """
     return {k: [v[0]] * n if isinstance(v, list) else v for k, v in EFFECTS[name].items()}
 
 
 def effect_runs(plant_p, controller_p, reference_p, duration=40.0, tune_ki=False):
     """
-    (effect, label, scenario, its three parameter sets) for each effect and law of EFFECTS and
-    EFFECT_LAWS, a step from rest to UPRIGHT; with `tune_ki` also CTC with the Ki that
-    `tune.sweep_ki` picks on that effect (from 0.5 to 40 in steps of 0.5).
+    Give the runs of each effect and law of EFFECTS and EFFECT_LAWS: a step from rest to UPRIGHT.
+
+    With `tune_ki` also CTC with the Ki that `tune.sweep_ki` picks on that effect (from 0.5 to
+    40 in steps of 0.5).
+
+    Parameters
+    ----------
+    plant_p : param_schema.Params
+        The plant's parameters, each effect's set on top.
+    controller_p : param_schema.Params
+        The controller's parameters (it does not know the effect).
+    reference_p : param_schema.Params
+        The reference's parameters; its step's target becomes UPRIGHT.
+    duration : float, optional
+        Length of each run (s).
+    tune_ki : bool, optional
+        Also run CTC with the Ki `tune.sweep_ki` picks (a sweep per effect: slow).
+
+    Yields
+    ------
+    effect : str
+        The effect's name, a key of EFFECTS.
+    label : str
+        The law's label in the tables.
+    scenario : Scenario
+        The run, named '<effect>_<law>'.
+    params : tuple of param_schema.Params
+        Its plant, controller and reference parameters (`parameters`).
+
     """
     reference_p = reference_p.replace({'step.target': UPRIGHT})
     for effect, overrides in EFFECTS.items():
@@ -84,8 +156,26 @@ def effect_runs(plant_p, controller_p, reference_p, duration=40.0, tune_ki=False
 
 
 def parameters(scenario, plant_p, controller_p, reference_p):
-    """The three nodes' parameters (of the scenario's arm) with the scenario's controller,
-    reference and start."""
+    """
+    Set the scenario's controller, reference and start in the three nodes' parameters.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run.
+    plant_p : param_schema.Params
+        The plant's parameters (of the scenario's arm).
+    controller_p : param_schema.Params
+        The controller's parameters.
+    reference_p : param_schema.Params
+        The reference's parameters.
+
+    Returns
+    -------
+    tuple of param_schema.Params
+        The plant's, the controller's and the reference's, changed.
+
+    """
     start = {k: list(v) for k, v in (('initial_position', scenario.initial_position),
                                      ('initial_velocity', scenario.initial_velocity))
              if v is not None}
