@@ -1,20 +1,57 @@
 """
-What the `arm-control` commands write for a reader: the demo's report.md and the Markdown tables
-of the demo, `effects` and `switch`.
+Write what the `arm-control` commands give a reader: the demo's report.md, the Markdown tables.
+
+The tables are the demo's, `effects`' and `switch`'.
 """
 
 from . import analysis, scenarios
 
 
 def markdown_table(heads, rows):
-    """A Markdown table of the headings and rows (a `|` in a heading escaped)."""
+    """
+    Format a Markdown table of the headings and rows (a `|` in a heading escaped).
+
+    Parameters
+    ----------
+    heads : sequence of str
+        The column headings.
+    rows : iterable of sequence
+        The rows, each cell written by `str`.
+
+    Returns
+    -------
+    str
+        The table.
+
+    Examples
+    --------
+    >>> print(markdown_table(['law', 'RMS e (rad)'], [['pd', 0.1], ['ctc', 0.002]]))
+    | law | RMS e (rad) |
+    | --- | --- |
+    | pd | 0.1 |
+    | ctc | 0.002 |
+
+    """
     lines = ['| ' + ' | '.join(h.replace('|', '\\|') for h in heads) + ' |',
              '|' + ' --- |' * len(heads)]
     return '\n'.join(lines + ['| ' + ' | '.join(map(str, row)) + ' |' for row in rows])
 
 
 def metrics_markdown(results):
-    """The metrics of each run (`analysis.metrics`), a row per run and joint."""
+    """
+    Format the metrics of each run as a Markdown table, a row per run and joint.
+
+    Parameters
+    ----------
+    results : dict of str to dict
+        A run's name to its `analysis.metrics`.
+
+    Returns
+    -------
+    str
+        The table, one column per metric of `analysis.METRICS`.
+
+    """
     keys = list(analysis.METRICS)
     heads = ['run', 'joint'] + [f'{h} ({u})' for h, u in analysis.METRICS.values()]
     return markdown_table(heads, [[name, f'q{j + 1}', *(analysis.fmt(m[k][j]) for k in keys)]
@@ -23,16 +60,51 @@ def metrics_markdown(results):
 
 
 def largest_gap(results, offline):
-    """The largest difference in max |e| or RMS e between two sets of metrics of the same runs."""
+    """
+    Find the largest difference in max |e| or RMS e between two sets of metrics of the same runs.
+
+    Parameters
+    ----------
+    results : dict of str to dict
+        A run's name to its `analysis.metrics`.
+    offline : dict of str to dict
+        The same runs' metrics from another source (the offline simulation), by name.
+
+    Returns
+    -------
+    float
+        The largest difference over runs, joints and the two metrics (rad).
+
+    """
     return max(abs(a - b) for name in results for key in ('max_abs_error', 'rms_error')
                for a, b in zip(results[name][key], offline[name][key]))
 
 
 def demo(name, realtime, results, gap, joints):
     """
-    The demo's report.md: the source's section 7 over ROS and the 6-DOF arm's runs, their
-    metrics (`results`), `gap` from the offline runs (`largest_gap`), the plots the demo
-    writes beside it; `joints`, the 6-DOF arm's joint names.
+    Write the demo's report.md: the source's section 7 over ROS and the 6-DOF arm's runs.
+
+    It holds their metrics, the gap from the offline runs and the plots the demo writes beside
+    it.
+
+    Parameters
+    ----------
+    name : str
+        The demo's output directory, named in the title and the commands shown.
+    realtime : bool
+        Whether the runs were realtime (else lockstep).
+    results : dict of str to dict
+        Each run's `analysis.metrics` by scenario name: SECTION_7's and SIX_DOF's.
+    gap : float
+        The largest difference from the offline runs (`largest_gap`, rad).
+    joints : sequence of str
+        The 6-DOF arm's joint names.
+
+    Returns
+    -------
+    str
+        The report, Markdown.
+
     """
     six = [s.name for s in scenarios.SIX_DOF]
     source = {k: v for k, v in results.items() if k not in six}
@@ -65,8 +137,25 @@ def demo(name, realtime, results, gap, joints):
 
 def effects(rows, duration, last, ros):
     """
-    The table of `arm-control effects`: rows of (effect, law, (steady-state |e|, oscillation)
-    per joint offline, and over ROS if `ros`), figures over the `last` share of the run.
+    Format the table of `arm-control effects`, figures over the `last` share of the run.
+
+    Parameters
+    ----------
+    rows : iterable of tuple
+        (effect, law, steady-state |e| per joint, oscillation per joint) offline, followed by
+        the same two over ROS if `ros` (rad, `analysis.residual`).
+    duration : float
+        Length of the runs (s).
+    last : float
+        The share of each run, at its end, the figures are over.
+    ros : bool
+        Whether the rows hold the runs over ROS too.
+
+    Returns
+    -------
+    str
+        The header line and the Markdown table.
+
     """
     heads = ['effect', 'law', 'steady-state |e| q1, q2 (rad)', 'oscillation q1, q2 (rad)']
     if ros:
@@ -78,7 +167,24 @@ def effects(rows, duration, last, ros):
 
 
 def switch(rows, at, after):
-    """The table of `arm-control switch`: rows of `switching.compare`."""
+    """
+    Format the table of `arm-control switch`.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of `switching.compare`.
+    at : float
+        Time of the switch (s).
+    after : float
+        Time run after the switch (s).
+
+    Returns
+    -------
+    str
+        The header line and the Markdown table.
+
+    """
     return (f'q_d = sine (reference parameters), switched at {at:g} s; errors over the '
             f'{after:g} s after, "late": their last quarter\n\n' + markdown_table(
                 ['from', 'to', 'bumpless', 'jump (N m)', 'max |e| (rad)', 'RMS e (rad)',

@@ -1,6 +1,7 @@
 """
-Switching the law while the loop runs: the torque jump at the switch, and what the bumpless
-transfer of `control_laws` costs afterwards.
+Switch the law while the loop runs: the torque jump, and what bumpless transfer costs after.
+
+The bumpless transfer is `control_laws`'.
 
 The runs are the controller node's own loop without ROS: a `tracking.Tracker` answers each state
 of the offline plant, following the reference node's trajectory, and at `at` seconds the law is
@@ -19,11 +20,33 @@ def switch_run(plant_p, controller_p, reference_p, old, new, at=10.0, after=20.0
     """
     Run `old` until `at` s, then `new` for `after` s more, at the plant's rate.
 
+    Parameters
+    ----------
+    plant_p : param_schema.Params
+        The plant node's parameters.
+    controller_p : param_schema.Params
+        The controller node's parameters (its type is replaced by `old`, then `new`).
+    reference_p : param_schema.Params
+        The reference node's parameters: the trajectory followed (`references.trajectory_points`).
+    old : str
+        The law before the switch: one of LAWS.
+    new : str
+        The law after the switch: one of LAWS.
+    at : float, optional
+        Time of the switch (s).
+    after : float, optional
+        Time run after the switch (s).
+    bumpless : bool, optional
+        Switch with bumpless transfer (`tracking.Tracker.switch`).
+
     Returns
     -------
-    jump : per joint, the new law's first command less the one the old law gives at that
-        state (N m, after the limit)
-    e : array (steps after the switch, joints), the tracking error from the switch on
+    jump : ndarray, shape (n,)
+        Per joint, the new law's first command less the one the old law gives at that state
+        (N m, after the limit).
+    e : ndarray, shape (steps after the switch, n)
+        The tracking error from the switch on (rad).
+
     """
     rate, limit = plant_p.rate_hz, controllers.command_limit(controller_p)
     plant, model = plants.build_plant(plant_p), plants.build_model(controller_p)
@@ -53,10 +76,31 @@ def switch_run(plant_p, controller_p, reference_p, old, new, at=10.0, after=20.0
 
 def compare(plant_p, controller_p, reference_p, at=10.0, after=20.0, progress=None):
     """
-    Every switch between two of LAWS, without and (into a law with an integrator) with
-    bumpless transfer: one dict per (old, new, bumpless) with the largest jump |new - old| over
-    the joints (N m) and, after the switch, max |e| and RMS e over the `after` seconds and
-    max |e| over their last quarter (rad), where a slow integrator's bias shows.
+    Run every switch between two of LAWS, and into a law with an integrator also bumpless.
+
+    Parameters
+    ----------
+    plant_p : param_schema.Params
+        The plant node's parameters.
+    controller_p : param_schema.Params
+        The controller node's parameters.
+    reference_p : param_schema.Params
+        The reference node's parameters.
+    at : float, optional
+        Time of the switch (s).
+    after : float, optional
+        Time run after the switch (s).
+    progress : callable, optional
+        Called with a description of each switch ('pd -> pid (bumpless)') before it runs.
+
+    Returns
+    -------
+    list of dict
+        One dict per (old, new, bumpless): 'old', 'new', 'bumpless', 'jump' the largest
+        |new - old| over the joints (N m) and, after the switch, 'max_abs_error' and
+        'rms_error' over the `after` seconds and 'late_max_abs_error' over their last quarter
+        (rad), where a slow integrator's bias shows.
+
     """
     rows = []
     for old in LAWS:
