@@ -83,11 +83,11 @@ def run(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None):
     Parameters
     ----------
     plant_p : param_schema.Params
-        The plant node's parameters.
+        The plant node's parameters: the arm simulated, its effects, rate and initial state.
     controller_p : param_schema.Params
-        The controller node's parameters.
+        The controller node's parameters: the law, its gains and its model of the arm.
     reference_p : param_schema.Params
-        The reference node's parameters.
+        The reference node's parameters: what is followed when `ref` is None.
     rate : float, optional
         Control rate (Hz); None: the plant's rate_hz.
     duration : float

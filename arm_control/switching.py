@@ -81,11 +81,11 @@ def compare(plant_p, controller_p, reference_p, at=10.0, after=20.0, progress=No
     Parameters
     ----------
     plant_p : param_schema.Params
-        The plant node's parameters.
+        The plant node's parameters, of every run (`switch_run`).
     controller_p : param_schema.Params
-        The controller node's parameters.
+        The controller node's parameters, its type set to each law in turn.
     reference_p : param_schema.Params
-        The reference node's parameters.
+        The reference node's parameters: the trajectory of every run.
     at : float, optional
         Time of the switch (s).
     after : float, optional
