@@ -189,6 +189,6 @@ def switch(rows, at, after):
             f'{after:g} s after, "late": their last quarter\n\n' + markdown_table(
                 ['from', 'to', 'bumpless', 'jump (N m)', 'max |e| (rad)', 'RMS e (rad)',
                  'late max |e| (rad)'],
-                [[r['old'], r['new'], 'yes' if r.bumpless else 'no', f'{r["jump"]:.2g}',
+                [[r['old'], r['new'], 'yes' if r['bumpless'] else 'no', f'{r["jump"]:.2g}',
                   f'{r["max_abs_error"]:.3g}', f'{r["rms_error"]:.3g}',
                   f'{r["late_max_abs_error"]:.2g}'] for r in rows]))

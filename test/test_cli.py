@@ -372,3 +372,16 @@ def test_analyze_a_hold_prints_no_overshoot_and_states_min_step(tmp_path, capsys
     assert json.loads(out)['overshoot'][0] > 1e10        # the absurd figure, when asked for
     code, out, err = run_main(['analyze', str(tmp_path / 'hold'), '--min-step', '0'], capsys)
     assert code == 2 and err.count('\n') == 1 and 'smallest step' in err
+
+
+def test_switch_prints_a_row_per_switch_as_its_json_gives_them(capsys):
+    """The table of `arm-control switch` holds each row of its --json output."""
+    argv = ['switch', '--at', '0.2', '--after', '0.2']
+    code, out, _ = run_main(argv + ['--json'], capsys)
+    rows = json.loads(out)
+    assert code == 0 and rows and any(r['bumpless'] for r in rows)
+    code, out, _ = run_main(argv, capsys)
+    assert code == 0
+    lines = [line for line in out.splitlines() if line.startswith('| ') and '---' not in line]
+    assert [line.split(' | ')[:3] for line in lines[1:]] == [
+        [f'| {r["old"]}', r['new'], 'yes' if r['bumpless'] else 'no'] for r in rows]
