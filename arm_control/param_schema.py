@@ -1,4 +1,6 @@
 """
+Declare what a parameter is, hold a node's parameter values, and refuse a bad one by name.
+
 What a parameter is: its declaration (`Param`: name, default, description, check) and the
 error every refusal raises, naming the parameter; and the typed, read-only values a node
 holds (`Params`: `p.arm.tau_max`).
@@ -20,12 +22,37 @@ class ConfigError(ValueError):
 @dataclass(frozen=True)
 class Param:
     """
-    One parameter: its default fixes the type (float, int, bool, str, or a list of them).
+    Declare one parameter: its default fixes the type (float, int, bool, str, or a list of them).
 
     A parameter `per_joint` is a list of that many values per joint of the arm in use when its
     default on that arm is a list (`Arm.defaults`: its length follows the arm's joints); a
     `closed_form` one belongs to the source's arm alone (its closed form) and a URDF arm has
     none (its URDF holds what it would say).
+
+    Parameters
+    ----------
+    name : str
+        Dotted name, as the node declares it ('arm.tau_max', 'pd.wn').
+    default : float, int, bool, str or list
+        Value on the source's arm; its type (a list's: its elements') is the parameter's.
+    description : str
+        What it is, for users: `param_docs` writes it into README.md, docs/parameters.md and
+        config/arm.yaml.
+    low, high : float, optional
+        Inclusive bounds on the value (on each element of a list); None: unbounded.
+    one_of : tuple of str, optional
+        The values accepted; None: any.
+    length : int, optional
+        Required length of a list on any arm; None: any length (or `per_joint`'s).
+    read_only : bool, optional
+        Whether a running node refuses to change it.
+    off : float, optional
+        A value below `low` that is accepted too, meaning the effect is off.
+    per_joint : int, optional
+        Values per joint of a list default (0: not per joint).
+    closed_form : bool, optional
+        Whether it belongs to the source's closed-form arm alone.
+
     """
 
     name: str
@@ -42,8 +69,23 @@ class Param:
 
     def check(self, value, arm=None, joints=None):
         """
-        Return why `value` is not acceptable on `arm` (an `Arm`; None: the source's), whose
-        joints are `joints` (their names, for the message), or None.
+        Tell why `value` is not acceptable for this parameter, or None if it is.
+
+        Parameters
+        ----------
+        value : object
+            The value given (a list for a list parameter).
+        arm : arms.Arm, optional
+            The arm in use, whose defaults fix the type and a per-joint length; None: the
+            source's.
+        joints : list of str, optional
+            The names of the arm's joints, for the message; None: the arm's own.
+
+        Returns
+        -------
+        str or None
+            The reason, naming the parameter (and the joint of a per-joint value), or None.
+
         """
         default = arm.defaults.get(self.name, self.default) if arm else self.default
         kind = type(default[0] if isinstance(default, list) else default)
@@ -87,20 +129,57 @@ class Param:
 
 
 def defaults(specs):
-    """The default value of every parameter in `specs` on the source's arm (`Params`)."""
+    """
+    Give the default value of every parameter in `specs` on the source's arm.
+
+    Parameters
+    ----------
+    specs : iterable of Param
+        The declarations (a table of `param_table`).
+
+    Returns
+    -------
+    Params
+        Each parameter's default, a copy.
+
+    """
     return Params({p.name: copy.deepcopy(p.default) for p in specs})
 
 
 class Params:
     """
-    A node's parameter values, read-only, by attribute: the dotted names of the table become
-    nested attributes, `p.arm.tau_max`, `p.pd.wn`, `p.diagnostics.saturation.warn`, `p.type`
-    (as generate_parameter_library gives ros2_controllers `params_.pd.wn`).
+    Hold a node's parameter values, read-only, by attribute.
+
+    The dotted names of the table become nested attributes, `p.arm.tau_max`, `p.pd.wn`,
+    `p.diagnostics.saturation.warn`, `p.type` (as generate_parameter_library gives
+    ros2_controllers `params_.pd.wn`).
 
     `replace(changes)` is a new object with some values changed (by dotted name, unchecked;
     `param_values.change` checks them); `to_dict()` gives the dotted names and values, as a
     params file and the ROS parameter interface speak them. Values are as declared: a list
     stays a list (compare it with the table's defaults), so do not change it in place.
+
+    Parameters
+    ----------
+    values : dict or iterable of (str, object) pairs, optional
+        {dotted name: value}; empty by default.
+
+    Examples
+    --------
+    >>> from arm_control.param_schema import Params
+    >>> p = Params({'type': 'pd', 'arm.tau_max': 50.0, 'pd.wn': [20.0, 20.0]})
+    >>> p.arm.tau_max, p.pd.wn, 'type' in p
+    (50.0, [20.0, 20.0], True)
+    >>> weaker = p.replace({'arm.tau_max': 20.0})
+    >>> weaker.arm.tau_max, p.arm.tau_max
+    (20.0, 50.0)
+    >>> weaker.to_dict()
+    {'type': 'pd', 'arm.tau_max': 20.0, 'pd.wn': [20.0, 20.0]}
+    >>> p.arm.tau_max = 20.0  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    AttributeError: parameters are read-only: arm.tau_max is changed by Params.replace ...
+
     """
 
     def __init__(self, values=()):
@@ -108,11 +187,32 @@ class Params:
         self.__dict__.update(_attributes('', _tree(flat)), _values=flat)
 
     def replace(self, changes):
-        """A new Params: these values with `changes` ({dotted name: value}) set."""
+        """
+        Give a new set: these values with `changes` set (unchecked).
+
+        Parameters
+        ----------
+        changes : dict
+            {dotted name: value} to set; `param_values.change` is the checked way.
+
+        Returns
+        -------
+        Params
+            The new set; this one is unchanged.
+
+        """
         return Params({**self._values, **changes})
 
     def to_dict(self):
-        """{dotted name: value}, a copy."""
+        """
+        Give the values by dotted name, as a params file and the ROS parameters speak them.
+
+        Returns
+        -------
+        dict
+            {dotted name: value}, a copy.
+
+        """
         return dict(self._values)
 
     def __contains__(self, name):
@@ -141,7 +241,7 @@ class Params:
 
 
 class _Group:
-    """The parameters under one prefix (`arm`, `pd`, `diagnostics.saturation`), read-only."""
+    """Hold the parameters under one prefix (`arm`, `pd`, `diagnostics.saturation`), read-only."""
 
     def __init__(self, prefix, tree):
         self.__dict__.update(_attributes(prefix + '.', tree), _prefix=prefix)
@@ -162,13 +262,13 @@ class _Group:
 
 
 def _attributes(prefix, tree):
-    """The attributes of a level of `tree`: its values, a `_Group` for each subtree."""
+    """Give the attributes of a level of `tree`: its values, a `_Group` for each subtree."""
     return {key: _Group(prefix + key, value) if isinstance(value, dict) else value
             for key, value in tree.items()}
 
 
 def _tree(flat):
-    """{dotted name: value} as nested dicts of its parts."""
+    """Turn {dotted name: value} into nested dicts of its parts."""
     tree = {}
     for name, value in flat.items():
         *groups, leaf = name.split('.')

@@ -25,8 +25,7 @@ import arm_control
 # nodes/): the check skips them until they settle. Empty this set once they are documented;
 # test_known_to_fix_lists_real_modules keeps it honest.
 KNOWN_TO_FIX = {
-    'param_schema', 'param_table', 'arms', 'param_values', 'plants', 'controllers', 'references',
-    'param_docs', 'cli', 'commands', 'scenarios', 'offline', 'tune', 'simulate', 'stepping', 'bag',
+    'cli', 'commands', 'scenarios', 'offline', 'tune', 'simulate', 'stepping', 'bag',
     'reindex', 'analysis', 'report', 'saturation', 'stamps', 'switching',
     'nodes.controller', 'nodes.convert', 'nodes.demo', 'nodes.logs', 'nodes.plant',
     'nodes.recorder', 'nodes.reference', 'nodes.reporter', 'nodes.ros_params', 'nodes.run',
