@@ -1,7 +1,8 @@
 """
-A node's parameter values from the tables (`param_table`): completed with the defaults of the
-arm they name, validated one by one and as a whole, changed at runtime, and read from ROS 2
-params files the way rcl reads them.
+Complete, validate, change and load a node's parameter values from the tables (`param_table`).
+
+A node's values are completed with the defaults of the arm they name, validated one by one and
+as a whole, changed at runtime, and read from ROS 2 params files the way rcl reads them.
 
 A params file is the ROS 2 format: node name (or `/**`) -> `ros__parameters` -> nested maps,
 which become dotted names (`pd.wn`).
@@ -18,8 +19,23 @@ from .param_schema import ConfigError, Params
 
 def complete(specs, given):
     """
-    Every parameter of `specs`: those `given`, the others at their default on the arm that
-    `given` ({dotted name: value}) names (`arm_of`), as `Params`. Not validated.
+    Fill in every parameter of `specs`: those `given`, the others at their default.
+
+    The defaults are those of the arm that `given` names (`arm_of`); a URDF arm gets none of the
+    closed-form parameters. The values are not validated (`validate` does that).
+
+    Parameters
+    ----------
+    specs : iterable of param_schema.Param
+        The node's declarations (`param_table.NODES[node]`).
+    given : dict
+        {dotted name: value} set so far.
+
+    Returns
+    -------
+    param_schema.Params
+        Every parameter of `specs` that the arm has, `given` over the defaults.
+
     """
     arm = arm_of(Params(given))
     values = {p.name: copy.deepcopy(arm.defaults[p.name]) for p in specs
@@ -30,12 +46,42 @@ def complete(specs, given):
 
 def validate(specs, values):
     """
-    Check every value on the arm the values name (`arm_of`) and then the whole set (model,
-    design stability, the plant's step); raise ConfigError naming the parameter, or the
-    parameters a check of the whole set reads.
+    Check every value on the arm the values name (`arm_of`), then the set as a whole.
 
-    `values` is {dotted name: value} or `Params`; returns them as `Params`, so
-    `p = validate(specs, values)` reads as an assignment.
+    The checks of the whole set build the model, check the controller's design and stability,
+    the reference, and the plant's step at `rate_hz`, as far as the parameters present call for
+    them.
+
+    Parameters
+    ----------
+    specs : iterable of param_schema.Param
+        The node's declarations (`param_table.NODES[node]`).
+    values : dict or param_schema.Params
+        {dotted name: value} to check.
+
+    Returns
+    -------
+    param_schema.Params
+        The values, so `p = validate(specs, values)` reads as an assignment.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        An unknown parameter or a bad value, naming the parameter (and the joint of a
+        per-joint one), or a set that fails as a whole, naming the parameters that check reads.
+
+    Examples
+    --------
+    >>> from arm_control.param_table import NODES
+    >>> from arm_control.param_values import change, complete, validate
+    >>> p = validate(NODES['controller'], complete(NODES['controller'], {'type': 'pid'}))
+    >>> p.type, p.pd.wn
+    ('pid', [12.0, 12.0])
+    >>> change(NODES['controller'], p, {'pd.wn': [-1.0, 12.0]})
+    Traceback (most recent call last):
+        ...
+    arm_control.param_schema.ConfigError: pd.wn: -1.0 is below its minimum 1e-09 (joint1)
+
     """
     values = values.to_dict() if isinstance(values, Params) else dict(values)
     known = {p.name: p for p in specs}
@@ -73,9 +119,28 @@ def validate(specs, values):
 
 def change(specs, values, new):
     """
-    `values` (`Params`) with the parameters `new` ({dotted name: value}) set, validated: what a
-    runtime change is checked with. A refusal names the parameters of `new` when its reason
-    names none of them.
+    Set the parameters `new` in `values` and validate the result, as a runtime change is.
+
+    Parameters
+    ----------
+    specs : iterable of param_schema.Param
+        The node's declarations.
+    values : param_schema.Params
+        The node's current values.
+    new : dict
+        {dotted name: value} to set.
+
+    Returns
+    -------
+    param_schema.Params
+        `values` with `new` set, validated.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        As `validate`; a reason that names none of the parameters of `new` is prefixed with
+        their names.
+
     """
     try:
         return validate(specs, values.replace(new))
@@ -84,14 +149,17 @@ def change(specs, values, new):
 
 
 def _naming(reason, names, params):
-    """`reason` as it is if it names one of `params`, else prefixed with `names`."""
+    """Give `reason` as it is if it names one of `params`, else prefixed with `names`."""
     named = any(re.search(rf'(?<![\w.]){re.escape(p)}(?!\w)', reason) for p in params)
     return reason if named else f'{names}: {reason}'
 
 
 def _whole_checks(p):
-    """The checks of the set as a whole that the parameters present call for: (the
-    parameters each reads, the check)."""
+    """
+    Yield the checks of the set as a whole that the parameters present call for.
+
+    Each is (the parameters it reads, the check).
+    """
     if 'robot' in p:
         yield 'arm.*', lambda: plants.build_model(p)
     if 'type' in p:
@@ -114,12 +182,32 @@ def _no_echo():
 
 def load(path, node, overrides=None):
     """
-    Read a ROS 2 params file the way rcl does for node `node`: `/**` (and other patterns that
-    match it) first, then `node`; then the values `overrides` (the command line's) over them.
+    Read a ROS 2 params file for node `node` the way rcl does, and validate the result.
 
-    Returns every parameter of that node (its defaults on the arm the file names for those not
-    in the file, `complete`). Raises ConfigError for a missing or unreadable file, a key no node
-    declares, or a bad value.
+    The sections `/**` (and other patterns that match the node) come first, then `node`'s own;
+    then the values `overrides` (the command line's) over them. A key of a wildcard section
+    that another node declares is skipped, as are ROS's own parameters (use_sim_time).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The params file (YAML).
+    node : str
+        The node's name: 'plant', 'controller', 'reference' or 'recorder'.
+    overrides : dict, optional
+        {dotted name: value} set over the file's.
+
+    Returns
+    -------
+    param_schema.Params
+        Every parameter of that node, its defaults on the arm the file names for those not
+        in the file (`complete`), validated.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        A missing or unreadable file, a key the node does not declare, or a bad value.
+
     """
     specs = NODES[node]
     known, given = {p.name for p in specs}, {}
@@ -139,9 +227,25 @@ def load(path, node, overrides=None):
 
 def check_given(specs, given, arm=None):
     """
-    Check each (where, name, value) of `given` (`params_files.given`) that names a parameter
-    of `specs` on `arm` (None: the source's): a value that rcl's merge of several files would
-    hide must not pass either. Raises ConfigError saying where the value is.
+    Check each value of `given` that names a parameter of `specs`, saying where it is.
+
+    A value that rcl's merge of several files would hide must not pass either.
+
+    Parameters
+    ----------
+    specs : iterable of param_schema.Param
+        The declarations to check against.
+    given : iterable of (str, str, object)
+        (where, dotted name, value) triples (`params_files.given`); names `specs` lacks are
+        skipped.
+    arm : arms.Arm, optional
+        The arm in use; None: the source's.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        A bad value (or an unreadable file), prefixed with where it is.
+
     """
     known = {p.name: p for p in specs}
     try:
