@@ -1,6 +1,7 @@
 """
-The arm a set of parameters names (`robot`, `robot_description`): the source's closed form or
-a URDF's model, and every parameter's default on it.
+Find the arm a set of parameters names (`robot`, `robot_description`), and its defaults.
+
+The arm is the source's closed form or a URDF's model, with every parameter's default on it.
 """
 
 import functools
@@ -16,9 +17,21 @@ from .param_schema import ConfigError
 @dataclass(frozen=True, eq=False)
 class Arm:
     """
-    The arm a set of parameters names (`robot`, `robot_description`): how messages name it,
-    the default of every parameter on it, and its URDF's model (None: the closed form of the
-    source's arm, `model.ArmModel`, built from the arm.* parameters).
+    Describe the arm a set of parameters names (`robot`, `robot_description`).
+
+    Parameters
+    ----------
+    name : str
+        How messages name the arm: "the source's arm", a shipped arm, a URDF file's path, or
+        '<model name> (robot_description)'.
+    defaults : dict
+        {dotted name: value}, the default of every parameter on this arm.
+    model : urdf_model.UrdfModel, optional
+        The URDF's model; None: the closed form of the source's arm (`model.ArmModel`, built
+        from the arm.* parameters).
+    urdf : str, optional
+        The URDF text of a URDF arm; None for the source's arm.
+
     """
 
     name: str
@@ -28,19 +41,45 @@ class Arm:
 
     @property
     def closed_form(self):
+        """Whether this is the source's closed-form arm (no URDF model)."""
         return self.model is None
 
 
 @functools.lru_cache(maxsize=1)
 def source_arm():
-    """The source's arm: its closed form with the tables' defaults."""
+    """
+    Give the source's arm: its closed form with the tables' defaults.
+
+    Returns
+    -------
+    Arm
+        The same object at every call.
+
+    """
     return Arm("the source's arm", {name: p.default for name, p in ALL.items()})
 
 
 def arm_of(p):
     """
-    The arm of the parameters p (`Params`: `robot`, `robot_description`; the source's arm if
-    p names none). Raises ConfigError naming the parameter, with the reason a URDF cannot be used.
+    Find the arm the parameters `p` name: `robot_description` if set, else `robot`.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        Parameters holding `robot` (the source's arm, a shipped arm or a URDF file) and
+        `robot_description` (URDF text, '' for none); the source's arm if `p` has neither.
+
+    Returns
+    -------
+    Arm
+        The arm, a URDF's cached by its name and text.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        A bad value, `robot: topic` (no node to take the URDF from), or a URDF that cannot be
+        read or used, naming the parameter and the reason.
+
     """
     robot, text = getattr(p, 'robot', robots.SOURCE), getattr(p, 'robot_description', '')
     for name, value in (('robot', robot), ('robot_description', text)):
@@ -69,7 +108,7 @@ def arm_of(p):
 
 @functools.lru_cache(maxsize=16)
 def _urdf_arm(name, text):
-    """The arm of a URDF (cached: a node checks its parameters at every change)."""
+    """Build the arm of a URDF (cached: a node checks its parameters at every change)."""
     from .urdf_model import UrdfModel
     try:
         model = UrdfModel(text, source=name)
@@ -83,12 +122,14 @@ def _urdf_arm(name, text):
 
 def _urdf_defaults(name, model):
     """
-    Every parameter's default on a URDF arm: the figures the URDF holds (joints, friction,
-    torque limits), the design of `robots.default_design` (a shipped arm's own, whatever
-    channel its URDF came by; the generic one for another URDF) at the arm's home pose,
-    references about home (the source's are about its home, q = 0: a step of 1 rad, a sine
-    about home, waypoints to home + 1 rad and back), clipped into the joints' position
-    limits, and the source's first value on every joint for any other per-joint list.
+    Give every parameter's default on a URDF arm.
+
+    The defaults are the figures the URDF holds (joints, friction, torque limits), the design
+    of `robots.default_design` (a shipped arm's own, whatever channel its URDF came by; the
+    generic one for another URDF) at the arm's home pose, references about home (the source's
+    are about its home, q = 0: a step of 1 rad, a sine about home, waypoints to home + 1 rad
+    and back), clipped into the joints' position limits, and for any other per-joint list the
+    source's first value on every joint (a two-per-joint list: its first and last values).
     """
     n, lower, upper = model.n, *model.position_limits
     design = robots.default_design(name, model)
