@@ -1,6 +1,8 @@
 """
-The simulated arm from the plant's parameters: the arm's model (closed form or URDF), its
-motors, effects and joint stops, and the checks that it can run (a realtime step in time).
+Build the simulated arm from the plant's parameters, and check that it can run.
+
+The arm is its model (closed form or URDF), its motors, effects and joint stops; the checks
+say whether it can run (a realtime step in time).
 """
 
 import time
@@ -16,10 +18,23 @@ from .param_schema import ConfigError
 
 def build_model(p):
     """
-    The arm of the parameters: the closed form of the source's arm from `arm.*`, or the model
-    of a URDF arm (`arm_of`) with the figures the parameters give it instead of its URDF's
-    (arm.b, arm.fc, arm.tau_max, arm.g), its masses scaled and a payload. A node's own section
-    may give it other values than `/**` does (a controller's model that differs from the plant).
+    Build the arm's model from the parameters, masses scaled and with the payload.
+
+    The model is the closed form of the source's arm from `arm.*`, or the model of a URDF arm
+    (`arm_of`) with the figures the parameters give it instead of its URDF's (arm.b, arm.fc,
+    arm.tau_max, arm.g). A node's own section may give it other values than `/**` does (a
+    controller's model that differs from the plant).
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The plant's parameters (or a controller's: its model of the arm).
+
+    Returns
+    -------
+    model.ArmModel or urdf_model.UrdfModel
+        The model, its masses times arm.mass_scale, carrying a point mass of arm.payload (kg).
+
     """
     arm, scale = arm_of(p), p.arm.mass_scale
     if arm.closed_form:
@@ -42,9 +57,22 @@ def build_model(p):
 
 def robot_urdf(p):
     """
-    The URDF of the arm the parameters name: a URDF arm's text as it came, the source's arm as
-    its closed form prints it from arm.* and joints. Without arm.payload and arm.mass_scale: a
-    load or a mass error set on one node is that node's own, not the arm's.
+    Give the URDF of the arm the parameters name.
+
+    A URDF arm's text is as it came; the source's arm is as its closed form prints it from
+    arm.* and joints, without arm.payload and arm.mass_scale: a load or a mass error set on one
+    node is that node's own, not the arm's.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The plant's parameters.
+
+    Returns
+    -------
+    str
+        The URDF text.
+
     """
     arm = arm_of(p)
     if not arm.closed_form:
@@ -54,7 +82,20 @@ def robot_urdf(p):
 
 
 def build_motor(p):
-    """The joints' DC motor (`motor.*`) with voltage commands, None with effort commands."""
+    """
+    Build the joints' DC motor (`motor.*`, eqs. 33-34) for voltage commands.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The plant's parameters.
+
+    Returns
+    -------
+    motor.Motor or None
+        The motor with command_interface 'voltage'; None with effort commands.
+
+    """
     if p.command_interface != 'voltage':
         return None
     return Motor(*(getattr(p.motor, k) for k in ('Jm', 'Bm', 'Km', 'Ra', 'r', 'v_max')))
@@ -62,8 +103,30 @@ def build_motor(p):
 
 def build_plant(p, q0=None, dq0=None):
     """
-    The simulated arm of the plant's parameters, each effect on only where it is set; with
-    joint_limits the stops of `effects.JointLimits.for_model` where the arm has limits.
+    Build the simulated arm of the plant's parameters, each effect on only where it is set.
+
+    With joint_limits the arm gets the stops of `effects.JointLimits.for_model` where it has
+    position limits.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The plant's parameters.
+    q0 : array_like, shape (n,), optional
+        Initial joint angles (rad); None: initial_position.
+    dq0 : array_like, shape (n,), optional
+        Initial joint rates (rad/s); None: initial_velocity.
+
+    Returns
+    -------
+    simulate.Plant
+        The plant, at (q0, dq0), stepping `substeps` RK4 steps a period.
+
+    Raises
+    ------
+    ValueError
+        With joint_limits, a q0 outside a joint's limits, naming initial_position.
+
     """
     gap, noise = p.backlash.gap, (p.sensor.resolution, p.sensor.position_noise,
                                   p.sensor.velocity_noise)
@@ -79,8 +142,25 @@ def build_plant(p, q0=None, dq0=None):
 
 def joint_limits(model, q0):
     """
-    The stops at the model's position limits (`effects.JointLimits.for_model` at q0), None if
-    no joint has one (the source's arm); ValueError naming initial_position for a q0 past one.
+    Build the stops at the model's position limits (`effects.JointLimits.for_model` at q0).
+
+    Parameters
+    ----------
+    model : model.ArmModel or urdf_model.UrdfModel
+        The arm's model, whose `position_limits` (rad) place the stops.
+    q0 : array_like, shape (n,)
+        Initial joint angles (rad).
+
+    Returns
+    -------
+    effects.JointLimits or None
+        The stops; None if no joint has a limit (the source's arm).
+
+    Raises
+    ------
+    ValueError
+        A q0 outside a joint's limits, naming initial_position and the joint.
+
     """
     lower, upper = model.position_limits
     if not (np.isfinite(lower).any() or np.isfinite(upper).any()):
@@ -100,10 +180,24 @@ REALTIME_SHARE = 0.5
 
 def check_keeps_up(p, rounds=5):
     """
-    A realtime plant's step must take at most REALTIME_SHARE of its period on this machine:
-    timed now, the median of `rounds` rounds of steps (each 2 ms or one step). A late tick
-    takes the steps of the periods it missed, so a plant slower than its rate falls further
-    behind at every tick. Raises ConfigError naming substeps and rate_hz; lockstep passes.
+    Check that a realtime plant's step takes at most REALTIME_SHARE of its period here.
+
+    The step is timed now: the median of `rounds` rounds of steps (each 2 ms or one step). A
+    late tick takes the steps of the periods it missed, so a plant slower than its rate falls
+    further behind at every tick. A lockstep plant (mode other than 'realtime') passes untimed.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The plant's parameters.
+    rounds : int, optional
+        Rounds of steps timed.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        A step too slow, naming substeps and rate_hz and the substeps that would fit.
+
     """
     if p.mode != 'realtime':
         return
@@ -126,7 +220,20 @@ def check_keeps_up(p, rounds=5):
 
 
 def describe_plant(p):
-    """One line on what the plant's commands are and which effects are on, for its log."""
+    """
+    Say in one line what the plant's commands are and which effects are on, for its log.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The plant's parameters.
+
+    Returns
+    -------
+    str
+        The line.
+
+    """
     values = p.to_dict()     # the effects by name, as the log names them
     on = [f'{k} {values[k]}' for k in ('deadzone', 'backlash.gap', 'arm.fc', 'sensor.resolution',
                                        'sensor.position_noise', 'sensor.velocity_noise') if any(
