@@ -1,6 +1,8 @@
 """
-The control law from the controller's parameters: its gains designed (eqs. 38, 46-47), its
-closed loop checked stable and linear within its command limit.
+Build the control law from the controller's parameters, and check it.
+
+The law's gains are designed (eqs. 38, 46-47), its closed loop checked stable and linear
+within its command limit.
 """
 
 import itertools
@@ -13,8 +15,21 @@ from .param_table import TYPES
 
 
 def command_limit(p):
-    """The controller's bound on its commands: torque_limit (N m; an array of one per joint on
-    a URDF arm), or motor.v_max (V)."""
+    """
+    Give the controller's bound on its commands.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The controller's parameters.
+
+    Returns
+    -------
+    float or ndarray, shape (n,)
+        torque_limit (N m; an array of one per joint on a URDF arm) with effort commands, or
+        motor.v_max (V) with voltage commands.
+
+    """
     if p.command_interface == 'voltage':
         return p.motor.v_max
     limit = p.torque_limit
@@ -22,8 +37,26 @@ def command_limit(p):
 
 
 def joint_design(p):
-    """(Jp, B, K) of eq. 34 for eq. 38: pd.Jp, pd.B, pd.K with effort commands; with voltage
-    commands the motor's (`Motor.joint_model` of pd.Jp and pd.B; pd.K is not used)."""
+    """
+    Give (Jp, B, K) of eq. 34 for eq. 38's design of the PD gains.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The controller's parameters.
+
+    Returns
+    -------
+    Jp : ndarray
+        Inertia each joint presents (kg m^2): pd.Jp, or with voltage commands the motor's
+        (`Motor.joint_model` of pd.Jp and pd.B).
+    B : float or ndarray
+        Damping (N m s/rad): pd.B, or the motor's.
+    K : float or ndarray
+        Input gain: pd.K with effort commands; the motor's (N m/V) with voltage commands,
+        where pd.K is not used.
+
+    """
     motor = build_motor(p)
     if motor is None:
         return np.asarray(p.pd.Jp, float), p.pd.B, p.pd.K
@@ -31,8 +64,25 @@ def joint_design(p):
 
 
 def controller_model(p, model):
-    """(the arm as CTC and PD+G see it, joint torque per unit of command): the arm itself and
-    1 with effort commands, with the motor's rotor and damping and its gain with voltage."""
+    """
+    Give the arm as CTC and PD+G see it, and the joint torque per unit of command.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The controller's parameters.
+    model : model.ArmModel or urdf_model.UrdfModel
+        The controller's model of the arm (`plants.build_model`).
+
+    Returns
+    -------
+    model : model.ArmModel or urdf_model.UrdfModel
+        The arm itself with effort commands; with voltage commands, with the motor's rotor
+        inertia and damping (`Motor.arm`).
+    gain : float or ndarray
+        1 with effort commands; the motor's joint torque per volt (N m/V) with voltage.
+
+    """
     motor = build_motor(p)
     return (model, 1.0) if motor is None else (motor.arm(model), motor.gain)
 
@@ -46,9 +96,22 @@ _GAINS = {'ctc': 'ctc.poles'}   # what sets each law's gains; eq. 38's pd.* for 
 
 def check_controller(p):
     """
-    The controller's parameters as a whole: its limit within the arm's, and every law (so a
-    later switch of type cannot fail) designed, stable, and linear over LINEAR_RANGE.
-    Raises ValueError.
+    Check the controller's parameters as a whole.
+
+    Its torque limit must be within the arm's, and every law (so a later switch of type cannot
+    fail) designed, stable, and linear over LINEAR_RANGE.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The controller's parameters.
+
+    Raises
+    ------
+    ValueError
+        A torque_limit above arm.tau_max, or a law unstable or saturating within LINEAR_RANGE
+        (`design.UnstableDesign`), naming the parameters.
+
     """
     over = np.asarray(p.torque_limit) > np.asarray(p.arm.tau_max)
     if p.command_interface == 'effort' and over.any():
@@ -64,9 +127,11 @@ def check_controller(p):
 
 def _check_linear_range(law, limit, what):
     """
-    Refuse a law whose command on a joint moves by more than that joint's `limit` (a scalar
-    or one per joint) for an error (or error rate) of LINEAR_RANGE on one joint, measured on
-    the law itself at rest at q = 0.
+    Refuse a law whose command would saturate within LINEAR_RANGE of the reference.
+
+    The law is refused if its command on a joint moves by more than that joint's `limit` (a
+    scalar or one per joint) for an error (or error rate) of LINEAR_RANGE on one joint,
+    measured on the law itself at rest at q = 0.
     """
     n = len(np.atleast_1d(law.Kp if hasattr(law, 'Kp') else law.Ki))
     zero, limit = np.zeros(n), np.broadcast_to(limit, (n,))
@@ -90,9 +155,28 @@ def _check_linear_range(law, limit, what):
 
 def build_law(p, model):
     """
-    The control law selected by `type`, its gains designed and its closed loop checked stable.
+    Build the control law selected by `type`, its gains designed, its closed loop checked.
 
-    Raises design.UnstableDesign (a ValueError) naming the offending poles.
+    PD, PID and PD+G take eq. 38's gains from pd.wn and pd.zeta (`joint_design`); CTC takes
+    its state feedback from ctc.poles.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The controller's parameters.
+    model : model.ArmModel or urdf_model.UrdfModel
+        The controller's model of the arm (`plants.build_model`).
+
+    Returns
+    -------
+    control_laws.PD, control_laws.PID, control_laws.PDG or control_laws.CTC
+        The law.
+
+    Raises
+    ------
+    design.UnstableDesign
+        A closed loop not stable (a ValueError), naming the offending poles.
+
     """
     kind, limit, aw = p.type, command_limit(p), p.antiwindup
     model, gain = controller_model(p, model)

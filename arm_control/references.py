@@ -1,4 +1,8 @@
-"""The reference node's trajectory from its parameters (`kind`: step, sine, waypoints, file)."""
+"""
+Build the reference node's trajectory from its parameters .
+
+`kind` is step, sine, waypoints or trajectory (a file).
+"""
 
 import numpy as np
 
@@ -8,10 +12,32 @@ from .param_schema import ConfigError
 
 def trajectory_points(p):
     """
-    The reference of `kind` as JointTrajectory points in the order of `joints`: times,
-    positions, velocities, accelerations, effort (None: not given). More than
-    reference.MAX_POINTS points are refused before any is made; a trajectory file's, as the
-    controller refuses them.
+    Give the reference of `kind` as JointTrajectory points in the order of `joints`.
+
+    More than reference.MAX_POINTS points are refused before any is made; a trajectory file's
+    as the controller refuses them.
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The reference node's parameters (kind, joints and the kind's own).
+
+    Returns
+    -------
+    times : ndarray, shape (m,)
+        Time from start of each point (s).
+    positions : ndarray, shape (m, n)
+        q at each point (rad).
+    velocities, accelerations, effort : ndarray, shape (m, n), or None
+        q' (rad/s), q'' (rad/s^2) and a feed-forward torque (N m) at each point; None: not
+        given.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        Too many points, waypoints of the wrong length, or a trajectory file that is missing
+        or unusable, naming the parameter.
+
     """
     if p.kind == 'step':
         return np.zeros(1), np.array([p.step.target]), None, None, None
@@ -46,7 +72,31 @@ def trajectory_points(p):
 
 
 def build_trajectory(p, t0=0.0, start=None):
-    """The reference of `kind` as the controller samples it (joint_trajectory_controller rules)."""
+    """
+    Build the reference of `kind` as the controller samples it (joint_trajectory_controller rules).
+
+    Parameters
+    ----------
+    p : param_schema.Params
+        The reference node's parameters.
+    t0 : float, optional
+        Start time of the trajectory (s).
+    start : sample.Sample, optional
+        The state at t0, from which q_d goes to the first point (`trajectory.Trajectory`).
+
+    Returns
+    -------
+    trajectory.Trajectory
+        The trajectory of `trajectory_points`.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        As `trajectory_points`.
+    ValueError
+        Points that `trajectory.Trajectory` refuses.
+
+    """
     times, positions, velocities, accelerations, effort = trajectory_points(p)
     return reference.Trajectory(times, positions, velocities, accelerations, t0=t0, start=start,
                                 effort=effort)
