@@ -1,5 +1,5 @@
 """
-Build the reference node's trajectory from its parameters .
+Build the reference node's trajectory from its parameters.
 
 `kind` is step, sine, waypoints or trajectory (a file).
 """
