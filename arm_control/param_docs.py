@@ -1,8 +1,10 @@
 """
-The parameter reference, written from the one table (`param_table`): docs/parameters.md,
-config/arm.yaml below its hand-written header (each value its default, each comment its
-description) and the README's tables between its `<!-- BEGIN generated: <node> parameters -->`
-and `<!-- END generated: <node> parameters -->` lines.
+Write the parameter reference from the one table (`param_table`).
+
+The reference is docs/parameters.md, config/arm.yaml below its hand-written header (each value
+its default, each comment its description) and the README's tables between its
+`<!-- BEGIN generated: <node> parameters -->` and `<!-- END generated: <node> parameters -->`
+lines.
 
     python -m arm_control.param_docs           # write them (make docs)
     python -m arm_control.param_docs --check   # list the files that differ, exit 1 if any
@@ -32,11 +34,24 @@ SECTIONS = (('/**', SHARED),) + tuple(
 
 
 class StaleMarkers(ValueError):
-    """A file lacks the marker lines the generated text goes between."""
+    """Refuse a file that lacks the marker lines the generated text goes between."""
 
 
 def ros_type(p):
-    """The ROS parameter type of `p`, from its default as the nodes declare it."""
+    """
+    Give the ROS parameter type of `p`, from its default as the nodes declare it.
+
+    Parameters
+    ----------
+    p : param_schema.Param
+        The declaration.
+
+    Returns
+    -------
+    str
+        'bool', 'integer', 'double' or 'string', with '[]' for a list.
+
+    """
     names = {bool: 'bool', int: 'integer', float: 'double', str: 'string'}
     if isinstance(p.default, list):
         return names[type(p.default[0])] + '[]'
@@ -44,7 +59,25 @@ def ros_type(p):
 
 
 def yaml_value(value):
-    """`value` as a params file writes it, read back the same by rcl and by `params_files`."""
+    """
+    Write `value` as a params file does, read back the same by rcl and by `params_files`.
+
+    Parameters
+    ----------
+    value : bool, int, float, str or list of them
+        A parameter's value.
+
+    Returns
+    -------
+    str
+        The YAML text.
+
+    Examples
+    --------
+    >>> yaml_value([5e-06, 1.0]), yaml_value(True), yaml_value('1.0'), yaml_value('pd')
+    ('[5.0e-06, 1.0]', 'true', "'1.0'", 'pd')
+
+    """
     if isinstance(value, list):
         return '[' + ', '.join(yaml_value(v) for v in value) + ']'
     if isinstance(value, bool):
@@ -60,7 +93,20 @@ def yaml_value(value):
 
 
 def bounds(p):
-    """The range column: bounds, choices, lengths."""
+    """
+    Give the range column of a parameter's row: bounds, choices, lengths.
+
+    Parameters
+    ----------
+    p : param_schema.Param
+        The declaration.
+
+    Returns
+    -------
+    str
+        Its bounds, choices and lengths, '; ' between them ('' for none).
+
+    """
     parts = []
     if p.one_of is not None:
         parts.append('one of ' + ', '.join(p.one_of))
@@ -78,21 +124,59 @@ def bounds(p):
 
 
 def cell(text):
-    """`text` inside a Markdown table cell: a bar is a column, <limit effort> a tag."""
+    """
+    Escape `text` for a Markdown table cell, where a bar is a column and <limit effort> a tag.
+
+    Parameters
+    ----------
+    text : object
+        What the cell shows (its str).
+
+    Returns
+    -------
+    str
+        The text with |, < and > escaped.
+
+    """
     return str(text).replace('|', '\\|').replace('<', '&lt;').replace('>', '&gt;')
 
 
 def row(p):
-    """A parameter's line of `table`."""
+    """
+    Write a parameter's line of `table`.
+
+    Parameters
+    ----------
+    p : param_schema.Param
+        The declaration.
+
+    Returns
+    -------
+    str
+        The Markdown row: name, type, default, range, description, read-only.
+
+    """
     return (f'| `{p.name}` | {ros_type(p)} | `{cell(yaml_value(p.default))}` | '
             f'{cell(bounds(p))} | {cell(p.description)} | {"yes" if p.read_only else ""} |')
 
 
 def table(specs, link=None):
     """
-    A Markdown table of `specs`: name, type, default, range, description, read-only. With
-    `link` (the README's tables) the /diagnostics thresholds take one line that names them and
-    links to where each is described.
+    Write a Markdown table of `specs`: name, type, default, range, description, read-only.
+
+    Parameters
+    ----------
+    specs : iterable of param_schema.Param
+        The declarations, one row each.
+    link : str, optional
+        Where the thresholds are described (the README's tables: docs/parameters.md#<node>);
+        with it the /diagnostics thresholds take one line that names them and links there.
+
+    Returns
+    -------
+    str
+        The table, a newline after each line.
+
     """
     rows = ['| name | type | default | range | description | read-only |',
             '| --- | --- | --- | --- | --- | --- |']
@@ -108,7 +192,15 @@ def table(specs, link=None):
 
 
 def page():
-    """docs/parameters.md."""
+    """
+    Write docs/parameters.md: every node's parameters, a section each.
+
+    Returns
+    -------
+    str
+        The page's text.
+
+    """
     intro = ('Every parameter of every node, as `arm_control/param_table.py` declares it '
              '(written by `make docs`; do not edit). Defaults are those of the source\'s arm '
              '(`robot: source_2dof`); on a URDF arm every per-joint list has one value per joint '
@@ -123,7 +215,7 @@ def page():
 
 
 def _comment_lines(line, description):
-    """`line` with `description` as its comment, wrapped within WIDTH under COMMENT_COLUMN."""
+    """Give `line` with `description` as its comment, wrapped within WIDTH under COMMENT_COLUMN."""
     start = max(COMMENT_COLUMN, len(line) + 2)
     if start > WIDTH - 30:      # a long value: its comment on the lines below
         return [line] + [' ' * COMMENT_COLUMN + '# ' + text for text in
@@ -135,7 +227,7 @@ def _comment_lines(line, description):
 
 
 def _value_lines(key, value):
-    """`key` and `value` on one line, or a long list over lines within WIDTH (YAML flow)."""
+    """Give `key` and `value` on one line, or a long list over lines within WIDTH (YAML flow)."""
     line = key + yaml_value(value)
     if len(line) <= WIDTH or not isinstance(value, list):
         return [line]
@@ -150,7 +242,22 @@ def _value_lines(key, value):
 
 
 def yaml_section(section, specs):
-    """One section of config/arm.yaml: nested maps of the dotted names, as rcl reads them."""
+    """
+    Write one section of config/arm.yaml: nested maps of the dotted names, as rcl reads them.
+
+    Parameters
+    ----------
+    section : str
+        The node's name, or '/**' for the shared parameters.
+    specs : iterable of param_schema.Param
+        The section's declarations, each written with its default and description.
+
+    Returns
+    -------
+    str
+        The section's YAML.
+
+    """
     out, opened = [f'{section}:', '  ros__parameters:'], []
     for p in specs:
         *groups, leaf = p.name.split('.')
@@ -167,7 +274,25 @@ def yaml_section(section, specs):
 
 
 def arm_yaml(current):
-    """config/arm.yaml: `current`'s lines down to GENERATED, then every section."""
+    """
+    Write config/arm.yaml: `current`'s lines down to GENERATED, then every section.
+
+    Parameters
+    ----------
+    current : str
+        The file's text now, whose hand-written header is kept.
+
+    Returns
+    -------
+    str
+        The new text.
+
+    Raises
+    ------
+    StaleMarkers
+        `current` lacks the GENERATED lines.
+
+    """
     if GENERATED not in current:
         raise StaleMarkers(f'{ARM_YAML}: no line {GENERATED.splitlines()[0]!r} to write under')
     head = current[:current.index(GENERATED) + len(GENERATED)]
@@ -175,7 +300,25 @@ def arm_yaml(current):
 
 
 def readme(current):
-    """README.md with each node's table between its marker lines."""
+    """
+    Write README.md with each node's table between its marker lines.
+
+    Parameters
+    ----------
+    current : str
+        The README's text now; all but the tables is kept.
+
+    Returns
+    -------
+    str
+        The new text.
+
+    Raises
+    ------
+    StaleMarkers
+        A node's marker lines are missing.
+
+    """
     for node, specs in SECTIONS[1:]:
         begin = f'<!-- BEGIN generated: {node} parameters -->\n'
         end = f'<!-- END generated: {node} parameters -->'
@@ -188,7 +331,25 @@ def readme(current):
 
 
 def generated(root=ROOT):
-    """{path relative to root: its text as `make docs` writes it}."""
+    """
+    Give the generated files as `make docs` writes them.
+
+    Parameters
+    ----------
+    root : str, optional
+        The checkout whose config/arm.yaml and README.md are read; this one by default.
+
+    Returns
+    -------
+    dict
+        {path relative to root: its text}.
+
+    Raises
+    ------
+    StaleMarkers
+        A file lacks its marker lines.
+
+    """
     def read(path):
         with open(os.path.join(root, path), encoding='utf-8') as f:
             return f.read()
@@ -196,7 +357,20 @@ def generated(root=ROOT):
 
 
 def stale(root=ROOT):
-    """Why the committed reference differs from the table: one line per file, [] if none."""
+    """
+    Tell why the committed reference differs from the table.
+
+    Parameters
+    ----------
+    root : str, optional
+        The checkout to check; this one by default.
+
+    Returns
+    -------
+    list of str
+        One line per stale or missing file (or missing markers), [] if none.
+
+    """
     try:
         texts = generated(root)
     except StaleMarkers as err:
@@ -214,6 +388,20 @@ def stale(root=ROOT):
 
 
 def main(argv=None):
+    """
+    Write the generated files, or with --check list those that differ.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command line's arguments; None: sys.argv's.
+
+    Returns
+    -------
+    int
+        0 when written or up to date, 1 for stale files (--check), 2 for missing markers.
+
+    """
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--check', action='store_true', help='only list the stale files')
     parser.add_argument('--root', default=ROOT, help='the checkout to write in')
