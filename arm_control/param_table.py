@@ -1,6 +1,7 @@
 """
-Every parameter of every node, declared once: name, default on the source's arm, description
-and check (`param_schema.Param`).
+Declare every parameter of every node, once.
+
+Each is a `param_schema.Param`: name, default on the source's arm, description and check.
 
 The ROS nodes declare their parameters from these tables, the offline command reads params
 files against them (`param_values.load`), and `param_docs` writes the parameter reference
