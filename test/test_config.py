@@ -27,8 +27,7 @@ def test_arm_yaml_is_the_defaults(node):
 
 
 def test_arm_yaml_as_rcl_reads_it(monkeypatch):
-    """The values rcl's YAML reader gives node 'controller' from arm.yaml are
-    param_values.load's."""
+    """The values rcl's YAML reader gives node 'controller' from arm.yaml are load's."""
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     monkeypatch.setenv('ROS_DOMAIN_ID', os.environ.get('ROS_DOMAIN_ID', '61'))
     rclpy_parameter = pytest.importorskip('rclpy.parameter')
@@ -52,14 +51,14 @@ def test_arm_yaml_as_rcl_reads_it(monkeypatch):
 
 
 def write(tmp_path, text, name='params.yaml'):
-    """A params file with `text`."""
+    """Write a params file with `text`."""
     path = tmp_path / name
     path.write_text(text)
     return path
 
 
 def controller_file(tmp_path, body):
-    """A params file whose controller section has `body` (indented under ros__parameters)."""
+    """Write a params file whose controller section has `body` (under ros__parameters)."""
     lines = ''.join(f'    {line}\n' for line in body.splitlines())
     return write(tmp_path, f'controller:\n  ros__parameters:\n{lines}')
 
@@ -118,8 +117,11 @@ def test_load_refuses_a_directory(tmp_path):
     ('- controller\n- plant\n', 'map'), ('42\n', 'map'), ('', 'map'), ('just text\n', 'map')],
     ids=['open_list', 'nested_colon', 'open_brace', 'tab', 'list', 'number', 'empty', 'string'])
 def test_load_refuses_what_is_not_a_yaml_map(tmp_path, text, words):
-    """A file that is not YAML, or a YAML document that is not a map of node names, raises
-    ConfigError saying which."""
+    """
+    A file that is not YAML, or YAML that is not a map of node names, raises ConfigError.
+
+    The message says which of the two it is.
+    """
     with pytest.raises(ConfigError, match=words):
         param_values.load(write(tmp_path, text), 'controller')
 
@@ -227,8 +229,11 @@ def test_params_file_sections_match_node_names_as_rcl_does(tmp_path, key, fqn, a
 
 
 def test_given_lists_every_value_of_every_file_and_p(tmp_path):
-    """Each file's sections for the node in order, then -p values, each saying where it is;
-    arguments outside --ros-args and other nodes' sections are not the node's."""
+    """
+    Each file's sections for the node in order, then -p values, each saying where it is.
+
+    Arguments outside --ros-args and other nodes' sections are not the node's.
+    """
     first = write(tmp_path, 'controller:\n  ros__parameters:\n    torque_limit: 1.18\n', 'a.yaml')
     second = write(tmp_path, '/**:\n  ros__parameters:\n    arm: {g: 1.62}\n'
                              'plant:\n  ros__parameters:\n    substeps: 2\n'

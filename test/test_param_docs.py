@@ -1,6 +1,8 @@
 """
-The parameter reference is what `make docs` writes from the one table: docs/parameters.md,
-config/arm.yaml's values and comments, and the README's tables between their marker lines.
+Test that the parameter reference is what `make docs` writes from the one table.
+
+The reference is docs/parameters.md, config/arm.yaml's values and comments, and the README's
+tables between their marker lines.
 """
 
 import dataclasses

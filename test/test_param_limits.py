@@ -1,7 +1,9 @@
 """
-What a parameter may make a node do, in the core: allocate (reference.MAX_POINTS), publish
-(finite states only), integrate (a stable RK4 step), command (within the arm's limit, with gains
-the limit lets a law use); and every refusal names its parameter. No ROS here.
+Test what a parameter may make a node do, in the core; every refusal names its parameter.
+
+A node may allocate (reference.MAX_POINTS), publish (finite states only), integrate (a stable
+RK4 step) and command (within the arm's limit, with gains the limit lets a law use) only so
+far. No ROS here.
 """
 
 import tracemalloc
@@ -18,7 +20,7 @@ P, C, R = (param_schema.defaults(s)
 
 
 def refusal(specs, base, **new):
-    """The reason `param_values.change` refuses `new` with (it must refuse it)."""
+    """Give the reason `param_values.change` refuses `new` with (it must refuse it)."""
     with pytest.raises(ConfigError) as err:
         param_values.change(specs, base, new)
     return str(err.value)
@@ -29,8 +31,11 @@ def refusal(specs, base, **new):
 
 @pytest.mark.parametrize('duration', [1e9, 1e308, (reference.MAX_POINTS + 1) * 0.01])
 def test_a_sine_of_too_many_points_is_refused_without_allocating_it(duration):
-    """1e9 s of 0.01 s points would be 745 GiB, 1e308 s overflows a count: both are refused
-    naming sine.duration and sine.dt, and the check allocates less than 1 MB."""
+    """
+    A sine of 1e9 s (745 GiB of 0.01 s points) or 1e308 s (a count overflows) is refused.
+
+    Both are refused naming sine.duration and sine.dt, and the check allocates less than 1 MB.
+    """
     tracemalloc.start()
     try:
         reason = refusal(param_table.REFERENCE, R, **{'kind': 'sine', 'sine.duration': duration})
@@ -120,8 +125,11 @@ STIFF = {'tiny_inertia': {'arm.I': [1e-12, 1e-12]},
 
 @pytest.mark.parametrize('case', list(STIFF))
 def test_a_step_the_check_refuses_diverges_and_the_substeps_it_names_do_not(case):
-    """The plant the check refuses does blow up in the simulation under commands at its limit;
-    with the substeps its reason names the check passes and the same run stays finite."""
+    """
+    The plant the check refuses does blow up in the simulation under commands at its limit.
+
+    With the substeps its reason names the check passes and the same run stays finite.
+    """
     reason = refusal(param_table.PLANT, P, **STIFF[case])
     assert reason.startswith(', '.join(STIFF[case])) and 'substeps' in reason
     needed = int(reason.split('substeps ')[2].split()[0])
@@ -160,9 +168,12 @@ def test_with_voltage_commands_the_limit_is_the_supply():
 
 
 def test_gains_beyond_what_the_limit_can_use_are_refused():
-    """pd.K = 1e-12 makes eq. 38's gains 1e12 times the source's: refused naming pd.K. The
-    bound is an error of LINEAR_RANGE reaching the limit: Kp = Jp wn^2 / K = 1.18 / 1e-3 on
-    joint 1 (Jp = 0.0263) at wn = 211.8 rad/s."""
+    """
+    Gains 1e12 times the source's (eq. 38 with pd.K = 1e-12) are refused, naming pd.K.
+
+    The bound is an error of LINEAR_RANGE reaching the limit: Kp = Jp wn^2 / K = 1.18 / 1e-3 on
+    joint 1 (Jp = 0.0263) at wn = 211.8 rad/s.
+    """
     assert 'pd.K' in refusal(param_table.CONTROLLER, C, **{'pd.K': 1e-12})
     wn = float(np.sqrt(C.torque_limit / controllers.LINEAR_RANGE / C.pd.Jp[0]))
     param_values.change(param_table.CONTROLLER, C, {'pd.wn': [0.99 * wn, 12.0]})
@@ -179,8 +190,12 @@ def test_every_refusal_names_its_parameter():
 # Realtime: a step the machine cannot take within the period is refused
 
 def test_a_realtime_plant_refuses_a_step_it_cannot_take_in_its_period():
-    """substeps 1000 at 500 Hz is some 6 ms of RK4 per 2 ms period: refused, naming substeps
-    and a count that fits. substeps 1 (about 10 us) is taken; lockstep is not timed."""
+    """
+    A realtime step of 1000 substeps at 500 Hz is refused, naming substeps and a count that fits.
+
+    It is some 6 ms of RK4 per 2 ms period. substeps 1 (about 10 us) is taken; lockstep is not
+    timed.
+    """
     p = P.replace({'mode': 'realtime', 'rate_hz': 500.0})
     with pytest.raises(ConfigError, match='^substeps: .*rate_hz 500') as err:
         plants.check_keeps_up(p.replace({'substeps': 1000}))

@@ -1,5 +1,8 @@
-"""The nodes' parameters through the parameter services, as `ros2 param` uses them, and from
-the command line."""
+"""
+Test the nodes' parameters through the parameter services, as `ros2 param` uses them.
+
+And from the command line.
+"""
 
 import subprocess
 import sys
@@ -24,7 +27,7 @@ def call(ros, future):
 
 
 def dump(ros, client, node_name):
-    """The node's parameters as `ros2 param dump` writes them: nested maps by the dots."""
+    """Give the node's parameters as `ros2 param dump` writes them: nested maps by the dots."""
     names = sorted(call(ros, client.list_parameters()).result.names)
     values = call(ros, client.get_parameters(names)).values
     tree = {}
@@ -49,8 +52,11 @@ NODES = {
 
 @pytest.mark.parametrize('name', list(NODES))
 def test_a_dump_loads_back_and_use_sim_time_can_be_set(ros, tmp_path, name):
-    """A node's own dump, loaded back as `ros2 param load` does (set_parameters from the YAML
-    file), succeeds for every parameter that is not read-only; use_sim_time is set both ways."""
+    """
+    A node's own dump loads back as `ros2 param load` does, but for its read-only parameters.
+
+    `ros2 param load` calls set_parameters from the YAML file; use_sim_time is set both ways.
+    """
     node = ros.add(NODES[name](ros.context, tmp_path))
     client = AsyncParameterClient(ros.node('param_client'), f'/{name}')
     assert client.wait_for_services(timeout_sec=5.0)
@@ -117,8 +123,12 @@ SECOND_FILES = {
 
 @pytest.mark.parametrize('case', list(SECOND_FILES))
 def test_a_bad_value_in_a_second_params_file_stops_the_node(tmp_path, case):
-    """rcl's merge keeps arm.yaml's double when a later file gives another type; the node
-    reads every file itself and stops with one line naming the file and the parameter."""
+    """
+    A bad value in a second params file stops the node, naming the file and the parameter.
+
+    rcl's merge keeps arm.yaml's double when a later file gives another type; the node reads
+    every file itself and stops with one line.
+    """
     second = tmp_path / 'second.yaml'
     second.write_text(SECOND_FILES[case])
     code, err = start_fails('controller', '--params-file', str(second))
@@ -152,8 +162,11 @@ ATTACKS = [   # what a hostile peer set through the parameter services, and what
                               for n, v, _ in ATTACKS])
 def test_values_that_broke_a_node_are_refused_by_name_and_it_goes_on(
         ros, tmp_path, name, values, named):
-    """SetParametersAtomically (as the attack used it): refused, the reason names the
-    parameter, the node keeps its values and still takes a good change."""
+    """
+    Values sent by SetParametersAtomically (as the attack used it) are refused by name.
+
+    The node keeps its values and still takes a good change.
+    """
     node = ros.add(NODES[name](ros.context, tmp_path))
     client = AsyncParameterClient(ros.node('param_client'), f'/{name}')
     assert client.wait_for_services(timeout_sec=5.0)

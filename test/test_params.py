@@ -1,6 +1,8 @@
 """
-The typed parameter objects: a node's values by attribute, mirroring the dotted names of the
-table (`p.arm.tau_max` is `arm.tau_max`), read-only, changed only into a new object.
+Test the typed parameter objects: a node's values by attribute, read-only.
+
+The attributes mirror the dotted names of the table (`p.arm.tau_max` is `arm.tau_max`); a
+change gives a new object.
 """
 
 import copy
