@@ -1,7 +1,9 @@
 """
-The arm as a parameter (`robot`, `robot_description`): per-joint lists of the arm's length, the
-URDF as the one source of its figures and how one is overridden, the joint limits option, and
-`arm-control` on any arm (every controller and reference, CSV, JSON, plots, tune, refusals).
+Test the arm as a parameter (`robot`, `robot_description`).
+
+Per-joint lists of the arm's length, the URDF as the one source of its figures and how one is
+overridden, the joint limits option, and `arm-control` on any arm (every controller and
+reference, CSV, JSON, plots, tune, refusals).
 """
 
 import csv
@@ -23,14 +25,17 @@ PER_JOINT = [(specs, p) for specs in SPECS for p in specs if p.per_joint]
 
 
 def on(robot, specs=param_table.CONTROLLER, **given):
-    """The parameters of `specs` on the arm `robot`, with `given`, validated."""
+    """Give the parameters of `specs` on the arm `robot`, with `given`, validated."""
     return param_values.validate(specs, param_values.complete(specs, {'robot': robot, **given}))
 
 
 @pytest.mark.parametrize('robot', ARMS)
 def test_every_per_joint_list_has_the_arms_length_and_its_urdfs_figures(robot):
-    """On a URDF arm every per-joint default has per_joint values per joint of it, and the
-    figures the URDF holds (joints, friction, limits) are the defaults."""
+    """
+    On a URDF arm every per-joint default has per_joint values per joint of it.
+
+    The figures the URDF holds (joints, friction, limits) are the defaults.
+    """
     model = robots.load(robot)
     for specs in SPECS:
         p = on(robot, specs)
@@ -46,8 +51,11 @@ def test_every_per_joint_list_has_the_arms_length_and_its_urdfs_figures(robot):
 @pytest.mark.parametrize('specs, param', PER_JOINT, ids=[p.name for _, p in PER_JOINT])
 def test_a_list_of_the_wrong_length_is_refused_naming_it_its_length_and_the_joints(specs,
                                                                                    param):
-    """One value short on the 6-DOF arm: one line naming the parameter, the count given and
-    the arm's joints."""
+    """
+    One value short on the 6-DOF arm is refused in one line.
+
+    The line names the parameter, the count given and the arm's joints.
+    """
     p = on('ur5_like', specs)
     if param.name == 'joints':
         return          # a URDF arm's joints are its own: test_joints_of_a_urdf_arm_are_its_own
@@ -60,7 +68,7 @@ def test_a_list_of_the_wrong_length_is_refused_naming_it_its_length_and_the_join
 
 
 def test_joints_of_a_urdf_arm_are_its_own():
-    """joints other than the URDF's (another order included) are refused, naming the URDF's."""
+    """Joints other than the URDF's (another order included) are refused, naming the URDF's."""
     p = on('planar_3dof')
     for joints in (['joint1', 'joint2'], ['joint2', 'joint1', 'joint3'], ['a', 'b', 'c']):
         with pytest.raises(ConfigError, match=r"^joints: .* which its URDF names \['joint1'"):
@@ -71,15 +79,21 @@ def test_joints_of_a_urdf_arm_are_its_own():
                                          ('arm.I', [0.1, 0.1]), ('arm.lc', [0.1, 0.1]),
                                          ('arm.coulomb', 'smooth'), ('arm.fs', [0.1, 0.1])])
 def test_the_closed_forms_own_figures_contradict_a_urdf_and_are_refused(name, value):
-    """Link lengths, masses and inertias come from the URDF: given too, they are refused
-    naming the parameter (not silently preferred either way)."""
+    """
+    Link lengths, masses and inertias come from the URDF: given too, they are refused.
+
+    The refusal names the parameter (neither is silently preferred).
+    """
     with pytest.raises(ConfigError, match=rf'^{name}: planar_3dof is a URDF arm'):
         on('planar_3dof', **{name: value})
 
 
 def test_urdf_figures_are_overridden_by_their_parameters():
-    """arm.tau_max, arm.b, arm.fc, arm.g, arm.mass_scale and arm.payload change the model the
-    URDF gives; left at their defaults the model is the URDF's."""
+    """
+    Each of arm.tau_max, b, fc, g, mass_scale and payload changes the model the URDF gives.
+
+    Left at their defaults the model is the URDF's.
+    """
     urdf = robots.load('ur5_like')
     p = on('ur5_like', param_table.PLANT)
     q, dq = np.array(robots.DESIGNS['ur5_like']['home']), np.full(6, 0.3)
@@ -116,8 +130,11 @@ def test_a_robot_that_is_not_an_arm_is_refused_naming_robot(robot, words):
 
 
 def test_the_source_arm_never_imports_pinocchio():
-    """Parameters, the offline loop and the CLI on the source's arm leave Pinocchio (and the
-    URDF model) unimported; a URDF arm imports it."""
+    """
+    Parameters, the offline loop and the CLI on the source's arm leave Pinocchio unimported.
+
+    The URDF model stays unimported too; a URDF arm imports them.
+    """
     code = ('import sys; from arm_control import cli\n'
             'assert cli.main(["simulate", "--controller", "ctc", "--duration", "0.1"]) == 0\n'
             'assert "pinocchio" not in sys.modules and "arm_control.urdf_model" not in '
@@ -130,9 +147,12 @@ def test_the_source_arm_never_imports_pinocchio():
 
 
 def test_joint_limits_hold_a_joint_driven_past_its_urdf_limit():
-    """joint_limits: true stops joint 2 of planar_3dof near its URDF limit and reports it;
-    false lets it through; a start outside the limits is refused with it on; the source's arm,
-    which has no limits, gets no stops."""
+    """
+    With joint_limits, joint 2 of planar_3dof stops near its URDF limit, and it is reported.
+
+    Without, it goes through; a start outside the limits is refused with it on; the source's
+    arm, which has no limits, gets no stops.
+    """
     plant_p = on('planar_3dof', param_table.PLANT, initial_position=[0.5, 2.3, 0.0])
     ctrl_p = on('planar_3dof', type='pdg')
     ref_p = on('planar_3dof', param_table.REFERENCE, **{'step.target': [0.5, 3.5, 0.0]})
@@ -155,8 +175,12 @@ def test_joint_limits_hold_a_joint_driven_past_its_urdf_limit():
 
 
 def test_the_step_check_holds_on_a_urdf_arm():
-    """The plant's RK4 step is checked on a URDF arm too: 20 Hz on the 6-DOF arm is refused
-    naming the substeps that would do, and those substeps are taken."""
+    """
+    The plant's RK4 step is checked on a URDF arm too.
+
+    20 Hz on the 6-DOF arm is refused naming the substeps that would do, and those substeps are
+    taken.
+    """
     p = on('ur5_like', param_table.PLANT)
     with pytest.raises(ConfigError, match=r'substeps (\d+) would do') as err:
         param_values.change(param_table.PLANT, p.replace({'rate_hz': 20.0}), {'substeps': 1})
@@ -185,8 +209,11 @@ points:
 @pytest.mark.parametrize('controller', param_table.TYPES)
 def test_simulate_any_arm_with_every_controller_and_reference(tmp_path, capsys, robot,
                                                               controller):
-    """--robot with each controller on a step, a sine and a trajectory file: JSON with a value
-    per joint, CSV with t and n columns each of q, dq, qd, tau."""
+    """
+    Simulate --robot runs with each controller on a step, a sine and a trajectory file.
+
+    It writes JSON with a value per joint, CSV with t and n columns each of q, dq, qd, tau.
+    """
     n = robots.load(robot).n
     path = tmp_path / 'traj.yaml'
     names = robots.load(robot).joint_names
@@ -208,9 +235,12 @@ def test_simulate_any_arm_with_every_controller_and_reference(tmp_path, capsys, 
 
 
 def test_a_trajectory_file_is_followed_as_the_controller_follows_it(tmp_path, capsys):
-    """The CSV of `simulate --reference trajectory` equals the controller's own loop offline
-    (a `tracking.Tracker` given the trajectory, answering each state of the plant), every
-    value to 1e-12."""
+    """
+    The CSV of `simulate --reference trajectory` equals the controller's own loop offline.
+
+    That loop is a `tracking.Tracker` given the trajectory, answering each state of the plant;
+    every value agrees to 1e-12.
+    """
     path = tmp_path / 'traj.yaml'
     path.write_text(TRAJECTORY)
     argv = ['simulate', '--robot', 'planar_3dof', '--controller', 'ctc', '--reference',
@@ -265,9 +295,12 @@ def test_urdf_prints_the_robots_own_urdf(capsys):
 
 
 def test_tune_ki_finds_the_integrator_a_model_error_needs_on_a_urdf_arm():
-    """tune ki on planar_3dof whose plant is 10 % heavier than the controller's model: the
-    steady-state error falls from Ki = 0 as Ki grows (each candidate run alone, as a URDF arm
-    needs), and the sweep chooses past 0."""
+    """
+    Tune ki on planar_3dof, its plant 10 % heavier than the model, chooses a Ki past 0.
+
+    The steady-state error falls from Ki = 0 as Ki grows (each candidate run alone, as a URDF
+    arm needs).
+    """
     plant_p = on('planar_3dof', param_table.PLANT, **{'arm.mass_scale': 1.1})
     ctrl_p, ref_p = on('planar_3dof'), on('planar_3dof', param_table.REFERENCE)
     sweep = tune.sweep_ki(plant_p, ctrl_p, ref_p, [0.0, 30.0, 100.0], duration=3.0)
@@ -291,8 +324,12 @@ def test_plots_of_many_joints_have_a_row_per_joint(tmp_path):
 
 
 def test_an_arm_with_a_two_finger_gripper_runs(tmp_path, capsys):
-    """A branch (two prismatic fingers on the arm): simulate --robot takes it as it is, its
-    joints in Pinocchio's order, and PD+G holds the arm joint at its target."""
+    """
+    A branch (two prismatic fingers on the arm) is simulated as it is.
+
+    simulate --robot takes its joints in Pinocchio's order, and PD+G holds the arm joint at its
+    target.
+    """
     from test_urdf_model import GRIPPER
     path = tmp_path / 'gripper.urdf'
     path.write_text(GRIPPER.replace('MIMIC', ''))
@@ -305,8 +342,12 @@ def test_an_arm_with_a_two_finger_gripper_runs(tmp_path, capsys):
 
 
 def test_the_step_check_includes_the_joint_limit_stops():
-    """The stops are a fast mode of the arm: planar_3dof at 100 Hz is accepted without them and
-    refused with joint_limits, naming the substeps that would do; those are then taken."""
+    """
+    The stops are a fast mode of the arm, which the step check includes.
+
+    planar_3dof at 100 Hz is accepted without them and refused with joint_limits, naming the
+    substeps that would do; those are then taken.
+    """
     p = on('planar_3dof', param_table.PLANT, rate_hz=100.0)
     with pytest.raises(ConfigError, match=r'substeps (\d+) would do') as err:
         param_values.change(param_table.PLANT, p, {'joint_limits': True})
