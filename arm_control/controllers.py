@@ -21,7 +21,7 @@ def command_limit(p):
     Parameters
     ----------
     p : param_schema.Params
-        The controller's parameters.
+        The controller's parameters (command_interface, torque_limit, motor.v_max).
 
     Returns
     -------
@@ -43,7 +43,7 @@ def joint_design(p):
     Parameters
     ----------
     p : param_schema.Params
-        The controller's parameters.
+        The controller's parameters (command_interface, pd.Jp, pd.B, pd.K, motor.*).
 
     Returns
     -------
@@ -70,7 +70,7 @@ def controller_model(p, model):
     Parameters
     ----------
     p : param_schema.Params
-        The controller's parameters.
+        The controller's parameters (command_interface, motor.*).
     model : model.ArmModel or urdf_model.UrdfModel
         The controller's model of the arm (`plants.build_model`).
 
@@ -163,7 +163,7 @@ def build_law(p, model):
     Parameters
     ----------
     p : param_schema.Params
-        The controller's parameters.
+        The controller's parameters (type, antiwindup, pd.*, pid.ki, ctc.*, the limit's).
     model : model.ArmModel or urdf_model.UrdfModel
         The controller's model of the arm (`plants.build_model`).
 

@@ -44,7 +44,7 @@ def ros_type(p):
     Parameters
     ----------
     p : param_schema.Param
-        The declaration.
+        The declaration, whose default gives the type.
 
     Returns
     -------
@@ -99,7 +99,7 @@ def bounds(p):
     Parameters
     ----------
     p : param_schema.Param
-        The declaration.
+        The declaration: its low, high, off, one_of, length, per_joint, closed_form.
 
     Returns
     -------
@@ -148,7 +148,7 @@ def row(p):
     Parameters
     ----------
     p : param_schema.Param
-        The declaration.
+        The declaration, each of its fields in a column.
 
     Returns
     -------
@@ -285,7 +285,7 @@ def arm_yaml(current):
     Returns
     -------
     str
-        The new text.
+        The new config/arm.yaml.
 
     Raises
     ------
@@ -311,7 +311,7 @@ def readme(current):
     Returns
     -------
     str
-        The new text.
+        The new README, its other text as it was.
 
     Raises
     ------

@@ -66,7 +66,7 @@ def robot_urdf(p):
     Parameters
     ----------
     p : param_schema.Params
-        The plant's parameters.
+        A node's parameters (robot, robot_description, joints, arm.*).
 
     Returns
     -------
@@ -88,7 +88,7 @@ def build_motor(p):
     Parameters
     ----------
     p : param_schema.Params
-        The plant's parameters.
+        Parameters with command_interface and motor.* (a plant's or a controller's).
 
     Returns
     -------
@@ -189,7 +189,7 @@ def check_keeps_up(p, rounds=5):
     Parameters
     ----------
     p : param_schema.Params
-        The plant's parameters.
+        The plant's parameters (mode, rate_hz, substeps and all build_plant reads).
     rounds : int, optional
         Rounds of steps timed.
 
@@ -226,7 +226,7 @@ def describe_plant(p):
     Parameters
     ----------
     p : param_schema.Params
-        The plant's parameters.
+        The plant's parameters (command_interface, the effects', joint_limits).
 
     Returns
     -------
