@@ -79,7 +79,8 @@ class Param:
             The arm in use, whose defaults fix the type and a per-joint length; None: the
             source's.
         joints : list of str, optional
-            The names of the arm's joints, for the message; None: the arm's own.
+            The names of the arm's joints, for the message: a per-joint value's reason names its
+            joint; None: no joint named there, and the arm's own in a wrong-length reason.
 
         Returns
         -------
