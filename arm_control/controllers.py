@@ -98,8 +98,8 @@ def check_controller(p):
     """
     Check the controller's parameters as a whole.
 
-    Its torque limit (with effort commands) must be within the arm's, and every law (so a later switch of type cannot
-    fail) designed, stable, and linear over LINEAR_RANGE.
+    Its torque limit (with effort commands) must be within the arm's, and every law (so a
+    later switch of type cannot fail) designed, stable, and linear over LINEAR_RANGE.
 
     Parameters
     ----------
