@@ -17,15 +17,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Being restructured by parallel work (see test_docstrings.KNOWN_TO_FIX), with the tests of
 # that code: skipped until they settle, then this list empties.
 KNOWN_TO_FIX = [
-    *(f'arm_control/{name}.py' for name in (
-        'param_schema', 'param_table', 'arms', 'param_values', 'plants', 'controllers',
-        'references', 'param_docs')),
     'arm_control/nodes',
     *(f'test/{name}.py' for name in (
-        'conftest', 'test_config', 'test_faults', 'test_fuzz', 'test_install', 'test_nodes_arms',
+        'conftest', 'test_faults', 'test_fuzz', 'test_install', 'test_nodes_arms',
         'test_nodes_controller', 'test_nodes_diagnostics', 'test_nodes_effects',
-        'test_nodes_lockstep', 'test_nodes_plant', 'test_param_limits', 'test_parameters',
-        'test_params', 'test_param_docs', 'test_robot_params')),
+        'test_nodes_lockstep', 'test_nodes_plant')),
 ]
 
 
