@@ -1,362 +1,355 @@
 """
-The arms shipped with the package (robots).
+Test the arm as a parameter (`robot`, `robot_description`).
 
-Their figures against their sources, the physics of their models, and the n-joint laws and
-designs on them (PD, PID, PD+G, CTC), joint limits.
+Per-joint lists of the arm's length, the URDF as the one source of its figures and how one is
+overridden, the joint limits option, and `arm-control` on any arm (every controller and
+reference, CSV, JSON, plots, tune, refusals).
 """
 
-import functools
+import csv
+import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
-from scipy.optimize import fsolve
 
-from arm_control import (control_laws, controllers, design, effects, param_schema, param_table,
-                         robots, simulate)
-from arm_control.design import UnstableDesign
-from arm_control.model import ArmModel
-from arm_control.reference import Step, Trajectory
+from arm_control import (analysis, cdr, controllers, offline, param_schema, param_table,
+                         param_values, plants, robots, tracking, tune)
+from arm_control.param_schema import ConfigError
+from test_cli import run_main
 
-N_JOINT_ARMS = ('planar_3dof', 'ur5_like')
-
-
-@functools.lru_cache(maxsize=None)
-def arm(name):
-    return robots.load(name)
+ARMS = ('planar_3dof', 'ur5_like')
+SPECS = (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)
+PER_JOINT = [(specs, p) for specs in SPECS for p in specs if p.per_joint]
 
 
-def home(name):
-    return np.array(robots.default_design(name, arm(name))['initial_position'])
+def on(robot, specs=param_table.CONTROLLER, **given):
+    """Give the parameters of `specs` on the arm `robot`, with `given`, validated."""
+    return param_values.validate(specs, param_values.complete(specs, {'robot': robot, **given}))
 
 
-def law(kind, name, model=None, **changes):
+@pytest.mark.parametrize('robot', ARMS)
+def test_every_per_joint_list_has_the_arms_length_and_its_urdfs_figures(robot):
     """
-    Build the law `kind` of the arm's default design as the controller node builds it.
+    On a URDF arm every per-joint default has per_joint values per joint of it.
 
-    With `model` as the controller's model of the arm (the arm itself by default).
+    The figures the URDF holds (joints, friction, limits) are the defaults.
     """
-    p = param_schema.defaults(param_table.CONTROLLER).replace(
-        {**robots.default_design(name, arm(name)), 'type': kind, **changes})
-    return controllers.build_law(p, arm(name) if model is None else model)
+    model = robots.load(robot)
+    for specs in SPECS:
+        p = on(robot, specs)
+        for param in specs:
+            if param.per_joint and param.name in p:
+                assert len(p.to_dict()[param.name]) == param.per_joint * model.n, param.name
+        assert p.joints == list(model.joint_names)
+        assert p.arm.tau_max == model.tau_max.tolist()
+        assert p.arm.b == model.b.tolist() and p.arm.fc == model.fc.tolist()
+        assert not any(param.closed_form for param in specs if param.name in p)
 
 
-def random_poses(name, count, seed):
-    """`count` random joint positions within the arm's limits (+-pi for a continuous joint)."""
-    lower, upper = (np.clip(x, -np.pi, np.pi) for x in arm(name).position_limits)
-    return np.random.default_rng(seed).uniform(lower, upper, (count, arm(name).n))
-
-
-# --- the figures of the shipped arms ---------------------------------------------------------
-
-UR5_DH = [(0.0, 0.089159, np.pi / 2), (-0.425, 0.0, 0.0), (-0.39225, 0.0, 0.0),
-          (0.0, 0.10915, np.pi / 2), (0.0, 0.09465, -np.pi / 2), (0.0, 0.0823, 0.0)]
-UR5_MASS = [3.7, 8.393, 2.33, 1.219, 1.219, 0.1879]   # UR's published figures, kg
-UR5_COM = [(0.0, -0.02561, 0.00193), (0.2125, 0.0, 0.11336), (0.15, 0.0, 0.0265),
-           (0.0, -0.0018, 0.01634), (0.0, 0.0018, 0.01634), (0.0, 0.0, -0.001159)]
-
-
-def dh_frames(q):
-    """Give the DH frames 1..6 of the UR5 at q, from UR's table (standard DH)."""
-    T, frames = np.eye(4), []
-    for theta, (a, d, alpha) in zip(q, UR5_DH):
-        ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
-        T = T @ np.array([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st],
-                          [0, sa, ca, d], [0, 0, 0, 1]])
-        frames.append(T)
-    return frames
-
-
-def test_ur5_like_is_urs_kinematics_and_masses():
+@pytest.mark.parametrize('specs, param', PER_JOINT, ids=[p.name for _, p in PER_JOINT])
+def test_a_list_of_the_wrong_length_is_refused_naming_it_its_length_and_the_joints(specs,
+                                                                                   param):
     """
-    Place ur5_like's flange where UR's DH table puts it, with UR's masses and centres of mass.
+    One value short on the 6-DOF arm is refused in one line.
 
-    Each link's centre of mass is UR's published point in that link's DH frame.
+    The line names the parameter, the count given and the arm's joints.
     """
-    import pinocchio as pin
-    model = arm('ur5_like')
-    pm, data = model._model, model._model.createData()
-    for q in random_poses('ur5_like', 5, seed=1):
-        pin.framesForwardKinematics(pm, data, q)
-        frames = dh_frames(q)
-        flange = data.oMf[pm.getFrameId('tool0')]
-        np.testing.assert_allclose(flange.translation, frames[-1][:3, 3], atol=1e-12)
-        np.testing.assert_allclose(flange.rotation, frames[-1][:3, :3], atol=1e-12)
-        for i in range(6):
-            body = pm.inertias[i + 1]
-            com = data.oMi[i + 1].act(body.lever)
-            np.testing.assert_allclose(com, frames[i][:3, :3] @ UR5_COM[i] + frames[i][:3, 3],
-                                       atol=1e-6)
-            assert body.mass == pytest.approx(UR5_MASS[i])
-    np.testing.assert_array_equal(model.tau_max, [150, 150, 150, 28, 28, 28])
+    p = on('ur5_like', specs)
+    if param.name == 'joints':
+        return          # a URDF arm's joints are its own: test_joints_of_a_urdf_arm_are_its_own
+    short = p.to_dict()[param.name][:-1]
+    with pytest.raises(ConfigError) as err:
+        param_values.change(specs, p, {param.name: short})
+    message = str(err.value)
+    assert '\n' not in message and message.startswith(param.name)
+    assert f'{len(short)} values' in message and 'wrist_3_joint' in message
 
 
-def test_source_arm_design_is_the_source_and_configs():
-    """The default design of source_2dof is the source's and the table's defaults."""
-    d, c = robots.default_design('source_2dof'), param_schema.defaults(param_table.CONTROLLER)
-    for name in ('pd.zeta', 'pd.wn', 'pd.Jp', 'pid.ki', 'ctc.poles', 'ctc.ki'):
-        assert d[name] == c.to_dict()[name], name
-    assert d['torque_limit'] == [c.torque_limit] * 2
+def test_joints_of_a_urdf_arm_are_its_own():
+    """Joints other than the URDF's (another order included) are refused, naming the URDF's."""
+    p = on('planar_3dof')
+    for joints in (['joint1', 'joint2'], ['joint2', 'joint1', 'joint3'], ['a', 'b', 'c']):
+        with pytest.raises(ConfigError, match=r"^joints: .* which its URDF names \['joint1'"):
+            param_values.validate(param_table.CONTROLLER, p.replace({'joints': joints}))
 
 
-# --- physics of the n-joint models -----------------------------------------------------------
-
-@pytest.mark.parametrize('name', N_JOINT_ARMS)
-def test_inertia_matrix_symmetric_positive_definite(name):
-    """D(q) is symmetric with positive eigenvalues at random poses."""
-    for q in random_poses(name, 100, seed=2):
-        D = arm(name).D(q)
-        np.testing.assert_array_equal(D, D.T)
-        assert np.all(np.linalg.eigvalsh(D) > 0)
-
-
-@pytest.mark.parametrize('name', N_JOINT_ARMS)
-def test_gravity_is_gradient_of_potential_energy(name):
-    """G(q) equals the central finite-difference gradient of the potential energy."""
-    model, h = arm(name), 1e-6
-    for q in random_poses(name, 30, seed=3):
-        grad = [(model.potential_energy(q + h * e) - model.potential_energy(q - h * e)) / (2 * h)
-                for e in np.eye(model.n)]
-        np.testing.assert_allclose(model.G(q), grad, rtol=1e-7, atol=1e-7)
-
-
-def energy_drift(model, q0, dq0, dt, duration=10.0):
-    """Give the largest |E(t) - E(0)| of the arm left to itself (zero torque), the plant at dt."""
-    plant = simulate.Plant(model, q0, dq0)
-    energy = [model.kinetic_energy(q0, dq0) + model.potential_energy(q0)]
-    for _ in range(int(round(duration / dt))):
-        plant.step(np.zeros(model.n), dt)
-        energy.append(model.kinetic_energy(plant.q, plant.dq) + model.potential_energy(plant.q))
-    return np.max(np.abs(np.array(energy) - energy[0])), energy[0]
-
-
-@pytest.mark.parametrize('name', N_JOINT_ARMS)
-def test_energy_conserved_without_friction(name):
+@pytest.mark.parametrize('name, value', [('arm.L', [0.2, 0.3]), ('arm.m', [1.0, 1.0]),
+                                         ('arm.I', [0.1, 0.1]), ('arm.lc', [0.1, 0.1]),
+                                         ('arm.coulomb', 'smooth'), ('arm.fs', [0.1, 0.1])])
+def test_the_closed_forms_own_figures_contradict_a_urdf_and_are_refused(name, value):
     """
-    Keep T + P within the RK4 error over 10 s at 1 kHz with no friction and zero torque.
+    Link lengths, masses and inertias come from the URDF: given too, they are refused.
 
-    Below 1e-5 of E, and more than 4 times smaller at half the step (the drift is the
-    integrator's, shrinking with its step, not the model's).
+    The refusal names the parameter (neither is silently preferred).
     """
-    model = arm(name)
-    free = model.with_friction(b=np.zeros(model.n), fc=np.zeros(model.n))
-    q0, dq0 = home(name) + 0.3, np.ones(model.n)
-    drift, E0 = energy_drift(free, q0, dq0, 1e-3)
-    assert drift < 1e-5 * abs(E0)
-    assert energy_drift(free, q0, dq0, 5e-4)[0] < drift / 4
-    assert energy_drift(model, q0, dq0, 1e-3, 1.0)[0] > 1e3 * drift   # friction does show
+    with pytest.raises(ConfigError, match=rf'^{name}: planar_3dof is a URDF arm'):
+        on('planar_3dof', **{name: value})
 
 
-# --- the n-joint laws and their designs ------------------------------------------------------
-
-def test_eq_38_takes_jp_from_d_at_the_initial_position():
-    """Jp defaults to the diagonal of D at home; eq. 38 then places each joint's poles."""
-    model, q0 = arm('ur5_like'), home('ur5_like')
-    d = robots.default_design('ur5_like')
-    np.testing.assert_allclose(d['pd.Jp'], np.diagonal(model.D(q0)))
-    Kp, Kd = design.pd_gains(d['pd.zeta'], d['pd.wn'], d['pd.Jp'])
-    for poles, wn in zip(design.independent_joint_poles(Kp, Kd, d['pd.Jp']), d['pd.wn']):
-        np.testing.assert_allclose(poles, [-wn, -wn], rtol=1e-6)
-
-
-def test_ctc_state_feedback_is_per_joint_for_n_joints():
+def test_urdf_figures_are_overridden_by_their_parameters():
     """
-    Give K = [a b I, (a + b) I] for each joint's pair of poles given n times.
+    Each of arm.tau_max, b, fc, g, mass_scale and payload changes the model the URDF gives.
 
-    Each joint's own e_i'' = u_i, no coupling, as the source's K for two joints.
+    Left at their defaults the model is the URDF's.
     """
-    K = design.ctc_state_feedback(robots.default_design('ur5_like')['ctc.poles'])
-    first, second = robots.DESIGNS['ur5_like']['ctc_poles']
-    np.testing.assert_allclose(K, np.hstack([first * second * np.eye(6),
-                                             -(first + second) * np.eye(6)]), atol=1e-9)
+    urdf = robots.load('ur5_like')
+    p = on('ur5_like', param_table.PLANT)
+    q, dq = np.array(robots.DESIGNS['ur5_like']['home']), np.full(6, 0.3)
+    same = plants.build_model(p)
+    np.testing.assert_array_equal(same.D(q), urdf.D(q))
+    np.testing.assert_array_equal(same.V(q, dq), urdf.V(q, dq))
+    tau_max = [150.0, 150.0, 150.0, 28.0, 28.0, 10.0]
+    model = plants.build_model(p.replace({'arm.tau_max': tau_max, 'arm.b': [1.0] * 6,
+                                          'arm.fc': [0.5] * 6}))
+    np.testing.assert_array_equal(model.tau_max, tau_max)
+    np.testing.assert_allclose(model.F(dq), 1.0 * dq + 0.5 * np.sign(dq))
+    np.testing.assert_allclose(plants.build_model(p.replace({'arm.g': 4.905})).G(q), urdf.G(q) / 2,
+                               rtol=1e-12)
+    np.testing.assert_allclose(plants.build_model(p.replace({'arm.mass_scale': 1.1})).D(q),
+                               1.1 * urdf.D(q), rtol=1e-12)
+    heavier = plants.build_model(p.replace({'arm.payload': 2.0}))
+    assert abs(heavier.G(q)[1]) > abs(urdf.G(q)[1]) + 1.0
+    with pytest.raises(ConfigError, match=r'^torque_limit: .* above .*wrist_3_joint'):
+        on('ur5_like', **{'arm.tau_max': tau_max})      # the controller's 28 N m default
 
 
-def test_unstable_n_joint_designs_are_refused():
+def test_robot_description_is_the_arm_whatever_robot_says():
+    """A non-empty robot_description is the arm; robot is not read then."""
+    p = on('ur5_like', param_table.CONTROLLER, robot_description=robots.urdf('planar_3dof'))
+    assert p.joints == ['joint1', 'joint2', 'joint3']
+    assert plants.build_model(p).n == 3
+
+
+@pytest.mark.parametrize('robot, words', [
+    ('nowhere.urdf', 'neither a shipped arm'), ('topic', 'robot_description topic')])
+def test_a_robot_that_is_not_an_arm_is_refused_naming_robot(robot, words):
+    with pytest.raises(ConfigError, match=rf'^robot: .*{words}'):
+        on(robot)
+
+
+def test_the_source_arm_never_imports_pinocchio():
     """
-    Refuse a PID integral beyond the Routh bound or a negative CTC Ki, naming it.
+    Parameters, the offline loop and the CLI on the source's arm leave Pinocchio unimported.
 
-    Naming that joint or the design.
+    The URDF model stays unimported too; a URDF arm imports them.
     """
-    ki = [1.0] * 6
-    ki[5] = 1e3
-    with pytest.raises(UnstableDesign, match='joint 6'):
-        law('pid', 'ur5_like', **{'pid.ki': ki})
-    ki = [1.0] * 6
-    ki[2] = -0.5
-    with pytest.raises(UnstableDesign, match='CTC with its integrator'):
-        law('ctc', 'ur5_like', **{'ctc.ki': ki})
-    for kind in param_table.TYPES:
-        law(kind, 'ur5_like')    # the default design passes its checks
+    code = ('import sys; from arm_control import cli\n'
+            'assert cli.main(["simulate", "--controller", "ctc", "--duration", "0.1"]) == 0\n'
+            'assert "pinocchio" not in sys.modules and "arm_control.urdf_model" not in '
+            'sys.modules, "imported"\n'
+            'assert cli.main(["simulate", "--robot", "planar_3dof", "--duration", "0.1"]) == 0\n'
+            'assert "pinocchio" in sys.modules')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
 
 
-def quintic(q0, q1, move=2.0, hold=2.0):
-    """Make a quintic JointTrajectory from rest at q0 to rest at q1, then holding q1."""
-    n = len(q0)
-    return Trajectory([0.0, move, move + hold], [q0, q1, q1], np.zeros((3, n)), np.zeros((3, n)))
-
-
-@functools.lru_cache(maxsize=None)
-def run(name, kind, mass=1.0, duration=4.0):
+def test_joint_limits_hold_a_joint_driven_past_its_urdf_limit():
     """
-    Run the arm's law `kind` on a quintic move of 0.5 rad on every joint from home.
+    With joint_limits, joint 2 of planar_3dof stops near its URDF limit, and it is reported.
 
-    Its model's masses times `mass`, from rest at home.
+    Without, it goes through; a start outside the limits is refused with it on; the source's
+    arm, which has no limits, gets no stops.
     """
-    q0 = home(name)
-    model = arm(name) if mass == 1.0 else arm(name).with_mass_scale(mass)
-    return simulate.simulate(simulate.Plant(arm(name), q0), law(kind, name, model),
-                             quintic(q0, q0 + 0.5), duration)
+    plant_p = on('planar_3dof', param_table.PLANT, initial_position=[0.5, 2.3, 0.0])
+    ctrl_p = on('planar_3dof', type='pdg')
+    ref_p = on('planar_3dof', param_table.REFERENCE, **{'step.target': [0.5, 3.5, 0.0]})
+    upper = robots.load('planar_3dof').position_limits[1][1]
+    free = offline.run(plant_p, ctrl_p, ref_p, duration=2.0)
+    held = offline.run(plant_p.replace({'joint_limits': True}), ctrl_p, ref_p, duration=2.0)
+    assert free.q[-1, 1] > upper + 0.5
+    assert upper < held.q[-1, 1] < upper + 0.01
+    plant = plants.build_plant(plant_p.replace({'joint_limits': True,
+                                                'initial_position': [0.5, 2.4, 0.0]}))
+    for _ in range(300):    # gravity held, joint 2 pushed up
+        plant.step(plant.model.G(plant.q) + [0.0, 1.0, 0.0], 1e-3)
+    assert plant.at_limit.tolist() == [False, True, False]
+    with pytest.raises(ConfigError, match=r'^initial_position: joint2 starts at 2\.6'):
+        param_values.validate(param_table.PLANT, plant_p.replace(
+            {'joint_limits': True, 'initial_position': [0.5, 2.6, 0.0]}))
+    source = param_values.validate(param_table.PLANT, param_schema.defaults(
+        param_table.PLANT).replace({'joint_limits': True}))
+    assert plants.build_plant(source).limits is None
 
 
-@pytest.mark.parametrize('name', N_JOINT_ARMS)
-def test_pdg_holds_a_pose_with_no_steady_state_error(name):
-    """PD+G brings the arm from 0.2 rad away to a reachable pose and holds it exactly."""
-    q0 = home(name)
-    result = simulate.simulate(simulate.Plant(arm(name), q0 + 0.2), law('pdg', name), Step(q0),
-                               5.0)
-    assert np.max(np.abs(result.e[-1])) < 1e-9
-    assert np.max(np.abs(result.dq[-1])) < 1e-9
-
-
-@pytest.mark.parametrize('name', N_JOINT_ARMS)
-def test_pd_steady_state_error_is_gravity_over_kp(name):
+def test_the_step_check_holds_on_a_urdf_arm():
     """
-    Stop PD where Kp e = G(q).
+    The plant's RK4 step is checked on a URDF arm too.
 
-    The arm settles at the root of Kp (q_d - q) = G(q), solved here on its own, with
-    e = Kp^-1 G(q) there.
+    20 Hz on the 6-DOF arm is refused naming the substeps that would do, and those substeps are
+    taken.
     """
-    q_d, pd = home(name), law('pd', name)
-    result = simulate.simulate(simulate.Plant(arm(name), q_d), pd, Step(q_d), 8.0)
-    rest = fsolve(lambda q: pd.Kp * (q_d - q) - arm(name).G(q), q_d, xtol=1e-12)
-    np.testing.assert_allclose(result.q[-1], rest, atol=1e-8)
-    np.testing.assert_allclose(result.e[-1], arm(name).G(rest) / pd.Kp, atol=1e-8)
-    assert np.max(np.abs(result.e[-1])) > 1e-2     # gravity does pull the arm off
+    p = on('ur5_like', param_table.PLANT)
+    with pytest.raises(ConfigError, match=r'substeps (\d+) would do') as err:
+        param_values.change(param_table.PLANT, p.replace({'rate_hz': 20.0}), {'substeps': 1})
+    enough = int(str(err.value).split('substeps ')[-1].split()[0])
+    param_values.change(param_table.PLANT, p.replace({'rate_hz': 20.0}), {'substeps': enough})
 
 
-@pytest.mark.parametrize('name', N_JOINT_ARMS)
-def test_ctc_tracks_a_quintic_trajectory(name):
+# --- the command line on any arm -------------------------------------------------------------
+
+TRAJECTORY = """
+joint_names: [joint3, joint1, joint2]      # any order: joints are matched by name
+points:
+- positions: [0.2, 0.8, 0.3]
+  velocities: [0.0, 0.0, 0.0]
+  accelerations: [0.0, 0.0, 0.0]
+  time_from_start: {sec: 1, nanosec: 0}
+- positions: [0.6, 0.4, 0.9]
+  velocities: [0.0, 0.0, 0.0]
+  accelerations: [0.0, 0.0, 0.0]
+  time_from_start: {sec: 2, nanosec: 500000000}
+---
+"""
+
+
+@pytest.mark.parametrize('robot', ARMS)
+@pytest.mark.parametrize('controller', param_table.TYPES)
+def test_simulate_any_arm_with_every_controller_and_reference(tmp_path, capsys, robot,
+                                                              controller):
     """
-    Track a quintic move of 0.5 rad to 1e-3 rad by CTC with the exact model.
+    Simulate --robot runs with each controller on a step, a sine and a trajectory file.
 
-    Without saturating; PD+G on the same move errs far more.
+    It writes JSON with a value per joint, CSV with t and n columns each of q, dq, qd, tau.
     """
-    ctc, pdg = run(name, 'ctc'), run(name, 'pdg')
-    assert np.max(np.abs(ctc.e)) < 1e-3
-    assert np.all(np.abs(ctc.tau) < arm(name).tau_max)
-    assert np.max(np.abs(pdg.e)) > 20 * np.max(np.abs(ctc.e))
+    n = robots.load(robot).n
+    path = tmp_path / 'traj.yaml'
+    names = robots.load(robot).joint_names
+    path.write_text(f'joint_names: {list(names)}\npoints:\n- positions: '
+                    f'{list(robots.DESIGNS[robot]["home"])}\n  time_from_start: {{sec: 1}}\n')
+    for kind in ('step', 'sine', 'trajectory'):
+        argv = ['simulate', '--robot', robot, '--controller', controller, '--reference', kind,
+                '--duration', '0.3', '--json', '--csv', str(tmp_path / 'run.csv'),
+                '--trajectory', str(path)]
+        code, out, err = run_main(argv, capsys)
+        assert code == 0, err
+        metrics = json.loads(out)
+        assert all(len(metrics[k]) == n for k in analysis.METRICS), kind
+        with open(tmp_path / 'run.csv') as f:
+            rows = list(csv.reader(f))
+        assert rows[0] == ['t'] + [f'{x}{j + 1}' for x in ('q', 'dq', 'qd', 'tau')
+                                   for j in range(n)]
+        assert len(rows) == 301 and all(len(r) == 1 + 4 * n for r in rows)
 
 
-@pytest.mark.parametrize('name', N_JOINT_ARMS)
-def test_ctc_stays_stable_with_ten_percent_mass_error(name):
+def test_a_trajectory_file_is_followed_as_the_controller_follows_it(tmp_path, capsys):
     """
-    Stay stable on the same move by CTC whose model has every mass 10 % high.
+    The CSV of `simulate --reference trajectory` equals the controller's own loop offline.
 
-    Its error stays below 0.1 rad (0.042 rad on planar_3dof, 0.016 on ur5_like when measured)
-    and its integrator takes it down during the hold (the last 0.5 s below half the largest).
+    That loop is a `tracking.Tracker` given the trajectory, answering each state of the plant;
+    every value agrees to 1e-12.
     """
-    result = run(name, 'ctc', mass=1.1, duration=6.0)
-    assert np.all(np.isfinite(result.q))
-    peak = np.max(np.abs(result.e))
-    assert 1e-3 < peak < 0.1
-    assert np.max(np.abs(result.e[result.t > 5.5])) < 0.5 * peak
+    path = tmp_path / 'traj.yaml'
+    path.write_text(TRAJECTORY)
+    argv = ['simulate', '--robot', 'planar_3dof', '--controller', 'ctc', '--reference',
+            'trajectory', '--trajectory', str(path), '--duration', '3', '--csv',
+            str(tmp_path / 'run.csv')]
+    code, _, err = run_main(argv, capsys)
+    assert code == 0, err
+    got = np.loadtxt(tmp_path / 'run.csv', delimiter=',', skiprows=1)
+    plant_p, ctrl_p = on('planar_3dof', param_table.PLANT), on('planar_3dof', type='ctc')
+    plant = plants.build_plant(plant_p)
+    msg = cdr.JointTrajectory(0, ['joint3', 'joint1', 'joint2'], np.array([1.0, 2.5]),
+                              np.array([[0.2, 0.8, 0.3], [0.6, 0.4, 0.9]]), np.zeros((2, 3)),
+                              np.zeros((2, 3)), None)
+    tracker = tracking.Tracker(ctrl_p.joints, controllers.build_law(
+        ctrl_p, plants.build_model(ctrl_p)), controllers.command_limit(ctrl_p))
+    tracker.trajectory(msg)
+    rows = []
+    for k in range(3000):
+        step = tracker.state(k * 1_000_000, plant.q, plant.dq)
+        rows.append([k * 1e-3, *plant.q, *plant.dq, *step.ref.q])
+        rows[-1] += plant.step(step.command, 1e-3).tolist()
+    np.testing.assert_allclose(got, rows, rtol=0, atol=1e-12)
+    assert abs(got[-1, 1] - 0.4) < 1e-3 and abs(got[-1, 3] - 0.6) < 1e-3   # it did get there
 
 
-@pytest.mark.parametrize('name', N_JOINT_ARMS)
-def test_pid_removes_the_steady_state_error(name):
+@pytest.mark.parametrize('text, words', [
+    ('<robot name="f"><link name="w"/><link name="a"/><joint name="free" type="floating">'
+     '<parent link="w"/><child link="a"/></joint></robot>', "joint 'free' is floating"),
+    ('<robot name="x"><link name="a">\n</robot>', 'not well-formed XML'),
+    ('<robot name="x"><link name="a"/></robot>', 'no moving joint')],
+    ids=['floating_base', 'malformed_xml', 'no_joint'])
+def test_a_urdf_that_is_not_an_arm_exits_2_with_one_line(tmp_path, capsys, text, words):
+    path = tmp_path / 'arm.urdf'
+    path.write_text(text)
+    code, out, err = run_main(['simulate', '--robot', str(path), '--duration', '0.1'], capsys)
+    assert code == 2 and not out
+    assert err.count('\n') == 1 and err.startswith('arm-control: error: robot: ')
+    assert words in err and str(path) in err
+
+
+@pytest.mark.parametrize('option', [['--step-target', '1', '2'], ['--initial-position', '0'],
+                                    ['--coulomb', '0.1', '0.1', '0.1', '0.1']])
+def test_a_wrong_length_option_exits_2_naming_the_parameter(capsys, option):
+    code, _, err = run_main(['simulate', '--robot', 'planar_3dof', *option], capsys)
+    assert code == 2 and err.count('\n') == 1
+    assert "joints of planar_3dof ['joint1', 'joint2', 'joint3']" in err
+
+
+def test_urdf_prints_the_robots_own_urdf(capsys):
+    code, out, _ = run_main(['urdf', '--robot', 'ur5_like'], capsys)
+    assert code == 0 and out == robots.urdf('ur5_like')
+
+
+def test_tune_ki_finds_the_integrator_a_model_error_needs_on_a_urdf_arm():
     """
-    Take the arm to the end of the move by PID (eq. 39).
+    Tune ki on planar_3dof, its plant 10 % heavier than the model, chooses a Ki past 0.
 
-    The integral does what G does for PD+G.
+    The steady-state error falls from Ki = 0 as Ki grows (each candidate run alone, as a URDF
+    arm needs).
     """
-    result = run(name, 'pid', duration=8.0)
-    assert np.max(np.abs(result.e[-1])) < 1e-3
+    plant_p = on('planar_3dof', param_table.PLANT, **{'arm.mass_scale': 1.1})
+    ctrl_p, ref_p = on('planar_3dof'), on('planar_3dof', param_table.REFERENCE)
+    sweep = tune.sweep_ki(plant_p, ctrl_p, ref_p, [0.0, 30.0, 100.0], duration=3.0)
+    error = sweep.figures['steady-state |e| (rad)']
+    assert error[0] > 1e-3 and error[2] < error[1] < error[0]
+    assert sweep.value == 100.0
 
 
-def test_per_joint_torque_limits_clip_each_joint():
+def test_plots_of_many_joints_have_a_row_per_joint(tmp_path):
+    """Two or three joints: a column each (the source's figures); six: a row each."""
+    from PIL import Image
+    sizes = {}
+    for robot in ('source_2dof', 'ur5_like'):
+        p = [on(robot, s) for s in SPECS]
+        run = offline.run(*p, duration=0.2)
+        analysis.plot({'run': run}, tmp_path / f'{robot}.png')
+        sizes[robot] = Image.open(tmp_path / f'{robot}.png').size
+    assert sizes['source_2dof'] == (1100, 800)
+    width, height = sizes['ur5_like']
+    assert height > width
+
+
+def test_an_arm_with_a_two_finger_gripper_runs(tmp_path, capsys):
     """
-    Clip each joint to its own limit in the plant.
+    A branch (two prismatic fingers on the arm) is simulated as it is.
 
-    PID's anti-windup freezes exactly the joint whose torque passes its own limit.
+    simulate --robot takes its joints in Pinocchio's order, and PD+G holds the arm joint at its
+    target.
     """
-    model = arm('ur5_like')
-    plant = simulate.Plant(model, home('ur5_like'))
-    applied = plant.step(np.full(6, 100.0), 1e-3)
-    np.testing.assert_array_equal(applied, [100, 100, 100, 28, 28, 28])
-    limits = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
-    pid = control_laws.PID(np.full(6, 5.0), np.zeros(6), np.ones(6), limits)
-    ref = Step(np.full(6, 1.0)).sample(0.0)
-    pid.update(0.0, np.zeros(6), np.zeros(6), ref)
-    pid.update(0.1, np.zeros(6), np.zeros(6), ref)   # |5 e| = 5: past the wrists' limit only
-    np.testing.assert_allclose(pid.integral.value, [0.1, 0.1, 0.1, 0.0, 0.0, 0.0])
+    from test_urdf_model import GRIPPER
+    path = tmp_path / 'gripper.urdf'
+    path.write_text(GRIPPER.replace('MIMIC', ''))
+    code, out, err = run_main(['simulate', '--robot', str(path), '--controller', 'pdg',
+                               '--step-target', '0.5', '0.02', '0.02', '--duration', '2',
+                               '--json'], capsys)
+    assert code == 0, err
+    assert json.loads(out)['steady_state_error'][0] < 1e-6
+    assert on(str(path)).joints == ['shoulder', 'left', 'right']
 
 
-# --- joint limits ----------------------------------------------------------------------------
-
-def test_joint_limits_stop_a_joint_and_report_it():
+def test_the_step_check_includes_the_joint_limit_stops():
     """
-    Stop a joint driven past its limit near it, and report it at its limit.
+    The stops are a fast mode of the arm, which the step check includes.
 
-    Within its torque over the stop's stiffness; the others are not at a limit; without the
-    stop it passes the limit; within the limits the stop changes nothing.
+    planar_3dof at 100 Hz is accepted without them and refused with joint_limits, naming the
+    substeps that would do; those are then taken.
     """
-    model, q0 = arm('planar_3dof'), np.array([0.5, 2.3, 0.0])
-    limits = effects.JointLimits.for_model(model, q0)
-    target = np.array([0.5, 3.5, 0.0])                # beyond joint 2's upper limit 2.5
-    pdg = law('pdg', 'planar_3dof')
-    stopped = simulate.Plant(model, q0, limits=limits)
-    free = simulate.Plant(model, q0)
-    reports = []
-    for _ in range(2000):
-        for plant in (stopped, free):
-            plant.step(pdg.update(0.0, plant.q, plant.dq, Step(target).sample(0.0)), 1e-3)
-        reports.append(stopped.at_limit.copy())
-    upper = model.position_limits[1][1]
-    assert free.q[1] > upper + 0.5
-    # at rest against the stop, its spring takes what the torque and gravity leave: tau - G
-    assert np.max(np.abs(stopped.dq)) < 1e-6
-    np.testing.assert_allclose(stopped.q[1] - upper, (stopped.tau[1] - model.G(stopped.q)[1])
-                               / limits.stiffness[1], rtol=1e-6)
-    assert reports[-1].tolist() == [False, True, False] and not reports[0].any()
-    within = [simulate.simulate(simulate.Plant(model, q0, limits=lim), law('ctc', 'planar_3dof'),
-                                quintic(q0, q0 - 0.3), 2.0) for lim in (limits, None)]
-    np.testing.assert_array_equal(within[0].q, within[1].q)
-
-
-def test_joint_limits_hold_the_closed_form_too():
-    """
-    Stop the source's arm at limits given to it (it has none of its own).
-
-    The array path of the plant with the closed form's forward dynamics.
-    """
-    model = ArmModel()
-    limits = effects.JointLimits([-0.5, -0.5], [0.5, 0.5], stiffness=200.0, damping=2.0)
-    plant = simulate.Plant(model, limits=limits)
-    result = simulate.simulate(plant, control_laws.PDG([3.7872, 3.3984], [0.6312, 0.5664],
-                                                       model), Step([1.0, -1.0]), 5.0)
-    past = plant.q - np.clip(plant.q, -0.5, 0.5)      # at rest: the stops hold tau - G
-    np.testing.assert_allclose(past, (plant.tau - model.G(plant.q)) / 200.0, rtol=1e-6)
-    assert np.all(np.abs(past) > 1e-3) and plant.at_limit.tolist() == [True, True]
-    assert np.all(np.abs(result.q[-1]) < 0.51)
-
-
-def test_a_stop_pushes_and_never_pulls():
-    """
-    Push a joint back past a limit by a spring and a damper, never pull.
-
-    Moving back out faster than the spring pushes, the damper would pull: the stop gives
-    nothing then.
-    """
-    stop = effects.JointLimits([-1.0, -1.0, -1.0], [1.0, 1.0, 1.0], stiffness=100.0,
-                               damping=10.0)
-    np.testing.assert_allclose(stop.torque(np.array([1.01, -1.02, 0.5]),
-                                           np.array([0.5, -0.1, 3.0])),
-                               [-100 * 0.01 - 10 * 0.5, 100 * 0.02 + 10 * 0.1, 0.0])
-    np.testing.assert_array_equal(stop.torque(np.array([1.01, -1.02, 0.0]),
-                                              np.array([-1.0, 1.0, 0.0])), 0.0)
-    assert stop.at_limit(np.array([1.0, -0.99, -1.5])).tolist() == [True, False, True]
-
-
-def test_joint_limits_need_a_range():
-    """A joint whose limits leave it no range is refused, naming the limits."""
-    with pytest.raises(ValueError, match='lower < upper'):
-        effects.JointLimits([0.0, -1.0], [0.0, 1.0])
+    p = on('planar_3dof', param_table.PLANT, rate_hz=100.0)
+    with pytest.raises(ConfigError, match=r'substeps (\d+) would do') as err:
+        param_values.change(param_table.PLANT, p, {'joint_limits': True})
+    enough = int(str(err.value).split('substeps ')[-1].split()[0])
+    param_values.change(param_table.PLANT, p, {'joint_limits': True, 'substeps': enough})

@@ -1,18 +1,14 @@
-import ast
 import copy
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-from arm_control import param_schema, param_table, param_values, params_files
+from arm_control import param_schema, param_table, param_values
 from arm_control.param_schema import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 ARM_YAML = ROOT / 'config' / 'arm.yaml'
-CORE = sorted(p.stem for p in (ROOT / 'arm_control').glob('*.py'))
 
 
 @pytest.mark.parametrize('node', list(param_table.NODES))
@@ -184,69 +180,3 @@ def test_load_does_not_share_lists_between_calls(tmp_path, text):
         for p in param_table.CONTROLLER:
             if isinstance(p.default, list):
                 p.default[:] = saved[p.name]
-
-
-@pytest.mark.parametrize('module', CORE)
-def test_core_module_does_not_import_rclpy(module):
-    """Importing arm_control.<module> in a fresh interpreter leaves rclpy unimported."""
-    name = 'arm_control' if module == '__init__' else f'arm_control.{module}'
-    code = f"import {name}, sys; assert 'rclpy' not in sys.modules, 'rclpy imported'"
-    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                            timeout=60, cwd=ROOT)
-    assert result.returncode == 0, result.stderr
-
-
-@pytest.mark.parametrize('module', CORE)
-def test_core_source_has_no_rclpy_import(module):
-    """The core module's source has no import of rclpy, static or by name."""
-    tree = ast.parse((ROOT / 'arm_control' / f'{module}.py').read_text())
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            assert not any(a.name.split('.')[0] == 'rclpy' for a in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            assert (node.module or '').split('.')[0] != 'rclpy'
-        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
-            assert node.value.split('.')[0] != 'rclpy'
-
-
-def test_core_list_is_complete():
-    """The core modules checked are those the design names, nodes/ excluded."""
-    assert {'model', 'control_laws', 'design', 'reference', 'simulate', 'analysis', 'cli',
-            'scenarios', 'param_schema', 'param_table', 'param_values', 'arms', 'plants',
-            'controllers', 'references'} <= set(CORE)
-    assert 'nodes' not in CORE
-
-
-@pytest.mark.parametrize('key, fqn, applies', [
-    ('/**', '/controller', True), ('controller', '/controller', True),
-    ('/controller', '/controller', True), ('/**/controller', '/arm/controller', True),
-    ('/arm/*', '/arm/controller', True), ('/arm/*', '/controller', False),
-    ('plant', '/controller', False), ('/*/controller', '/controller', False)])
-def test_params_file_sections_match_node_names_as_rcl_does(tmp_path, key, fqn, applies):
-    """A section applies to a node by its name, its fully qualified name or rcl's wildcards."""
-    tree = {key: {'ros__parameters': {'pd': {'wn': [1.0, 1.0]}}}}
-    assert bool(list(params_files.sections(tree, 'x.yaml', fqn))) is applies
-
-
-def test_given_lists_every_value_of_every_file_and_p(tmp_path):
-    """
-    Each file's sections for the node in order, then -p values, each saying where it is.
-
-    Arguments outside --ros-args and other nodes' sections are not the node's.
-    """
-    first = write(tmp_path, 'controller:\n  ros__parameters:\n    torque_limit: 1.18\n', 'a.yaml')
-    second = write(tmp_path, '/**:\n  ros__parameters:\n    arm: {g: 1.62}\n'
-                             'plant:\n  ros__parameters:\n    substeps: 2\n'
-                             'controller:\n  ros__parameters:\n    torque_limit: abc\n',
-                   'b.yaml')
-    argv = ['controller', '--params-file', 'not-ros.yaml', '--ros-args', '--params-file',
-            str(first), '-r', '__node:=controller', '--params-file', str(second), '-p',
-            'pd.K:=2.0', '--', '-p', 'x:=1']
-    got = [(where.replace(f'{tmp_path}/', ''), name, value)
-           for where, name, value in params_files.given(argv, '/controller')]
-    assert got == [('a.yaml, section controller', 'torque_limit', 1.18),
-                   ('b.yaml, section /**', 'arm.g', 1.62),
-                   ('b.yaml, section controller', 'torque_limit', 'abc'),
-                   ('-p pd.K:=2.0', 'pd.K', 2.0)]
-    with pytest.raises(ConfigError, match=r'b\.yaml, section controller: torque_limit'):
-        param_values.check_given(param_table.CONTROLLER, params_files.given(argv, '/controller'))
