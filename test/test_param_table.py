@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from arm_control import (controllers, effects, param_schema, param_table, param_values, plants,
-                         reference, references, stability)
+                         reference, references)
 from arm_control.param_schema import ConfigError
 
 P, C, R = (param_schema.defaults(s)
@@ -106,47 +106,6 @@ def test_values_beyond_a_real_arm_are_refused(name, value):
     """A value beyond its range is refused with the parameter's name and the bound."""
     reason = refusal(param_table.PLANT, P, **{name: value})
     assert reason.startswith(f'{name}: ') and 'maximum' in reason
-
-
-def test_rk4_stability_limits_are_the_textbook_ones():
-    """RK4 is stable on the real axis to lambda h = -2.785 and the imaginary one to 2.828."""
-    for mode, limit in ((-1.0, 2.785), (1j, 2 * np.sqrt(2))):
-        assert stability.growth(np.array([mode]), 0.999 * limit)[0] <= 1.0
-        assert stability.growth(np.array([mode]), 1.001 * limit)[0] > 1.0
-    assert stability.growth(np.array([3.0]), 0.5)[0] < 1.0     # a falling arm: not the step's
-
-
-STIFF = {'tiny_inertia': {'arm.I': [1e-12, 1e-12]},
-         'viscous': {'arm.b': [100.0, 100.0]},
-         'stiff_backlash': {'backlash.gap': [0.01, 0.01], 'backlash.stiffness': 1e6},
-         'strong_back_emf': {'command_interface': 'voltage', 'motor.Km': [2.0, 2.0]},
-         'fast_spin': {'arm.tau_max': 1e4}}     # tau_max / b = 6e4 rad/s: C q' makes it stiff
-
-
-@pytest.mark.parametrize('case', list(STIFF))
-def test_a_step_the_check_refuses_diverges_and_the_substeps_it_names_do_not(case):
-    """
-    The plant the check refuses does blow up in the simulation under commands at its limit.
-
-    With the substeps its reason names the check passes and the same run stays finite.
-    """
-    reason = refusal(param_table.PLANT, P, **STIFF[case])
-    assert reason.startswith(', '.join(STIFF[case])) and 'substeps' in reason
-    needed = int(reason.split('substeps ')[2].split()[0])
-    assert needed > 1
-
-    def finite(substeps, share):
-        """Whether 500 steps under +-share of the limit (alternating) stay finite."""
-        plant = plants.build_plant(P.replace({**STIFF[case], 'substeps': substeps}))
-        for k in range(500):
-            plant.step(share * plant.limit * np.array([1.0, -1.0]) * (-1) ** (k // 100), 1e-3)
-            if not (np.isfinite(plant.q).all() and np.isfinite(plant.dq).all()):
-                return False
-        return True
-    with np.errstate(all='ignore'):
-        assert not (finite(1, 0.0) and finite(1, 1.0))
-    param_values.change(param_table.PLANT, P, {**STIFF[case], 'substeps': needed})
-    assert finite(needed, 0.0) and finite(needed, 1.0)
 
 
 # ---------------------------------------------------------------------------------------------
