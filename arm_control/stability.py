@@ -75,8 +75,7 @@ def top_speed(plant, inertia):
         The speeds (rad/s).
 
     """
-    model, motor = plant.model, plant.motor
-    torque = plant.limit * (1.0 if motor is None else motor.gain)
+    model, torque = plant.model, drive_torque(plant)
     b = np.asarray(model.b, float) + (plant._actuator[1] if plant.backlash is not None else 0)
     with np.errstate(divide='ignore', over='ignore'):
         held = np.where(b > 0, torque / np.maximum(b, 1e-300), np.inf)
@@ -275,6 +274,25 @@ def stable(lambdas, h):
     return bool(np.all(growth(lambdas, h) <= np.where(np.real(lambdas) > 0, 1.001, 1 + 1e-9)))
 
 
+def drive_torque(plant):
+    """
+    Give the largest torque the plant's drive applies at each joint.
+
+    Parameters
+    ----------
+    plant : simulate.Plant
+        The plant: its command limit and, with voltage commands, its motor.
+
+    Returns
+    -------
+    ndarray or float
+        The torque limit (N m): the command limit, times the motor's torque per volt with a
+        motor.
+
+    """
+    return plant.limit * (1.0 if plant.motor is None else plant.motor.gain)
+
+
 def check_step(plant, dt, most_substeps=1000):
     """
     Raise ValueError when RK4 with the plant's substeps is not stable on its arm.
@@ -296,6 +314,12 @@ def check_step(plant, dt, most_substeps=1000):
         The step is not stable.
 
     """
+    fc, torque = np.broadcast_to(plant.model.fc, plant.q.shape), drive_torque(plant)
+    if np.any(fc > torque):
+        raise ValueError(f'arm.fc: Coulomb friction {np.asarray(fc).tolist()} N m above the '
+                         f'torque the drive can give, {np.asarray(torque).tolist()} N m: no '
+                         f'command could move such a joint, and each step\'s friction would '
+                         f'reverse its speed by up to fc dt / D')
     lambdas, states = modes(plant)
     if stable(lambdas, dt / plant.substeps):
         return

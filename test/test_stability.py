@@ -50,3 +50,21 @@ def test_a_step_the_check_refuses_diverges_and_the_substeps_it_names_do_not(case
         assert not (finite(1, 0.0) and finite(1, 1.0))
     param_values.change(param_table.PLANT, P, {**STIFF[case], 'substeps': needed})
     assert finite(needed, 0.0) and finite(needed, 1.0)
+
+
+def test_coulomb_friction_beyond_the_drive_is_refused_and_at_the_drive_runs():
+    """
+    Friction above the drive's torque is refused naming arm.fc; such a plant diverges.
+
+    At the drive's torque, on an arm four times lighter, the run under the limit stays finite.
+    """
+    heavy = {'arm.fc': [1e5, 1e5], 'arm.mass_scale': 0.25}
+    with pytest.raises(ConfigError, match=r'^arm\.fc: Coulomb friction'):
+        param_values.change(param_table.PLANT, P, heavy)
+    for fc, finite in (([1e5, 1e5], False), ([1.18, 1.18], True)):
+        plant = plants.build_plant(P.replace({**heavy, 'arm.fc': fc}))
+        with np.errstate(all='ignore'):
+            for k in range(200):
+                plant.step(plant.limit * np.array([1.0, -1.0]) * (-1) ** (k // 50), 1e-3)
+        assert bool(np.isfinite(plant.dq).all()) is finite
+    param_values.change(param_table.PLANT, P, {**heavy, 'arm.fc': [1.18, 1.18]})
