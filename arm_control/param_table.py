@@ -39,8 +39,9 @@ SHARED = (
           'source 7.1', low=1e-12, high=1e5, length=2, closed_form=True),
     Param('arm.b', [0.24, 0.16], 'viscous friction per joint (N m s/rad), source 7.1; a URDF '
           "arm's <dynamics damping> by default", low=0.0, high=1e4, per_joint=1),
-    Param('arm.fc', [0.0, 0.0], 'Coulomb friction torques (N m); a URDF arm\'s <dynamics '
-          'friction> by default', low=0.0, high=1e5, per_joint=1),
+    Param('arm.fc', [0.0, 0.0], 'Coulomb friction torques (N m), at most the torque the drive '
+          'can give; a URDF arm\'s <dynamics friction> by default', low=0.0, high=1e5,
+          per_joint=1),
     Param('arm.coulomb', 'sign', "Coulomb friction near q' = 0: sign, smooth (tanh over "
           'coulomb_band) or stiction (sticks below coulomb_band up to arm.fs)', one_of=COULOMB,
           closed_form=True),

@@ -32,8 +32,8 @@
       I: [0.0227, 0.0227]         # link inertias about the centre of mass (kg m^2), source 7.1
       b: [0.24, 0.16]             # viscous friction per joint (N m s/rad), source 7.1; a URDF
                                   # arm's <dynamics damping> by default
-      fc: [0.0, 0.0]              # Coulomb friction torques (N m); a URDF arm's <dynamics
-                                  # friction> by default
+      fc: [0.0, 0.0]              # Coulomb friction torques (N m), at most the torque the drive
+                                  # can give; a URDF arm's <dynamics friction> by default
       coulomb: sign               # Coulomb friction near q' = 0: sign, smooth (tanh over
                                   # coulomb_band) or stiction (sticks below coulomb_band up to
                                   # arm.fs)
