@@ -95,6 +95,8 @@ class Tracker:
         the limit).
     reference : reference.Step or reference.Trajectory
         What the controller follows now; None before the first state.
+    last_wall_ns : int or None
+        The wall time the last state was answered at (`heard`), None before the first (ns).
 
     """
 
@@ -105,6 +107,7 @@ class Tracker:
         self.counts = collections.Counter()
         self.current = self.pending = None      # (message, arrays) of trajectories
         self._saved = self._next_law = None
+        self.last_wall_ns, self._waiting = None, False
         self.restart()
 
     def note(self, level, kind, text):
@@ -135,6 +138,47 @@ class Tracker:
         """Reset the integrators after a pause in the states: the next one integrates nothing."""
         if self.law is not None:
             self.law.reset()
+
+    def heard(self, wall_ns):
+        """
+        Note that a state was answered: the state timeout counts from it (`timed_out`).
+
+        Parameters
+        ----------
+        wall_ns : int
+            The wall time (a steady clock, not the stamps') it was answered at (ns).
+
+        """
+        self.last_wall_ns, self._waiting = wall_ns, False
+
+    def timed_out(self, wall_ns, timeout):
+        """
+        Tell whether the states stopped: none answered for more than `timeout` of wall time.
+
+        True once per pause in the states, and then the integrators are reset (`pause`): the
+        caller commands zero torque and waits; the next state answered (`heard`) ends the pause.
+        False before the first state.
+
+        Parameters
+        ----------
+        wall_ns : int
+            The wall time now, on the clock of `heard` (ns).
+        timeout : float
+            The longest wait for a state (s).
+
+        Returns
+        -------
+        bool
+            Whether the pause begins now.
+
+        """
+        if self.last_wall_ns is None or self._waiting:
+            return False
+        if (wall_ns - self.last_wall_ns) * 1e-9 <= timeout:
+            return False
+        self._waiting = True
+        self.pause()
+        return True
 
     def switch(self, law, bumpless=False):
         """

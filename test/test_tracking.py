@@ -311,3 +311,24 @@ def test_saturated_commands_are_counted():
     clipped = [np.any(np.abs(s.tau) > 0.5) for s in steps]
     assert 0 < sum(clipped) < len(steps)            # some are, some are not
     assert tracker.counts['saturated'] == sum(clipped)
+
+
+def test_the_state_timeout_pauses_once_and_the_next_state_ends_it():
+    """
+    Time out when no state is answered for longer than the timeout of wall time.
+
+    Nothing before the first state, nothing while within the timeout; past it, True once with
+    the integrators reset, then False until a state is heard again.
+    """
+    tracker = tracking.Tracker(JOINTS, law('pid'), limit=1.18)
+    assert not tracker.timed_out(10**12, 0.2)            # no state yet
+    run(tracker, [0, MS], q=lambda k: np.full(2, 0.1 * k))
+    tracker.heard(5 * 10**9)
+    assert np.any(tracker.law.integral.value != 0)
+    assert not tracker.timed_out(5 * 10**9 + 200 * MS, 0.2)     # at the timeout, not past it
+    assert tracker.timed_out(5 * 10**9 + 201 * MS, 0.2)
+    assert np.all(tracker.law.integral.value == 0)
+    assert not tracker.timed_out(9 * 10**9, 0.2)          # once per pause
+    tracker.heard(9 * 10**9)
+    assert not tracker.timed_out(9 * 10**9 + 100 * MS, 0.2)
+    assert tracker.timed_out(9 * 10**9 + 300 * MS, 0.2)   # a new pause

@@ -25,9 +25,18 @@ from .. import arms, cdr, controllers, diagnostics, param_table, plants, stamps,
 
 class ControllerNode(Node):
     """
-    The controller; `law_type` overrides the parameter `type` at start. With `message_info` the
-    states come with their MessageInfo, whose DDS source timestamp dates their age for
-    /diagnostics; rclpy's EventsExecutor (the demo's) gives none, so it needs False.
+    Control the arm with the law of the parameter `type` (module docstring).
+
+    Parameters
+    ----------
+    law_type : {'pd', 'pid', 'pdg', 'ctc'}, optional
+        Overrides the parameter `type` at start.
+    message_info : bool, optional
+        The states come with their MessageInfo, whose DDS source timestamp dates their age for
+        /diagnostics; rclpy's EventsExecutor (the demo's) gives none, so it needs False.
+    **kwargs : dict
+        Passed to rclpy.node.Node (context, parameter_overrides, ...).
+
     """
 
     def __init__(self, law_type=None, message_info=True, **kwargs):
@@ -36,7 +45,15 @@ class ControllerNode(Node):
         self.robot = ros_params.Robot(self, self.start)
 
     def start(self, description):
-        """Declare the parameters on the arm and start controlling it (`ros_params.Robot`)."""
+        """
+        Declare the parameters on the arm and start controlling it (`ros_params.Robot`).
+
+        Parameters
+        ----------
+        description : str or None
+            The URDF text of the robot_description topic; None for the parameters' arm.
+
+        """
         law_type, message_info = self.law_type, self.message_info
         self.p = ros_params.declare(self, param_table.CONTROLLER, self.configure,
                                     start={'type': law_type} if law_type else None,
@@ -56,7 +73,6 @@ class ControllerNode(Node):
                                  QoSProfile(depth=10), raw=True)
         self.create_timer(0.05, self.watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.order = tracking.JointOrder(self.joints)
-        self.last_state_wall, self.waiting = None, False
         self.update_time, self.state_age = diagnostics.Durations(), diagnostics.Durations()
         self.reporter = reporter.Reporter(self, 'control loop', ', '.join(self.joints),
                                           self.p.diagnostics.period, time.monotonic_ns())
@@ -65,8 +81,17 @@ class ControllerNode(Node):
                                f'commands within +-{np.ravel(self.tracker.limit).tolist()}')
 
     def configure(self, p):
-        """Build the law of `type`: it takes over at the next state (`Tracker.switch`); a
-        change of the diagnostics' thresholds alone leaves the law as it is."""
+        """
+        Build the law of `type`: it takes over at the next state (`Tracker.switch`).
+
+        A change of the diagnostics' thresholds alone leaves the law as it is.
+
+        Parameters
+        ----------
+        p : param_schema.Params
+            Every parameter's value.
+
+        """
         changed = self.p.type != p.type
         new, old = p.to_dict(), self.p.to_dict()
         law = self.tracker.law is None or any(
@@ -81,6 +106,15 @@ class ControllerNode(Node):
                 ' (bumpless)' if p.bumpless and p.type in ('pid', 'ctc') else ''))
 
     def on_trajectory(self, data):
+        """
+        Take a trajectory (`Tracker.trajectory`); a refused one is logged and counted.
+
+        Parameters
+        ----------
+        data : bytes
+            The serialized JointTrajectory (a raw subscription, read by `cdr`).
+
+        """
         try:
             self.tracker.trajectory(cdr.read_joint_trajectory(data))
         except ValueError as err:
@@ -88,6 +122,19 @@ class ControllerNode(Node):
                               f'trajectory refused, keeping the current one: {err}')
 
     def on_state(self, msg, info=None):
+        """
+        Answer a state with the law's command, and publish the reference and error.
+
+        ~/reference and ~/error are built only when something listens.
+
+        Parameters
+        ----------
+        msg : sensor_msgs.msg.JointState
+            The state; a bad one is logged and skipped.
+        info : dict, optional
+            Its MessageInfo; its source_timestamp (ns, system clock) dates its age.
+
+        """
         if info is not None:        # the plant published the state then (DDS, system clock)
             self.state_age.add(time.time_ns() - info['source_timestamp'])
         try:
@@ -101,7 +148,7 @@ class ControllerNode(Node):
         self.update_time.add(time.perf_counter_ns() - start)
         if step is None:
             return
-        self.last_state_wall, self.waiting = time.monotonic_ns(), False
+        self.tracker.heard(time.monotonic_ns())
         self.command_msg = convert.command(step.command, t_ns, self.command_msg)
         self.command_pub.publish(self.command_msg)
         ref = step.ref
@@ -115,7 +162,7 @@ class ControllerNode(Node):
             self.error_pub.publish(self.error_msg)
 
     def watch(self):
-        """Every 50 ms of steady time: the state timeout, and /diagnostics when due."""
+        """Check the state timeout and, when due, report on /diagnostics (every 50 ms)."""
         self.watch_states()
         now = time.monotonic_ns()
         if not self.reporter.due(now):
@@ -123,18 +170,15 @@ class ControllerNode(Node):
         integral = getattr(self.tracker.law, 'integral', None)
         counts = {**self.tracker.counts, 'frozen': getattr(integral, 'frozen', 0)}
         seconds, grown = self.reporter.take(now, counts)
-        since = None if self.last_state_wall is None else (now - self.last_state_wall) * 1e-9
+        last = self.tracker.last_wall_ns
+        since = None if last is None else (now - last) * 1e-9
         self.reporter.publish(diagnostics.controller(
             self.p, seconds, grown, counts, self.update_time.take(), self.state_age.take(),
             since, integral is not None))
 
     def watch_states(self):
-        """No state for state_timeout: zero torque once, integrators reset, wait."""
-        if self.last_state_wall is None or self.waiting:
-            return
-        if (time.monotonic_ns() - self.last_state_wall) * 1e-9 > self.p.state_timeout:
-            self.waiting = True
-            self.tracker.pause()
+        """Command zero torque once if no state came for state_timeout (`Tracker.timed_out`)."""
+        if self.tracker.timed_out(time.monotonic_ns(), self.p.state_timeout):
             self.command_pub.publish(convert.command(np.zeros(len(self.joints)),
                                                      self.tracker.last_ns))
             self.get_logger().warning(f'no joint_states for {self.p.state_timeout} s: '
@@ -142,20 +186,67 @@ class ControllerNode(Node):
 
 
 def main(args=None, law_type=None):
+    """
+    Run the controller node as an executable (`run.main`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        The command line for rclpy.init (None: sys.argv).
+    law_type : {'pd', 'pid', 'pdg', 'ctc'}, optional
+        Overrides the parameter `type`.
+
+    """
     sys.exit(run.main(lambda: ControllerNode(law_type), args))
 
 
 def pd_main(args=None):
+    """
+    Run the PD controller as an executable (`run.main`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        The command line for rclpy.init (None: sys.argv).
+
+    """
     main(args, 'pd')
 
 
 def pid_main(args=None):
+    """
+    Run the PID controller as an executable (`run.main`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        The command line for rclpy.init (None: sys.argv).
+
+    """
     main(args, 'pid')
 
 
 def pdg_main(args=None):
+    """
+    Run the PD + gravity compensation controller (`run.main`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        The command line for rclpy.init (None: sys.argv).
+
+    """
     main(args, 'pdg')
 
 
 def ctc_main(args=None):
+    """
+    Run the computed torque controller as an executable (`run.main`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        The command line for rclpy.init (None: sys.argv).
+
+    """
     main(args, 'ctc')
