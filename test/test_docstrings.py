@@ -28,8 +28,6 @@ KNOWN_TO_FIX = {
     'param_schema', 'param_table', 'arms', 'param_values', 'plants', 'controllers', 'references',
     'param_docs', 'cli', 'commands', 'scenarios', 'offline', 'tune', 'simulate', 'stepping', 'bag',
     'reindex', 'analysis', 'report', 'saturation', 'stamps', 'switching',
-    'nodes.controller', 'nodes.convert', 'nodes.demo', 'nodes.logs', 'nodes.plant',
-    'nodes.recorder', 'nodes.reference', 'nodes.reporter', 'nodes.ros_params', 'nodes.run',
 }
 
 # The modules whose examples a newcomer reads first: each must hold at least one.

@@ -13,12 +13,36 @@ from ..tracking import finite
 
 
 def time_msg(t_ns):
+    """
+    Build a builtin_interfaces Time.
+
+    Parameters
+    ----------
+    t_ns : int
+        The time (ns).
+
+    Returns
+    -------
+    builtin_interfaces.msg.Time
+        It, in seconds and nanoseconds.
+
+    """
     sec, nanosec = stamps.split(t_ns)
     return Time(sec=sec, nanosec=nanosec)
 
 
 def set_time(stamp, t_ns):
-    """Set a builtin_interfaces Time in place (cheaper than a new one, in the loop)."""
+    """
+    Set a builtin_interfaces Time in place (cheaper than a new one, in the loop).
+
+    Parameters
+    ----------
+    stamp : builtin_interfaces.msg.Time
+        The Time to set.
+    t_ns : int
+        The time (ns).
+
+    """
     stamp.sec, stamp.nanosec = stamps.split(t_ns)
 
 
@@ -32,9 +56,27 @@ PUBLISHED = QoSProfile(depth=1000)
 
 def publisher(node, msg_type, topic, qos=PUBLISHED):
     """
-    A publisher of the loop's nodes: PUBLISHED, and without rclpy's default QoS-event handlers.
+    Create a publisher of the loop's nodes: PUBLISHED, without rclpy's QoS-event handlers.
+
     Each handler is a waitable the executor handles at every wake-up, in Python; an
     incompatible subscriber is still reported, by that subscriber's own handler.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node that publishes.
+    msg_type : type
+        The message class.
+    topic : str
+        The topic's name.
+    qos : rclpy.qos.QoSProfile, optional
+        The QoS (PUBLISHED: a history of 1000).
+
+    Returns
+    -------
+    rclpy.publisher.Publisher
+        The publisher.
+
     """
     return node.create_publisher(msg_type, topic, qos,
                                  event_callbacks=PublisherEventCallbacks(
@@ -43,13 +85,28 @@ def publisher(node, msg_type, topic, qos=PUBLISHED):
 
 def command(tau, t_ns, out=None):
     """
-    The torques as ros2_control's forward effort controller takes them.
+    Build the torques' message as ros2_control's forward effort controller takes them.
 
     The one dimension's label names the stamp of the state they answer, which ros2_control
     ignores and the lockstep plant uses to drop a command that comes too late. `out`, a
     message made here before, is filled in and returned instead of a new one: the nodes keep
     one per publisher and fill it at every step (publish serializes it at once), which costs
     a seventh of building one.
+
+    Parameters
+    ----------
+    tau : ndarray, shape (n,)
+        The commands, one per joint (N m, or V).
+    t_ns : int
+        The stamp of the state they answer (ns).
+    out : std_msgs.msg.Float64MultiArray, optional
+        A message made here before, to fill in.
+
+    Returns
+    -------
+    std_msgs.msg.Float64MultiArray
+        The command; `out` if given.
+
     """
     msg = Float64MultiArray(layout=MultiArrayLayout(dim=[MultiArrayDimension()])) \
         if out is None else out
@@ -61,8 +118,23 @@ def command(tau, t_ns, out=None):
 
 def answered_ns(msg):
     """
-    The stamp a command answers, or None for a command that does not say; ValueError for a
-    label that says so but holds no stamp.
+    Read the stamp a command answers from its layout label.
+
+    Parameters
+    ----------
+    msg : std_msgs.msg.Float64MultiArray
+        The command.
+
+    Returns
+    -------
+    int or None
+        The stamp (ns); None for a command that does not say.
+
+    Raises
+    ------
+    ValueError
+        For a label that says so but holds no stamp.
+
     """
     label = msg.layout.dim[0].label if msg.layout.dim else ''
     if not label.startswith(ANSWERS):
@@ -75,8 +147,27 @@ def answered_ns(msg):
 
 def command_values(msg, joints):
     """
-    The values of a command as ros2_control's forward controllers take them: one per joint,
-    all finite, or all NaN for "no command yet" (None). ValueError names the failed check.
+    Read the values of a command as ros2_control's forward controllers take them.
+
+    One per joint, all finite, or all NaN for "no command yet".
+
+    Parameters
+    ----------
+    msg : std_msgs.msg.Float64MultiArray
+        The command.
+    joints : sequence of str
+        The joints it commands, in the order of its values.
+
+    Returns
+    -------
+    ndarray, shape (n,) or None
+        The values (N m, or V); None for all NaN.
+
+    Raises
+    ------
+    ValueError
+        Naming the failed check.
+
     """
     tau = np.asarray(msg.data, float)
     if tau.size != len(joints):
@@ -91,7 +182,27 @@ def command_values(msg, joints):
 
 
 def joint_state(names, t_ns, position, velocity, effort, out=None):
-    """A JointState; `out`, one made here before with the same names, is filled in instead."""
+    """
+    Build a JointState; `out`, one made here before with the same names, is filled in instead.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The joint names.
+    t_ns : int
+        The stamp (ns).
+    position, velocity, effort : ndarray, shape (n,)
+        The fields, in the order of `names` (rad, rad/s, N m; the controller's ~/error puts
+        e, e' and the torque there).
+    out : sensor_msgs.msg.JointState, optional
+        A message made here before with the same names, to fill in.
+
+    Returns
+    -------
+    sensor_msgs.msg.JointState
+        The message; `out` if given.
+
+    """
     msg = JointState(name=list(names)) if out is None else out
     msg.position, msg.velocity, msg.effort = position.tolist(), velocity.tolist(), effort.tolist()
     set_time(msg.header.stamp, t_ns)
@@ -100,7 +211,30 @@ def joint_state(names, t_ns, position, velocity, effort, out=None):
 
 def trajectory(names, times, positions, velocities=None, accelerations=None, t_ns=0,
                effort=None):
-    """A JointTrajectory; a zero stamp means 'start now' (joint_trajectory_controller)."""
+    """
+    Build a JointTrajectory; a zero stamp means 'start now' (joint_trajectory_controller).
+
+    Parameters
+    ----------
+    names : sequence of str
+        The joint names.
+    times : sequence of float
+        The points' times from the start (s).
+    positions : sequence of ndarray, shape (n,)
+        The points' positions (rad).
+    velocities, accelerations : sequence of ndarray, shape (n,), optional
+        The points' velocities (rad/s) and accelerations (rad/s^2); None leaves them empty.
+    t_ns : int, optional
+        The header stamp (ns).
+    effort : sequence of ndarray, shape (n,), optional
+        The points' feed-forward torques (N m); None leaves them empty.
+
+    Returns
+    -------
+    trajectory_msgs.msg.JointTrajectory
+        The message.
+
+    """
     msg = JointTrajectory(joint_names=list(names))
     msg.header.stamp = time_msg(t_ns)
     for k, t in enumerate(times):

@@ -1,6 +1,7 @@
 """
-The demo: its scenarios (the source's section 7, the 6-DOF arm's) over ROS in one process, each
-recorded to a bag.
+The demo: the scenarios (the source's section 7, the 6-DOF arm's) over ROS in one process.
+
+Each scenario is recorded to a bag.
 
 Reference, controller, recorder and plant nodes share one executor; the plant starts once the
 controller has its trajectory and the recorder listens, so every step is recorded. Lockstep by
@@ -26,7 +27,36 @@ def _overrides(values):
 
 
 def run_scenario(scenario, plant_p, ctrl_p, ref_p, out_dir, realtime=False, timeout=120.0):
-    """Run one scenario over ROS, recording it to out_dir/<name>; return the bag's path."""
+    """
+    Run one scenario over ROS, recording it to out_dir/<name>.
+
+    Lockstep unless `realtime`; the domain is ARM_CONTROL_DEMO_DOMAIN, or one from the process
+    id, and discovery stays on localhost.
+
+    Parameters
+    ----------
+    scenario : scenarios.Scenario
+        The scenario: its name and duration (s).
+    plant_p, ctrl_p, ref_p : param_schema.Params
+        The plant's, the controller's and the reference's parameters.
+    out_dir : str or pathlib.Path
+        Where the bag goes.
+    realtime : bool, optional
+        Run the plant on the wall clock instead of in lockstep.
+    timeout : float, optional
+        The longest wait for the nodes to connect, and for the run (s, wall time).
+
+    Returns
+    -------
+    pathlib.Path
+        The bag's path.
+
+    Raises
+    ------
+    TimeoutError
+        When the nodes do not connect or the run does not finish within `timeout`.
+
+    """
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'   # in-process: no traffic out
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=int(os.environ.get('ARM_CONTROL_DEMO_DOMAIN',

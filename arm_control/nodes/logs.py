@@ -5,8 +5,18 @@ import time
 
 class Throttled:
     """
-    report(level, kind, text) for `tracking.Tracker` and the nodes: each kind is logged at
-    most once per `period` seconds, with the number held back since its last line.
+    Log report(level, kind, text) for `tracking.Tracker` and the nodes, throttled by kind.
+
+    Each kind is logged at most once per `period` seconds, with the number held back since its
+    last line. Called as report(level, kind, text), level one of 'info', 'warning', 'error'.
+
+    Parameters
+    ----------
+    logger : rclpy.impl.rcutils_logger.RcutilsLogger
+        The node's logger.
+    period : float, optional
+        The shortest time between two lines of a kind (s).
+
     """
 
     def __init__(self, logger, period=1.0):

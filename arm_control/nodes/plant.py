@@ -29,6 +29,15 @@ from .. import arms, diagnostics, param_table, plants, stepping
 
 
 class PlantNode(Node):
+    """
+    Simulate the arm behind ROS topics (module docstring).
+
+    Parameters
+    ----------
+    **kwargs : dict
+        Passed to rclpy.node.Node (context, parameter_overrides, ...).
+
+    """
 
     def __init__(self, **kwargs):
         super().__init__('plant', **kwargs)
@@ -36,7 +45,15 @@ class PlantNode(Node):
         self.robot = ros_params.Robot(self, self.start)
 
     def start(self, description):
-        """Declare the parameters on the arm and start simulating it (`ros_params.Robot`)."""
+        """
+        Declare the parameters on the arm and start simulating it (`ros_params.Robot`).
+
+        Parameters
+        ----------
+        description : str or None
+            The URDF text of the robot_description topic; None for the parameters' arm.
+
+        """
         self.p = ros_params.declare(self, param_table.PLANT, self.configure,
                                     check=plants.check_keeps_up, description=description)
         self.lockstep = self.p.mode == 'lockstep'
@@ -72,7 +89,15 @@ class PlantNode(Node):
             f'{plants.describe_plant(self.p)}')
 
     def configure(self, p):
-        """(Re)build the arm from the parameters, keeping its state."""
+        """
+        Build the arm again from the parameters, keeping its state.
+
+        Parameters
+        ----------
+        p : param_schema.Params
+            Every parameter's value.
+
+        """
         old, self.p = self.plant, p
         self.plant = self.stepper.plant = plants.build_plant(p)
         self.stepper.timeout = p.lockstep_timeout if self.lockstep else p.command_timeout
@@ -80,6 +105,7 @@ class PlantNode(Node):
             self.plant.take_state(old)
 
     def publish_state(self):
+        """Publish the measured state on joint_states (and, in lockstep, its time on /clock)."""
         if self.lockstep:
             t_ns = self.stepper.now_ns()
             if self.clock_pub.get_subscription_count():
@@ -93,8 +119,18 @@ class PlantNode(Node):
         self.counts['published'] += 1
 
     def on_command(self, msg):
-        """Take a command as ros2_control's forward controller does: refuse wrong sizes and
-        non-finite values (the last valid command stays), all-NaN is "no command yet"."""
+        """
+        Take a command as ros2_control's forward controller does.
+
+        Wrong sizes and non-finite values are refused (the last valid command stays); all-NaN
+        is "no command yet".
+
+        Parameters
+        ----------
+        msg : std_msgs.msg.Float64MultiArray
+            The command, in `joints` order (N m, or V).
+
+        """
         self.counts['commands'] += 1
         try:
             tau = convert.command_values(msg, self.p.joints)
@@ -115,13 +151,13 @@ class PlantNode(Node):
             self.publish_state()
 
     def tick(self):
-        """Realtime: the steps of the periods passed (`stepping.Realtime.tick`)."""
+        """Step through the periods passed, in realtime mode (`stepping.Realtime.tick`)."""
         self.report()
         if self.stepper.tick(time.monotonic_ns()):
             self.publish_state()
 
     def report(self):
-        """/diagnostics, when due: the plant's counts over the window (`diagnostics.plant`)."""
+        """Report on /diagnostics when due: the counts over the window (`diagnostics.plant`)."""
         now = time.monotonic_ns()
         if not self.reporter.due(now):
             return
@@ -133,10 +169,35 @@ class PlantNode(Node):
                                                 s.diverged))
 
     def on_reset(self, request, response):
+        """
+        Reset the arm to initial_position (the ~/reset service).
+
+        Parameters
+        ----------
+        request : std_srvs.srv.Trigger.Request
+            The request (empty).
+        response : std_srvs.srv.Trigger.Response
+            The response to fill in.
+
+        Returns
+        -------
+        std_srvs.srv.Trigger.Response
+            `response`, successful.
+
+        """
         self.stepper.reset()
         response.success, response.message = True, f'state reset to {self.p.initial_position}'
         return response
 
 
 def main(args=None):
+    """
+    Run the plant node as an executable (`run.main`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        The command line for rclpy.init (None: sys.argv).
+
+    """
     sys.exit(run.main(PlantNode, args))

@@ -19,6 +19,20 @@ from .. import bag, param_schema, param_table
 
 
 class RecorderNode(Node):
+    """
+    Record the loop's topics to a bag (module docstring).
+
+    Parameters
+    ----------
+    **kwargs : dict
+        Passed to rclpy.node.Node (context, parameter_overrides, ...).
+
+    Raises
+    ------
+    param_schema.ConfigError
+        For a bad parameter or a bag that cannot be written.
+
+    """
 
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
@@ -49,13 +63,39 @@ class RecorderNode(Node):
 
     @staticmethod
     def message_class(msgtype):
+        """
+        Import the message class of a type name.
+
+        Parameters
+        ----------
+        msgtype : str
+            The type, 'package/msg/Name'.
+
+        Returns
+        -------
+        type
+            The message class.
+
+        """
         package, _, name = msgtype.split('/')
         return getattr(__import__(f'{package}.msg', fromlist=[name]), name)
 
     def record(self, topic, data):
+        """
+        Write a message to the bag, stamped with its time of arrival (the node's clock).
+
+        Parameters
+        ----------
+        topic : str
+            The topic it came on.
+        data : bytes
+            The serialized message, as received.
+
+        """
         self.bag.write(topic, self.get_clock().now().nanoseconds, data)
 
     def destroy_node(self):
+        """Close the bag, say how many messages it holds, and destroy the node."""
         self.bag.close()
         done = f'closed {self.bag.path} with {self.bag.count} messages'
         if self.context.ok():
@@ -66,4 +106,13 @@ class RecorderNode(Node):
 
 
 def main(args=None):
+    """
+    Run the recorder node as an executable (`run.main`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        The command line for rclpy.init (None: sys.argv).
+
+    """
     sys.exit(run.main(RecorderNode, args))

@@ -1,6 +1,5 @@
 """
-Reference node: publishes the `kind` reference (step, sine, waypoints or a trajectory file) as
-a JointTrajectory.
+Reference node: the `kind` reference (step, sine, waypoints, a file) as a JointTrajectory.
 
 Published again to each subscriber that joins, so that a controller started later gets it
 too: controllers subscribe volatile (to take any publisher, as joint_trajectory_controller
@@ -22,6 +21,15 @@ from .. import param_table, references
 
 
 class ReferenceNode(Node):
+    """
+    Publish the reference on joint_trajectory (module docstring).
+
+    Parameters
+    ----------
+    **kwargs : dict
+        Passed to rclpy.node.Node (context, parameter_overrides, ...).
+
+    """
 
     def __init__(self, **kwargs):
         super().__init__('reference', **kwargs)
@@ -31,7 +39,15 @@ class ReferenceNode(Node):
         self.robot = ros_params.Robot(self, self.start)
 
     def start(self, description):
-        """Declare the parameters on the arm (`ros_params.Robot`) and publish."""
+        """
+        Declare the parameters on the arm (`ros_params.Robot`) and publish.
+
+        Parameters
+        ----------
+        description : str or None
+            The URDF text of the robot_description topic; None for the parameters' arm.
+
+        """
         self.publish(ros_params.declare(self, param_table.REFERENCE, self.publish,
                                         description=description))
         # polled: the EventsExecutor (the demo's) does not deliver the publisher's matched event
@@ -39,6 +55,15 @@ class ReferenceNode(Node):
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def publish(self, p):
+        """
+        Build the reference the parameters give and publish it.
+
+        Parameters
+        ----------
+        p : param_schema.Params
+            Every parameter's value.
+
+        """
         times, positions, velocities, accelerations, effort = references.trajectory_points(p)
         self.msg = convert.trajectory(p.joints, times, positions, velocities, accelerations,
                                       effort=effort)
@@ -48,9 +73,10 @@ class ReferenceNode(Node):
 
     def watch_subscribers(self):
         """
-        A subscriber joined: send it the trajectory (the others take it as a repeat), and again
-        at the next poll, since the graph may count a subscriber a moment before DDS delivers
-        to it.
+        Send the trajectory again when a subscriber joined, and once more at the next poll.
+
+        The others take it as a repeat; the second time because the graph may count a
+        subscriber a moment before DDS delivers to it.
         """
         count = self.pub.get_subscription_count()
         if count > self.subscribers or self.joined:
@@ -59,4 +85,13 @@ class ReferenceNode(Node):
 
 
 def main(args=None):
+    """
+    Run the reference node as an executable (`run.main`); exits with its status.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        The command line for rclpy.init (None: sys.argv).
+
+    """
     sys.exit(run.main(ReferenceNode, args))

@@ -9,10 +9,25 @@ from .. import diagnostics
 
 class Reporter:
     """
-    Publishes a node's status on /diagnostics, named '<node>: <task>' as diagnostic_updater
-    names its tasks. The node asks `due(now_ns)` from a steady-clock timer it has anyway (a
-    timer of its own would cost the executor at every wake-up of the loop), then `take`s the
-    window's counts and publishes the status the core makes of them.
+    Publish a node's status on /diagnostics, named '<node>: <task>' as diagnostic_updater does.
+
+    The node asks `due(now_ns)` from a steady-clock timer it has anyway (a timer of its own
+    would cost the executor at every wake-up of the loop), then `take`s the window's counts and
+    publishes the status the core makes of them.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node reported on.
+    task : str
+        What it does, the second half of the status's name.
+    hardware_id : str
+        The status's hardware_id (the joints).
+    period : float
+        The time between reports (s).
+    now_ns : int
+        The steady clock now: the first report is due a period from it (ns).
+
     """
 
     def __init__(self, node, task, hardware_id, period, now_ns):
@@ -22,8 +37,23 @@ class Reporter:
         self.pub = convert.publisher(node, DiagnosticArray, '/diagnostics', QoSProfile(depth=10))
 
     def due(self, now_ns):
-        """Whether the next report is due: one a period on average, whatever the timer's own
-        period, but none in a burst after the node stood still."""
+        """
+        Tell whether the next report is due.
+
+        One a period on average, whatever the timer's own period, but none in a burst after
+        the node stood still.
+
+        Parameters
+        ----------
+        now_ns : int
+            The steady clock now (ns).
+
+        Returns
+        -------
+        bool
+            Whether to report now.
+
+        """
         if now_ns < self.due_ns:
             return False
         self.due_ns += self.period_ns
@@ -32,10 +62,34 @@ class Reporter:
         return True
 
     def take(self, now_ns, counts):
-        """(seconds, growth) of the counts since the last report (`diagnostics.Window`)."""
+        """
+        Take the window of counts since the last report (`diagnostics.Window`).
+
+        Parameters
+        ----------
+        now_ns : int
+            The steady clock now (ns).
+        counts : dict
+            The node's counts now, by name.
+
+        Returns
+        -------
+        tuple
+            (seconds, growth): the window's length (s) and each count's growth in it.
+
+        """
         return self.window.take(now_ns, counts)
 
     def publish(self, status):
+        """
+        Publish a status on /diagnostics, stamped with the node's clock.
+
+        Parameters
+        ----------
+        status : diagnostics.Status
+            The status the core made.
+
+        """
         msg = DiagnosticArray(status=[DiagnosticStatus(
             level=bytes([status.level]), name=self.name, message=status.message,
             hardware_id=self.hardware_id,

@@ -1,6 +1,7 @@
 """
-Declare a node's parameters from the core's tables and validate changes with the core; take
-the arm from the parameters or, with `robot: topic`, from the robot_description topic.
+Declare a node's parameters from the core's tables and validate changes with the core.
+
+The arm comes from the parameters or, with `robot: topic`, from the robot_description topic.
 """
 
 import array
@@ -22,7 +23,7 @@ def _python(value):
 
 
 def _descriptor(p, default):
-    """The descriptor of p, whose default on the node's arm is `default`."""
+    """Build the descriptor of p, whose default on the node's arm is `default`."""
     extra = []
     if p.off is not None:
         extra.append(f'{p.off:g} (off) or from {p.low:g} to {p.high:g}')
@@ -48,8 +49,11 @@ def _descriptor(p, default):
 
 
 def _given(node, specs):
-    """The values the node's overrides (its params files and -p) give the parameters of
-    `specs`; param_schema.ConfigError for a key no node of its kind declares."""
+    """
+    Collect the values the node's overrides (its params files and -p) give `specs`.
+
+    param_schema.ConfigError for a key no node of its kind declares.
+    """
     known, given = {p.name for p in specs}, {}
     for name, override in node._parameter_overrides.items():
         if name in ROS_OWN or name.startswith('qos_overrides.') or (
@@ -64,19 +68,43 @@ def _given(node, specs):
 
 def declare(node, specs, on_change, start=None, check=None, description=None):
     """
-    Declare `specs` on `node` with the values of its params files, checked by the core, on the
-    arm they name (`arms.arm_of`; the URDF text `description` of the robot_description
-    topic instead, for `robot: topic`): a parameter the files do not give has its default on
-    that arm (`param_values.complete`).
+    Declare `specs` on `node` with the values of its params files, checked by the core.
 
-    Raises param_schema.ConfigError naming the first bad or unknown key. Every value the command
-    line gives (sys.argv, as rclpy.init reads it), in each params file and section, is checked too:
-    rcl's merge would hide a later file's value of another type (`params_files`). Runtime
-    changes are refused with a reason unless `param_values.validate` accepts the whole new set (and
-    `check(values)`, a node's own check that raises param_schema.ConfigError, if given); accepted
-    ones call `on_change(values)` with every parameter's value (`param_schema.Params`, as
-    `declare` returns them). `start` values take precedence
-    over the file's (an executable's own controller type).
+    The values are on the arm they name (`arms.arm_of`; the URDF text `description` of the
+    robot_description topic instead, for `robot: topic`): a parameter the files do not give has
+    its default on that arm (`param_values.complete`). Every value the command line gives
+    (sys.argv, as rclpy.init reads it), in each params file and section, is checked too: rcl's
+    merge would hide a later file's value of another type (`params_files`). Runtime changes are
+    refused with a reason unless `param_values.validate` accepts the whole new set (and `check`,
+    if given); accepted ones call `on_change`.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node to declare them on.
+    specs : sequence of param_schema.Param
+        The node's parameter table (`param_table`).
+    on_change : callable
+        Called as on_change(values) after an accepted change, with every parameter's value
+        (`param_schema.Params`, as `declare` returns them).
+    start : dict, optional
+        Values by name that take precedence over the files' (an executable's own controller
+        type).
+    check : callable, optional
+        A node's own check, check(values), that raises param_schema.ConfigError.
+    description : str, optional
+        The URDF text of the robot_description topic, for `robot: topic`.
+
+    Returns
+    -------
+    param_schema.Params
+        Every parameter's value.
+
+    Raises
+    ------
+    param_schema.ConfigError
+        Naming the first bad or unknown key.
+
     """
     given = {**_given(node, specs), **(start or {})}
     if description is not None:
@@ -92,7 +120,7 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
                                  for p in specs if p.name in values], ignore_override=True)
 
     def ours(params):
-        """The parameters of `specs` among those set; ROS's own (use_sim_time) are rclpy's."""
+        """Pick the parameters of `specs` among those set; ROS's own (use_sim_time) are rclpy's."""
         return {p.name: _python(p.value) for p in params if p.name in values}
 
     def on_set(params):
@@ -117,7 +145,9 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
 
 class Robot:
     """
-    Where a node gets its arm. From its parameters, at once: `start(None)` is called from here
+    Give a node its arm, from its parameters or the robot_description topic.
+
+    From its parameters, at once: `start(None)` is called from here
     (a param_schema.ConfigError from it goes to the caller). With `robot: topic` (and no
     robot_description) from the robot_description topic, as Jazzy's controller_manager takes
     it: std_msgs/String, transient local, so that robot_state_publisher's latched URDF reaches
@@ -128,6 +158,21 @@ class Robot:
 
     Loading a URDF captures file descriptor 2 for the millisecond urdfdom takes
     (`urdf_model`): what another thread writes to stderr meanwhile is lost.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node; its parameter overrides say where the arm comes from.
+    start : callable
+        Called as start(description) with the URDF text taken, None for the parameters' arm.
+
+    Attributes
+    ----------
+    taken : str or None
+        The URDF text taken ('' for the parameters' arm); None while waiting.
+    refused : int
+        The URDFs refused.
+
     """
 
     def __init__(self, node, start):
@@ -145,6 +190,15 @@ class Robot:
         node.get_logger().info(f'waiting for the URDF on {topic} (robot: topic)')
 
     def on_description(self, msg):
+        """
+        Take a URDF from the robot_description topic, unless one was taken.
+
+        Parameters
+        ----------
+        msg : std_msgs.msg.String
+            The URDF text.
+
+        """
         if self.taken is not None:
             if msg.data != self.taken:
                 self.node.get_logger().warning('a new robot_description ignored: the robot is '

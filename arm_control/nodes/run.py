@@ -17,8 +17,9 @@ POLL = 0.1   # s: the longest a signal waits for the spin to notice it
 
 def main(make_node, args=None):
     """
-    Spin the node `make_node()` until SIGINT (Ctrl-C) or SIGTERM; a bad parameter ends it with
-    one line. Returns the exit status: 0, or 2 for a configuration error.
+    Spin the node `make_node()` until SIGINT (Ctrl-C) or SIGTERM.
+
+    A bad parameter ends it with one line.
 
     The signals only set a flag that the spin checks between callbacks (at least every POLL
     seconds): rclpy's own handling would raise KeyboardInterrupt wherever the signal lands, in
@@ -26,6 +27,19 @@ def main(make_node, args=None):
     signals are ignored: Ctrl-C on `ros2 launch` gives each node two SIGINTs (the terminal's to
     the process group, and launch's own), and one that came while the process shuts down, after
     Python has put the default handlers back, killed it.
+
+    Parameters
+    ----------
+    make_node : callable
+        Builds the node, make_node(), once rclpy is initialized.
+    args : list of str, optional
+        The command line for rclpy.init (None: sys.argv).
+
+    Returns
+    -------
+    int
+        The exit status: 0, or 2 for a configuration error.
+
     """
     name = os.path.basename(sys.argv[0])
     stop = []
