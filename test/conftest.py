@@ -1,6 +1,7 @@
 """
-Shared test set-up. DDS stays on loopback: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST is set here,
-before any test imports rclpy, and every test that starts rclpy gets a domain of its own.
+Set up the tests: DDS stays on loopback, and each test that starts rclpy has a domain of its own.
+
+ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST is set here, before any test imports rclpy.
 """
 
 import fcntl
@@ -19,9 +20,10 @@ _held = {}
 
 def new_domain_id():
     """
-    A domain id for one test that no other test on this machine holds: each id is a lock file
-    held until `release_domain_id` (or the end of the process), so test runs of several
-    checkouts at once never share a domain.
+    Take a domain id for one test that no other test on this machine holds.
+
+    Each id is a lock file held until `release_domain_id` (or the end of the process), so test
+    runs of several checkouts at once never share a domain.
     """
     os.makedirs(_DOMAIN_LOCKS, exist_ok=True)
     for k in range(200):
@@ -45,7 +47,7 @@ def release_domain_id(domain):
 
 @pytest.fixture
 def ros():
-    """A fresh rclpy context and executor; nodes added to it are destroyed afterwards."""
+    """Give a fresh rclpy context and executor; nodes added to it are destroyed afterwards."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
@@ -102,7 +104,7 @@ def start(colcon_install, name, domain_id, *ros_args):
 
 
 def subprocess_env(domain_id):
-    """The environment for a node started as a process: loopback DDS in its own domain."""
+    """Build the environment for a node started as a process: loopback DDS in its own domain."""
     return {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
             'ROS_DOMAIN_ID': str(domain_id), 'PYTHONUNBUFFERED': '1'}
 
@@ -115,9 +117,10 @@ def overrides(values):
 def start_loop(ros, law_type, reference_p, plant_p=None, listeners=2, ready=lambda: True,
                controller_p=None):
     """
-    Reference, controller, a probe on joint_states, then the plant, which starts stepping once it
-    is spun: that is done when `listeners` (controller, probe, any other) subscribe to
-    joint_states and `ready()` holds.
+    Start reference, controller, a probe on joint_states, then the plant.
+
+    The plant starts stepping once it is spun: that is done when `listeners` (controller, probe,
+    any other) subscribe to joint_states and `ready()` holds.
     """
     from rclpy.qos import QoSProfile
     from sensor_msgs.msg import JointState
@@ -165,8 +168,9 @@ def colcon_install(tmp_path_factory):
 
 def write_bag(path, messages):
     """
-    A closed MCAP bag at `path` of `messages`, (topic, ROS type, log time in ns, rosbags
-    message) in that order, as the recorder writes them.
+    Write a closed MCAP bag at `path`, as the recorder writes them.
+
+    `messages` are (topic, ROS type, log time in ns, rosbags message), in that order.
     """
     from arm_control import bag
     writer = bag.BagWriter(path)
@@ -184,7 +188,7 @@ def bag_header(t_ns):
 
 
 def bag_joint_state(t_ns, names, q, dq, effort):
-    """A sensor_msgs/JointState for `write_bag`."""
+    """Build a sensor_msgs/JointState for `write_bag`."""
     import numpy as np
     from arm_control.bag import TYPESTORE
     return TYPESTORE.types['sensor_msgs/msg/JointState'](
@@ -193,7 +197,7 @@ def bag_joint_state(t_ns, names, q, dq, effort):
 
 
 def bag_trajectory(t_ns, names, times, positions, velocities=None, accelerations=None):
-    """A trajectory_msgs/JointTrajectory for `write_bag`: point k at times[k] (s)."""
+    """Build a trajectory_msgs/JointTrajectory for `write_bag`: point k at times[k] (s)."""
     import numpy as np
     from arm_control.bag import TYPESTORE
     types, none = TYPESTORE.types, np.zeros(0)

@@ -26,8 +26,11 @@ REALTIME = 'plant:\n  ros__parameters:\n    mode: realtime\n    rate_hz: 500.0\n
 
 
 def stop(procs):
-    """SIGINT each process and return its output; one still running after 20 s is killed, so
-    that no node outlives its test to talk into the next test's domain."""
+    """
+    SIGINT each process and return its output; one still running after 20 s is killed.
+
+    So no node outlives its test to talk into the next test's domain.
+    """
     for p in procs:
         if p.poll() is None:
             p.send_signal(signal.SIGINT)
@@ -44,8 +47,11 @@ def stop(procs):
 @pytest.mark.parametrize('count, gap', [(2, 0.0), (2, 0.05), (2, 0.2), (2, 0.5), (3, 0.1)])
 def test_every_node_absorbs_the_signals_of_a_ctrl_c_on_ros2_launch(
         colcon_install, tmp_path, count, gap):
-    """Ctrl-C on `ros2 launch` gives each node two SIGINTs (the terminal's, then launch's):
-    every executable exits 0 whatever the gap, and the recorder's bag is complete."""
+    """
+    Absorb the two SIGINTs of Ctrl-C on `ros2 launch` (the terminal's, then launch's).
+
+    Every executable exits 0 whatever the gap, and the recorder's bag is complete.
+    """
     from conftest import new_domain_id, release_domain_id
     domain = new_domain_id()
     more = overlay(tmp_path, f'recorder:\n  ros__parameters:\n    output_dir: {tmp_path}\n'
@@ -178,9 +184,13 @@ def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path
 
 def test_realtime_plant_restarted_after_a_kill_is_commanded_from_its_first_step(
         ros, colcon_install, tmp_path):
-    """A realtime plant SIGKILLed and started again under a running controller: DDS delivers
-    the controller's commands to it only after a while (1-2 s here); the new plant holds the
-    arm until the first one comes, and from its first step on every step is commanded."""
+    """
+    Command a realtime plant SIGKILLed and started again from its first step.
+
+    Under a running controller, DDS delivers the controller's commands to the new plant only
+    after a while (1-2 s here); the plant holds the arm until the first one comes, and from its
+    first step on every step is commanded.
+    """
     more = overlay(tmp_path, REALTIME)
     states = []
     ros.node('probe').create_subscription(JointState, 'joint_states', states.append,

@@ -1,5 +1,8 @@
-"""Property tests: malformed and random messages never raise out of a callback, and every
-command a controller publishes is finite and within its torque limit."""
+"""
+Test with malformed and random messages: none raises out of a callback.
+
+Every command a controller publishes is finite and within its torque limit.
+"""
 
 import itertools
 import math
@@ -47,7 +50,7 @@ trajectories = st.builds(lambda n, p: JointTrajectory(joint_names=n, points=p), 
 
 @pytest.fixture(params=['pd', 'pid', 'pdg', 'ctc'])
 def controller(ros, request):
-    """A controller whose published commands are collected instead of sent."""
+    """Build a controller whose published commands are collected instead of sent."""
     node = ros.add(ControllerNode(request.param, context=ros.context))
     node.sent = []      # the data of each command: the node fills one message again each time
     node.command_pub.publish = lambda msg: node.sent.append(np.array(msg.data))
@@ -89,8 +92,12 @@ def test_controller_survives_any_trajectory(controller, trajectory, q, stamp):
 @given(trajectory=trajectories, cuts=st.lists(st.tuples(st.integers(0, 10**6), st.binary(
     max_size=8)), max_size=4), length=st.integers(0, 10**6))
 def test_controller_survives_any_bytes_as_a_trajectory(controller, trajectory, cuts, length):
-    """A serialized trajectory with bytes overwritten and cut short (a peer may publish any
-    bytes): refused or taken, never raised, and the commands stay finite and limited."""
+    """
+    Refuse or take a trajectory of any bytes (a peer may publish any), never raise.
+
+    A serialized trajectory with bytes overwritten and cut short; the commands stay finite and
+    limited.
+    """
     data = bytearray(serialize_message(trajectory))
     for at, junk in cuts:
         at %= len(data)
@@ -109,8 +116,11 @@ labels = st.one_of(st.text(max_size=30), st.builds(
 @FUZZ
 @given(commands=st.lists(st.tuples(arrays, labels), min_size=1, max_size=6))
 def test_plant_survives_any_command_and_stays_finite(ros, commands):
-    """Commands of any length, value and layout label: refused or applied saturated; the
-    state stays finite."""
+    """
+    Refuse or apply (saturated) a command of any length, value and layout label.
+
+    The state stays finite.
+    """
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=[]))
     plant.stepper.started = True
     for data, label in commands:
@@ -146,7 +156,7 @@ def edge_values(p):
 
 
 def edge_value(p):
-    """A strategy of whole values of parameter p: scalars, or lists of edge elements."""
+    """Draw whole values of parameter p: scalars, or lists of edge elements."""
     edges = st.sampled_from(edge_values(p))
     element = st.one_of(edges, edges, edges, st.floats(allow_nan=True, allow_infinity=True))
     if not isinstance(p.default, list):
@@ -197,7 +207,7 @@ def finite_laws(p):
 
 
 def finite_reference(p):
-    """The points are finite and at most MAX_POINTS; the reference sampled at them too."""
+    """Check the points are finite and at most MAX_POINTS; the reference sampled at them too."""
     times, *fields = references.trajectory_points(p)
     assert len(times) <= reference.MAX_POINTS
     assert all(np.isfinite(f).all() for f in fields if f is not None)
@@ -235,8 +245,11 @@ def of_type(p, v):
 
 @st.composite
 def typed_changes(draw, node):
-    """1 to 3 parameters of `node` at edge values of their own ROS type (rclpy refuses other
-    types itself, before any check of the node's)."""
+    """
+    Draw 1 to 3 parameters of `node` at edge values of their own ROS type.
+
+    rclpy refuses other types itself, before any check of the node's.
+    """
     chosen = draw(st.lists(st.sampled_from(NUMBERS[node]), min_size=1,
                            max_size=draw(st.sampled_from([1, 1, 2, 3])),
                            unique_by=lambda p: p.name))
@@ -263,8 +276,12 @@ def run_plant(plant):
 
 
 def set_on(node, new, values):
-    """Set `new` on `node` at once (the parameter services' call): the old values to set back,
-    or None if refused, and then the reason must name one of them."""
+    """
+    Set `new` on `node` at once (the parameter services' call).
+
+    Return the old values to set back, or None if refused, and then the reason must name one of
+    them.
+    """
     values = values.to_dict() if isinstance(values, param_schema.Params) else values
     old = [Parameter(n, value=values[n]) for n in new]
     result = node.set_parameters_atomically([Parameter(n, value=v) for n, v in new.items()])
@@ -281,8 +298,12 @@ NODE_FUZZ = settings(max_examples=100, deadline=None,
 @NODE_FUZZ
 @given(data=st.data())
 def test_plant_node_refuses_by_name_or_publishes_finite_states(ros, data):
-    """Set through rclpy's parameter API (what the services call): refused naming one of the
-    parameters, or the plant's published states stay finite and it never holds diverged."""
+    """
+    Refuse a plant parameter by name, or publish finite states and never hold diverged.
+
+    Set through rclpy's parameter API (what the services call): refused naming one of the
+    parameters, or the plant's published states stay finite and it never holds diverged.
+    """
     plant = ros.add(PlantNode(context=ros.context)) if not ros.nodes else ros.nodes[0]
     old = set_on(plant, data.draw(typed_changes('plant')), plant.p)
     if old is None:
@@ -299,8 +320,12 @@ def test_plant_node_refuses_by_name_or_publishes_finite_states(ros, data):
 @NODE_FUZZ
 @given(data=st.data())
 def test_controller_node_refuses_by_name_or_commands_within_its_limit(controller, data):
-    """As for the plant: refused naming a parameter, or every command of the next 20 states
-    (far from the reference too) finite and within the command limit."""
+    """
+    Refuse a controller parameter by name, or command within the limit.
+
+    As for the plant: refused naming a parameter, or every command of the next 20 states (far
+    from the reference too) finite and within the command limit.
+    """
     old = set_on(controller, data.draw(typed_changes('controller')), controller.p)
     if old is None:
         return
@@ -322,8 +347,12 @@ def test_controller_node_refuses_by_name_or_commands_within_its_limit(controller
 @NODE_FUZZ
 @given(data=st.data())
 def test_reference_node_refuses_by_name_or_publishes_a_finite_bounded_trajectory(ros, data):
-    """As for the plant: refused naming a parameter, or the trajectory published finite and
-    of at most MAX_POINTS points."""
+    """
+    Refuse a reference parameter by name, or publish a finite, bounded trajectory.
+
+    As for the plant: refused naming a parameter, or the trajectory published finite and of at
+    most MAX_POINTS points.
+    """
     node = ros.add(ReferenceNode(context=ros.context)) if not ros.nodes else ros.nodes[0]
     published = []
     node.pub.publish = published.append
@@ -355,8 +384,11 @@ FUZZ6 = settings(max_examples=60, deadline=None,
 
 @pytest.fixture(params=['pdg', 'ctc'])
 def controller6(ros, request):
-    """A 6-DOF controller (PD+G, CTC: the laws that use the arm's model) whose published
-    commands are collected instead of sent."""
+    """
+    Build a 6-DOF controller whose published commands are collected instead of sent.
+
+    PD+G or CTC: the laws that use the arm's model.
+    """
     node = ros.add(ControllerNode(request.param, context=ros.context,
                                   parameter_overrides=[Parameter('robot', value='ur5_like')]))
     node.sent = []
@@ -380,9 +412,13 @@ def assert_six_safe(node):
                                     time_from_start=Duration(sec=t[0], nanosec=t[1])),
                                 arrays6, arrays6, stamps), max_size=3)))
 def test_a_6dof_controller_survives_any_state_and_trajectory(controller6, messages, trajectory):
-    """Random names among the arm's, lengths, values and stamps, and a random trajectory:
-    skipped, refused or answered; every command six finite values within each joint's own
-    limit (150 N m, 28 N m at the wrists), also far from the reference."""
+    """
+    Skip, refuse or answer any state and trajectory on the 6-DOF arm, within each joint's limit.
+
+    Random names among the arm's, lengths, values and stamps, and a random trajectory; every
+    command six finite values within each joint's own limit (150 N m, 28 N m at the wrists),
+    also far from the reference.
+    """
     controller6.on_trajectory(serialize_message(trajectory))
     for msg in messages:
         controller6.on_state(msg)
@@ -395,8 +431,12 @@ def test_a_6dof_controller_survives_any_state_and_trajectory(controller6, messag
 @FUZZ6
 @given(commands=st.lists(arrays6, min_size=1, max_size=6))
 def test_a_6dof_plant_survives_any_command_and_stays_finite(ros, commands):
-    """Commands of any length and value on the 6-DOF plant: refused (a refusal names its
-    six joints) or applied within each joint's limit; the state stays finite."""
+    """
+    Refuse or apply any command on the 6-DOF plant; the state stays finite.
+
+    Commands of any length and value: refused (a refusal names its six joints) or applied within
+    each joint's limit.
+    """
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=[
         Parameter('robot', value='ur5_like')])) if not ros.nodes else ros.nodes[0]
     plant.stepper.started = True
@@ -409,10 +449,12 @@ def test_a_6dof_plant_survives_any_command_and_stays_finite(ros, commands):
 
 def finite_plant6(p):
     """
-    Every reading and torque of 1000 steps of the arm driven by PD+G (the arm's default
-    design) to 0.1 rad from home and back is finite while the arm moves within the speeds its
-    step was checked at: a URDF's <limit velocity> bounds them (`stability`), and beyond them
-    the plant node holds once the step cannot follow.
+    Check the 6-DOF plant stays finite within the speeds its step was checked at.
+
+    Every reading and torque of 1000 steps of the arm driven by PD+G (the arm's default design)
+    to 0.1 rad from home and back is finite while the arm moves within those speeds: a URDF's
+    <limit velocity> bounds them (`stability`), and beyond them the plant node holds once the
+    step cannot follow.
     """
     plant = plants.build_plant(p)
     checked = stability.top_speed(plant, min(np.linalg.eigvalsh(plant.model.D(q))[0]
@@ -450,8 +492,12 @@ FINITE6 = {'plant': finite_plant6, 'controller': finite_laws6, 'reference': fini
 @settings(max_examples=60, deadline=None)
 @given(data=st.data())
 def test_any_parameter_change_on_the_6dof_arm_is_refused_or_gives_finite_output(node, data):
-    """param_values.change on ur5_like at the edges of every range (lists of its length and
-    others): refused naming one of the parameters, or finite output."""
+    """
+    Refuse by name or give finite output for any parameter change on the 6-DOF arm.
+
+    param_values.change on ur5_like at the edges of every range (lists of its length and
+    others): refused naming one of the parameters, or finite output.
+    """
     specs = param_table.NODES[node]
     base = param_values.validate(specs, param_values.complete(specs, UR5))
     chosen = data.draw(st.lists(st.sampled_from([p for p in NUMBERS[node] if p.name in base]),

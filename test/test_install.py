@@ -102,9 +102,13 @@ def test_realtime_loop_as_separate_processes(ros, colcon_install, tmp_path):
 
 
 def test_launch_file_names_each_node_so_its_arguments_are_not_under_the_wildcard():
-    """launch_ros keys a Node's dict parameters by its full name only when the Node has both a
-    name and a namespace (`Node._create_params_file_from_dict`); else under /**, where the
-    node's own section of arm.yaml wins over them."""
+    """
+    Name each node in the launch file, so that its arguments are not under the wildcard.
+
+    launch_ros keys a Node's dict parameters by its full name only when the Node has both a name
+    and a namespace (`Node._create_params_file_from_dict`); else under /**, where the node's own
+    section of arm.yaml wins over them.
+    """
     import ast
     tree = ast.parse((Path(CONFIG).parents[1] / 'launch' / 'arm.launch.py').read_text())
     nodes = [c for c in ast.walk(tree) if isinstance(c, ast.Call) and getattr(
@@ -115,7 +119,7 @@ def test_launch_file_names_each_node_so_its_arguments_are_not_under_the_wildcard
 
 
 def first_lines(proc, marker, timeout=60):
-    """The process's output up to the first line holding `marker`."""
+    """Read the process's output up to the first line holding `marker`."""
     import selectors
     lines, sel = [], selectors.DefaultSelector()
     sel.register(proc.stdout, selectors.EVENT_READ)
@@ -129,9 +133,12 @@ def first_lines(proc, marker, timeout=60):
 
 
 def test_launch_arguments_reach_the_nodes(colcon_install, tmp_path):
-    """The command lines and params files that `ros2 launch arm_control arm.launch.py
-    controller:=ctc mode:=realtime` gives the nodes (read off the real ros2 launch): ctc and
-    realtime start, although arm.yaml's own sections say pd and lockstep."""
+    """
+    Start ctc and realtime from the launch arguments, over arm.yaml's pd and lockstep.
+
+    The command lines and params files that `ros2 launch arm_control arm.launch.py
+    controller:=ctc mode:=realtime` gives the nodes are read off the real ros2 launch.
+    """
     import yaml
     from conftest import new_domain_id, release_domain_id
     share = colcon_install / 'share' / 'arm_control' / 'config' / 'arm.yaml'

@@ -1,8 +1,10 @@
 """
-The nodes on any arm: lockstep on the 6-DOF arm equals the offline loop, the URDF taken from
-the robot_description topic (published after the controller, or by the plant), refusals of
-wrong-length lists and of an arm whose joints are not the states', a switch of law mid-run on
-the 6-DOF arm through the parameter service.
+Test the nodes on any arm, the 6-DOF one and URDFs from the robot_description topic.
+
+Lockstep on the 6-DOF arm equals the offline loop, the URDF taken from the robot_description
+topic (published after the controller, or by the plant), refusals of wrong-length lists and
+of an arm whose joints are not the states', a switch of law mid-run on the 6-DOF arm through
+the parameter service.
 """
 
 import numpy as np
@@ -32,8 +34,12 @@ def stamp_ns(msg):
 
 
 def test_lockstep_on_the_6dof_arm_equals_the_offline_simulation(ros):
-    """CTC on ur5_like through the demo's poses, over ROS in lockstep: every state (6 joints,
-    by name), velocity and applied torque equals `arm-control simulate`'s loop to 1e-9."""
+    """
+    Run CTC on ur5_like through the demo's poses over ROS in lockstep, as offline.
+
+    Every state (6 joints, by name), velocity and applied torque equals `arm-control simulate`'s
+    loop to 1e-9.
+    """
     n = 1500
     _, _, plant, states = start_loop(ros, 'ctc', POSES, UR5, controller_p=UR5)
     ros.spin_until(lambda: len(states) > n, timeout=60)
@@ -50,9 +56,13 @@ def test_lockstep_on_the_6dof_arm_equals_the_offline_simulation(ros):
 
 
 def test_a_controller_takes_its_urdf_from_a_robot_description_published_after_it(ros):
-    """robot: topic: nothing declared or commanded while it waits; a malformed URDF is refused
-    and it goes on waiting; the URDF published then (latched, by a node started after it) is
-    its arm, joints and design; a later, other URDF changes nothing."""
+    """
+    Take the arm from a robot_description published after the controller (robot: topic).
+
+    Nothing is declared or commanded while it waits; a malformed URDF is refused and it goes on
+    waiting; the URDF published then (latched, by a node started after it) is its arm, joints
+    and design; a later, other URDF changes nothing.
+    """
     commands = []
     ctl = ros.add(ControllerNode('pdg', context=ros.context,
                                  parameter_overrides=overrides({'robot': 'topic'})))
@@ -89,9 +99,13 @@ def test_a_controller_takes_its_urdf_from_a_robot_description_published_after_it
 
 
 def test_a_plant_publishes_the_urdf_it_simulates_for_controllers_without_it(ros):
-    """publish_robot_description: the source's arm's URDF (the closed form's, which the shipped
-    source_2dof.urdf holds) reaches a controller started later with robot: topic, which then
-    has the source's design and runs the loop; the plant may not take its URDF from there."""
+    """
+    Publish the plant's URDF (publish_robot_description) for a controller without one.
+
+    The source's arm's URDF (the closed form's, which the shipped source_2dof.urdf holds) reaches
+    a controller started later with robot: topic, which then has the source's design and runs
+    the loop; the plant may not take its URDF from there.
+    """
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=overrides(
         {'publish_robot_description': True})))
     got = []
@@ -110,9 +124,13 @@ def test_a_plant_publishes_the_urdf_it_simulates_for_controllers_without_it(ros)
 
 
 def test_wrong_length_lists_and_an_arm_of_other_joints_are_refused(ros):
-    """A 2-joint list on the 6-DOF arm stops a node at start and is refused at runtime, naming
-    it and the joints; a controller whose URDF's joints are not the plant's answers none of its
-    states, commanding nothing."""
+    """
+    Refuse wrong-length lists, and answer no state of an arm of other joints.
+
+    A 2-joint list on the 6-DOF arm stops a node at start and is refused at runtime, naming it
+    and the joints; a controller whose URDF's joints are not the plant's answers none of its
+    states, commanding nothing.
+    """
     with pytest.raises(ConfigError, match=r"^pd\.wn: 2 values for the 6 joints of ur5_like "
                                           r"\['shoulder_pan_joint'"):
         ControllerNode('pd', context=ros.context, parameter_overrides=overrides(
@@ -134,10 +152,13 @@ def test_wrong_length_lists_and_an_arm_of_other_joints_are_refused(ros):
 
 
 def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
-    """Through the parameter service, mid-move on the demo's poses: a CTC design of the wrong
-    length is refused and PD+G goes on; type ctc takes over at the next state and, from a
-    second after the switch, tracks ten times closer than PD+G does on the same stretch of the
-    trajectory (offline)."""
+    """
+    Switch PD+G to CTC through the parameter service, mid-move on the demo's poses.
+
+    A CTC design of the wrong length is refused and PD+G goes on; type ctc takes over at the
+    next state and, from a second after the switch, tracks ten times closer than PD+G does on
+    the same stretch of the trajectory (offline).
+    """
     _, ctl, plant, states = start_loop(ros, 'pdg', POSES, UR5, controller_p=UR5)
     client = ros.node('param_client').create_client(SetParameters, '/controller/set_parameters')
     assert client.wait_for_service(timeout_sec=5.0)

@@ -1,5 +1,8 @@
-"""The controller node with bad input: refuse it, say so, keep going, never command garbage
-(the stream rules themselves: test_tracking)."""
+"""
+Test the controller node with bad input: refuse it, say so, keep going, never command garbage.
+
+The stream rules themselves: test_tracking.
+"""
 
 import numpy as np
 from rclpy.serialization import serialize_message
@@ -40,8 +43,11 @@ def test_controller_skips_repeated_stamps_and_bad_states(ros):
 
 
 def test_controller_reads_its_joints_by_name_in_any_order(ros):
-    """Joints in another order, or among others (before or after them): the same command, and
-    a change of order between two states is followed."""
+    """
+    Read the joints by name, in another order or among others (before or after them).
+
+    The same command, and a change of order between two states is followed.
+    """
     cases = [(['joint1', 'joint2'], [0.1, -0.2], [0.3, 0.4]),
              (['joint2', 'joint1'], [-0.2, 0.1], [0.4, 0.3]),
              (['joint1', 'joint2', 'gripper'], [0.1, -0.2, 9.0], [0.3, 0.4, 9.0]),
@@ -106,8 +112,11 @@ def test_controller_started_after_the_reference_node_gets_its_trajectory(ros):
 
 
 def test_controller_takes_trajectories_up_to_max_points_and_refuses_longer_ones(ros):
-    """reference.MAX_POINTS points are taken; one more is refused, naming the limit, before
-    its points are read."""
+    """
+    Take reference.MAX_POINTS points; refuse one more, naming the limit.
+
+    The longer one is refused before its points are read.
+    """
     from arm_control import reference
     from arm_control.nodes import convert
     ctl = ros.add(ControllerNode('pd', context=ros.context))

@@ -21,7 +21,7 @@ FAST = {'diagnostics.period': 0.25}     # s: four reports a second, so that a te
 
 
 def listen(ros):
-    """The statuses each node publishes on /diagnostics, by node, as they come."""
+    """Collect the statuses each node publishes on /diagnostics, by node, as they come."""
     got = {'plant': [], 'controller': []}
 
     def take(msg):
@@ -33,8 +33,11 @@ def listen(ros):
 
 
 def latest(ros, got, more=2, nodes=('plant', 'controller')):
-    """Each node's last status once it has sent `more` of them from now: the last one's window
-    lies wholly after this call."""
+    """
+    Give each node's last status once it has sent `more` of them from now.
+
+    The last one's window lies wholly after this call.
+    """
     seen = {name: len(got[name]) for name in nodes}
     ros.spin_until(lambda: all(len(got[n]) >= seen[n] + more for n in nodes), timeout=30)
     return {name: got[name][-1] for name in nodes}
@@ -45,8 +48,12 @@ def values(status):
 
 
 def test_a_clean_run_is_ok_and_a_silent_plant_an_error(ros):
-    """PD+G on the sine neither saturates nor refuses anything: both nodes say OK, with their
-    figures; once the plant stops, the controller's time since the last state makes it ERROR."""
+    """
+    Say OK on a clean run, with the figures, and ERROR once the plant goes silent.
+
+    PD+G on the sine neither saturates nor refuses anything; once the plant stops, the
+    controller's time since the last state makes it ERROR.
+    """
     got = listen(ros)
     _, _, plant, _ = start_loop(ros, 'pdg', {'kind': 'sine'}, FAST, controller_p=FAST)
     ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
@@ -72,8 +79,12 @@ def test_a_clean_run_is_ok_and_a_silent_plant_an_error(ros):
 
 @pytest.mark.parametrize('error, level', [(0.5, WARN), (0.05, ERROR)], ids=['warn', 'error'])
 def test_refused_commands_and_states_raise_the_levels(ros, error, level):
-    """A bad command to the plant and a bad state to the controller after every tenth state:
-    a share of about 1/11 refused, above warn (0) and below or above error."""
+    """
+    Raise the levels for refused commands and states.
+
+    A bad command to the plant and a bad state to the controller after every tenth state: a
+    share of about 1/11 refused, above warn (0) and below or above error.
+    """
     bad = ros.node('bad_input')
     commands = bad.create_publisher(Float64MultiArray, 'effort_controller/commands', 10)
     states = bad.create_publisher(JointState, 'joint_states', 10)
@@ -100,9 +111,13 @@ def test_refused_commands_and_states_raise_the_levels(ros, error, level):
 
 
 def test_saturated_commands_and_frozen_integrators(ros):
-    """PID with a limit too small to lift the arm: every command saturates and its integrator
-    stays frozen; saturation is WARN under the error threshold 1, the frozen share ERROR. A
-    threshold set while it runs takes effect and leaves the law (and its integral) alone."""
+    """
+    Report saturated commands (WARN) and frozen integrators (ERROR).
+
+    PID with a limit too small to lift the arm: every command saturates and its integrator stays
+    frozen; saturation is WARN under the error threshold 1, the frozen share ERROR. A threshold
+    set while it runs takes effect and leaves the law (and its integral) alone.
+    """
     got = listen(ros)
     _, ctl, plant, _ = start_loop(ros, 'pid', {'kind': 'step'}, FAST, controller_p={
         **FAST, 'torque_limit': 0.05, 'diagnostics.saturation.error': 1.0})
@@ -121,8 +136,12 @@ def test_saturated_commands_and_frozen_integrators(ros):
 
 
 def test_realtime_plant_reports_its_late_ticks(ros, monkeypatch):
-    """A tick 10 periods late is a late tick that missed 9 periods: 9 of the window's 11
-    steps, an ERROR; its state published at the rate the ticks achieved."""
+    """
+    Report a realtime plant's late ticks.
+
+    A tick 10 periods late is a late tick that missed 9 periods: 9 of the window's 11 steps, an
+    ERROR; its state published at the rate the ticks achieved.
+    """
     clock = SimpleNamespace(ns=10**12)
     monkeypatch.setattr(plant_node, 'time', SimpleNamespace(monotonic_ns=lambda: clock.ns))
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=overrides(

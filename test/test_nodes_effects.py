@@ -48,8 +48,11 @@ def test_effects_over_ros_reproduce_offline(ros, name):
 
 
 def test_effects_set_while_the_plant_runs(ros):
-    """A dead-zone set on the running plant, then backlash: the arm carries on from its state,
-    PD+G's error grows to about the dead-zone over Kp, and a bad value is refused."""
+    """
+    Set a dead-zone on the running plant, then backlash; refuse a bad value.
+
+    The arm carries on from its state and PD+G's error grows to about the dead-zone over Kp.
+    """
     from rcl_interfaces.srv import SetParameters
     from rclpy.parameter import Parameter
     _, _, plant, states = start_loop(ros, 'pdg', {'kind': 'step'})

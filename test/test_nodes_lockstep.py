@@ -53,7 +53,7 @@ def set_parameters(ros, client, **values):
 
 
 def test_switch_pd_to_ctc_while_running_and_refuse_bad_values(ros):
-    """PD's steady-state error goes once `type` is set to ctc mid-run; bad values are refused."""
+    """Switch `type` from pd to ctc mid-run: PD's steady-state error goes; refuse bad values."""
     _, ctl, plant, states = start_loop(ros, 'pd', {'kind': 'step'})
     client = ros.node('param_client').create_client(SetParameters, '/controller/set_parameters')
     assert client.wait_for_service(timeout_sec=5.0)
@@ -144,8 +144,11 @@ def test_lockstep_drops_a_late_command_and_stays_in_step(ros):
 
 
 def test_gains_reset_service_and_hold_before_any_trajectory(ros):
-    """Without a trajectory the controller holds the first position; pd.wn changes the gains
-    at runtime; ~/reset puts the arm back to its initial state."""
+    """
+    Hold the first position without a trajectory; change the gains at runtime; reset the arm.
+
+    pd.wn changes the gains; ~/reset puts the arm back to its initial state.
+    """
     from std_srvs.srv import Trigger
     from arm_control.nodes.plant import PlantNode
     from conftest import overrides

@@ -1,5 +1,8 @@
-"""The plant node with bad or late input: refuse it, say so, keep going (the stepping itself:
-test_stepping)."""
+"""
+Test the plant node with bad or late input: refuse it, say so, keep going.
+
+The stepping itself: test_stepping.
+"""
 
 from types import SimpleNamespace
 
@@ -25,8 +28,12 @@ def test_plant_refuses_bad_commands_and_keeps_the_last_valid_one(ros):
 
 
 def test_plant_holds_instead_of_publishing_a_diverged_state(ros):
-    """A command whose step would leave a non-finite state publishes nothing; ~/reset clears
-    the hold (the hold itself: test_stepping)."""
+    """
+    Hold instead of publishing a diverged state; ~/reset clears the hold.
+
+    A command whose step would leave a non-finite state publishes nothing (the hold itself:
+    test_stepping).
+    """
     plant = ros.add(PlantNode(context=ros.context))
     published = []
     plant.state_pub.publish = published.append
@@ -44,9 +51,13 @@ def test_plant_holds_instead_of_publishing_a_diverged_state(ros):
 
 
 def test_realtime_plant_takes_the_steps_of_a_late_tick(ros, monkeypatch):
-    """A tick 10 periods late takes the 10 steps: the command while younger than
-    command_timeout (5 periods here), zero torque after; one state is published, and it is the
-    offline plant's after the same steps. After ~/reset the count starts again."""
+    """
+    Take the 10 steps of a tick 10 periods late, as the offline plant does.
+
+    The command while younger than command_timeout (5 periods here), zero torque after; one state
+    is published, and it is the offline plant's after the same steps. After ~/reset the count
+    starts again.
+    """
     clock = SimpleNamespace(ns=10**12)
     monkeypatch.setattr(plant_node, 'time', SimpleNamespace(monotonic_ns=lambda: clock.ns))
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=overrides(
@@ -69,8 +80,11 @@ def test_realtime_plant_takes_the_steps_of_a_late_tick(ros, monkeypatch):
 
 
 def test_plant_names_the_failed_check_of_a_refused_command(ros):
-    """Wrong length, a NaN among numbers, a layout label that claims a stamp but holds none:
-    refused with the reason, the last valid command kept; the lockstep plant keeps running."""
+    """
+    Refuse a bad command with the failed check named, keep the last valid one and keep running.
+
+    Wrong length, a NaN among numbers, a layout label that claims a stamp but holds none.
+    """
     from std_msgs.msg import MultiArrayDimension, MultiArrayLayout
     plant = ros.add(PlantNode(context=ros.context))
     said = []

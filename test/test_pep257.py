@@ -22,12 +22,9 @@ KNOWN_TO_FIX = [
         'references', 'param_docs', 'cli', 'commands', 'scenarios', 'offline', 'tune',
         'simulate', 'stepping', 'bag', 'reindex', 'analysis', 'report', 'saturation', 'stamps',
         'switching')),
-    'arm_control/nodes',
     *(f'test/{name}.py' for name in (
-        'conftest', 'test_bag', 'test_cli', 'test_config', 'test_faults', 'test_fuzz',
-        'test_install', 'test_nodes_arms', 'test_nodes_controller', 'test_nodes_diagnostics',
-        'test_nodes_effects', 'test_nodes_lockstep', 'test_nodes_plant', 'test_param_limits',
-        'test_parameters', 'test_params', 'test_param_docs', 'test_reindex', 'test_robot_params',
+        'test_bag', 'test_cli', 'test_config', 'test_param_limits', 'test_parameters',
+        'test_params', 'test_param_docs', 'test_reindex', 'test_robot_params',
         'test_simulate', 'test_stepping')),
 ]
 
