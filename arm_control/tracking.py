@@ -26,7 +26,9 @@ The stream's own rules (the controller's time is the states' stamps, t = 0 at th
   was, the provisional state was an outlier and everything is as it was before it. So a single
   stray stamp cannot take the stream's clock, and a restarted plant is followed from its first
   state;
-- a repeated stamp is a duplicate and skipped.
+- a repeated stamp is a duplicate and skipped;
+- no state answered for a timeout of wall time (`timed_out`, the node's state_timeout) is a
+  pause: the integrators are reset once, and the next state answered (`heard`) ends it.
 """
 
 import collections

@@ -69,13 +69,15 @@ class Reporter:
         ----------
         now_ns : int
             The steady clock now (ns).
-        counts : dict
-            The node's counts now, by name.
+        counts : dict of str to int
+            The node's counts since its start, by name.
 
         Returns
         -------
-        tuple
-            (seconds, growth): the window's length (s) and each count's growth in it.
+        seconds : float
+            The time since the last report (s).
+        grown : collections.Counter
+            Each count's growth since then.
 
         """
         return self.window.take(now_ns, counts)

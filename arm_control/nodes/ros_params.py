@@ -75,7 +75,7 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
     its default on that arm (`param_values.complete`). Every value the command line gives
     (sys.argv, as rclpy.init reads it), in each params file and section, is checked too: rcl's
     merge would hide a later file's value of another type (`params_files`). Runtime changes are
-    refused with a reason unless `param_values.validate` accepts the whole new set (and `check`,
+    refused with a reason unless `param_values.change` accepts the whole new set (and `check`,
     if given); accepted ones call `on_change`.
 
     Parameters
