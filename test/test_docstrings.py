@@ -20,15 +20,6 @@ import pytest
 
 import arm_control
 
-# Being restructured by parallel work (config split, code moved between cli, commands,
-# scenarios, offline, tune, simulate, stepping, bag, reindex, analysis, report, switching and
-# nodes/): the check skips them until they settle. Empty this set once they are documented;
-# test_known_to_fix_lists_real_modules keeps it honest.
-KNOWN_TO_FIX = {
-    'nodes.controller', 'nodes.convert', 'nodes.demo', 'nodes.logs', 'nodes.plant',
-    'nodes.recorder', 'nodes.reference', 'nodes.reporter', 'nodes.ros_params', 'nodes.run',
-}
-
 # The modules whose examples a newcomer reads first: each must hold at least one.
 WITH_EXAMPLES = {'model', 'control_laws', 'design', 'reference'}
 
@@ -193,18 +184,13 @@ def module_problems(short):
     return found
 
 
-@pytest.mark.parametrize('short', [m for m in modules() if m not in KNOWN_TO_FIX])
+@pytest.mark.parametrize('short', modules())
 def test_public_api_has_numpydoc_docstrings(short):
     problems = module_problems(short)
     assert not problems, '\n'.join(problems)
 
 
-def test_known_to_fix_lists_real_modules():
-    """The skip list names modules that exist: a moved or documented one leaves it."""
-    assert KNOWN_TO_FIX <= set(modules()), KNOWN_TO_FIX - set(modules())
-
-
-@pytest.mark.parametrize('short', sorted(m for m in modules() if m and m not in KNOWN_TO_FIX))
+@pytest.mark.parametrize('short', sorted(m for m in modules() if m))
 def test_examples_run(short):
     """The ``>>>`` examples of a module's docstrings give what they show."""
     module = importlib.import_module(f'arm_control.{short}')

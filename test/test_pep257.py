@@ -14,21 +14,7 @@ from ament_pep257.main import main
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-# Being restructured by parallel work (see test_docstrings.KNOWN_TO_FIX), with the tests of
-# that code: skipped until they settle, then this list empties.
-KNOWN_TO_FIX = [
-    'arm_control/nodes',
-    *(f'test/{name}.py' for name in (
-        'conftest', 'test_faults', 'test_fuzz', 'test_install', 'test_nodes_arms',
-        'test_nodes_controller', 'test_nodes_diagnostics', 'test_nodes_effects',
-        'test_nodes_lockstep', 'test_nodes_plant')),
-]
-
-
 def test_pep257(monkeypatch, capsys):
     monkeypatch.chdir(ROOT)
-    missing = [path for path in KNOWN_TO_FIX if not os.path.exists(path)]
-    assert not missing, f'the skip list names what is gone: {missing}'
-    rc = main(argv=['arm_control', 'test', 'benchmarks', 'setup.py',
-                    '--exclude', *KNOWN_TO_FIX])
+    rc = main(argv=['arm_control', 'test', 'benchmarks', 'setup.py'])
     assert rc == 0, capsys.readouterr().err
