@@ -6,6 +6,7 @@ ends with one line naming the problem and exit code 2.
 """
 
 import argparse
+import os
 import sys
 
 from . import commands, param_schema, param_table, robots, scenarios
@@ -163,8 +164,8 @@ def main(argv=None):
     -------
     int
         The exit code: 0, or 2 after one line on stderr naming the problem when the config or
-        an option is bad (`param_schema.ConfigError` or ValueError). A usage error exits with 2
-        in the parser.
+        an option is bad (`param_schema.ConfigError` or ValueError), 1 without a word when
+        the reader of stdout has gone. A usage error exits with 2 in the parser.
 
     """
     args = parser().parse_args(argv)
@@ -176,6 +177,9 @@ def main(argv=None):
     except (param_schema.ConfigError, ValueError) as err:
         print(f'arm-control: error: {err}', file=sys.stderr)
         return 2
+    except BrokenPipeError:     # the reader of stdout has gone (`| head`): end as cat does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     return 0
 
 

@@ -385,3 +385,13 @@ def test_switch_prints_a_row_per_switch_as_its_json_gives_them(capsys):
     lines = [line for line in out.splitlines() if line.startswith('| ') and '---' not in line]
     assert [line.split(' | ')[:3] for line in lines[1:]] == [
         [f'| {r["old"]}', r['new'], 'yes' if r['bumpless'] else 'no'] for r in rows]
+
+
+def test_a_reader_that_goes_early_ends_the_command_quietly():
+    """`arm-control simulate --json | head` when head has gone: exit 1, no traceback."""
+    exe = Path(sys.executable).with_name('arm-control')
+    proc = subprocess.Popen([str(exe), 'simulate', '--duration', '0.5', '--json'],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()     # the reader goes before the command writes
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 1 and err == '', err
