@@ -160,7 +160,7 @@ def row(p):
             f'{cell(bounds(p))} | {cell(p.description)} | {"yes" if p.read_only else ""} |')
 
 
-def table(specs, link=None):
+def table(specs):
     """
     Write a Markdown table of `specs`: name, type, default, range, description, read-only.
 
@@ -168,9 +168,6 @@ def table(specs, link=None):
     ----------
     specs : iterable of param_schema.Param
         The declarations, one row each.
-    link : str, optional
-        Where the thresholds are described (the README's tables: docs/parameters.md#<node>);
-        with it the /diagnostics thresholds take one line that names them and links there.
 
     Returns
     -------
@@ -180,14 +177,40 @@ def table(specs, link=None):
     """
     rows = ['| name | type | default | range | description | read-only |',
             '| --- | --- | --- | --- | --- | --- |']
+    return '\n'.join(rows + [row(p) for p in specs]) + '\n'
+
+
+def summary(specs, link):
+    """
+    Write the README's table of `specs`: name, default and description.
+
+    Type, range and read-only in full are on the page `link` points to; here a read-only
+    parameter says so, and the /diagnostics thresholds take one line that names them.
+
+    Parameters
+    ----------
+    specs : iterable of param_schema.Param
+        The declarations of one node.
+    link : str
+        The node's section of docs/parameters.md.
+
+    Returns
+    -------
+    str
+        The table, a newline after each line.
+
+    """
+    rows = ['| name | default | description |', '| --- | --- | --- |']
     thresholds = [p for p in specs if p.name.endswith(('.warn', '.error'))]
-    rows += [row(p) for p in specs if not (link and p in thresholds)]
-    if link and thresholds:
+    rows += [f'| `{p.name}` | `{cell(yaml_value(p.default))}` | {cell(p.description)}'
+             f'{" (read-only)" if p.read_only else ""} |' for p in specs if p not in thresholds]
+    if thresholds:
         checks = sorted({p.name.rsplit('.', 1)[0] for p in thresholds})
         prefix = checks[0].split('.', 1)[0]
         names = ', '.join(c.split('.', 1)[1] for c in checks)
-        rows.append(f'| `{prefix}.<check>.warn`, `.error` | double | | | /diagnostics '
-                    f'thresholds of {names} ([each described]({link})) | |')
+        rows.append(f'| `{prefix}.<check>.warn`, `.error` | | /diagnostics thresholds of '
+                    f'{names} |')
+    rows.append(f'\nTypes, ranges and every threshold: [docs/parameters.md]({link}).')
     return '\n'.join(rows) + '\n'
 
 
@@ -326,7 +349,7 @@ def readme(current):
             raise StaleMarkers(f'{README}: no {begin.strip()} ... {end} lines for the {node} '
                                'table')
         before, rest = current.split(begin, 1)
-        current = before + begin + table(specs, f'{PAGE}#{node}') + end + rest.split(end, 1)[1]
+        current = before + begin + summary(specs, f'{PAGE}#{node}') + end + rest.split(end, 1)[1]
     return current
 
 
