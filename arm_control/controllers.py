@@ -9,7 +9,7 @@ import itertools
 
 import numpy as np
 
-from . import control_laws, design, reference
+from . import computed_torque, control_laws, ctc_design, design, reference
 from .plants import build_model, build_motor
 from .param_table import TYPES
 
@@ -169,7 +169,7 @@ def build_law(p, model):
 
     Returns
     -------
-    control_laws.PD, control_laws.PID, control_laws.PDG or control_laws.CTC
+    control_laws.PD, control_laws.PID, control_laws.PDG or computed_torque.CTC
         The law.
 
     Raises
@@ -181,10 +181,10 @@ def build_law(p, model):
     kind, limit, aw = p.type, command_limit(p), p.antiwindup
     model, gain = controller_model(p, model)
     if kind == 'ctc':
-        K = design.ctc_state_feedback(p.ctc.poles)
-        design.check_stable(design.ctc_poles(K, p.ctc.ki),
+        K = ctc_design.ctc_state_feedback(p.ctc.poles)
+        design.check_stable(ctc_design.ctc_poles(K, p.ctc.ki),
                             'CTC with its integrator (ctc.poles, ctc.ki)')
-        return control_laws.CTC(model, K, p.ctc.ki, limit, aw, gain)
+        return computed_torque.CTC(model, K, p.ctc.ki, limit, aw, gain)
     Jp, B, K = joint_design(p)
     Kp, Kd = design.pd_gains(p.pd.zeta, p.pd.wn, Jp, B, K)
     Ki = p.pid.ki if kind == 'pid' else None

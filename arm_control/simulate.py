@@ -414,7 +414,7 @@ def simulate(plant, law, reference, duration, rate=1000.0):
     ----------
     plant : Plant
         The arm, stepped on from its current state.
-    law : control_laws.PD, PDG, PID or CTC
+    law : control_laws.PD, PDG, PID or computed_torque.CTC
         The controller, reset before the first step.
     reference : reference.Step, reference.Sine or reference.Trajectory
         What the arm follows: anything with `sample(t)`.

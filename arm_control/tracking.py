@@ -79,7 +79,7 @@ class Tracker:
     ----------
     joints : sequence of str
         The joint names, in the order of q, q' and the commands.
-    law : control_laws.PD, PDG, PID or CTC, optional
+    law : control_laws.PD, PDG, PID or computed_torque.CTC, optional
         The law; None to rebuild only the reference (a bag's analysis).
     limit : float or ndarray, shape (n,), optional
         The bound on the commands (N m, or V), a scalar or one per joint.
@@ -191,7 +191,7 @@ class Tracker:
 
         Parameters
         ----------
-        law : control_laws.PD, PDG, PID or CTC
+        law : control_laws.PD, PDG, PID or computed_torque.CTC
             The new law.
         bumpless : bool, optional
             Match the old law's command.

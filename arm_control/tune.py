@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import (analysis, arms, control_laws, controllers, design, offline, plants, saturation,
-               simulate)
+from . import (analysis, arms, computed_torque, control_laws, controllers, ctc_design, design,
+               offline, plants, saturation, simulate)
 
 
 @dataclass
@@ -207,12 +207,12 @@ def sweep_ki(plant_p, ctrl_p, ref_p, values, duration=30.0, reference='step'):
 
     """
     values = np.asarray(values, float)
-    K = design.ctc_state_feedback(ctrl_p.ctc.poles)
+    K = ctc_design.ctc_state_feedback(ctrl_p.ctc.poles)
     Ki = np.repeat(values[:, np.newaxis], len(ctrl_p.joints), axis=1)
     for v in values:
-        design.check_stable(design.ctc_poles(K, v), f'CTC with Ki = {v:g}')
+        design.check_stable(ctc_design.ctc_poles(K, v), f'CTC with Ki = {v:g}')
     model, gain = controllers.controller_model(ctrl_p, plants.build_model(ctrl_p))
-    run = _candidates(plant_p, ctrl_p, lambda i: control_laws.CTC(
+    run = _candidates(plant_p, ctrl_p, lambda i: computed_torque.CTC(
         model, K, Ki[i], controllers.command_limit(ctrl_p), ctrl_p.antiwindup, gain),
         len(values), offline.reference_of(ref_p.replace({'kind': reference})), duration)
     error = np.max(analysis.residual(run.e)[0], axis=-1)

@@ -8,8 +8,8 @@ initial state and reference; the batched run must equal the B single runs to 1e-
 import numpy as np
 import pytest
 
-from arm_control import (control_laws, controllers, offline, param_schema, param_table,
-                         param_values, plants, simulate)
+from arm_control import (computed_torque, control_laws, controllers, offline, param_schema,
+                         param_table, param_values, plants, simulate)
 from arm_control.model import ArmModel
 from arm_control.reference import Sine, Step, Trajectory
 
@@ -57,7 +57,7 @@ def build(kind, reference_kind, s):
         'pd': lambda: control_laws.PD(s['Kp'], s['Kd']),
         'pdg': lambda: control_laws.PDG(s['Kp'], s['Kd'], model),
         'pid': lambda: control_laws.PID(s['Kp'], s['Kd'], s['Ki'], tau_max),
-        'ctc': lambda: control_laws.CTC(model, s['K'], s['Ki_ctc'], tau_max),
+        'ctc': lambda: computed_torque.CTC(model, s['K'], s['Ki_ctc'], tau_max),
     }[kind]()
     ref = Step(s['target']) if reference_kind == 'step' else Sine(**s['sine'])
     return simulate.Plant(model, s['q0'], s['dq0']), law, ref
@@ -117,7 +117,7 @@ def test_shared_law_and_reference_apply_to_every_scenario():
     """A single law and reference with a batched plant: each scenario as if run alone."""
     s = random_batch(4, seed=3)
     model = ArmModel(**s['arm'])
-    law = control_laws.CTC(ArmModel(), [[36.0, 0, 13, 0], [0, 36, 0, 13]], [0.6, 0.6], 1.18)
+    law = computed_torque.CTC(ArmModel(), [[36.0, 0, 13, 0], [0, 36, 0, 13]], [0.6, 0.6], 1.18)
     ref = Sine(1.0, 1.0)
     batched = simulate.simulate(simulate.Plant(model, s['q0'], s['dq0']), law, ref, DURATION)
     singles = [simulate.simulate(simulate.Plant(m, s['q0'][i], s['dq0'][i]), law, ref,
@@ -223,8 +223,8 @@ def test_batched_urdf_is_refused():
     lambda: control_laws.PDG(np.ones((3, 2)), np.ones((3, 2)), ArmModel(m=np.ones((4, 2)))),
     lambda: control_laws.PID(np.ones((3, 2)), np.ones((3, 2)), np.ones((4, 2)), 1.0),
     lambda: control_laws.PID(np.ones((3, 2)), np.ones(2), np.ones(2), np.ones(4)),
-    lambda: control_laws.CTC(ArmModel(), np.ones((3, 2, 4)), np.ones((4, 2)), 1.0),
-    lambda: control_laws.CTC(ArmModel(m=np.ones((4, 2))), np.ones((3, 2, 4)), np.ones(2), 1.0),
+    lambda: computed_torque.CTC(ArmModel(), np.ones((3, 2, 4)), np.ones((4, 2)), 1.0),
+    lambda: computed_torque.CTC(ArmModel(m=np.ones((4, 2))), np.ones((3, 2, 4)), np.ones(2), 1.0),
     lambda: Sine(np.ones((3, 2)), np.ones((4, 2))),
     lambda: Step(np.ones((3, 2)), initial=np.ones((4, 2))),
     lambda: simulate.Plant(ArmModel(m=np.ones((4, 2))), np.zeros((3, 2))),

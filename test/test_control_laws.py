@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from arm_control import control_laws, controllers, param_schema, param_table, plants, reference
+from arm_control import (computed_torque, control_laws, controllers, param_schema, param_table,
+                         plants, reference)
 from arm_control.model import ArmModel
 from arm_control.reference import Sample
 
@@ -47,7 +48,7 @@ def test_pdg_at_rest_on_reference_holds_the_arm():
 @pytest.mark.parametrize('Ki', [0.0, 0.6, (0.3, 2.0)])
 def test_ctc_linearizes_to_double_integrator(Ki):
     """With the plant's own model, CTC's torque gives e'' = u = -K x - Ki eps (eq. 44)."""
-    law = control_laws.CTC(MODEL, K_SOURCE, np.broadcast_to(Ki, 2), tau_max=1e6)
+    law = computed_torque.CTC(MODEL, K_SOURCE, np.broadcast_to(Ki, 2), tau_max=1e6)
     law.reset()
     eps = np.zeros(2)
     times = [0.0, 0.004, 0.01, 0.013, 0.03]
@@ -64,7 +65,7 @@ def test_ctc_linearizes_to_double_integrator(Ki):
 
 def test_ctc_with_zero_error_is_inverse_dynamics_of_reference():
     """On the reference CTC commands D q_d'' + V: the arm follows q_d'' exactly."""
-    law = control_laws.CTC(MODEL, K_SOURCE, [0.6, 0.6], tau_max=1e6)
+    law = computed_torque.CTC(MODEL, K_SOURCE, [0.6, 0.6], tau_max=1e6)
     q, dq, ddq = np.array([0.2, 0.5]), np.array([-1.0, 0.4]), np.array([0.3, -0.8])
     tau = law.update(0.0, q, dq, Sample(q.copy(), dq.copy(), ddq.copy()))
     np.testing.assert_allclose(MODEL.forward_dynamics(q, dq, tau), ddq, rtol=1e-10, atol=1e-12)
@@ -127,7 +128,7 @@ def make_law(kind, antiwindup, tau_max=1.18):
     """Make a PID or CTC law with the source's gains."""
     if kind == 'pid':
         return control_laws.PID(KP, KD, [4.0, 4.0], tau_max, antiwindup)
-    return control_laws.CTC(ArmModel(), K_SOURCE, [0.6, 0.6], tau_max, antiwindup)
+    return computed_torque.CTC(ArmModel(), K_SOURCE, [0.6, 0.6], tau_max, antiwindup)
 
 
 def integral(law):

@@ -5,7 +5,7 @@ import sys
 import numpy as np
 import pytest
 
-from arm_control import controllers, design, param_schema, param_table, plants
+from arm_control import controllers, ctc_design, design, param_schema, param_table, plants
 from arm_control.design import UnstableDesign
 
 JP = (0.0263, 0.0236)   # the source's section 7.2
@@ -63,13 +63,13 @@ def test_ctc_state_feedback_of_the_source():
 
     -4 and -9 on each joint.
     """
-    K = design.ctc_state_feedback([-4, -4, -9, -9])
+    K = ctc_design.ctc_state_feedback([-4, -4, -9, -9])
     np.testing.assert_array_equal(K, SOURCE_K)
 
 
 def test_ctc_state_feedback_per_joint_agrees_with_place():
     """Ackermann's formula joint by joint (eq. 48) gives the same K as control.place."""
-    np.testing.assert_allclose(design.ctc_state_feedback_per_joint([[-4, -9], [-4, -9]]),
+    np.testing.assert_allclose(ctc_design.ctc_state_feedback_per_joint([[-4, -9], [-4, -9]]),
                                SOURCE_K, rtol=0, atol=1e-9)
 
 
@@ -88,10 +88,10 @@ def test_per_joint_closed_form_agrees_with_place(n, pair):
     """
     import control
     poles = [pair[0]] * n + [pair[1]] * n
-    A, B = design.double_integrator(n)
+    A, B = ctc_design.double_integrator(n)
     placed = np.real(control.place(A, B, poles))
     for given in (poles, poles[::-1], list(pair) * n):
-        K = design.ctc_state_feedback(given)
+        K = ctc_design.ctc_state_feedback(given)
         np.testing.assert_allclose(K, placed, rtol=0, atol=1e-12 * np.max(np.abs(placed)))
         assert np.isrealobj(K) and K.shape == (n, 2 * n)
 
@@ -106,7 +106,7 @@ def test_per_joint_closed_form_only_for_one_pair_n_times(poles):
 
     Distinct, a pole more often than the others, a pair that is not conjugate: no closed form.
     """
-    assert design.per_joint_gains(np.asarray(poles)) is None
+    assert ctc_design.per_joint_gains(np.asarray(poles)) is None
 
 
 def test_checking_the_default_design_does_not_import_python_control():
@@ -136,7 +136,7 @@ POLE_SETS = [
 @pytest.mark.parametrize('poles', POLE_SETS)
 def test_ctc_state_feedback_places_poles(poles):
     """A - B K has the requested eigenvalues, K in closed form or from control.place."""
-    K = design.ctc_state_feedback(poles)
+    K = ctc_design.ctc_state_feedback(poles)
     assert K.shape == (2, 4)
     assert np.isrealobj(K)
     np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(closed_loop(K))),
@@ -146,7 +146,7 @@ def test_ctc_state_feedback_places_poles(poles):
 @pytest.mark.parametrize('poles', POLE_SETS)
 def test_ctc_state_feedback_per_joint_places_poles(poles):
     """A - B K has the requested eigenvalues with K from Ackermann's formula per joint."""
-    K = design.ctc_state_feedback_per_joint([poles[:2], poles[2:]])
+    K = ctc_design.ctc_state_feedback_per_joint([poles[:2], poles[2:]])
     np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(closed_loop(K))),
                                np.sort_complex(np.asarray(poles, complex)), rtol=1e-6, atol=1e-8)
     # one joint's gains do not act on the other joint's error
@@ -155,7 +155,7 @@ def test_ctc_state_feedback_per_joint_places_poles(poles):
 
 def test_ctc_poles_with_the_source_integral_gain_are_stable():
     """With Ki = 0.6 the outer loop and its integrator have all poles in the left half-plane."""
-    poles = design.ctc_poles(SOURCE_K, 0.6)
+    poles = ctc_design.ctc_poles(SOURCE_K, 0.6)
     assert len(poles) == 6
     assert np.all(np.real(poles) < 0)
     # per joint eps''' = -13 eps'' - 36 eps' - 0.6 eps: s^3 + 13 s^2 + 36 s + 0.6, twice
@@ -166,7 +166,7 @@ def test_ctc_poles_with_the_source_integral_gain_are_stable():
 
 def test_ctc_with_the_literal_sign_of_eq_47_is_unstable():
     """Ki = -0.6 (u = -K x + Ki eps read literally) is refused, naming the positive pole."""
-    poles = design.ctc_poles(SOURCE_K, -0.6)
+    poles = ctc_design.ctc_poles(SOURCE_K, -0.6)
     positive = np.roots([1, 13, 36, -0.6])
     positive = positive[np.real(positive) > 0].real
     assert len(positive) == 1
@@ -185,17 +185,17 @@ def test_ctc_with_the_literal_sign_of_eq_47_is_unstable():
 def test_ctc_state_feedback_refuses_unstable_poles(poles, bad):
     """Requested poles with non-negative real part raise UnstableDesign naming them."""
     with pytest.raises(UnstableDesign) as err:
-        design.ctc_state_feedback(poles)
+        ctc_design.ctc_state_feedback(poles)
     assert any(abs(v - bad) < 1e-9 for v in numbers(str(err.value)))
     with pytest.raises(UnstableDesign):
-        design.ctc_state_feedback_per_joint([poles[:2], poles[2:]])
+        ctc_design.ctc_state_feedback_per_joint([poles[:2], poles[2:]])
 
 
 @pytest.mark.parametrize('poles', [[-4, -4, -9], [-4, -4, -9, -9, -1], [-4]])
 def test_ctc_state_feedback_refuses_wrong_pole_count(poles):
     """A pole count that is not the double integrator's order 4 is refused, naming the count."""
     with pytest.raises(ValueError, match='pole') as err:
-        design.ctc_state_feedback(poles)
+        ctc_design.ctc_state_feedback(poles)
     assert not isinstance(err.value, UnstableDesign)
     assert str(len(poles)) in str(err.value)
 
@@ -266,8 +266,8 @@ def test_ctc_unstable_poles_are_refused_by_build_law():
 
 def test_ctc_without_integral_gain_is_stable_and_accepted():
     """Ki = 0 (no integrator) leaves the placed poles; build_law accepts it."""
-    K = design.ctc_state_feedback([-4, -4, -9, -9])
-    np.testing.assert_allclose(np.sort(design.ctc_poles(K, 0.0).real), [-9, -9, -4, -4],
+    K = ctc_design.ctc_state_feedback([-4, -4, -9, -9])
+    np.testing.assert_allclose(np.sort(ctc_design.ctc_poles(K, 0.0).real), [-9, -9, -4, -4],
                                atol=1e-6)
     p = param_schema.defaults(param_table.CONTROLLER)
     controllers.build_law(p.replace({'type': 'ctc', 'ctc.ki': [0.0, 0.6]}), plants.build_model(p))

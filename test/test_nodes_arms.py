@@ -14,8 +14,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 
-from arm_control import (control_laws, controllers, offline, param_table, param_values, reference,
-                         robots, scenarios)
+from arm_control import (computed_torque, control_laws, controllers, offline, param_table,
+                         param_values, reference, robots, scenarios)
 from arm_control.param_schema import ConfigError
 from arm_control.model import ArmModel
 from arm_control.nodes.controller import ControllerNode
@@ -168,7 +168,7 @@ def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
     assert isinstance(ctl.tracker.law, control_laws.PDG)
     result, = set_parameters(ros, client, type='ctc')
     assert result.successful, result.reason
-    ros.spin_until(lambda: isinstance(ctl.tracker.law, control_laws.CTC))
+    ros.spin_until(lambda: isinstance(ctl.tracker.law, computed_torque.CTC))
     switched = plant.stepper.k
     ros.spin_until(lambda: plant.stepper.k >= switched + 3000, timeout=60)
     assert plant.stepper.misses == 0

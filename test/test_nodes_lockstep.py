@@ -7,8 +7,8 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
-from arm_control import (control_laws, controllers, param_schema, param_table, plants, reference,
-                         references, scenarios, simulate, stamps)
+from arm_control import (computed_torque, controllers, param_schema, param_table, plants,
+                         reference, references, scenarios, simulate, stamps)
 from arm_control.nodes.controller import ControllerNode
 from conftest import start_loop
 
@@ -75,7 +75,7 @@ def test_switch_pd_to_ctc_while_running_and_refuse_bad_values(ros):
 
     result, = set_parameters(ros, client, type='ctc')
     assert result.successful, result.reason
-    ros.spin_until(lambda: isinstance(ctl.tracker.law, control_laws.CTC))   # at the next state
+    ros.spin_until(lambda: isinstance(ctl.tracker.law, computed_torque.CTC))   # at the next state
     k = plant.stepper.k
     ros.spin_until(lambda: plant.stepper.k >= k + 3000, timeout=60)
     assert plant.stepper.misses == 0

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from arm_control import (control_laws, controllers, design, effects, param_schema, param_table,
-                         robots, simulate)
+from arm_control import (control_laws, controllers, ctc_design, design, effects, param_schema,
+                         param_table, robots, simulate)
 from arm_control.design import UnstableDesign
 from arm_control.model import ArmModel
 from arm_control.reference import Step, Trajectory
@@ -164,7 +164,7 @@ def test_ctc_state_feedback_is_per_joint_for_n_joints():
 
     Each joint's own e_i'' = u_i, no coupling, as the source's K for two joints.
     """
-    K = design.ctc_state_feedback(robots.default_design('ur5_like')['ctc.poles'])
+    K = ctc_design.ctc_state_feedback(robots.default_design('ur5_like')['ctc.poles'])
     first, second = robots.DESIGNS['ur5_like']['ctc_poles']
     np.testing.assert_allclose(K, np.hstack([first * second * np.eye(6),
                                              -(first + second) * np.eye(6)]), atol=1e-9)

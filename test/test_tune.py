@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from arm_control import (analysis, cli, commands, control_laws, design, offline, param_values,
-                         plants, simulate, tune)
+from arm_control import (analysis, cli, commands, computed_torque, ctc_design, offline,
+                         param_values, plants, simulate, tune)
 
 
 def defaults():
@@ -53,8 +53,8 @@ def test_ki_sweep_reduces_the_error_a_payload_leaves():
     assert error[0] > 1e-3 and np.all(np.diff(error) < 0)
     # each figure is the single CTC run's, from the batch
     model = plants.build_model(ctrl_p)
-    law = control_laws.CTC(model, design.ctc_state_feedback(ctrl_p.ctc.poles), [0.6, 0.6],
-                           ctrl_p.torque_limit)
+    law = computed_torque.CTC(model, ctc_design.ctc_state_feedback(ctrl_p.ctc.poles),
+                              [0.6, 0.6], ctrl_p.torque_limit)
     plant = simulate.Plant(plants.build_model(plant_p.replace({'arm.payload': 0.05})))
     run = simulate.simulate(plant, law, offline.reference_of(ref_p), 10.0)
     single = np.max(analysis.metrics(run)['steady_state_error'])
