@@ -19,8 +19,8 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayou
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control import (controllers, param_schema, param_table, param_values, plants, reference,
-                         references, robots, stability)
+from arm_control import (controllers, param_schema, param_table, param_values, plant_modes, plants,
+                         reference, references, robots)
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from arm_control.nodes.reference import ReferenceNode
@@ -453,12 +453,12 @@ def finite_plant6(p):
 
     Every reading and torque of 1000 steps of the arm driven by PD+G (the arm's default design)
     to 0.1 rad from home and back is finite while the arm moves within those speeds: a URDF's
-    <limit velocity> bounds them (`stability`), and beyond them the plant node holds once the
+    <limit velocity> bounds them (`plant_modes`), and beyond them the plant node holds once the
     step cannot follow.
     """
     plant = plants.build_plant(p)
-    checked = stability.top_speed(plant, min(np.linalg.eigvalsh(plant.model.D(q))[0]
-                                             for q in stability.poses(plant)))
+    checked = plant_modes.top_speed(plant, min(np.linalg.eigvalsh(plant.model.D(q))[0]
+                                               for q in plant_modes.poses(plant)))
     ctrl_p = param_values.complete(param_table.CONTROLLER, UR5)
     law = controllers.build_law(ctrl_p.replace({'type': 'pdg'}), plants.build_model(ctrl_p))
     home = np.array(robots.DESIGNS['ur5_like']['home'])
