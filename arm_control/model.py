@@ -20,18 +20,15 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .batch import common_shape, join_joints, split_joints
+from .batch import join_joints, split_joints
 from .model_dynamics import ClosedFormDynamics
+from .model_params import COULOMB, JOINT_PARAMETERS, SCALAR_PARAMETERS, parameters
 from .model_urdf import urdf_text
 
-# the joint components' helpers are batch's; the simulation imports them from here too
+# the parameters' names are model_params', the joint components' helpers batch's (the
+# simulation imports the helpers from here)
 __all__ = ['COULOMB', 'JOINT_PARAMETERS', 'SCALAR_PARAMETERS', 'ArmModel', 'join_joints',
            'split_joints']
-
-
-JOINT_PARAMETERS = ('L', 'm', 'I', 'b', 'lc', 'fc', 'fs', 'Jr')   # per joint: (2,) or (B, 2)
-SCALAR_PARAMETERS = ('g', 'tau_max', 'coulomb_band')     # shared by the joints: scalar or (B,)
-COULOMB = ('sign', 'smooth', 'stiction')
 
 
 @dataclass(frozen=True)
@@ -134,68 +131,9 @@ class ArmModel(ClosedFormDynamics):
     joint_names = ('joint1', 'joint2')
 
     def __post_init__(self):
-        given = {name: np.asarray(np.asarray(self.L) / 2 if name == 'lc' and self.lc is None
-                                  else getattr(self, name), float)
-                 for name in JOINT_PARAMETERS + SCALAR_PARAMETERS}
-        for name in JOINT_PARAMETERS:
-            if given[name].ndim not in (1, 2) or given[name].shape[-1] != 2:
-                raise ValueError(f'arm.{name} must have shape (2,) or (B, 2), got shape '
-                                 f'{given[name].shape}')
-        for name in SCALAR_PARAMETERS:
-            if given[name].ndim > 1:
-                raise ValueError(f'arm.{name} must be a scalar or of shape (B,), got shape '
-                                 f'{given[name].shape}')
-        shapes = {name: x.shape[:-1] if name in JOINT_PARAMETERS else x.shape
-                  for name, x in given.items()}
-        batch = common_shape('arm parameters of different batch sizes', 1,
-                             **{name: s for name, s in shapes.items() if s})
-        for name in ('L', 'm', 'I', 'lc'):
-            if np.any(~(given[name] > 0)):
-                raise ValueError(f'arm.{name} must be positive, got {given[name].tolist()}')
-        for name in ('b', 'fc', 'fs', 'Jr'):
-            if np.any(~(given[name] >= 0)):
-                raise ValueError(f'arm.{name} must be non-negative, got '
-                                 f'{given[name].tolist()}')
-        if np.any(~(given['g'] >= 0)) or np.any(~(given['tau_max'] > 0)):
-            raise ValueError(f'need g >= 0 and tau_max > 0, got g={self.g}, '
-                             f'tau_max={self.tau_max}')
-        if self.coulomb not in COULOMB or np.any(~(given['coulomb_band'] > 0)):
-            raise ValueError(f'coulomb must be one of {COULOMB} with coulomb_band > 0, got '
-                             f'{self.coulomb!r}, {self.coulomb_band}')
-        for name, x in given.items():
-            if batch:   # read-only arrays of the full batch shape
-                x = np.broadcast_to(x, batch + x.shape[len(shapes[name]):]).copy()
-                x.flags.writeable = False
-            else:
-                x = tuple(x.tolist()) if x.ndim else float(x)
+        values, p = parameters(self)
+        for name, x in values.items():
             object.__setattr__(self, name, x)
-        (L1, _), (m1, m2), (lc1, lc2), (I1, I2), (b1, b2), (fc1, fc2), (fs1, fs2), (j1, j2) = (
-            np.moveaxis(given[name], -1, 0) for name in ('L', 'm', 'lc', 'I', 'b', 'fc', 'fs',
-                                                         'Jr'))
-        g = given['g']
-        p = {   # the constant groups of D, C and G, computed once
-            'a11': m1 * lc1**2 + m2 * (L1**2 + lc2**2) + I1 + I2,
-            'a12': m2 * lc2**2 + I2,
-            'a2': m2 * L1 * lc2,
-            'g1': (m1 * lc1 + m2 * L1) * g,
-            'g2': m2 * lc2 * g,
-            'b1': b1, 'b2': b2, 'fc1': fc1, 'fc2': fc2,
-            'fs1': np.maximum(fs1, fc1), 'fs2': np.maximum(fs2, fc2),
-            'band': given['coulomb_band'],
-        }
-        p['d11'], p['d22'] = p['a11'] + j1, p['a12'] + j2    # + 0.0 leaves them as they were
-        # a single arm computes with Python floats (faster than numpy scalars), a batch with
-        # arrays of shape (B,); 'tau_limit' broadcasts against torques of shape (2,) or (B, 2)
-        p = ({k: float(v) for k, v in p.items()} if not batch else
-             {k: np.broadcast_to(v, batch).copy() for k, v in p.items()})
-        p['tau_limit'] = self.tau_max if not batch else self.tau_max[:, np.newaxis]
-        sticks = self.coulomb == 'stiction' and np.any(given['fs'])
-        p['coulomb'] = self.coulomb if np.any(given['fc']) or sticks else False   # off: no work
-        p['stiction'] = p['coulomb'] == 'stiction'
-        # _terms' constants at once: -a2 and 2 a2 are exact, so its arithmetic is that of
-        # the expressions written with a2
-        p['terms'] = (-p['a2'], 2 * p['a2'], *(p[k] for k in (
-            'a2', 'a12', 'd11', 'd22', 'b1', 'b2', 'g1', 'g2')))
         object.__setattr__(self, '_p', p)
 
     def __eq__(self, other):
