@@ -3,16 +3,16 @@ What the plant and the controller report on /diagnostics, and at which level.
 
 ros2_control's nodes publish diagnostic_msgs/DiagnosticArray on /diagnostics about once a second
 (diagnostic_updater); the nodes do the same every `diagnostics.period` seconds of steady time, so
-that a report comes in lockstep under sim time too. A report judges the window since the one
-before it. A node keeps counts from its start (steps, commands, refused states, ...), `Window`
-turns them into what they grew by in the window, and each check holds a figure of the window (a
-share of its events, a count, a time) against two thresholds, the parameters
-`diagnostics.<check>.warn` and `diagnostics.<check>.error`: a figure above `warn` is WARN, above
-`error` ERROR. A figure at a threshold is not above it, so a threshold of 0 makes a single event
-count; a warn above error leaves only ERROR. A status has the level of its worst check; a few
-states have a level of their own: a plant that waits for its controller, or a controller that
-waits for states, is WARN; a diverged plant, a lockstep loop that stands still and a failed law
-are ERROR.
+that a report comes in lockstep under sim time too. A report judges the window since the one before
+it. A node keeps counts from its start (steps, commands, refused states, ...),
+`diagnostic_windows.Window` turns them into what they grew by in the window, and each check holds a
+figure of the window (a share of its events, a count, a time) against two thresholds, the
+parameters `diagnostics.<check>.warn` and `diagnostics.<check>.error`: a figure above `warn` is
+WARN, above `error` ERROR. A figure at a threshold is not above it, so a threshold of 0 makes a
+single event count; a warn above error leaves only ERROR. A status has the level of its worst
+check; a few states have a level of their own: a plant that waits for its controller, or a
+controller that waits for states, is WARN; a diverged plant, a lockstep loop that stands still and
+a failed law are ERROR.
 
 No rclpy here: the nodes fill a DiagnosticArray from a `Status`.
 """
@@ -74,88 +74,6 @@ class Status(NamedTuple):
     level: int
     message: str
     values: list
-
-
-class Window:
-    """
-    What counters grew by since the last `take`, and the seconds since then.
-
-    A counter that went back (the integrator of a new law counts from zero) grew by its value.
-
-    Parameters
-    ----------
-    now_ns : int
-        The time the window starts at (ns, steady time).
-
-    """
-
-    def __init__(self, now_ns):
-        self.at_ns, self.last = now_ns, {}
-
-    def take(self, now_ns, counts):
-        """
-        Close the window and start the next.
-
-        Parameters
-        ----------
-        now_ns : int
-            The time (ns, steady time).
-        counts : dict of str to int
-            The counts since start.
-
-        Returns
-        -------
-        seconds : float
-            The time since the last take (s).
-        grown : collections.Counter
-            What each count grew by since then.
-
-        """
-        grown = collections.Counter({k: v - self.last.get(k, 0) if v >= self.last.get(k, 0)
-                                     else v for k, v in counts.items()})
-        seconds = (now_ns - self.at_ns) * 1e-9
-        self.at_ns, self.last = now_ns, dict(counts)
-        return seconds, grown
-
-
-class Durations:
-    """Durations in ns added one at a time, in the loop: their count, sum and largest."""
-
-    __slots__ = ('count', 'total', 'longest')
-
-    def __init__(self):
-        self.count = self.total = self.longest = 0
-
-    def add(self, ns):
-        """
-        Add one duration.
-
-        Parameters
-        ----------
-        ns : int
-            The duration (ns).
-
-        """
-        self.count += 1
-        self.total += ns
-        if ns > self.longest:
-            self.longest = ns
-
-    def take(self):
-        """
-        Give the durations since the last take and start again.
-
-        Returns
-        -------
-        count : int
-            How many.
-        mean, largest : float or None
-            Their mean and the largest (s); None without any.
-
-        """
-        count, total, longest = self.count, self.total, self.longest
-        self.__init__()
-        return (count, total / count * 1e-9, longest * 1e-9) if count else (0, None, None)
 
 
 def _share(value):
@@ -279,9 +197,9 @@ def controller(p, seconds, grown, totals, update, age, since, integrator):
     totals : dict of str to int
         The same counts since start.
     update : tuple
-        `Durations.take()` of the time the tracker took per state (s).
+        `diagnostic_windows.Durations.take()` of the time the tracker took per state (s).
     age : tuple
-        `Durations.take()` of the states' age when handled (s).
+        `diagnostic_windows.Durations.take()` of the states' age when handled (s).
     since : float or None
         The time since the last state answered (s), None before the first.
     integrator : bool

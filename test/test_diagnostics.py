@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from arm_control import diagnostics, param_schema, param_table
+from arm_control import diagnostic_windows, diagnostics, param_schema, param_table
 from arm_control.diagnostics import ERROR, OK, WARN
 
 N = 1000        # the events of a window: shares of it are exact at the thresholds used below
@@ -125,7 +125,7 @@ def test_the_values_say_what_was_counted():
 
 
 def test_window_counts_growth_and_a_counter_that_starts_again():
-    window = diagnostics.Window(10**9)
+    window = diagnostic_windows.Window(10**9)
     counts = {'states': 5, 'frozen': 3}
     assert window.take(2 * 10**9, counts) == (1.0, counts)
     seconds, grown = window.take(int(2.5e9), {'states': 9, 'frozen': 1})   # a new law's
@@ -134,7 +134,7 @@ def test_window_counts_growth_and_a_counter_that_starts_again():
 
 
 def test_durations_since_the_last_take():
-    d = diagnostics.Durations()
+    d = diagnostic_windows.Durations()
     assert d.take() == (0, None, None)
     for ns in (3000, 1000, 2000):
         d.add(ns)

@@ -21,6 +21,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from . import convert, logs, reporter, ros_params, run
 from .. import arms, cdr, controllers, diagnostics, param_table, plants, stamps, tracking
+from ..diagnostic_windows import Durations
 
 
 class ControllerNode(Node):
@@ -73,7 +74,7 @@ class ControllerNode(Node):
                                  QoSProfile(depth=10), raw=True)
         self.create_timer(0.05, self.watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.order = tracking.JointOrder(self.joints)
-        self.update_time, self.state_age = diagnostics.Durations(), diagnostics.Durations()
+        self.update_time, self.state_age = Durations(), Durations()
         self.reporter = reporter.Reporter(self, 'control loop', ', '.join(self.joints),
                                           self.p.diagnostics.period, time.monotonic_ns())
         self.get_logger().info(f'{self.p.type} on joints {self.joints} of '

@@ -4,7 +4,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.qos import QoSProfile
 
 from . import convert
-from .. import diagnostics
+from .. import diagnostic_windows
 
 
 class Reporter:
@@ -33,7 +33,7 @@ class Reporter:
     def __init__(self, node, task, hardware_id, period, now_ns):
         self.node, self.name, self.hardware_id = node, f'{node.get_name()}: {task}', hardware_id
         self.period_ns = int(period * 1e9)
-        self.due_ns, self.window = now_ns + self.period_ns, diagnostics.Window(now_ns)
+        self.due_ns, self.window = now_ns + self.period_ns, diagnostic_windows.Window(now_ns)
         self.pub = convert.publisher(node, DiagnosticArray, '/diagnostics', QoSProfile(depth=10))
 
     def due(self, now_ns):
@@ -63,7 +63,7 @@ class Reporter:
 
     def take(self, now_ns, counts):
         """
-        Take the window of counts since the last report (`diagnostics.Window`).
+        Take the window of counts since the last report (`diagnostic_windows.Window`).
 
         Parameters
         ----------
