@@ -1,9 +1,9 @@
 """
-Non-ideal parts of the plant, each off unless given to `simulate.Plant`.
+Non-ideal parts of the plant, each off unless given to `arm_plant.Plant`.
 
 An actuator dead-zone, backlash in the gear, the encoder's quantization and noise, and end stops
 at the joints' position limits. Each is off unless given
-to `simulate.Plant`; Coulomb friction and stiction are the arm's own (`model.ArmModel`), the
+to `arm_plant.Plant`; Coulomb friction and stiction are the arm's own (`model.ArmModel`), the
 motor drive is `motor.Motor`.
 """
 

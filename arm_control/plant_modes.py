@@ -55,7 +55,7 @@ def top_speed(plant, inertia):
 
     Parameters
     ----------
-    plant : simulate.Plant
+    plant : arm_plant.Plant
         The plant: its model, motor, backlash, joint limits, torque limit and substeps.
     inertia : float
         The smallest eigenvalue of D over the poses (kg m^2).
@@ -97,7 +97,7 @@ def poses(plant):
 
     Parameters
     ----------
-    plant : simulate.Plant
+    plant : arm_plant.Plant
         The plant: its model, motor, backlash, joint limits, torque limit and substeps.
 
     Returns
@@ -161,7 +161,7 @@ def modes(plant):
 
     Parameters
     ----------
-    plant : simulate.Plant
+    plant : arm_plant.Plant
         The plant: its model, motor, backlash, joint limits, torque limit and substeps.
 
     Returns
@@ -216,7 +216,7 @@ def drive_torque(plant):
 
     Parameters
     ----------
-    plant : simulate.Plant
+    plant : arm_plant.Plant
         The plant: its command limit and, with voltage commands, its motor.
 
     Returns

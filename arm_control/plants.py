@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-from . import effects, simulate
+from . import arm_plant, effects
 from .arms import arm_of
 from .model import ArmModel
 from .motor import Motor
@@ -119,7 +119,7 @@ def build_plant(p, q0=None, dq0=None):
 
     Returns
     -------
-    simulate.Plant
+    arm_plant.Plant
         The plant, at (q0, dq0), stepping `substeps` RK4 steps a period.
 
     Raises
@@ -131,7 +131,7 @@ def build_plant(p, q0=None, dq0=None):
     gap, noise = p.backlash.gap, (p.sensor.resolution, p.sensor.position_noise,
                                   p.sensor.velocity_noise)
     model, q0 = build_model(p), p.initial_position if q0 is None else q0
-    return simulate.Plant(
+    return arm_plant.Plant(
         model, q0, p.initial_velocity if dq0 is None else dq0, p.substeps,
         motor=build_motor(p), deadzone=np.array(p.deadzone) if any(p.deadzone) else None,
         backlash=effects.Backlash(tuple(gap), p.backlash.stiffness, p.backlash.damping,

@@ -84,7 +84,7 @@ def check_step(plant, dt, most_substeps=1000):
 
     Parameters
     ----------
-    plant : simulate.Plant
+    plant : arm_plant.Plant
         The plant: its model, motor, backlash, joint limits, torque limit and substeps.
     dt : float
         The control step (s), which the plant divides into its substeps.

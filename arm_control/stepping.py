@@ -2,7 +2,7 @@
 How the simulated arm moves on in time: the plant node's two modes, without ROS.
 
 `Lockstep` takes one step per command, at simulated time k dt; `Realtime` takes as many steps as
-wall-clock periods have passed. Both step a `simulate.Plant` through `advance`, which holds a
+wall-clock periods have passed. Both step an `arm_plant.Plant` through `advance`, which holds a
 state that is not finite. The plant node passes them the commands it has converted and the
 steady clock's time (ns), publishes the state when a call returns True, and logs what they
 report through `report(level, kind, text)` (as `tracking.Tracker` reports: `logs.Throttled`).
@@ -84,7 +84,7 @@ class Lockstep(_Stepping):
 
     Parameters
     ----------
-    plant : simulate.Plant
+    plant : arm_plant.Plant
         The plant stepped: its q (rad), dq (rad/s), `step(tau, dt)`, `reset()` and position
         limits.
     dt_ns : int
@@ -199,7 +199,7 @@ class Realtime(_Stepping):
 
     Parameters
     ----------
-    plant : simulate.Plant
+    plant : arm_plant.Plant
         The plant stepped: its q (rad), dq (rad/s), `step(tau, dt)`, `reset()` and position
         limits.
     dt_ns : int

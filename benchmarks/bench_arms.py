@@ -34,7 +34,7 @@ import time
 
 import numpy as np
 
-from arm_control import controllers, param_schema, param_table, robots, simulate
+from arm_control import arm_plant, controllers, param_schema, param_table, robots, simulate
 from arm_control.reference import Trajectory
 from bench_simulation import (SINE, Timing, best_of, machine, random_scenarios, row, table,
                               timed, verdict)
@@ -68,7 +68,7 @@ def ur5_ctc(duration):
     half = duration / 2
     ref = Trajectory([0.0, half, duration], [home, home + 0.5, home], np.zeros((3, 6)),
                      np.zeros((3, 6)))
-    return simulate.Plant(model, home), law, ref
+    return arm_plant.Plant(model, home), law, ref
 
 
 def source_jobs(package, duration, batch_arm, Kp, Kd, batch_duration):
@@ -77,16 +77,19 @@ def source_jobs(package, duration, batch_arm, Kp, Kd, batch_duration):
         importlib.import_module(package.__name__ + '.control_laws')
     ArmModel = importlib.import_module(package.__name__ + '.model').ArmModel
     Sine = importlib.import_module(package.__name__ + '.reference').Sine
+    # a baseline from before arm_plant has its Plant in simulate
+    Plant = getattr(sim, 'Plant', None) or importlib.import_module(
+        package.__name__ + '.arm_plant').Plant
     sine = Sine(SINE.amplitude, SINE.omega)
     single, batched = ArmModel(), ArmModel(**batch_arm)
     Kp1, Kd1 = np.array([3.7872, 3.3984]), np.array([0.6312, 0.5664])
 
     def one():
-        return sim.simulate(sim.Plant(single, (0.0, 0.0)), laws.PDG(Kp1, Kd1, single), sine,
+        return sim.simulate(Plant(single, (0.0, 0.0)), laws.PDG(Kp1, Kd1, single), sine,
                             duration, RATE)
 
     def many():
-        return sim.simulate(sim.Plant(batched, np.zeros((len(Kp), 2))),
+        return sim.simulate(Plant(batched, np.zeros((len(Kp), 2))),
                             laws.PDG(Kp, Kd, batched), sine, batch_duration, RATE)
     return one, many
 

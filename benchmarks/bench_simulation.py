@@ -24,7 +24,7 @@ saturated PD+G torque from x and u and advances the plant by one RK4 step under 
 constant. This is exactly the package's loop, so the numbers agree to rounding.
 
 Two such updates are timed. The strict one calls the package's own model and integrator
-(`ArmModel.G`, `simulate.rk4_step`): same model, same integrator, same arithmetic, so its ratio
+(`ArmModel.G`, `rk4.rk4_step`): same model, same integrator, same arithmetic, so its ratio
 measures the two simulation loops and nothing else; the model arithmetic both must do is most of
 a step, which caps this ratio well below what the loops alone would give. The second writes the
 RK4 in the update on the state vector x (np.concatenate of q' and `ArmModel.forward_dynamics`),
@@ -50,8 +50,8 @@ import time
 import control
 import numpy as np
 
-from arm_control import (control_laws, controllers, design, param_schema, param_table,
-                         param_values, plants, simulate)
+from arm_control import (arm_plant, control_laws, controllers, design, param_schema, param_table,
+                         param_values, plants, rk4, simulate)
 from arm_control.model import ArmModel
 from arm_control.reference import Sine
 
@@ -89,7 +89,7 @@ def design_pd(zeta, wn):
 
 def package_run(model, Kp, Kd, duration, q0=(0.0, 0.0)):
     """PD+G on q_d = sin t with the package (single or batched alike)."""
-    plant = simulate.Plant(model, q0)
+    plant = arm_plant.Plant(model, q0)
     return simulate.simulate(plant, control_laws.PDG(Kp, Kd, model), SINE, duration, RATE)
 
 
@@ -109,7 +109,7 @@ def python_control_system(model, Kp, Kd, vector_rk4=False):
         q, dq = x[:2], x[2:]
         tau = np.clip(Kd * (u[2:] - dq) + Kp * (u[:2] - q) + model.G(q), -tau_max, tau_max)
         if not vector_rk4:
-            return np.concatenate(simulate.rk4_step(model, q, dq, tau, DT))
+            return np.concatenate(rk4.rk4_step(model, q, dq, tau, DT))
         k1 = f(x, tau)
         k2 = f(x + 0.5 * DT * k1, tau)
         k3 = f(x + 0.5 * DT * k2, tau)

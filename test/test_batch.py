@@ -8,8 +8,8 @@ initial state and reference; the batched run must equal the B single runs to 1e-
 import numpy as np
 import pytest
 
-from arm_control import (computed_torque, control_laws, controllers, offline, param_schema,
-                         param_table, param_values, plants, simulate)
+from arm_control import (arm_plant, computed_torque, control_laws, controllers, offline,
+                         param_schema, param_table, param_values, plants, simulate)
 from arm_control.model import ArmModel
 from arm_control.reference import Sine, Step, Trajectory
 
@@ -60,7 +60,7 @@ def build(kind, reference_kind, s):
         'ctc': lambda: computed_torque.CTC(model, s['K'], s['Ki_ctc'], tau_max),
     }[kind]()
     ref = Step(s['target']) if reference_kind == 'step' else Sine(**s['sine'])
-    return simulate.Plant(model, s['q0'], s['dq0']), law, ref
+    return arm_plant.Plant(model, s['q0'], s['dq0']), law, ref
 
 
 def assert_runs_equal(batched, singles):
@@ -108,7 +108,7 @@ def test_saturation_is_per_scenario():
     """Each scenario's torque is clipped to its own tau_max."""
     limits = np.array([0.5, 1.0, 2.0])
     model = ArmModel(tau_max=limits)
-    plant = simulate.Plant(model, np.zeros((3, 2)))
+    plant = arm_plant.Plant(model, np.zeros((3, 2)))
     applied = plant.step(np.array([[5.0, -5.0], [0.7, -3.0], [1.5, 9.0]]), 1e-3)
     np.testing.assert_array_equal(applied, [[0.5, -0.5], [0.7, -1.0], [1.5, 2.0]])
 
@@ -119,8 +119,8 @@ def test_shared_law_and_reference_apply_to_every_scenario():
     model = ArmModel(**s['arm'])
     law = computed_torque.CTC(ArmModel(), [[36.0, 0, 13, 0], [0, 36, 0, 13]], [0.6, 0.6], 1.18)
     ref = Sine(1.0, 1.0)
-    batched = simulate.simulate(simulate.Plant(model, s['q0'], s['dq0']), law, ref, DURATION)
-    singles = [simulate.simulate(simulate.Plant(m, s['q0'][i], s['dq0'][i]), law, ref,
+    batched = simulate.simulate(arm_plant.Plant(model, s['q0'], s['dq0']), law, ref, DURATION)
+    singles = [simulate.simulate(arm_plant.Plant(m, s['q0'][i], s['dq0'][i]), law, ref,
                                  DURATION) for i, m in enumerate(model.unstack())]
     assert_runs_equal(batched, singles)
 
@@ -145,7 +145,7 @@ def test_batch_of_the_default_configuration():
     single = offline.run(plant_p, ctrl_p, ref_p, duration=DURATION)
     model = ArmModel.stack([plants.build_model(plant_p)] * 4)
     law = controllers.build_law(ctrl_p, plants.build_model(ctrl_p))
-    batched = simulate.simulate(simulate.Plant(model, dq0=(1.0, 1.0)), law,
+    batched = simulate.simulate(arm_plant.Plant(model, dq0=(1.0, 1.0)), law,
                                 offline.reference_of(ref_p), DURATION)
     assert_runs_equal(batched, [single] * 4)
 
@@ -227,8 +227,8 @@ def test_batched_urdf_is_refused():
     lambda: computed_torque.CTC(ArmModel(m=np.ones((4, 2))), np.ones((3, 2, 4)), np.ones(2), 1.0),
     lambda: Sine(np.ones((3, 2)), np.ones((4, 2))),
     lambda: Step(np.ones((3, 2)), initial=np.ones((4, 2))),
-    lambda: simulate.Plant(ArmModel(m=np.ones((4, 2))), np.zeros((3, 2))),
-    lambda: simulate.Plant(ArmModel(), np.zeros((3, 2)), np.zeros((4, 2))),
+    lambda: arm_plant.Plant(ArmModel(m=np.ones((4, 2))), np.zeros((3, 2))),
+    lambda: arm_plant.Plant(ArmModel(), np.zeros((3, 2)), np.zeros((4, 2))),
 ], ids=['model', 'model-tau_max', 'model-joints', 'pd', 'pdg', 'pid', 'pid-tau_max', 'ctc',
         'ctc-model', 'sine', 'step', 'plant', 'plant-dq0'])
 def test_inconsistent_batch_sizes_are_refused(make):
@@ -245,4 +245,4 @@ def test_inconsistent_batch_sizes_are_refused(make):
 def test_simulate_refuses_parts_of_another_batch(law, ref, q0):
     """A law or reference batched for 4 scenarios cannot drive a plant of 3 (or of one)."""
     with pytest.raises(ValueError, match='batch sizes differ'):
-        simulate.simulate(simulate.Plant(ArmModel(), q0), law, ref, 0.01)
+        simulate.simulate(arm_plant.Plant(ArmModel(), q0), law, ref, 0.01)

@@ -11,8 +11,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from arm_control import (analysis, controllers, design, effects, offline, param_schema,
-                         param_table, param_values, plants, scenarios, simulate)
+from arm_control import (analysis, arm_plant, controllers, design, effects, offline, param_schema,
+                         param_table, param_values, plants, rk4, scenarios, simulate)
 from arm_control.model import ArmModel
 from arm_control.motor import Motor
 from arm_control.reference import Step
@@ -69,10 +69,10 @@ def test_ideal_plant_step_is_rk4_of_the_clipped_torque(model):
     commands = np.random.default_rng(2).uniform(-3.0, 3.0, (40, 2))
     assert np.any(np.abs(commands) > model.tau_max) and np.any(np.abs(commands) < model.tau_max)
     for q, dq, u, dt in zip(qs, dqs, commands, np.geomspace(1e-4, 1e-2, 40)):
-        plant = simulate.Plant(model, q0=q, dq0=dq)
+        plant = arm_plant.Plant(model, q0=q, dq0=dq)
         applied = plant.step(u, dt)
         clipped = np.clip(u, -model.tau_max, model.tau_max)
-        want_q, want_dq = simulate.rk4_step(model, q, dq, clipped, dt)
+        want_q, want_dq = rk4.rk4_step(model, q, dq, clipped, dt)
         assert np.array_equal(applied, clipped) and np.array_equal(plant.tau, clipped)
         assert np.array_equal(plant.q, want_q) and np.array_equal(plant.dq, want_dq)
 
@@ -114,10 +114,10 @@ def test_motor_plant_integrates_the_motor_arm():
     qs, dqs = random_states(20, seed=5)
     vs = np.random.default_rng(6).uniform(-2 * m.v_max, 2 * m.v_max, (20, 2))
     for q, dq, v in zip(qs, dqs, vs):
-        plant = simulate.Plant(ARM, q0=q, dq0=dq, motor=m)
+        plant = arm_plant.Plant(ARM, q0=q, dq0=dq, motor=m)
         applied = plant.step(v, 1e-3)
         clipped = np.clip(v, -m.v_max, m.v_max)
-        want_q, want_dq = simulate.rk4_step(m.arm(ARM), q, dq, m.gain * clipped, 1e-3)
+        want_q, want_dq = rk4.rk4_step(m.arm(ARM), q, dq, m.gain * clipped, 1e-3)
         assert np.array_equal(plant.q, want_q) and np.array_equal(plant.dq, want_dq)
         current = (clipped - m.Km * dq / m.r) / m.Ra
         np.testing.assert_allclose(applied, m.Km * current / m.r, rtol=1e-12, atol=1e-12)
@@ -318,9 +318,9 @@ def test_stiff_backlash_without_gap_is_the_rigid_gear(motor):
 
     def run(plant):
         return simulate.simulate(plant, law, Step([1.0, 1.0]), 1.0)
-    geared = run(simulate.Plant(arm, substeps=4, motor=motor, backlash=bl))
-    rigid = run(simulate.Plant(replace(arm, Jr=(inertia, inertia)), motor=motor))
-    without = run(simulate.Plant(arm, motor=motor))
+    geared = run(arm_plant.Plant(arm, substeps=4, motor=motor, backlash=bl))
+    rigid = run(arm_plant.Plant(replace(arm, Jr=(inertia, inertia)), motor=motor))
+    without = run(arm_plant.Plant(arm, motor=motor))
     assert np.max(np.abs(geared.q - rigid.q)) < 1e-3
     assert np.max(np.abs(without.q - rigid.q)) > 1e-2       # the actuator's inertia shows
 
@@ -371,7 +371,7 @@ STICKY = ArmModel(g=0.0, b=(0.0, 0.0), fc=(0.05, 0.05), fs=(0.1, 0.1), coulomb='
 
 def hold_torque(model, tau, duration=1.0, dt=1e-3):
     """Run the plant of `model` from rest for `duration` s under the constant torque tau."""
-    plant = simulate.Plant(model)
+    plant = arm_plant.Plant(model)
     for _ in range(int(round(duration / dt))):
         plant.step(np.array(tau), dt)
     return plant

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from arm_control.model import ArmModel
-from arm_control.simulate import rk4_step
+from arm_control.rk4 import rk4_step
 
 
 def random_model(seed, **override):

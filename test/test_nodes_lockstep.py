@@ -7,8 +7,8 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
-from arm_control import (computed_torque, controllers, param_schema, param_table, plants,
-                         reference, references, scenarios, simulate, stamps)
+from arm_control import (arm_plant, computed_torque, controllers, param_schema, param_table,
+                         plants, reference, references, scenarios, simulate, stamps)
 from arm_control.nodes.controller import ControllerNode
 from conftest import start_loop
 
@@ -30,7 +30,7 @@ def test_lockstep_reproduces_offline_simulation(ros, name):
 
     model = plants.build_model(plant_p)
     run = simulate.simulate(
-        simulate.Plant(model, plant_p.initial_position, plant_p.initial_velocity),
+        arm_plant.Plant(model, plant_p.initial_position, plant_p.initial_velocity),
         controllers.build_law(ctrl_p, model), references.build_trajectory(ref_p), n / 1000.0)
     stamps = np.array([s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states])
     assert np.array_equal(stamps[:n + 1], np.arange(n + 1) * 10**6)

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from arm_control import (control_laws, controllers, ctc_design, design, effects, param_schema,
-                         param_table, robots, simulate)
+from arm_control import (arm_plant, control_laws, controllers, ctc_design, design, effects,
+                         param_schema, param_table, robots, simulate)
 from arm_control.design import UnstableDesign
 from arm_control.model import ArmModel
 from arm_control.reference import Step, Trajectory
@@ -121,7 +121,7 @@ def test_gravity_is_gradient_of_potential_energy(name):
 
 def energy_drift(model, q0, dq0, dt, duration=10.0):
     """Give the largest |E(t) - E(0)| of the arm left to itself (zero torque), the plant at dt."""
-    plant = simulate.Plant(model, q0, dq0)
+    plant = arm_plant.Plant(model, q0, dq0)
     energy = [model.kinetic_energy(q0, dq0) + model.potential_energy(q0)]
     for _ in range(int(round(duration / dt))):
         plant.step(np.zeros(model.n), dt)
@@ -203,7 +203,7 @@ def run(name, kind, mass=1.0, duration=4.0):
     """
     q0 = home(name)
     model = arm(name) if mass == 1.0 else arm(name).with_mass_scale(mass)
-    return simulate.simulate(simulate.Plant(arm(name), q0), law(kind, name, model),
+    return simulate.simulate(arm_plant.Plant(arm(name), q0), law(kind, name, model),
                              quintic(q0, q0 + 0.5), duration)
 
 
@@ -211,7 +211,7 @@ def run(name, kind, mass=1.0, duration=4.0):
 def test_pdg_holds_a_pose_with_no_steady_state_error(name):
     """PD+G brings the arm from 0.2 rad away to a reachable pose and holds it exactly."""
     q0 = home(name)
-    result = simulate.simulate(simulate.Plant(arm(name), q0 + 0.2), law('pdg', name), Step(q0),
+    result = simulate.simulate(arm_plant.Plant(arm(name), q0 + 0.2), law('pdg', name), Step(q0),
                                5.0)
     assert np.max(np.abs(result.e[-1])) < 1e-9
     assert np.max(np.abs(result.dq[-1])) < 1e-9
@@ -226,7 +226,7 @@ def test_pd_steady_state_error_is_gravity_over_kp(name):
     e = Kp^-1 G(q) there.
     """
     q_d, pd = home(name), law('pd', name)
-    result = simulate.simulate(simulate.Plant(arm(name), q_d), pd, Step(q_d), 8.0)
+    result = simulate.simulate(arm_plant.Plant(arm(name), q_d), pd, Step(q_d), 8.0)
     rest = fsolve(lambda q: pd.Kp * (q_d - q) - arm(name).G(q), q_d, xtol=1e-12)
     np.testing.assert_allclose(result.q[-1], rest, atol=1e-8)
     np.testing.assert_allclose(result.e[-1], arm(name).G(rest) / pd.Kp, atol=1e-8)
@@ -279,7 +279,7 @@ def test_per_joint_torque_limits_clip_each_joint():
     PID's anti-windup freezes exactly the joint whose torque passes its own limit.
     """
     model = arm('ur5_like')
-    plant = simulate.Plant(model, home('ur5_like'))
+    plant = arm_plant.Plant(model, home('ur5_like'))
     applied = plant.step(np.full(6, 100.0), 1e-3)
     np.testing.assert_array_equal(applied, [100, 100, 100, 28, 28, 28])
     limits = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
@@ -303,8 +303,8 @@ def test_joint_limits_stop_a_joint_and_report_it():
     limits = effects.JointLimits.for_model(model, q0)
     target = np.array([0.5, 3.5, 0.0])                # beyond joint 2's upper limit 2.5
     pdg = law('pdg', 'planar_3dof')
-    stopped = simulate.Plant(model, q0, limits=limits)
-    free = simulate.Plant(model, q0)
+    stopped = arm_plant.Plant(model, q0, limits=limits)
+    free = arm_plant.Plant(model, q0)
     reports = []
     for _ in range(2000):
         for plant in (stopped, free):
@@ -317,7 +317,7 @@ def test_joint_limits_stop_a_joint_and_report_it():
     np.testing.assert_allclose(stopped.q[1] - upper, (stopped.tau[1] - model.G(stopped.q)[1])
                                / limits.stiffness[1], rtol=1e-6)
     assert reports[-1].tolist() == [False, True, False] and not reports[0].any()
-    within = [simulate.simulate(simulate.Plant(model, q0, limits=lim), law('ctc', 'planar_3dof'),
+    within = [simulate.simulate(arm_plant.Plant(model, q0, limits=lim), law('ctc', 'planar_3dof'),
                                 quintic(q0, q0 - 0.3), 2.0) for lim in (limits, None)]
     np.testing.assert_array_equal(within[0].q, within[1].q)
 
@@ -330,7 +330,7 @@ def test_joint_limits_hold_the_closed_form_too():
     """
     model = ArmModel()
     limits = effects.JointLimits([-0.5, -0.5], [0.5, 0.5], stiffness=200.0, damping=2.0)
-    plant = simulate.Plant(model, limits=limits)
+    plant = arm_plant.Plant(model, limits=limits)
     result = simulate.simulate(plant, control_laws.PDG([3.7872, 3.3984], [0.6312, 0.5664],
                                                        model), Step([1.0, -1.0]), 5.0)
     past = plant.q - np.clip(plant.q, -0.5, 0.5)      # at rest: the stops hold tau - G

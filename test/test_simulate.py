@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from arm_control import (analysis, control_laws, offline, param_schema, param_table, param_values,
-                         scenarios, simulate)
+from arm_control import (analysis, arm_plant, control_laws, offline, param_schema, param_table,
+                         param_values, scenarios, simulate)
 from arm_control.model import ArmModel
 from arm_control.reference import Sine, Step
 
@@ -128,7 +128,7 @@ def exact_step(model, q, dq, tau, dt):
 def test_plant_saturates_and_holds_torque(command):
     """Plant.step applies clip(command, +-tau_max), held constant over the step."""
     model = ArmModel()
-    plant = simulate.Plant(model, q0=(0.3, -0.2), dq0=(0.5, 1.0))
+    plant = arm_plant.Plant(model, q0=(0.3, -0.2), dq0=(0.5, 1.0))
     applied = plant.step(np.array(command), 1e-3)
     want = np.clip(command, -TAU_MAX, TAU_MAX)
     np.testing.assert_array_equal(applied, want)
@@ -145,7 +145,7 @@ def test_plant_saturates_and_holds_torque(command):
 
 def test_plant_reset_restores_initial_state():
     """reset() puts the arm back to q0, q0' and zero torque."""
-    plant = simulate.Plant(ArmModel(), q0=(0.3, -0.2), dq0=(0.5, 1.0))
+    plant = arm_plant.Plant(ArmModel(), q0=(0.3, -0.2), dq0=(0.5, 1.0))
     plant.step(np.array([1.0, 1.0]), 0.1)
     plant.reset()
     np.testing.assert_array_equal(plant.q, [0.3, -0.2])
@@ -157,7 +157,7 @@ def test_plant_reset_restores_initial_state():
 def test_plant_refuses_no_substeps(substeps):
     """Plant(substeps < 1) raises ValueError naming substeps."""
     with pytest.raises(ValueError, match='substeps'):
-        simulate.Plant(ArmModel(), substeps=substeps)
+        arm_plant.Plant(ArmModel(), substeps=substeps)
 
 
 def pd_step_run(plant, rate=100.0, duration=1.0):
@@ -168,8 +168,8 @@ def pd_step_run(plant, rate=100.0, duration=1.0):
 
 def test_substeps_converge_at_fourth_order():
     """Plant(substeps=k) approaches the fine solution as k^-4; substeps = 1 is already close."""
-    fine = pd_step_run(simulate.Plant(ArmModel(), substeps=64))
-    errors = [np.max(np.abs(pd_step_run(simulate.Plant(ArmModel(), substeps=k)).q - fine.q))
+    fine = pd_step_run(arm_plant.Plant(ArmModel(), substeps=64))
+    errors = [np.max(np.abs(pd_step_run(arm_plant.Plant(ArmModel(), substeps=k)).q - fine.q))
               for k in (1, 2, 4)]
     assert errors[0] < 1e-5
     assert errors[0] > errors[1] > errors[2]
@@ -180,7 +180,7 @@ def test_substeps_converge_at_fourth_order():
                                             (0.3333, 300.0)])
 def test_run_has_one_row_per_control_step(duration, rate):
     """A run has round(duration * rate) rows at t = k / rate, starting from the plant's state."""
-    plant = simulate.Plant(ArmModel(), q0=(0.1, 0.2), dq0=(-0.3, 0.4))
+    plant = arm_plant.Plant(ArmModel(), q0=(0.1, 0.2), dq0=(-0.3, 0.4))
     run = pd_step_run(plant, rate, duration)
     n = round(duration * rate)
     for a in (run.q, run.dq, run.q_d, run.dq_d, run.tau_command, run.tau):
@@ -197,7 +197,7 @@ def test_simulate_resets_the_law():
     law = control_laws.PID([3.7872, 3.3984], [0.6312, 0.5664], [4.0, 4.0], TAU_MAX)
     runs = []
     for _ in range(2):
-        plant = simulate.Plant(ArmModel())
+        plant = arm_plant.Plant(ArmModel())
         runs.append(simulate.simulate(plant, law, Step([1.0, 1.0]), 0.5, 1000.0))
     np.testing.assert_array_equal(runs[0].q, runs[1].q)
     np.testing.assert_array_equal(runs[0].tau_command, runs[1].tau_command)
@@ -237,7 +237,7 @@ def test_a_reference_sampled_at_once_gives_the_run_sampled_one_time_at_a_time(la
     Bit for bit: single runs, a batched sine, a step shared by a batch.
 
     """
-    runs = [simulate.simulate(simulate.Plant(ArmModel(), q0), law, r, 1.5, 1000.0)
+    runs = [simulate.simulate(arm_plant.Plant(ArmModel(), q0), law, r, 1.5, 1000.0)
             for r in (reference, OneAtATime(reference))]
     for name in simulate.SERIES:
         np.testing.assert_array_equal(getattr(runs[0], name), getattr(runs[1], name))
@@ -249,14 +249,14 @@ def test_a_reference_sampled_at_once_gives_the_run_sampled_one_time_at_a_time(la
 def test_simulate_refuses_non_positive_duration_or_rate(duration, rate):
     """Refuse duration <= 0 or rate <= 0 in simulate (ValueError)."""
     with pytest.raises(ValueError, match='rate|duration'):
-        simulate.simulate(simulate.Plant(ArmModel()), control_laws.PD([1, 1], [1, 1]),
+        simulate.simulate(arm_plant.Plant(ArmModel()), control_laws.PD([1, 1], [1, 1]),
                           Step([0.0, 0.0]), duration, rate)
 
 
 def test_simulate_refuses_run_without_samples():
     """A duration shorter than half a control period gives no samples: refused."""
     with pytest.raises(ValueError, match='duration'):
-        simulate.simulate(simulate.Plant(ArmModel()), control_laws.PD([1, 1], [1, 1]),
+        simulate.simulate(arm_plant.Plant(ArmModel()), control_laws.PD([1, 1], [1, 1]),
                           Step([0.0, 0.0]), 1e-4, 1000.0)
 
 
@@ -354,7 +354,7 @@ def test_settling_and_overshoot_none_on_a_sine():
 
 def test_last_keeps_the_last_seconds_of_every_series():
     """Run.last(s): the rows with t >= t_end - s, of t and of each series alike."""
-    run = simulate.simulate(simulate.Plant(ArmModel()), control_laws.PD([3.0, 3.0], [0.5, 0.5]),
+    run = simulate.simulate(arm_plant.Plant(ArmModel()), control_laws.PD([3.0, 3.0], [0.5, 0.5]),
                             Step([0.3, 0.1]), 1.0, 1000.0)
     tail = run.last(0.25)
     assert tail.t[0] == run.t[-251] and len(tail.t) == 251 and tail.tau_max == run.tau_max

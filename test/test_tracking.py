@@ -7,8 +7,8 @@ from builtin_interfaces.msg import Duration
 from rclpy.serialization import serialize_message
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control import (cdr, control_laws, controllers, param_schema, param_table, plants,
-                         reference, simulate, tracking)
+from arm_control import (arm_plant, cdr, control_laws, controllers, param_schema, param_table,
+                         plants, reference, simulate, tracking)
 
 JOINTS = ['joint1', 'joint2']
 MS = 1_000_000
@@ -157,7 +157,7 @@ def test_gravity_fed_forward_removes_pd_steady_state_error():
     errors = {}
     for name, effort in (('feed-forward', G), ('none', None)):
         ref = reference.Trajectory([0.0], [target], effort=None if effort is None else [effort])
-        plant = simulate.Plant(model, q0=target)
+        plant = arm_plant.Plant(model, q0=target)
         run_ = simulate.simulate(plant, controllers.build_law(p, model), ref, 10.0)
         errors[name] = np.abs(run_.e[-1])
     assert np.all(errors['feed-forward'] < 1e-6) and np.all(errors['none'] > 1e-2)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from arm_control import (analysis, cli, commands, computed_torque, ctc_design, offline,
+from arm_control import (analysis, arm_plant, cli, commands, computed_torque, ctc_design, offline,
                          param_values, plants, simulate, tune)
 
 
@@ -55,7 +55,7 @@ def test_ki_sweep_reduces_the_error_a_payload_leaves():
     model = plants.build_model(ctrl_p)
     law = computed_torque.CTC(model, ctc_design.ctc_state_feedback(ctrl_p.ctc.poles),
                               [0.6, 0.6], ctrl_p.torque_limit)
-    plant = simulate.Plant(plants.build_model(plant_p.replace({'arm.payload': 0.05})))
+    plant = arm_plant.Plant(plants.build_model(plant_p.replace({'arm.payload': 0.05})))
     run = simulate.simulate(plant, law, offline.reference_of(ref_p), 10.0)
     single = np.max(analysis.metrics(run)['steady_state_error'])
     assert error[2] == pytest.approx(single, rel=1e-9)

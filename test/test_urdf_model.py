@@ -8,7 +8,7 @@ joints, vendor files) load or are refused with one clear line.
 import numpy as np
 import pytest
 
-from arm_control import control_laws, robots, simulate
+from arm_control import arm_plant, control_laws, robots, simulate
 from arm_control.model import ArmModel
 from arm_control.motor import Motor
 from arm_control.reference import Sine, Step
@@ -65,7 +65,7 @@ def test_plant_runs_either_model_alike():
     The same plant and law code: the runs agree to 1e-9.
     """
     closed = ArmModel()
-    runs = [simulate.simulate(simulate.Plant(model, (0.3, -0.2)),
+    runs = [simulate.simulate(arm_plant.Plant(model, (0.3, -0.2)),
                               control_laws.PDG([3.7872, 3.3984], [0.6312, 0.5664], model),
                               Sine([1.0, 1.0], [1.0, 1.0]), 2.0)
             for model in (closed, UrdfModel(closed.urdf()))]
@@ -138,7 +138,7 @@ def test_variants_of_the_arm():
     np.testing.assert_allclose(free.F(dq), [0.1, 0.0, 0.2] * np.sign(dq))
     np.testing.assert_allclose(model.F(dq), model.b * dq)
     limited = model.with_torque_limits([2.0, 1.0, 0.5])
-    np.testing.assert_array_equal(simulate.Plant(limited).step(np.full(3, 9.0), 1e-3),
+    np.testing.assert_array_equal(arm_plant.Plant(limited).step(np.full(3, 9.0), 1e-3),
                                   [2.0, 1.0, 0.5])
     np.testing.assert_array_equal(model.tau_max, [10.0, 4.0, 1.0])    # the arm is unchanged
     motor = Motor()
@@ -188,7 +188,7 @@ def test_a_gripper_branch_runs():
     np.testing.assert_array_equal(model.b, [0.1, 0.3, 0.2])
     np.testing.assert_array_equal(model.fc, [0.0, 0.1, 0.05])
     target, Kp = np.array([0.8, 0.02, 0.01]), np.array([50.0, 40.0, 40.0])
-    run = simulate.simulate(simulate.Plant(model), control_laws.PDG(Kp, [5.0, 3.0, 3.0], model),
+    run = simulate.simulate(arm_plant.Plant(model), control_laws.PDG(Kp, [5.0, 3.0, 3.0], model),
                             Step(target), 3.0)
     # a finger stops where its Coulomb friction holds it: within fc / Kp of its target
     assert np.all(np.abs(run.e[-1]) <= model.fc / Kp + 1e-6)
@@ -341,4 +341,4 @@ def test_states_of_the_wrong_shape_are_refused():
     with pytest.raises(ValueError, match=r'shape \(3,\)'):
         model.G(np.zeros(2))
     with pytest.raises(ValueError, match=r'shape \(3,\)'):
-        simulate.Plant(model, np.zeros((4, 3)))
+        arm_plant.Plant(model, np.zeros((4, 3)))

@@ -1,5 +1,5 @@
 """
-Plant node: the simulated arm (`simulate.Plant`) behind ROS topics.
+Plant node: the simulated arm (`arm_plant.Plant`) behind ROS topics.
 
 Publishes `joint_states` (effort = torque applied after saturation), takes
 `effort_controller/commands` (std_msgs/Float64MultiArray in `joints` order). In `lockstep` mode it
