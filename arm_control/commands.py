@@ -166,7 +166,7 @@ def analyze(args):
         A bag that is missing, unfinished (without --reindex) or holds no run.
 
     """
-    from . import bag, reindex  # imported here, as the other commands' own: rosbags is slow
+    from . import bag_run, reindex  # imported here, as the other commands' own: rosbags is slow
     plant_p, ctrl_p, _ = load_all(args.config, args.robot)
     for path in args.bags if args.reindex else ():
         if reindex.unfinished(path):
@@ -174,8 +174,8 @@ def analyze(args):
             print(f'reindexed {path}: {count} messages' + (
                 f', {dropped} bytes of an unfinished chunk dropped' if dropped else ''),
                 file=sys.stderr)
-    runs = {Path(b).name: bag.read_run(b, plant_p.arm.tau_max, ctrl_p.joints,
-                                       ctrl_p.max_stamp_jump) for b in args.bags}
+    runs = {Path(b).name: bag_run.read_run(b, plant_p.arm.tau_max, ctrl_p.joints,
+                                           ctrl_p.max_stamp_jump) for b in args.bags}
     results = {k: analysis.metrics(r, args.metrics_from, args.min_step) for k, r in runs.items()}
     _print_metrics(results, args.json)
     if not args.json:
@@ -201,13 +201,13 @@ def _over_ros():
     the lockstep loop several times slower). From here on a Ctrl-C waits for the bag write in
     progress.
     """
-    from . import bag
+    from . import bag, bag_run
     from .nodes.demo import run_scenario
     bag.hold_sigint()       # before rclpy.init, whose handler then calls this one
 
     def run(scenario, params, out, realtime=False):
         path = run_scenario(scenario, *params, out, realtime=realtime)
-        return bag.read_run(path, params[0].arm.tau_max, params[1].joints)
+        return bag_run.read_run(path, params[0].arm.tau_max, params[1].joints)
     return run
 
 

@@ -16,8 +16,8 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from arm_control import (analysis, bag, cli, offline, param_schema, param_table, reference,
-                         scenarios)
+from arm_control import (analysis, bag, bag_run, cli, offline, param_schema, param_table,
+                         reference, scenarios)
 from arm_control.nodes.recorder import RecorderNode
 from conftest import (bag_joint_state, bag_trajectory, overrides, start_loop,
                       subprocess_env, write_bag)
@@ -67,7 +67,7 @@ def test_a_bag_of_joint_states_and_trajectories_gives_the_metrics_of_the_full_ba
         rec.destroy_node()
     with AnyReader([tmp_path / 'two']) as reader:
         assert {c.topic for c in reader.connections} == {'/joint_states', '/joint_trajectory'}
-    full, two = (bag.read_run(tmp_path / name, 1.18) for name in ('full', 'two'))
+    full, two = (bag_run.read_run(tmp_path / name, 1.18) for name in ('full', 'two'))
     assert len(full.t) == len(two.t) >= 2490
     for key in ('t', 'q', 'q_d', 'dq_d', 'tau'):
         assert np.max(np.abs(getattr(full, key) - getattr(two, key))) < 1e-9, key
@@ -115,7 +115,7 @@ def test_recorded_trajectories_are_replayed_in_recorded_order(tmp_path, capsys):
             q[k], dq[k], np.zeros(2)))
     a, b, c = started(0, 0.0, *linear), started(400, 0.4, *cubic), started(700, 0.9, *stamped)
     want = [(a if k < 400 else b if k < 700 else c).sample(t[k]) for k in range(n - 1)]
-    run = bag.read_run(tmp_path / 'replay', 1.18, joints)
+    run = bag_run.read_run(tmp_path / 'replay', 1.18, joints)
     np.testing.assert_array_equal(run.t, t[:-1])
     np.testing.assert_array_equal(run.q, q[:-1])
     np.testing.assert_allclose(run.q_d, [w.q for w in want], rtol=0, atol=1e-12)
@@ -156,7 +156,7 @@ def test_bag_holds_every_message_in_order_with_types_and_stamps(recorded):
 def test_metrics_from_bag_equal_the_offline_run(recorded):
     """Metrics of the recorded run equal those of the offline simulation of the same run."""
     path, _ = recorded
-    run = bag.read_run(path, 1.18)
+    run = bag_run.read_run(path, 1.18)
     base = [param_schema.defaults(s)
             for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)]
     scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_step')

@@ -4,7 +4,7 @@ import dataclasses
 import os
 import re
 
-from arm_control import analysis, bag, cli, commands, offline, scenarios
+from arm_control import analysis, bag_run, cli, commands, offline, scenarios
 from conftest import new_domain_id
 
 
@@ -21,7 +21,7 @@ def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path
     run_dir, = tmp_path.iterdir()
     report = (run_dir / 'report.md').read_text()
     for s in short:
-        run = bag.read_run(run_dir / s.name, 1.18)
+        run = bag_run.read_run(run_dir / s.name, 1.18)
         assert len(run.t) >= s.duration * 1000 - 1
         assert (run_dir / f'{s.name}.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
         assert f'| {s.name} | q1 |' in report

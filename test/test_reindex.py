@@ -9,7 +9,7 @@ from mcap import records as mcap_records
 from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.highlevel import AnyReader
 
-from arm_control import bag, cli, reindex
+from arm_control import bag, bag_run, cli, reindex
 from conftest import start_loop
 from test_bag import TYPES, mcap_messages, recorder_process
 
@@ -77,7 +77,7 @@ def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_pat
     assert np.isfinite(json.loads(out)['rms_error']).all()
     # a row for every state the bag has with its reference, but the last (no next state)
     referenced = set(recorded) & {stamp(m) for _, t, _, m in messages if t.endswith('reference')}
-    assert len(bag.read_run(path, 1.18).t) >= len(referenced) - 1 > 4000
+    assert len(bag_run.read_run(path, 1.18).t) >= len(referenced) - 1 > 4000
 
 
 def string_bag(path, n):
