@@ -9,7 +9,7 @@ import argparse
 import os
 import sys
 
-from . import commands, param_schema, param_table, robots, scenarios
+from . import commands, param_schema, param_table, robots, scenarios, study_commands
 
 
 class _Parser(argparse.ArgumentParser):
@@ -86,7 +86,7 @@ def parser():
     d.add_argument('--config', **conf)
     d.add_argument('--out', default='runs', metavar='DIR', help='where runs/<timestamp> goes')
     d.add_argument('--realtime', action='store_true', help='wall-clock time, not lockstep')
-    d.set_defaults(func=commands.demo)
+    d.set_defaults(func=study_commands.demo)
 
     a = sub.add_parser('analyze', help='metrics and plots of recorded bags')
     a.add_argument('bags', nargs='+', metavar='BAG')
@@ -122,7 +122,7 @@ def parser():
     _mismatch_options(t)
     t.add_argument('--plot', metavar='FILE.png', help='the sweep as a plot')
     t.add_argument('--write', metavar='FILE.yaml', help='the result as a params file')
-    t.set_defaults(func=commands.tune)
+    t.set_defaults(func=study_commands.tune)
 
     e = sub.add_parser('effects', help='dead-zone, backlash, stiction under PD+G, PID, CTC')
     e.add_argument('--config', **conf)
@@ -133,7 +133,7 @@ def parser():
     e.add_argument('--tune-ki', action='store_true',
                    help='add CTC with ctc.ki from `tune ki` on each effect')
     e.add_argument('--plot-dir', metavar='DIR', help='one figure per effect')
-    e.set_defaults(func=commands.effects)
+    e.set_defaults(func=study_commands.effects)
 
     w = sub.add_parser('switch', help='the torque jump of each switch of law, and what '
                        'bumpless transfer costs after it')
@@ -142,7 +142,7 @@ def parser():
     w.add_argument('--at', type=float, default=10.0, help='switch at this time (10 s)')
     w.add_argument('--after', type=float, default=20.0, help='seconds run after it (20)')
     w.add_argument('--json', action='store_true', help='the rows as JSON')
-    w.set_defaults(func=commands.switch)
+    w.set_defaults(func=study_commands.switch)
 
     u = sub.add_parser('urdf', help='print the arm as URDF')
     u.add_argument('--config', **conf)
