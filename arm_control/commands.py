@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis, offline, param_table, param_values, plants, scenarios
+from . import analysis, offline, param_table, param_values, plants, plots, scenarios
 
 
 def load_all(path, robot=None):
@@ -117,7 +117,7 @@ def simulate(args):
         np.savetxt(args.csv, np.column_stack([run.t, run.q, run.dq, run.q_d, run.tau]),
                    delimiter=',', header=head, comments='', fmt='%.17g')
     if args.plot:
-        analysis.plot({name: run}, args.plot, title=name)
+        plots.plot({name: run}, args.plot, title=name)
 
 
 def compare(args):
@@ -138,17 +138,17 @@ def compare(args):
         runs[s.name], results[s.name] = run, analysis.metrics(run, s.metrics_from)
         if args.plot_dir:
             Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
-            analysis.plot({s.name: run}, Path(args.plot_dir) / f'{s.name}.png',
-                          title=f'{s.name}: the source\'s {s.figures}')
+            plots.plot({s.name: run}, Path(args.plot_dir) / f'{s.name}.png',
+                       title=f'{s.name}: the source\'s {s.figures}')
     _print_metrics(results, args.json)
     if not args.json:
         pdg, ctc = (max(results[k]['max_abs_error']) for k in ('pdg_sine', 'ctc_sine'))
         print(f'\nsine tracking after 2 s: max |e| PD+G {pdg:.4f} rad, CTC {ctc:.2e} rad '
               f'({pdg / ctc:.0f} times smaller; the source: 0.05 against 0.01 rad)')
     if args.plot_dir:
-        analysis.plot({k: runs[k] for k in ('pdg_sine', 'ctc_sine')},
-                      Path(args.plot_dir) / 'pdg_vs_ctc.png',
-                      title='PD+G against CTC, q_d = sin t')
+        plots.plot({k: runs[k] for k in ('pdg_sine', 'ctc_sine')},
+                   Path(args.plot_dir) / 'pdg_vs_ctc.png',
+                   title='PD+G against CTC, q_d = sin t')
 
 
 def analyze(args):
@@ -186,9 +186,9 @@ def analyze(args):
     if args.plot_dir:
         Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
         for name, run in runs.items():
-            analysis.plot({name: run}, Path(args.plot_dir) / f'{name}.png', title=name)
+            plots.plot({name: run}, Path(args.plot_dir) / f'{name}.png', title=name)
         if len(runs) > 1:
-            analysis.plot(runs, Path(args.plot_dir) / 'runs.png', title=' vs '.join(runs))
+            plots.plot(runs, Path(args.plot_dir) / 'runs.png', title=' vs '.join(runs))
 
 
 def urdf(args):

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis, arms, offline, report, robots, scenarios
+from . import analysis, arms, offline, plots, report, robots, scenarios
 from .commands import load_all, mismatch
 
 
@@ -61,13 +61,13 @@ def demo(args):
         same = offline.run(*params, duration=len(runs[s.name].t) / params[0].rate_hz)
         offline_results[s.name] = analysis.metrics(same, s.metrics_from)
         figures = f'the source\'s {s.figures}' if s.robot == robots.SOURCE else s.robot
-        analysis.plot({s.name: runs[s.name]}, out / f'{s.name}.png',
-                      title=f'{s.name} over ROS: {figures}')
-    analysis.plot({k: runs[k] for k in ('pdg_sine', 'ctc_sine')}, out / 'pdg_vs_ctc.png',
-                  title='PD+G against CTC, q_d = sin t (the source\'s section 7.3)')
+        plots.plot({s.name: runs[s.name]}, out / f'{s.name}.png',
+                   title=f'{s.name} over ROS: {figures}')
+    plots.plot({k: runs[k] for k in ('pdg_sine', 'ctc_sine')}, out / 'pdg_vs_ctc.png',
+               title='PD+G against CTC, q_d = sin t (the source\'s section 7.3)')
     six = [s.name for s in scenarios.SIX_DOF]
-    analysis.plot({k: runs[k] for k in six}, out / 'ur5_like_pdg_vs_ctc.png',
-                  title='PD+G against CTC on ur5_like, through three poses and back')
+    plots.plot({k: runs[k] for k in six}, out / 'ur5_like_pdg_vs_ctc.png',
+               title='PD+G against CTC on ur5_like, through three poses and back')
     (out / 'report.md').write_text(report.demo(
         out.name, args.realtime, results, report.largest_gap(results, offline_results),
         params[1].joints))
@@ -173,5 +173,5 @@ def effects(args):
         for effect in scenarios.EFFECTS:
             seconds = LAST * args.duration
             tail = {law: runs[f'{effect}_{law}'].last(seconds) for law in scenarios.EFFECT_LAWS}
-            analysis.plot(tail, Path(args.plot_dir) / f'effect_{effect}.png',
-                          title=f'{effect}: the last {seconds:g} s of a step to the upright')
+            plots.plot(tail, Path(args.plot_dir) / f'effect_{effect}.png',
+                       title=f'{effect}: the last {seconds:g} s of a step to the upright')

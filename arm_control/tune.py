@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import (analysis, arms, computed_torque, control_laws, controllers, ctc_design, design,
-               offline, plants, saturation, simulate)
+               offline, plants, plots, saturation, simulate)
 
 
 @dataclass
@@ -81,7 +81,7 @@ class Sweep:
             A bound per figure's name, drawn as a dotted line.
 
         """
-        with analysis.figure(path, len(self.figures), 1, (8, 2.6 * len(self.figures))) as axes:
+        with plots.figure(path, len(self.figures), 1, (8, 2.6 * len(self.figures))) as axes:
             for ax, (name, y) in zip(axes[:, 0], self.figures.items()):
                 ax.plot(self.values, y, '.-')
                 chosen = f'chosen {self.parameter} = {self.value:.3g}'

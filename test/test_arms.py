@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from arm_control import (analysis, cdr, controllers, offline, param_schema, param_table,
-                         param_values, plants, robots, tracking, tune)
+                         param_values, plants, plots, robots, tracking, tune)
 from arm_control.param_schema import ConfigError
 from test_cli import run_main
 
@@ -316,7 +316,7 @@ def test_plots_of_many_joints_have_a_row_per_joint(tmp_path):
     for robot in ('source_2dof', 'ur5_like'):
         p = [on(robot, s) for s in SPECS]
         run = offline.run(*p, duration=0.2)
-        analysis.plot({'run': run}, tmp_path / f'{robot}.png')
+        plots.plot({'run': run}, tmp_path / f'{robot}.png')
         sizes[robot] = Image.open(tmp_path / f'{robot}.png').size
     assert sizes['source_2dof'] == (1100, 800)
     width, height = sizes['ur5_like']

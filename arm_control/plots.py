@@ -1,0 +1,113 @@
+"""Plot runs as the source's Figures 6-11 do, on figures written as PNG files."""
+
+import contextlib
+
+import numpy as np
+
+
+def plot(runs, path, title=None):
+    """
+    Write a figure of one or more runs (the source's Figures 6-11).
+
+    It shows positions against the reference, tracking errors, and torques with the saturation
+    limits. Up to three joints are columns (the rows: position, error, torque); an arm of more
+    has a row per joint (the columns: position, error, torque), so that each plot stays wide
+    enough to read, and its torque limits are drawn where a torque comes within half of them
+    (else they are only named: a 6-DOF arm's wrists use a hundredth of theirs).
+
+    Parameters
+    ----------
+    runs : dict of str to simulate.Run
+        The runs by name (single runs of the same arm).
+    path : str or path-like
+        The PNG file written.
+    title : str, optional
+        The figure's title.
+
+    """
+    n = next(iter(runs.values())).q.shape[1]
+    by_column = n <= 3
+    with figure(path, *((3, n) if by_column else (n, 3)),
+                (5.5 * n, 8) if by_column else (13, 2.1 * n + 1), title) as axes:
+        _plot_runs(runs, axes, n, by_column)
+
+
+def _plot_runs(runs, axes, n, by_column):
+    """Draw `plot`'s curves, limits and labels on its axes."""
+    def ax(kind, j):    # kind 0: position, 1: error, 2: torque
+        return axes[kind, j] if by_column else axes[j, kind]
+
+    for name, run in runs.items():
+        label = f'{name} ' if len(runs) > 1 else ''
+        for j in range(n):
+            line, = ax(0, j).plot(run.t, run.q[:, j], label=f'{label}q{j + 1}')
+            ax(0, j).plot(run.t, run.q_d[:, j], '--', color=line.get_color(), alpha=0.6,
+                          label=f'{label}q_d{j + 1}')
+            ax(1, j).plot(run.t, run.e[:, j], color=line.get_color(), label=f'{label}e{j + 1}')
+            ax(2, j).plot(run.t, run.tau[:, j], color=line.get_color(),
+                          label=f'{label}tau{j + 1}')
+    tau_max = np.max([np.broadcast_to(run.tau_max, (n,)) for run in runs.values()], axis=0)
+    units = ('position (rad)', 'error q_d - q (rad)', 'torque (N m)')
+    peak = np.max([np.max(np.abs(run.tau), axis=0) for run in runs.values()], axis=0)
+    for j in range(n):
+        if by_column or peak[j] >= tau_max[j] / 2:
+            for limit in (-tau_max[j], tau_max[j]):
+                ax(2, j).axhline(limit, color='k', ls=':', lw=1)
+        if by_column:
+            ax(0, j).set_title(f'joint {j + 1}')
+            ax(2, j).set_xlabel('t (s)')
+        else:
+            for kind, unit in enumerate(units):
+                ax(kind, j).set_ylabel(f'joint {j + 1}\n{unit}', fontsize=8)
+            ax(2, j).set_ylabel(f'joint {j + 1}\ntorque (N m)\nlimit +-{tau_max[j]:g}',
+                                fontsize=8)
+    for kind, unit in enumerate(units):
+        if by_column:
+            ax(kind, 0).set_ylabel(unit)
+        else:
+            ax(kind, n - 1).set_xlabel('t (s)')
+    for a in axes.ravel():
+        a.legend(fontsize=7, loc='best')
+
+
+@contextlib.contextmanager
+def figure(path, rows, columns, size, title=None):
+    """
+    Give the axes of a figure, written to `path` (PNG, 100 dpi) at the end of the block.
+
+    The rows x columns axes share their x axes and are gridded. matplotlib is imported here,
+    where a plot is made: it takes a second.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The PNG file written.
+    rows : int
+        Rows of axes.
+    columns : int
+        Columns of axes.
+    size : tuple of float
+        The figure's (width, height) (inches).
+    title : str, optional
+        The figure's title.
+
+    Yields
+    ------
+    ndarray of matplotlib.axes.Axes, shape (rows, columns)
+        The axes to draw on.
+
+    """
+    import matplotlib
+    matplotlib.use('Agg')
+    from matplotlib import pyplot as plt
+    fig, axes = plt.subplots(rows, columns, figsize=size, sharex=True, squeeze=False)
+    try:
+        yield axes
+        for a in axes.ravel():
+            a.grid(True, alpha=0.3)
+        if title:
+            fig.suptitle(title)
+        fig.tight_layout()
+        fig.savefig(path, dpi=100)
+    finally:
+        plt.close(fig)
