@@ -25,8 +25,8 @@ PAGE, ARM_YAML, README = 'docs/parameters.md', 'config/arm.yaml', 'README.md'
 GENERATED = ('# Written below by `make docs` (python -m arm_control.param_docs) from the table '
              'of\n# arm_control/param_table.py: edit descriptions and defaults there, not here.\n')
 SHARED_NAMES = {p.name for p in SHARED}
-# What each params-file section holds: the arm and its motors under /** (every node but the
-# recorder reads them), each node's own parameters under its name.
+# Who declares what, in the order of the reference's tables: the arm and its motors (every node
+# but the recorder reads them), then each node's own parameters.
 SECTIONS = (('/**', SHARED),) + tuple(
     (node, tuple(p for p in specs if p.name not in SHARED_NAMES)) for node, specs in NODES.items())
 
@@ -58,6 +58,75 @@ def page():
     return ''.join(parts)
 
 
+def _listed(names):
+    """Write node names as a heading lists them: 'plant', 'plant and controller'."""
+    return ' and '.join(filter(None, (', '.join(names[:-1]), names[-1])))
+
+
+def _tree_order(specs):
+    """Order declarations so that each nested map's names are together, in first-seen order."""
+    first = {}
+    for k, p in enumerate(specs):
+        parts = p.name.split('.')
+        for depth in range(1, len(parts) + 1):
+            first.setdefault('.'.join(parts[:depth]), k)
+    return sorted(specs, key=lambda p: [first['.'.join(p.name.split('.')[:depth])]
+                                        for depth in range(1, p.name.count('.') + 2)])
+
+
+def arm_sections(sections=None):
+    """
+    Lay out config/arm.yaml: every parameter under `/**`, in blocks by the nodes that read it.
+
+    Under `/**` a `-p` after the file (a `/**` value too, merged after it) overrides any value,
+    and each node skips the values of the parameters it does not declare
+    (`param_values.theirs`). The blocks: the one of the first section's readers (the arm),
+    then one per node, then each top-level group several nodes read (diagnostics), whose
+    entries name their node when not all of them read it. A name that nodes declare with
+    different defaults or descriptions is under each node's own name instead, after `/**`;
+    a `-p` does not override it there (the node warns, `param_values.unheeded`).
+
+    Parameters
+    ----------
+    sections : sequence of (str, sequence of param_schema.Param), optional
+        Who declares what; SECTIONS by default.
+
+    Returns
+    -------
+    list of (str, list of (str or None, list of (param_schema.Param, str)))
+        The sections as `param_yaml.yaml_section` takes them.
+
+    """
+    sections = SECTIONS if sections is None else sections
+    found = {}
+    for _, specs in sections:
+        for p in specs:
+            found.setdefault(p.name, []).append(p)
+    readers = {name: [node for node, specs in NODES.items() if any(p.name == name for p in specs)]
+               for name in found}
+    shared, own = {}, {}
+    for section, specs in sections:
+        for p in specs:
+            if any(q != p for q in found[p.name]):
+                own.setdefault(section, []).append((p, ''))
+            else:
+                shared.setdefault(p.name, p)
+    shared = _tree_order(list(shared.values()))
+    by_group = {}
+    for p in shared:
+        by_group.setdefault(p.name.split('.')[0], set()).update(readers[p.name])
+    blocks = {}
+    for p in shared:
+        group = by_group[p.name.split('.')[0]]
+        key = tuple(node for node in NODES if node in group)
+        note = '' if set(readers[p.name]) == group else _listed(readers[p.name])
+        blocks.setdefault(key, []).append((p, note))
+    first = list(blocks)
+    keys = sorted(first, key=lambda k: (k != first[0], len(k) > 1, first.index(k)))
+    return [('/**', [(_listed(k), blocks[k]) for k in keys])] + [
+        (section, [(None, entries)]) for section, entries in own.items()]
+
+
 def arm_yaml(current):
     """
     Write config/arm.yaml: `current`'s lines down to GENERATED, then every section.
@@ -81,7 +150,7 @@ def arm_yaml(current):
     if GENERATED not in current:
         raise StaleMarkers(f'{ARM_YAML}: no line {GENERATED.splitlines()[0]!r} to write under')
     head = current[:current.index(GENERATED) + len(GENERATED)]
-    return head + ''.join('\n' + yaml_section(s, specs) for s, specs in SECTIONS)
+    return head + ''.join('\n' + yaml_section(s, blocks) for s, blocks in arm_sections())
 
 
 def readme(current):

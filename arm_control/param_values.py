@@ -184,9 +184,9 @@ def load(path, node, overrides=None):
     """
     Read a ROS 2 params file for node `node` the way rcl does, and validate the result.
 
-    The sections `/**` (and other patterns that match the node) come first, then `node`'s own;
-    then the values `overrides` (the command line's) over them. A key of a wildcard section
-    that another node declares is skipped, as are ROS's own parameters (use_sim_time).
+    The sections that match the node (`/**`, patterns, its own) are merged in rcl's order
+    (`params_files.given`); then the values `overrides` (the command line's) over them. A value
+    that is another node's (`theirs`) is skipped, as are ROS's own parameters (use_sim_time).
 
     Parameters
     ----------
@@ -212,17 +212,84 @@ def load(path, node, overrides=None):
     specs = NODES[node]
     known, given = {p.name for p in specs}, {}
     try:
-        for section, params in params_files.sections(params_files.read(path), path, '/' + node):
-            for name, value in params_files.flatten(params):
-                if name in ROS_OWN or ('*' in str(section) and name in ALL and
-                                       name not in known):
-                    continue
-                if name not in known:
-                    raise ConfigError(f'{path}: unknown parameter {name!r} for node {node!r}')
-                given[name] = value
+        values = params_files.given(['--ros-args', '--params-file', str(path)], '/' + node)
     except params_files.ParamsFileError as err:
         raise ConfigError(str(err)) from None
+    for v in values:
+        if v.name in ROS_OWN or theirs(v, known):
+            continue
+        if v.name not in known:
+            raise ConfigError(f'{path}: unknown parameter {v.name!r} for node {node!r}')
+        given[v.name] = v.value
     return validate(specs, complete(specs, {**given, **(overrides or {})}))
+
+
+def theirs(value, known):
+    """
+    Tell whether a params-file value is another node's, which a node skips.
+
+    It is when every node gets it (a `/**` or other wildcard section, or `-p`) and names a
+    parameter that some node declares but not this one: one config/arm.yaml, all under
+    `/**`, serves every node.
+
+    Parameters
+    ----------
+    value : params_files.Value
+        The value.
+    known : set of str
+        The names the node declares.
+
+    Returns
+    -------
+    bool
+        True to skip it; a value of the node's own section, or one no node declares, is the
+        node's (to refuse if it does not declare it).
+
+    """
+    return value.shared and value.name in ALL and value.name not in known
+
+
+def unheeded(specs, values):
+    """
+    Say which `-p` values a node does not take, and why.
+
+    A `-p` is rcl's `/**`: a later section naming the node (a second params file's `plant:`)
+    wins over it, and a parameter of another node is not this one's.
+
+    Parameters
+    ----------
+    specs : iterable of param_schema.Param
+        The node's declarations.
+    values : sequence of params_files.Value
+        Every value its command line gives it, in rcl's precedence (`params_files.given`).
+
+    Returns
+    -------
+    list of str
+        One line per such `-p`, naming it and what the node does instead.
+
+    Examples
+    --------
+    >>> from arm_control.params_files import Value
+    >>> unheeded(NODES['plant'], [Value('-p type:=ctc', None, 'type', 'ctc')])
+    ['-p type:=ctc ignored: type is not a parameter of this node']
+
+    """
+    known, last = {p.name for p in specs}, {v.name: v for v in values}
+    out = []
+    for v in values:
+        winner = last[v.name]
+        if v.section is not None or (winner.section is None and winner is not v):
+            continue        # not a -p, or one a later -p of its name replaces
+        if v.name not in known:
+            if v.name in ALL:
+                out.append(f'{v.where} ignored: {v.name} is not a parameter of this node')
+        elif winner is not v:
+            out.append(f'{v.where} has no effect: {winner.where} gives {v.name} = '
+                       f'{winner.value!r}, and rcl gives that section precedence over -p (a '
+                       f'/** value); set it in a params file after that one, or by ros2 '
+                       f'param set')
+    return out
 
 
 def check_given(specs, given, arm=None):
@@ -235,8 +302,8 @@ def check_given(specs, given, arm=None):
     ----------
     specs : iterable of param_schema.Param
         The declarations to check against.
-    given : iterable of (str, str, object)
-        (where, dotted name, value) triples (`params_files.given`); names `specs` lacks are
+    given : iterable of params_files.Value
+        The values and where they are (`params_files.given`); names `specs` lacks are
         skipped.
     arm : arms.Arm, optional
         The arm in use; None: the source's.
@@ -244,14 +311,11 @@ def check_given(specs, given, arm=None):
     Raises
     ------
     param_schema.ConfigError
-        A bad value (or an unreadable file), prefixed with where it is.
+        A bad value, prefixed with where it is.
 
     """
     known = {p.name: p for p in specs}
-    try:
-        for where, name, value in given:
-            reason = known[name].check(value, arm) if name in known else None
-            if reason:
-                raise ConfigError(f'{where}: {reason}')
-    except params_files.ParamsFileError as err:
-        raise ConfigError(str(err)) from None
+    for v in given:
+        reason = known[v.name].check(v.value, arm) if v.name in known else None
+        if reason:
+            raise ConfigError(f'{v.where}: {reason}')

@@ -69,16 +69,18 @@ def _value_lines(key, value):
     return lines
 
 
-def yaml_section(section, specs):
+def yaml_section(section, blocks):
     """
     Write one section of config/arm.yaml: nested maps of the dotted names, as rcl reads them.
 
     Parameters
     ----------
     section : str
-        The node's name, or '/**' for the shared parameters.
-    specs : iterable of param_schema.Param
-        The section's declarations, each written with its default and description.
+        The section's key: '/**', or a node's name.
+    blocks : iterable of (str or None, iterable of (param_schema.Param, str))
+        Its blocks in order: a heading written as a comment line (None: none), then the
+        declarations, each written with its default and description, the description after
+        the note if there is one ('[plant] ...'). A nested map must lie within one block.
 
     Returns
     -------
@@ -87,15 +89,19 @@ def yaml_section(section, specs):
 
     """
     out, opened = [f'{section}:', '  ros__parameters:'], []
-    for p in specs:
-        *groups, leaf = p.name.split('.')
-        common = 0
-        while common < min(len(groups), len(opened)) and groups[common] == opened[common]:
-            common += 1
-        opened = opened[:common]
-        for group in groups[common:]:
-            out.append('    ' + '  ' * len(opened) + f'{group}:')
-            opened.append(group)
-        *lines, last = _value_lines('    ' + '  ' * len(groups) + f'{leaf}: ', p.default)
-        out += lines + _comment_lines(last, p.description)
+    for heading, entries in blocks:
+        if heading:
+            out.append(f'    # {heading}')
+        for p, note in entries:
+            *groups, leaf = p.name.split('.')
+            common = 0
+            while common < min(len(groups), len(opened)) and groups[common] == opened[common]:
+                common += 1
+            opened = opened[:common]
+            for group in groups[common:]:
+                out.append('    ' + '  ' * len(opened) + f'{group}:')
+                opened.append(group)
+            *lines, last = _value_lines('    ' + '  ' * len(groups) + f'{leaf}: ', p.default)
+            out += lines + _comment_lines(last, f'[{note}] {p.description}' if note else
+                                          p.description)
     return '\n'.join(out) + '\n'

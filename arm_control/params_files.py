@@ -5,17 +5,54 @@ A params file maps node names to `ros__parameters`; nested maps become dotted na
 A node name may be `/**` (every node), a fully qualified name (`/controller`, `controller`) or
 a pattern of them (`/**/controller`, `/arm/*`).
 
-`given` lists every value a node's command line gives it, file by file and section by section.
-rcl merges the files into one value per name, and a later file's value of another type than an
-earlier one is lost: rcl's parser sets the variant's field of the new type and leaves the old
-one, and rclpy reads the first field set in the order bool, integer, double, string, arrays.
-So `torque_limit: [1.0, 2.0]` or `abc` after arm.yaml's 1.18 reaches the node as 1.18; the
-node checks what `given` lists to see it.
+`given` lists every value a node's command line gives it, in rcl's order of precedence. rcl
+keeps one entry per section key (`/**`, `plant` and `/plant` are three), in the order the keys
+first appear on the command line, files and `-p` (whose key is `/**`) alike; an entry's values
+are merged in command-line order, and the node takes the entries that match its name one after
+the other, a later one's values over an earlier one's. So a `-p` after a file overrides the
+file's `/**` values, but not those of a section naming the node that comes after the file's
+`/**`, as a node's section usually does.
+
+A later value of another type than an earlier one is lost besides: rcl's parser sets the
+variant's field of the new type and leaves the old one, and rclpy reads the first field set in
+the order bool, integer, double, string, arrays. So `torque_limit: [1.0, 2.0]` or `abc` after
+arm.yaml's 1.18 reaches the node as 1.18; the node checks what `given` lists to see it.
 """
 
 import re
+from typing import NamedTuple
 
 import yaml
+
+WILDCARD = '/**'    # the section key rcl gives a -p value
+
+
+class Value(NamedTuple):
+    """
+    One value a command line gives a node.
+
+    Attributes
+    ----------
+    where : str
+        The file and section, or the -p argument, for messages.
+    section : str or None
+        The section's key; None for a -p value (which rcl keeps under WILDCARD).
+    name : str
+        The parameter's dotted name.
+    value : object
+        Its value as YAML reads it.
+
+    """
+
+    where: str
+    section: object
+    name: str
+    value: object
+
+    @property
+    def shared(self):
+        """Whether the value is every node's: a -p, or under a section with a wildcard."""
+        return self.section is None or '*' in str(self.section)
 
 
 class ParamsFileError(ValueError):
@@ -106,9 +143,7 @@ def _pattern(section):
 
 def sections(tree, path, fqn):
     """
-    Give the sections of a params file that apply to a node: the wildcard ones first.
-
-    Then its own (its values win).
+    Give the sections of a params file that apply to a node, in the file's order.
 
     Parameters
     ----------
@@ -132,9 +167,9 @@ def sections(tree, path, fqn):
         A matching section with no ros__parameters map.
 
     """
-    keys = [k for k in tree if _pattern(k).fullmatch(fqn)]
-    for key in sorted(keys, key=lambda k: '*' not in str(k)):
-        entry = tree[key]
+    for key, entry in tree.items():
+        if not _pattern(key).fullmatch(fqn):
+            continue
         if not isinstance(entry, dict) or not isinstance(entry.get('ros__parameters', 0),
                                                          (dict, type(None))):
             raise ParamsFileError(f'{path}: section {key!r} has no ros__parameters map')
@@ -143,9 +178,9 @@ def sections(tree, path, fqn):
 
 def given(argv, fqn):
     """
-    List every value the ROS arguments of a command line give a node.
+    List every value the ROS arguments of a command line give a node, in rcl's precedence.
 
-    Each `--params-file`'s sections for it in order, then each `-p name:=value`.
+    Lowest first: the last value of a name is the one rcl gives the node (see the module).
 
     Parameters
     ----------
@@ -154,33 +189,38 @@ def given(argv, fqn):
     fqn : str
         The node's fully qualified name.
 
-    Yields
+    Returns
+    -------
+    list of Value
+        The values, each saying where it is.
+
+    Raises
     ------
-    where : str
-        The file and section, or the -p argument.
-    name : str
-        The parameter's dotted name.
-    value : object
-        Its value as YAML reads it.
+    ParamsFileError
+        A params file that cannot be read.
+
+    Examples
+    --------
+    >>> [(v.where, v.value) for v in given(['--ros-args', '-p', 'pd.K:=2.0'], '/controller')]
+    [('-p pd.K:=2.0', 2.0)]
 
     """
-    ros, files, values = False, [], []
-    args = iter(argv)
+    entries, ros, args = {}, False, iter(argv)
     for arg in args:
         if arg in ('--ros-args', '--'):
             ros = arg == '--ros-args'
         elif ros and arg == '--params-file':
-            files.append(next(args, ''))
+            path = next(args, '')
+            for key, params in sections(read(path), path, fqn):
+                entries.setdefault(str(key), []).extend(
+                    Value(f'{path}, section {key}', key, name, value)
+                    for name, value in flatten(params))
         elif ros and arg in ('-p', '--param'):
-            values.append(next(args, ''))
-    for path in files:
-        for key, params in sections(read(path), path, fqn):
-            for name, value in flatten(params):
-                yield f'{path}, section {key}', name, value
-    for arg in values:
-        name, _, text = arg.partition(':=')
-        try:
-            value = yaml.load(text, Loader=_Loader)
-        except yaml.YAMLError:
-            value = text
-        yield f'-p {arg}', name, value
+            arg = next(args, '')
+            name, _, text = arg.partition(':=')
+            try:
+                value = yaml.load(text, Loader=_Loader)
+            except yaml.YAMLError:
+                value = text
+            entries.setdefault(WILDCARD, []).append(Value(f'-p {arg}', None, name, value))
+    return [value for values in entries.values() for value in values]

@@ -8,7 +8,14 @@
 # and a set of values that would make the plant's step unstable, a reference too long, or a
 # controller's gains or limit beyond the arm's is refused, naming the parameter.
 #
-# /** is the arm, shared by the plant and the controllers: any arm.* value set again under a
+# Every value is under /**, in blocks headed by the nodes that read them; each node skips the
+# values of the parameters it does not declare. So a -p after this file overrides any of them
+# (--params-file arm.yaml -p mode:=realtime): rcl keeps a -p under /** too, and merges the
+# values of one section in command-line order. A section naming a node in a params file after
+# this one (plant:) overrides them for that node, and also wins over -p (the node then warns
+# that the -p has no effect).
+#
+# The arm (arm.*) is shared by the plant and the controllers: an arm.* value set again in a
 # node's own section holds for that node only (e.g. plant: arm.payload: 0.1 is a load the
 # controllers' model does not know). L, m, lc, I, coulomb, coulomb_band and fs are the source's
 # arm's (its closed form): a URDF arm takes them from its URDF and refuses them; b, fc, tau_max,
@@ -18,6 +25,7 @@
 
 /**:
   ros__parameters:
+    # plant, controller and reference
     robot: source_2dof            # the arm: a shipped arm (source_2dof, planar_3dof, ur5_like),
                                   # the path of a URDF file, or topic (a node takes the URDF from
                                   # the robot_description topic)
@@ -57,9 +65,7 @@
       Ra: [2.0, 2.0]              # armature resistance R_a (ohm), eq. 33
       r: [0.2, 0.2]               # gear ratio r, link angle / motor angle, eq. 33
       v_max: 12.0                 # supply voltage limit, every joint (V)
-
-plant:
-  ros__parameters:
+    # plant
     mode: lockstep                # lockstep: one step per command, publishes /clock; realtime: a
                                   # wall-clock timer (a late tick takes the steps it missed)
     rate_hz: 1000.0               # integration and publication rate (Hz)
@@ -95,29 +101,7 @@ plant:
                                   # with a recorder)
     lockstep_timeout: 1.0         # lockstep: wall time to wait for a command before stepping with
                                   # zero torque (s)
-    diagnostics:
-      period: 1.0                 # time between two reports on /diagnostics (s, steady clock: in
-                                  # lockstep under sim time too)
-      missed_periods:
-        warn: 0.01                # /diagnostics: WARN when the share of the periods a realtime
-                                  # plant missed (its late ticks took their steps) is above this
-        error: 0.1                # /diagnostics: ERROR when the share of the periods a realtime
-                                  # plant missed (its late ticks took their steps) is above this
-      missed_commands:
-        warn: 0.0                 # /diagnostics: WARN when the share of steps taken with zero
-                                  # torque for want of a command (lockstep misses; realtime: after
-                                  # command_timeout) is above this
-        error: 0.5                # /diagnostics: ERROR when the share of steps taken with zero
-                                  # torque for want of a command (lockstep misses; realtime: after
-                                  # command_timeout) is above this
-      refused_commands:
-        warn: 0.0                 # /diagnostics: WARN when the share of the commands received that
-                                  # were refused is above this
-        error: 0.1                # /diagnostics: ERROR when the share of the commands received
-                                  # that were refused is above this
-
-controller:
-  ros__parameters:
+    # controller
     type: pd                      # control law: pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs.
                                   # 42, 47)
     torque_limit: 1.18            # effort commands are clipped to +-torque_limit (N m), at most
@@ -147,46 +131,7 @@ controller:
                                   # source 7.3: K = [[36, 0, 13, 0], [0, 36, 0, 13]]
       ki: [0.6, 0.6]              # outer-loop integral gains Ki, eq. 47, source 7.3
     antiwindup: conditional_integration  # integrator anti-windup of pid and ctc
-    diagnostics:
-      period: 1.0                 # time between two reports on /diagnostics (s, steady clock: in
-                                  # lockstep under sim time too)
-      update_time:
-        warn: 0.0005              # /diagnostics: WARN when the mean time the control step takes
-                                  # (s; the law and the stream rules, not the messages) is above
-                                  # this
-        error: 0.001              # /diagnostics: ERROR when the mean time the control step takes
-                                  # (s; the law and the stream rules, not the messages) is above
-                                  # this
-      saturation:
-        warn: 0.5                 # /diagnostics: WARN when the share of commands the limit clipped
-                                  # is above this
-        error: 0.9                # /diagnostics: ERROR when the share of commands the limit
-                                  # clipped is above this
-      frozen_integrators:
-        warn: 0.5                 # /diagnostics: WARN when the share of pid's or ctc's updates in
-                                  # which the anti-windup froze a joint's integral is above this
-        error: 0.9                # /diagnostics: ERROR when the share of pid's or ctc's updates in
-                                  # which the anti-windup froze a joint's integral is above this
-      refused_states:
-        warn: 0.0                 # /diagnostics: WARN when the share of joint_states refused
-                                  # (malformed, or a stamp repeated) is above this
-        error: 0.1                # /diagnostics: ERROR when the share of joint_states refused
-                                  # (malformed, or a stamp repeated) is above this
-      refused_trajectories:
-        warn: 0                   # /diagnostics: WARN when the number of trajectories refused in
-                                  # the window is above this
-        error: 2                  # /diagnostics: ERROR when the number of trajectories refused in
-                                  # the window is above this
-      state_age:
-        warn: 0.05                # /diagnostics: WARN when the states' mean age when handled (s
-                                  # since their publication), or the time since the last one is
-                                  # above this
-        error: 0.5                # /diagnostics: ERROR when the states' mean age when handled (s
-                                  # since their publication), or the time since the last one is
-                                  # above this
-
-reference:
-  ros__parameters:
+    # reference
     kind: step                    # reference: step, sine, waypoints or trajectory
                                   # (trajectory.file)
     step:
@@ -211,10 +156,67 @@ reference:
       file: ''                    # a JointTrajectory as YAML, in the form ros2 topic pub takes
                                   # (joint_names, points with positions, velocities, accelerations,
                                   # effort, time_from_start), published as it is
-
-recorder:
-  ros__parameters:
+    # recorder
     topics: [joint_states, effort_controller/commands, joint_trajectory, controller/reference,
              controller/error]    # topics to record
     output_dir: runs              # directory the bag is written in
     bag_name: ''                  # name of the bag directory; empty: arm_control_<date>_<time>
+    # plant and controller
+    diagnostics:
+      period: 1.0                 # time between two reports on /diagnostics (s, steady clock: in
+                                  # lockstep under sim time too)
+      missed_periods:
+        warn: 0.01                # [plant] /diagnostics: WARN when the share of the periods a
+                                  # realtime plant missed (its late ticks took their steps) is
+                                  # above this
+        error: 0.1                # [plant] /diagnostics: ERROR when the share of the periods a
+                                  # realtime plant missed (its late ticks took their steps) is
+                                  # above this
+      missed_commands:
+        warn: 0.0                 # [plant] /diagnostics: WARN when the share of steps taken with
+                                  # zero torque for want of a command (lockstep misses; realtime:
+                                  # after command_timeout) is above this
+        error: 0.5                # [plant] /diagnostics: ERROR when the share of steps taken with
+                                  # zero torque for want of a command (lockstep misses; realtime:
+                                  # after command_timeout) is above this
+      refused_commands:
+        warn: 0.0                 # [plant] /diagnostics: WARN when the share of the commands
+                                  # received that were refused is above this
+        error: 0.1                # [plant] /diagnostics: ERROR when the share of the commands
+                                  # received that were refused is above this
+      update_time:
+        warn: 0.0005              # [controller] /diagnostics: WARN when the mean time the control
+                                  # step takes (s; the law and the stream rules, not the messages)
+                                  # is above this
+        error: 0.001              # [controller] /diagnostics: ERROR when the mean time the control
+                                  # step takes (s; the law and the stream rules, not the messages)
+                                  # is above this
+      saturation:
+        warn: 0.5                 # [controller] /diagnostics: WARN when the share of commands the
+                                  # limit clipped is above this
+        error: 0.9                # [controller] /diagnostics: ERROR when the share of commands the
+                                  # limit clipped is above this
+      frozen_integrators:
+        warn: 0.5                 # [controller] /diagnostics: WARN when the share of pid's or
+                                  # ctc's updates in which the anti-windup froze a joint's integral
+                                  # is above this
+        error: 0.9                # [controller] /diagnostics: ERROR when the share of pid's or
+                                  # ctc's updates in which the anti-windup froze a joint's integral
+                                  # is above this
+      refused_states:
+        warn: 0.0                 # [controller] /diagnostics: WARN when the share of joint_states
+                                  # refused (malformed, or a stamp repeated) is above this
+        error: 0.1                # [controller] /diagnostics: ERROR when the share of joint_states
+                                  # refused (malformed, or a stamp repeated) is above this
+      refused_trajectories:
+        warn: 0                   # [controller] /diagnostics: WARN when the number of trajectories
+                                  # refused in the window is above this
+        error: 2                  # [controller] /diagnostics: ERROR when the number of
+                                  # trajectories refused in the window is above this
+      state_age:
+        warn: 0.05                # [controller] /diagnostics: WARN when the states' mean age when
+                                  # handled (s since their publication), or the time since the last
+                                  # one is above this
+        error: 0.5                # [controller] /diagnostics: ERROR when the states' mean age when
+                                  # handled (s since their publication), or the time since the last
+                                  # one is above this

@@ -12,8 +12,9 @@ parameter at its default on that arm) unless `params_file` gives one. With
 `publish_robot_description:=true` the plant publishes its URDF on robot_description.
 
 Each Node has a namespace ('' is the launch's own, '/' by default): only then does launch_ros
-write the arguments under the node's full name instead of `/**`, and a node's own section of
-the params file wins over `/**`, so without it `controller:=ctc` would start pd.
+write the arguments under the node's full name instead of `/**`. arm.yaml holds every value
+under `/**`, but a `params_file` may have sections naming the nodes, which win over `/**`: under
+the node's name the arguments come after them and win.
 """
 
 import os

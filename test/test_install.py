@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
@@ -63,8 +64,7 @@ def test_installed_node_refuses_a_bad_params_file_in_one_line(colcon_install, tm
 
 def test_realtime_loop_as_separate_processes(ros, colcon_install, tmp_path):
     """Plant and controller processes at 500 Hz track the sine within twice the offline error."""
-    # A second params file overrides the first node by node; `-p name:=value` would not: it is
-    # a /** entry, and rcl lets a node's own entry in a params file win over it.
+    # A second params file overrides the first node by node.
     overlay = tmp_path / 'realtime.yaml'
     overlay.write_text('plant:\n  ros__parameters:\n    mode: realtime\n    rate_hz: 500.0\n'
                        'reference:\n  ros__parameters:\n    kind: sine\n')
@@ -107,7 +107,7 @@ def test_launch_file_names_each_node_so_its_arguments_are_not_under_the_wildcard
 
     launch_ros keys a Node's dict parameters by its full name only when the Node has both a name
     and a namespace (`Node._create_params_file_from_dict`); else under /**, where the node's own
-    section of arm.yaml wins over them.
+    section of a `params_file` would win over them.
     """
     import ast
     tree = ast.parse((Path(CONFIG).parents[1] / 'launch' / 'arm.launch.py').read_text())
@@ -130,6 +130,43 @@ def first_lines(proc, marker, timeout=60):
         if not line or marker in line:
             break
     return ''.join(lines)
+
+
+def run_installed(colcon_install, name, *ros_args, marker):
+    """Start an installed executable with the installed arm.yaml: its output up to `marker`."""
+    from conftest import new_domain_id, release_domain_id
+    share = colcon_install / 'share' / 'arm_control' / 'config' / 'arm.yaml'
+    domain = new_domain_id()
+    proc = subprocess.Popen([str(colcon_install / 'lib' / 'arm_control' / name), '--ros-args',
+                             '--params-file', str(share), *ros_args],
+                            env=subprocess_env(domain), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        return first_lines(proc, marker)
+    finally:
+        proc.kill()
+        proc.communicate()
+        release_domain_id(domain)
+
+
+@pytest.mark.parametrize('name, arg, marker, want', [
+    ('plant', 'mode:=realtime', ' at ', 'realtime at 1000 Hz'),
+    ('controller', 'type:=ctc', 'on joints', 'ctc on joints')])
+def test_p_after_the_shipped_params_file_takes_effect(colcon_install, name, arg, marker, want):
+    """`ros2 run arm_control plant --ros-args --params-file $P -p mode:=realtime` runs realtime."""
+    out = run_installed(colcon_install, name, '-p', arg, marker=marker)
+    assert want in out and 'WARN' not in out, out
+
+
+def test_a_p_that_a_later_node_section_outranks_is_named(colcon_install, tmp_path):
+    """A later file's plant: section wins over -p, as rcl has it: the plant warns, naming both."""
+    mine = tmp_path / 'mine.yaml'
+    mine.write_text('plant:\n  ros__parameters:\n    rate_hz: 500.0\n')
+    out = run_installed(colcon_install, 'plant', '-p', 'rate_hz:=200.0', '-p', 'type:=ctc',
+                        '--params-file', str(mine), marker=' at ')
+    assert 'lockstep at 500 Hz' in out, out
+    assert f'-p rate_hz:=200.0 has no effect: {mine}, section plant gives rate_hz = 500.0' in out
+    assert '-p type:=ctc ignored: type is not a parameter of this node' in out
 
 
 def test_launch_arguments_reach_the_nodes(colcon_install, tmp_path):

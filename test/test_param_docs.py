@@ -10,7 +10,7 @@ import os
 import re
 import shutil
 
-from arm_control import param_docs
+from arm_control import param_docs, param_yaml
 
 FILES = (param_docs.PAGE, param_docs.ARM_YAML, param_docs.README)
 
@@ -73,3 +73,34 @@ def test_a_missing_marker_is_named(tmp_path):
     assert param_docs.main(['--root', str(root)]) == 2
     edit(root / param_docs.ARM_YAML, param_docs.GENERATED, '')
     assert param_docs.stale(root)[0].startswith('config/arm.yaml: no line')
+
+
+def test_every_value_of_arm_yaml_is_where_a_p_after_it_overrides_it(tmp_path):
+    """All under /**, where -p is too; each node reads its own values from it, nothing else."""
+    from arm_control import param_table, params_files
+    text = param_docs.arm_yaml(open(os.path.join(param_docs.ROOT, param_docs.ARM_YAML)).read())
+    path = tmp_path / 'arm.yaml'
+    path.write_text(text)
+    for node, specs in param_table.NODES.items():
+        values = params_files.given(['--ros-args', '--params-file', str(path), '-p',
+                                     'x:=1'], f'/{node}')
+        assert {v.section for v in values} == {'/**', None}
+        assert {p.name for p in specs} <= {v.name for v in values}
+
+
+def test_a_name_nodes_declare_differently_is_in_each_node_s_section(tmp_path, monkeypatch):
+    """diagnostics.period of 2 s on the controller alone: not under /**, but in both sections."""
+    from arm_control import params_files
+    sections = [(name, tuple(dataclasses.replace(p, default=2.0)
+                             if (name, p.name) == ('controller', 'diagnostics.period') else p
+                             for p in specs))
+                for name, specs in param_docs.SECTIONS]
+    monkeypatch.setattr(param_docs, 'SECTIONS', tuple(sections))
+    laid_out = param_docs.arm_sections()
+    assert [section for section, _ in laid_out] == ['/**', 'plant', 'controller']
+    path = tmp_path / 'arm.yaml'
+    path.write_text(''.join(param_yaml.yaml_section(s, blocks) for s, blocks in laid_out))
+    for node, period in (('plant', 1.0), ('controller', 2.0)):
+        values = params_files.given(['--ros-args', '--params-file', str(path)], f'/{node}')
+        assert [(v.section, v.value) for v in values if v.name == 'diagnostics.period'] == [
+            (node, period)]

@@ -23,27 +23,30 @@ def test_arm_yaml_is_the_defaults(node):
 
 
 def test_arm_yaml_as_rcl_reads_it(monkeypatch):
-    """The values rcl's YAML reader gives node 'controller' from arm.yaml are load's."""
+    """
+    The values rclpy's reader gives from arm.yaml are load's, for every node.
+
+    All of them are under /**, where -p can override them; a node skips the other nodes'.
+    """
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     monkeypatch.setenv('ROS_DOMAIN_ID', os.environ.get('ROS_DOMAIN_ID', '61'))
     rclpy_parameter = pytest.importorskip('rclpy.parameter')
     if not hasattr(rclpy_parameter, 'parameter_dict_from_yaml_file'):
         pytest.skip('rclpy has no parameter_dict_from_yaml_file')
-    msgs = rclpy_parameter.parameter_dict_from_yaml_file(str(ARM_YAML), use_wildcard=True,
-                                                         target_nodes=['controller'])
+    msgs = rclpy_parameter.parameter_dict_from_yaml_file(str(ARM_YAML), use_wildcard=True)
     seen = {name: rclpy_parameter.Parameter.from_parameter_msg(msg).value
             for name, msg in msgs.items()}
-    loaded = param_values.load(ARM_YAML, 'controller').to_dict()
-    assert seen
-    assert set(seen) <= set(loaded)
-    # the controller's own section and the shared /** section both reach it
-    assert {'type', 'pd.wn', 'ctc.poles', 'arm.m', 'joints'} <= set(seen)
-    for name, value in seen.items():
-        value = list(value) if not isinstance(value, (str, bool, int, float)) else value
-        assert value == loaded[name], name
-        want = loaded[name][0] if isinstance(loaded[name], list) else loaded[name]
-        got = value[0] if isinstance(value, list) else value
-        assert type(got) is type(want), name
+    assert set(seen) == set(param_table.ALL)
+    for node, specs in param_table.NODES.items():
+        loaded = param_values.load(ARM_YAML, node).to_dict()
+        assert set(loaded) == {p.name for p in specs}
+        for name, value in loaded.items():
+            got = list(seen[name]) if not isinstance(seen[name], (str, bool, int, float)) \
+                else seen[name]
+            assert got == value, name
+            want = value[0] if isinstance(value, list) else value
+            got = got[0] if isinstance(got, list) else got
+            assert type(got) is type(want), name
 
 
 def write(tmp_path, text, name='params.yaml'):

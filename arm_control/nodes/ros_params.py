@@ -12,10 +12,9 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 
-from .. import arms, param_schema, param_table, param_values, params_files
+from .. import arms, param_schema, param_values, params_files
 
 ROS_OWN = ('use_sim_time', 'start_type_description_service')
-SHARED = {p.name for p in param_table.SHARED}
 
 
 def _python(value):
@@ -48,16 +47,19 @@ def _descriptor(p, default):
     return d
 
 
-def _given(node, specs):
+def _given(node, specs, values):
     """
     Collect the values the node's overrides (its params files and -p) give `specs`.
 
-    param_schema.ConfigError for a key no node of its kind declares.
+    `values` lists the command line's (`params_files.given`): one another node's in all of
+    them (`param_values.theirs`) is skipped. param_schema.ConfigError for any other key the
+    node does not declare.
     """
     known, given = {p.name for p in specs}, {}
+    theirs = ({v.name for v in values if param_values.theirs(v, known)} -
+              {v.name for v in values if not param_values.theirs(v, known)})
     for name, override in node._parameter_overrides.items():
-        if name in ROS_OWN or name.startswith('qos_overrides.') or (
-                name in SHARED and name not in known):     # /** entries for the other nodes
+        if name in ROS_OWN or name.startswith('qos_overrides.') or name in theirs:
             continue
         if name not in known:
             raise param_schema.ConfigError(f'unknown parameter {name!r} for node '
@@ -74,7 +76,9 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
     robot_description topic instead, for `robot: topic`): a parameter the files do not give has
     its default on that arm (`param_values.complete`). Every value the command line gives
     (sys.argv, as rclpy.init reads it), in each params file and section, is checked too: rcl's
-    merge would hide a later file's value of another type (`params_files`). Runtime changes are
+    merge would hide a later file's value of another type (`params_files`); a `-p` that the
+    node does not take (a later section naming the node outranks it, or it is another node's)
+    is logged as a warning (`param_values.unheeded`). Runtime changes are
     refused with a reason unless `param_values.change` accepts the whole new set (and `check`,
     if given); accepted ones call `on_change`.
 
@@ -106,18 +110,23 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
         Naming the first bad or unknown key.
 
     """
-    given = {**_given(node, specs), **(start or {})}
+    try:
+        line = params_files.given(sys.argv, node.get_fully_qualified_name())
+    except params_files.ParamsFileError as err:
+        raise param_schema.ConfigError(str(err)) from None
+    given = {**_given(node, specs, line), **(start or {})}
     if description is not None:
         given['robot_description'] = description
     values = param_values.complete(specs, given).to_dict()   # by dotted name, as ROS has them
     arm = arms.arm_of(param_schema.Params(values))
-    param_values.check_given(specs, params_files.given(sys.argv, node.get_fully_qualified_name()),
-                             arm)
+    param_values.check_given(specs, line, arm)
     checked = param_values.validate(specs, values)
     if check:
         check(checked)
     node.declare_parameters('', [(p.name, values[p.name], _descriptor(p, arm.defaults[p.name]))
                                  for p in specs if p.name in values], ignore_override=True)
+    for warning in param_values.unheeded(specs, line):
+        node.get_logger().warning(warning)
 
     def ours(params):
         """Pick the parameters of `specs` among those set; ROS's own (use_sim_time) are rclpy's."""
