@@ -180,3 +180,28 @@ def test_values_that_broke_a_node_are_refused_by_name_and_it_goes_on(
     result = call(ros, client.set_parameters_atomically([Parameter(good[0], value=good[1])])
                   ).result
     assert result.successful, result.reason
+
+
+@pytest.mark.parametrize('atomically', [False, True], ids=['set', 'set_atomically'])
+@pytest.mark.parametrize('name', ['controller', 'recorder'])
+def test_a_name_the_node_does_not_declare_is_refused_empty_included(
+        ros, tmp_path, name, atomically):
+    """
+    '' passes rclpy's own check (it tests the names for truth): the node refuses it.
+
+    With rclpy's reason, which names the parameter (rclpy's own lists none: its generator of
+    names is spent by the test).
+    """
+    ros.add(NODES[name](ros.context, tmp_path))
+    client = AsyncParameterClient(ros.node('param_client'), f'/{name}')
+    assert client.wait_for_services(timeout_sec=5.0)
+    for bad in ('', 'no_such_parameter'):
+        params = [Parameter(bad, value=1.0)]
+        if atomically:
+            results = [call(ros, client.set_parameters_atomically(params)).result]
+        else:
+            results = call(ros, client.set_parameters(params)).results
+        assert [r.successful for r in results] == [False], bad
+        assert results[0].reason == f'Invalid access to undeclared parameter(s): [{bad!r}]'
+    names = call(ros, client.list_parameters()).result.names
+    assert '' not in names and 'no_such_parameter' not in names

@@ -9,6 +9,7 @@ import sys
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
+from rclpy.exceptions import ParameterNotDeclaredException
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 
@@ -80,7 +81,9 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
     node does not take (a later section naming the node outranks it, or it is another node's)
     is logged as a warning (`param_values.unheeded`). Runtime changes are
     refused with a reason unless `param_values.change` accepts the whole new set (and `check`,
-    if given); accepted ones call `on_change`.
+    if given); accepted ones call `on_change`. A name the node has not declared is refused
+    with rclpy's ParameterNotDeclaredException, which names it ('' too, which rclpy's own
+    check lets through).
 
     Parameters
     ----------
@@ -132,6 +135,13 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
         """Pick the parameters of `specs` among those set; ROS's own (use_sim_time) are rclpy's."""
         return {p.name: _python(p.value) for p in params if p.name in values}
 
+    def declared(params):
+        """Refuse undeclared names as rclpy does, '' too (rclpy tests the names for truth)."""
+        unknown = [p.name for p in params if not node.has_parameter(p.name)]
+        if unknown:
+            raise ParameterNotDeclaredException(unknown)
+        return params
+
     def on_set(params):
         try:
             new = param_values.change(specs, param_schema.Params(values), ours(params))
@@ -147,6 +157,7 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
             values.update(changed)
             on_change(param_schema.Params(values))
 
+    node.add_pre_set_parameters_callback(declared)
     node.add_on_set_parameters_callback(on_set)
     node.add_post_set_parameters_callback(apply)
     return param_schema.Params(values)
