@@ -205,3 +205,25 @@ def test_a_name_the_node_does_not_declare_is_refused_empty_included(
         assert results[0].reason == f'Invalid access to undeclared parameter(s): [{bad!r}]'
     names = call(ros, client.list_parameters()).result.names
     assert '' not in names and 'no_such_parameter' not in names
+
+
+@pytest.mark.parametrize('name, parameter, low, high, constraint', [
+    ('controller', 'pd.wn', 1e-9, 1e4, '2 values: one per joint, each from 1e-09 to 10000'),
+    ('controller', 'ctc.poles', -1e4, sys.float_info.max, '4 values: 2 per joint, each at '
+                                                          'least -10000'),
+    ('plant', 'arm.L', 1e-3, 10.0, '2 values, each from 0.001 to 10'),
+    ('reference', 'waypoints.times', 0.0, 1e6, 'each from 0 to 1e+06'),
+    ('controller', 'pd.K', 1e-12, 1e6, '')])
+def test_describe_gives_the_range_of_each_element_of_a_list(ros, tmp_path, name, parameter,
+                                                            low, high, constraint):
+    """`ros2 param describe` shows a list's element range; a list within it is still taken."""
+    node = ros.add(NODES[name](ros.context, tmp_path))
+    client = AsyncParameterClient(ros.node('param_client'), f'/{name}')
+    assert client.wait_for_services(timeout_sec=5.0)
+    d, = call(ros, client.describe_parameters([parameter])).descriptors
+    r, = d.floating_point_range
+    assert (r.from_value, r.to_value, r.step) == (low, high, 0.0)
+    assert d.additional_constraints == constraint
+    value = node.get_parameter(parameter).value
+    result, = call(ros, client.set_parameters([Parameter(parameter, value=value)])).results
+    assert result.successful, result.reason

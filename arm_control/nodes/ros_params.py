@@ -22,29 +22,47 @@ def _python(value):
     return list(value) if isinstance(value, (array.array, tuple)) else value
 
 
+def _each(p):
+    """Say the range of each element of a list p, as its additional constraints do."""
+    if p.high is None:
+        return f'each at least {p.low:g}'
+    if p.low is None:
+        return f'each at most {p.high:g}'
+    return f'each from {p.low:g} to {p.high:g}'
+
+
 def _descriptor(p, default):
-    """Build the descriptor of p, whose default on the node's arm is `default`."""
-    extra = []
+    """
+    Build the descriptor of p, whose default on the node's arm is `default`.
+
+    A list's range is that of each element: in floating_point_range or integer_range too
+    (rclpy and rclcpp check those on scalars only, and `ros2 param describe` shows them), and
+    in the additional constraints.
+    """
+    extra, ranged = [], p.low is not None or p.high is not None
     if p.off is not None:
         extra.append(f'{p.off:g} (off) or from {p.low:g} to {p.high:g}')
     if p.one_of:
         extra.append('one of: ' + ', '.join(p.one_of))
-    if p.length:
-        extra.append(f'{p.length} values')
+    values = [f'{p.length} values'] if p.length else []
     if p.per_joint and isinstance(default, list):
-        extra.append(f'{len(default)} values: ' + ('one per joint' if p.per_joint == 1 else
-                                                   f'{p.per_joint} per joint'))
+        values = [f'{len(default)} values: ' + ('one per joint' if p.per_joint == 1 else
+                                                f'{p.per_joint} per joint')]
+    if isinstance(default, list) and ranged:
+        values.append(_each(p))
+    if values:
+        extra.append(', '.join(values))
     d = ParameterDescriptor(description=p.description, read_only=p.read_only,
                             additional_constraints='; '.join(extra))
-    if not isinstance(default, list) and (p.low is not None or p.high is not None):
-        if isinstance(default, float):
-            d.floating_point_range = [FloatingPointRange(
-                from_value=next(v for v in (p.off, p.low, -sys.float_info.max) if v is not None),
-                to_value=p.high if p.high is not None else sys.float_info.max, step=0.0)]
-        elif isinstance(default, int):
-            d.integer_range = [IntegerRange(
-                from_value=int(p.low) if p.low is not None else -2**63,
-                to_value=int(p.high) if p.high is not None else 2**63 - 1, step=1)]
+    element = default[0] if isinstance(default, list) and default else default
+    if ranged and isinstance(element, float):
+        d.floating_point_range = [FloatingPointRange(
+            from_value=next(v for v in (p.off, p.low, -sys.float_info.max) if v is not None),
+            to_value=p.high if p.high is not None else sys.float_info.max, step=0.0)]
+    elif ranged and isinstance(element, int) and not isinstance(element, bool):
+        d.integer_range = [IntegerRange(
+            from_value=int(p.low) if p.low is not None else -2**63,
+            to_value=int(p.high) if p.high is not None else 2**63 - 1, step=1)]
     return d
 
 
