@@ -126,17 +126,20 @@ def _urdf_defaults(name, model):
 
     The defaults are the figures the URDF holds (joints, friction, torque limits), the design
     of `robots.default_design` (a shipped arm's own, whatever channel its URDF came by; the
-    generic one for another URDF) at the arm's home pose, references about home (the source's
-    are about its home, q = 0: a step of 1 rad, a sine about home, waypoints to home + 1 rad
-    and back), clipped into the joints' position limits, and for any other per-joint list the
-    source's first value on every joint (a two-per-joint list: its first and last values).
+    generic one for another URDF) at the arm's home pose, and references about home, as the
+    source's are about its home, q = 0: each stays within the joints' limits less their margin
+    (`robots.inner_limits`), so that none puts a joint at a stop. A step goes 1 rad (1 m on a
+    prismatic joint) up from home, stopping at the margin, or down where that goes further;
+    the waypoints go there and back; a sine is about home, its amplitude at most 1 and at most
+    the room from home to the margin on either side. Any other per-joint list has the source's
+    first value on every joint (a two-per-joint list: its first and last values).
     """
-    n, lower, upper = model.n, *model.position_limits
+    n, (lower, upper) = model.n, robots.inner_limits(model)
     design = robots.default_design(name, model)
     home = np.asarray(design['initial_position'])
-
-    def about_home(offset):
-        return np.clip(home + offset, lower, upper).tolist()
+    up, down = np.minimum(home + 1.0, upper), np.maximum(home - 1.0, lower)
+    target = np.where(up - home >= home - down - 1e-12, up, down)     # a tie goes up
+    room = np.clip(np.minimum(home - lower, upper - home), 0.0, 1.0)
 
     out = {}
     for p_name, p in ALL.items():
@@ -147,6 +150,6 @@ def _urdf_defaults(name, model):
     out.update({
         'joints': list(model.joint_names), 'arm.b': model.b.tolist(),
         'arm.fc': model.fc.tolist(), 'arm.tau_max': model.tau_max.tolist(),
-        'step.target': about_home(1.0), 'sine.offset': home.tolist(),
-        'waypoints.positions': about_home(1.0) + home.tolist()})
+        'step.target': target.tolist(), 'sine.offset': home.tolist(),
+        'sine.amplitude': room.tolist(), 'waypoints.positions': target.tolist() + home.tolist()})
     return out

@@ -186,9 +186,11 @@ CONTROLLER = SHARED + (
 REFERENCE = SHARED + (
     Param('kind', 'step', 'reference: step, sine, waypoints or trajectory (trajectory.file)',
           one_of=('step', 'sine', 'waypoints', 'trajectory')),
-    Param('step.target', [1.0, 1.0], 'step target q_d (rad); on a URDF arm its home pose plus '
-          '1 rad by default', low=-1e3, high=1e3, per_joint=1),
-    Param('sine.amplitude', [1.0, 1.0], 'A of q_d = A sin(w t + phi) + offset (rad)',
+    Param('step.target', [1.0, 1.0], 'step target q_d (rad); on a URDF arm 1 rad (1 m) from its '
+          'home pose by default, kept a tenth of each range inside its limits',
+          low=-1e3, high=1e3, per_joint=1),
+    Param('sine.amplitude', [1.0, 1.0], 'A of q_d = A sin(w t + phi) + offset (rad); on a URDF '
+          'arm 1 rad by default, less where home is nearer its limits less a tenth of the range',
           low=-1e3, high=1e3, per_joint=1),
     Param('sine.omega', [1.0, 1.0], 'w (rad/s)', low=0.0, high=1e3, per_joint=1),
     Param('sine.phase', [0.0, 0.0], 'phi (rad)', low=-1e3, high=1e3, per_joint=1),
@@ -201,7 +203,7 @@ REFERENCE = SHARED + (
     Param('waypoints.times', [2.0, 4.0], 'time_from_start of each waypoint (s), strictly '
           'increasing, at most reference.MAX_POINTS of them', low=0.0, high=1e6),
     Param('waypoints.positions', [1.0, 1.0, 0.0, 0.0], 'waypoint positions, one row of joint '
-          'values per time (rad); on a URDF arm its home pose plus 1 rad, then home, by default',
+          'values per time (rad); on a URDF arm the step target, then home, by default',
           low=-1e3, high=1e3),
     Param('trajectory.file', '', 'a JointTrajectory as YAML, in the form ros2 topic pub takes '
           '(joint_names, points with positions, velocities, accelerations, effort, '

@@ -135,10 +135,12 @@
     kind: step                    # reference: step, sine, waypoints or trajectory
                                   # (trajectory.file)
     step:
-      target: [1.0, 1.0]          # step target q_d (rad); on a URDF arm its home pose plus 1 rad
-                                  # by default
+      target: [1.0, 1.0]          # step target q_d (rad); on a URDF arm 1 rad (1 m) from its home
+                                  # pose by default, kept a tenth of each range inside its limits
     sine:
-      amplitude: [1.0, 1.0]       # A of q_d = A sin(w t + phi) + offset (rad)
+      amplitude: [1.0, 1.0]       # A of q_d = A sin(w t + phi) + offset (rad); on a URDF arm 1 rad
+                                  # by default, less where home is nearer its limits less a tenth
+                                  # of the range
       omega: [1.0, 1.0]           # w (rad/s)
       phase: [0.0, 0.0]           # phi (rad)
       offset: [0.0, 0.0]          # offset (rad); a URDF arm's home pose by default
@@ -150,8 +152,7 @@
       times: [2.0, 4.0]           # time_from_start of each waypoint (s), strictly increasing, at
                                   # most reference.MAX_POINTS of them
       positions: [1.0, 1.0, 0.0, 0.0]  # waypoint positions, one row of joint values per time
-                                  # (rad); on a URDF arm its home pose plus 1 rad, then home, by
-                                  # default
+                                  # (rad); on a URDF arm the step target, then home, by default
     trajectory:
       file: ''                    # a JointTrajectory as YAML, in the form ros2 topic pub takes
                                   # (joint_names, points with positions, velocities, accelerations,

@@ -67,6 +67,62 @@ def test_a_list_of_the_wrong_length_is_refused_naming_it_its_length_and_the_join
     assert f'{len(short)} values' in message and 'wrist_3_joint' in message
 
 
+# As the Panda's: a revolute joint whose range excludes 0 (its joint4), a prismatic finger of
+# 4 cm closed at 0, and a mimic finger
+LIMITED = '''<?xml version="1.0"?>
+<robot name="limited">
+  <link name="base_link"/>
+  <link name="upper"><inertial><origin xyz="0.15 0 0"/><mass value="1.0"/>
+    <inertia ixx="1e-3" ixy="0" ixz="0" iyy="8e-3" iyz="0" izz="8e-3"/></inertial></link>
+  <link name="fore"><inertial><origin xyz="0.12 0 0"/><mass value="0.8"/>
+    <inertia ixx="1e-3" ixy="0" ixz="0" iyy="4e-3" iyz="0" izz="4e-3"/></inertial></link>
+  <link name="finger1"><inertial><origin xyz="0.02 0 0"/><mass value="0.05"/>
+    <inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial></link>
+  <link name="finger2"><inertial><origin xyz="0.02 0 0"/><mass value="0.05"/>
+    <inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base_link"/><child link="upper"/>
+    <axis xyz="0 -1 0"/><limit lower="-2.9" upper="2.9" effort="40" velocity="2"/>
+    <dynamics damping="0.1"/></joint>
+  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/>
+    <origin xyz="0.3 0 0"/><axis xyz="0 -1 0"/>
+    <limit lower="-3.07" upper="-0.07" effort="20" velocity="2"/>
+    <dynamics damping="0.1"/></joint>
+  <joint name="finger_joint1" type="prismatic"><parent link="fore"/><child link="finger1"/>
+    <origin xyz="0.25 0.01 0"/><axis xyz="0 -1 0"/>
+    <limit lower="0" upper="0.04" effort="20" velocity="0.2"/>
+    <dynamics damping="0.3"/></joint>
+  <joint name="finger_joint2" type="prismatic"><parent link="fore"/><child link="finger2"/>
+    <origin xyz="0.25 -0.01 0"/><axis xyz="0 1 0"/>
+    <limit lower="0" upper="0.04" effort="20" velocity="0.2"/>
+    <mimic joint="finger_joint1"/></joint>
+</robot>
+'''
+
+
+@pytest.mark.parametrize('kind', ['step', 'sine', 'waypoints'])
+def test_a_urdf_arm_s_defaults_keep_off_its_limits(tmp_path, kind):
+    """
+    Home and the default references stay a tenth of each range inside the limits.
+
+    So the stops (joint_limits) never act on a run with the defaults, and the step moves every
+    joint.
+    """
+    path = tmp_path / 'limited.urdf'
+    path.write_text(LIMITED)
+    plant_p = on(str(path), param_table.PLANT, joint_limits=True, substeps=2)
+    ctrl_p, ref_p = on(str(path)), on(str(path), param_table.REFERENCE, kind=kind)
+    lower, upper = robots.load(str(path)).position_limits
+    inner = lower + 0.1 * (upper - lower) - 1e-12, upper - 0.1 * (upper - lower) + 1e-12
+    home, target = np.array(plant_p.initial_position), np.array(ref_p.step.target)
+    amplitude = np.array(ref_p.sine.amplitude)
+    np.testing.assert_allclose(ref_p.waypoints.positions, np.concatenate([target, home]))
+    for q in (home, target, home - amplitude, home + amplitude):
+        assert np.all((inner[0] <= q) & (q <= inner[1])), q
+    assert np.all(np.abs(target - home) >= 0.016) and np.all(amplitude > 0)
+    run = offline.run(plant_p, ctrl_p, ref_p, duration=6.0)
+    assert not np.any((run.q <= lower) | (run.q >= upper))
+
+
 def test_joints_of_a_urdf_arm_are_its_own():
     """Joints other than the URDF's (another order included) are refused, naming the URDF's."""
     p = on('planar_3dof')

@@ -43,13 +43,42 @@ DESIGNS = {
 }
 
 
+# The defaults keep each joint this share of its range inside its position limits
+MARGIN = 0.1
+
+
+def inner_limits(model):
+    """
+    Give the range a URDF arm's default poses keep within: its limits less a margin.
+
+    The margin is MARGIN of each joint's range, so a default never puts a joint at a stop
+    (`joint_limits`); a joint without limits (continuous) has none.
+
+    Parameters
+    ----------
+    model : urdf_model.UrdfModel
+        The arm, with its `position_limits`.
+
+    Returns
+    -------
+    tuple of ndarray, shape (n,)
+        (lower, upper) (rad, or m for a prismatic joint); -inf and inf for a continuous joint.
+
+    """
+    lower, upper = model.position_limits
+    margin = MARGIN * (upper - lower)
+    return (np.where(np.isfinite(margin), lower + margin, lower),
+            np.where(np.isfinite(margin), upper - margin, upper))
+
+
 def generic_design(model):
     """
     Give the design of an arm of no shipped name (a URDF of one's own).
 
-    That of the shipped n-joint arms on each of its joints, from its home pose, the URDF's zero
-    pose (q = 0) moved into its position limits. A starting point to tune, not a design checked
-    on that arm.
+    That of the shipped n-joint arms on each of its joints, from its home pose: the URDF's zero
+    pose (q = 0) on each joint where that lies within the joint's limits less their margin
+    (`inner_limits`), else the middle of its range. A starting point to tune, not a design
+    checked on that arm.
 
     Parameters
     ----------
@@ -63,8 +92,9 @@ def generic_design(model):
         pid_ki (None), ctc_poles (1/s), ctc_ki (1/s^3).
 
     """
-    n, (lower, upper) = model.n, model.position_limits
-    return dict(home=tuple(np.clip(0.0, lower, upper).tolist()), zeta=(1.0,) * n,
+    n, (lower, upper) = model.n, inner_limits(model)
+    home = np.where((lower <= 0.0) & (0.0 <= upper), 0.0, (lower + upper) / 2)
+    return dict(home=tuple(home.tolist()), zeta=(1.0,) * n,
                 wn=(15.0,) * n, Jp=None, pid_ki=None, ctc_poles=(-8.0, -16.0),
                 ctc_ki=(100.0,) * n)
 
