@@ -12,6 +12,7 @@ import numpy as np
 from . import computed_torque, control_laws, ctc_design, design, reference
 from .plants import build_model, build_motor
 from .param_table import TYPES
+from .units import efforts
 
 
 def command_limit(p):
@@ -113,12 +114,12 @@ def check_controller(p):
         (`design.UnstableDesign`), naming the parameters.
 
     """
+    model = build_model(p)
     over = np.asarray(p.torque_limit) > np.asarray(p.arm.tau_max)
     if p.command_interface == 'effort' and over.any():
         at = f' on {p.joints[int(np.argmax(over))]}' if over.ndim else ''
-        raise ValueError(f'torque_limit: {p.torque_limit} N m is above the arm\'s actuator '
-                         f'limit arm.tau_max = {p.arm.tau_max} N m{at}')
-    model = build_model(p)
+        raise ValueError(f'torque_limit: {efforts(p.torque_limit, model)} is above the arm\'s '
+                         f'actuator limit arm.tau_max = {efforts(p.arm.tau_max, model)}{at}')
     for kind in TYPES:
         law = build_law(p.replace({'type': kind}), model)
         _check_linear_range(law, command_limit(p), f'{kind.upper()} ('

@@ -39,7 +39,8 @@ SHARED = (
           'source 7.1', low=1e-12, high=1e5, length=2, closed_form=True),
     Param('arm.b', [0.24, 0.16], 'viscous friction per joint (N m s/rad), source 7.1; a URDF '
           "arm's <dynamics damping> by default", low=0.0, high=1e4, per_joint=1),
-    Param('arm.fc', [0.0, 0.0], 'Coulomb friction torques (N m), at most the torque the drive '
+    Param('arm.fc', [0.0, 0.0], 'Coulomb friction torques (N m; N on a prismatic joint), at most '
+          'the torque the drive '
           'can give; a URDF arm\'s <dynamics friction> by default', low=0.0, high=1e5,
           per_joint=1),
     Param('arm.coulomb', 'sign', "Coulomb friction near q' = 0: sign, smooth (tanh over "
@@ -50,7 +51,8 @@ SHARED = (
     Param('arm.fs', [0.0, 0.0], 'breakaway torques of stiction (N m); below arm.fc counts as '
           'arm.fc', low=0.0, high=1e5, length=2, closed_form=True),
     Param('arm.g', 9.81, 'gravitational acceleration (m/s^2)', low=0.0, high=100.0),
-    Param('arm.tau_max', 1.18, 'actuator torque limit (N m), source 7.1: one for every joint of '
+    Param('arm.tau_max', 1.18, 'actuator torque limit (N m; N on a prismatic joint), source 7.1: '
+          'one for every joint of '
           "the source's arm; on a URDF arm one per joint, its <limit effort> by default",
           low=1e-9, high=1e5, per_joint=1),
     Param('arm.payload', 0.0, 'point mass at the tip of the last link (kg); set it in the '
@@ -152,7 +154,8 @@ PLANT = SHARED + (
 CONTROLLER = SHARED + (
     Param('type', 'pd', 'control law: pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs. 42, 47)',
           one_of=TYPES),
-    Param('torque_limit', 1.18, 'effort commands are clipped to +-torque_limit (N m), at most '
+    Param('torque_limit', 1.18, 'effort commands are clipped to +-torque_limit (N m; N on a '
+          'prismatic joint), at most '
           'arm.tau_max (one per joint on a URDF arm, arm.tau_max by default); voltage commands '
           'to +-motor.v_max', low=1e-9, high=1e5, per_joint=1),
     Param('state_timeout', 0.5, 'no joint_states for this long (wall time): publish zero torque '

@@ -14,6 +14,7 @@ from .arms import arm_of
 from .model import ArmModel
 from .motor import Motor
 from .param_schema import ConfigError
+from .units import efforts
 
 
 def build_model(p):
@@ -244,7 +245,8 @@ def describe_plant(p):
         on.append(f'coulomb {p.arm.coulomb}')
     if p.joint_limits:
         on.append('joint limits')
-    limit = (f'|tau| <= {p.arm.tau_max} N m' if p.command_interface != 'voltage' else
+    limit = (f'|tau| <= {efforts(p.arm.tau_max, arm_of(p).model)}'
+             if p.command_interface != 'voltage' else
              f'|v| <= {p.motor.v_max} V to DC motors (eqs. 33-34)')
     return f'{p.command_interface} commands, {limit}; ' + (
         ', '.join(on) if on else 'no dead-zone, backlash, Coulomb friction, joint limits or '

@@ -17,6 +17,7 @@ The modes are those of `plant_modes.modes`: the arm at rest, and at speed, over 
 import numpy as np
 
 from .plant_modes import drive_torque, modes
+from .units import efforts
 
 _R = np.array([1 / 24, 1 / 6, 1 / 2, 1, 1])     # R(z), highest power first (np.polyval)
 
@@ -99,8 +100,9 @@ def check_step(plant, dt, most_substeps=1000):
     """
     fc, torque = np.broadcast_to(plant.model.fc, plant.q.shape), drive_torque(plant)
     if np.any(fc > torque):
-        raise ValueError(f'arm.fc: Coulomb friction {np.asarray(fc).tolist()} N m above the '
-                         f'torque the drive can give, {np.asarray(torque).tolist()} N m: no '
+        model, torque = plant.model, np.asarray(torque).tolist()
+        raise ValueError(f'arm.fc: Coulomb friction {efforts(fc.tolist(), model)} above what '
+                         f'the drive can give, {efforts(torque, model)}: no '
                          f'command could move such a joint, and each step\'s friction would '
                          f'reverse its speed by up to fc dt / D')
     lambdas, states = modes(plant)

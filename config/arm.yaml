@@ -40,8 +40,9 @@
       I: [0.0227, 0.0227]         # link inertias about the centre of mass (kg m^2), source 7.1
       b: [0.24, 0.16]             # viscous friction per joint (N m s/rad), source 7.1; a URDF
                                   # arm's <dynamics damping> by default
-      fc: [0.0, 0.0]              # Coulomb friction torques (N m), at most the torque the drive
-                                  # can give; a URDF arm's <dynamics friction> by default
+      fc: [0.0, 0.0]              # Coulomb friction torques (N m; N on a prismatic joint), at most
+                                  # the torque the drive can give; a URDF arm's <dynamics friction>
+                                  # by default
       coulomb: sign               # Coulomb friction near q' = 0: sign, smooth (tanh over
                                   # coulomb_band) or stiction (sticks below coulomb_band up to
                                   # arm.fs)
@@ -49,9 +50,9 @@
       fs: [0.0, 0.0]              # breakaway torques of stiction (N m); below arm.fc counts as
                                   # arm.fc
       g: 9.81                     # gravitational acceleration (m/s^2)
-      tau_max: 1.18               # actuator torque limit (N m), source 7.1: one for every joint of
-                                  # the source's arm; on a URDF arm one per joint, its <limit
-                                  # effort> by default
+      tau_max: 1.18               # actuator torque limit (N m; N on a prismatic joint), source
+                                  # 7.1: one for every joint of the source's arm; on a URDF arm one
+                                  # per joint, its <limit effort> by default
       payload: 0.0                # point mass at the tip of the last link (kg); set it in the
                                   # plant's section only for a load the controller does not know
       mass_scale: 1.0             # every link's mass and inertia times this; set it in one node's
@@ -104,9 +105,9 @@
     # controller
     type: pd                      # control law: pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs.
                                   # 42, 47)
-    torque_limit: 1.18            # effort commands are clipped to +-torque_limit (N m), at most
-                                  # arm.tau_max (one per joint on a URDF arm, arm.tau_max by
-                                  # default); voltage commands to +-motor.v_max
+    torque_limit: 1.18            # effort commands are clipped to +-torque_limit (N m; N on a
+                                  # prismatic joint), at most arm.tau_max (one per joint on a URDF
+                                  # arm, arm.tau_max by default); voltage commands to +-motor.v_max
     state_timeout: 0.5            # no joint_states for this long (wall time): publish zero torque
                                   # once, reset the integrators and wait (s)
     max_stamp_jump: 1.0           # a joint_states stamp further ahead of the last one, or behind

@@ -123,6 +123,21 @@ def test_a_urdf_arm_s_defaults_keep_off_its_limits(tmp_path, kind):
     assert not np.any((run.q <= lower) | (run.q >= upper))
 
 
+def test_a_prismatic_joint_s_effort_is_in_newtons(tmp_path):
+    """The plant's log line and the refusals give the finger's limit and friction in N."""
+    path = tmp_path / 'limited.urdf'
+    path.write_text(LIMITED)
+    assert '|tau| <= [40 N m, 20 N m, 20 N];' in plants.describe_plant(
+        on(str(path), param_table.PLANT, substeps=2))
+    with pytest.raises(ConfigError) as err:
+        on(str(path), torque_limit=[40.0, 20.0, 30.0])
+    assert str(err.value) == ("torque_limit: [40 N m, 20 N m, 30 N] is above the arm's actuator "
+                              'limit arm.tau_max = [40 N m, 20 N m, 20 N] on finger_joint1')
+    with pytest.raises(ConfigError, match=r'Coulomb friction \[0 N m, 0 N m, 25 N\] above what '
+                                          r'the drive can give, \[40 N m, 20 N m, 20 N\]'):
+        on(str(path), param_table.PLANT, substeps=2, **{'arm.fc': [0.0, 0.0, 25.0]})
+
+
 def test_joints_of_a_urdf_arm_are_its_own():
     """Joints other than the URDF's (another order included) are refused, naming the URDF's."""
     p = on('planar_3dof')
