@@ -275,7 +275,7 @@ def unheeded(specs, values):
     ['-p type:=ctc ignored: type is not a parameter of this node']
 
     """
-    known, last = {p.name for p in specs}, {v.name: v for v in values}
+    known, last = {p.name: p for p in specs}, {v.name: v for v in values}
     out = []
     for v in values:
         winner = last[v.name]
@@ -287,8 +287,8 @@ def unheeded(specs, values):
         elif winner is not v:
             out.append(f'{v.where} has no effect: {winner.where} gives {v.name} = '
                        f'{winner.value!r}, and rcl gives that section precedence over -p (a '
-                       f'/** value); set it in a params file after that one, or by ros2 '
-                       f'param set')
+                       f'/** value); set it in a params file after that one' +
+                       ('' if known[v.name].read_only else ', or by ros2 param set'))
     return out
 
 

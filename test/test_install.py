@@ -165,7 +165,9 @@ def test_a_p_that_a_later_node_section_outranks_is_named(colcon_install, tmp_pat
     out = run_installed(colcon_install, 'plant', '-p', 'rate_hz:=200.0', '-p', 'type:=ctc',
                         '--params-file', str(mine), marker=' at ')
     assert 'lockstep at 500 Hz' in out, out
-    assert f'-p rate_hz:=200.0 has no effect: {mine}, section plant gives rate_hz = 500.0' in out
+    assert (f'-p rate_hz:=200.0 has no effect: {mine}, section plant gives rate_hz = 500.0, '
+            "and rcl gives that section precedence over -p (a /** value); set it in a params "
+            'file after that one\n') in out        # rate_hz is read-only: no ros2 param set
     assert '-p type:=ctc ignored: type is not a parameter of this node' in out
 
 
