@@ -52,7 +52,7 @@ def page():
              'at start only. `ros2 param describe` shows the same descriptions and ranges.')
     parts = ['# Parameters\n\n', textwrap.fill(intro, WIDTH) + '\n']
     for section, specs in SECTIONS:
-        title = ('Shared: the arm and its motors (`/**`: plant, controller, reference)'
+        title = ('Shared: the arm and its motors (plant, controller, reference)'
                  if section == '/**' else f'{section}')
         parts.append(f'\n## {title}\n\n' + table(specs))
     return ''.join(parts)
