@@ -3,6 +3,11 @@ from glob import glob
 from setuptools import find_packages, setup
 
 package_name = 'arm_control'
+# Each executable goes to bin/ (the console script) and to lib/arm_control/, where `ros2 run`
+# and `ros2 launch` look, as resource/ros2_run.sh: it starts the one of bin/ with the stop
+# signals held until they are handled. So a colcon build and `pip install .` lay out the same.
+executables = ['arm-control', 'plant', 'controller', 'pd_controller', 'pid_controller',
+               'pdg_controller', 'ctc_controller', 'reference', 'recorder']
 
 setup(
     name=package_name,
@@ -11,6 +16,7 @@ setup(
     package_data={'arm_control.robots': ['*.urdf', '*.yaml']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('lib/' + package_name, ['resource/lib/' + name for name in executables]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
@@ -25,15 +31,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'arm-control = arm_control.cli:main',
-            'plant = arm_control.nodes.plant:main',
-            'controller = arm_control.nodes.controller:main',
-            'pd_controller = arm_control.nodes.controller:pd_main',
-            'pid_controller = arm_control.nodes.controller:pid_main',
-            'pdg_controller = arm_control.nodes.controller:pdg_main',
-            'ctc_controller = arm_control.nodes.controller:ctc_main',
-            'reference = arm_control.nodes.reference:main',
-            'recorder = arm_control.nodes.recorder:main',
-        ],
+            f"{name} = arm_control.executables:{'cli' if name == 'arm-control' else name}"
+            for name in executables],
     },
 )

@@ -395,3 +395,30 @@ def test_a_reader_that_goes_early_ends_the_command_quietly():
     proc.stdout.close()     # the reader goes before the command writes
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=60) == 1 and err == '', err
+
+
+def test_ctrl_c_ends_the_command_with_130_and_one_line(colcon_install):
+    """
+    Ctrl-C ends `arm-control` with 130 and one line on stderr, as a command line does.
+
+    As `ros2 run` starts it, during its start-up and while it simulates; the venv's own
+    executable while it simulates. In parallel, so the run is short.
+    """
+    import signal
+    import time
+    wrapper = str(colcon_install / 'lib' / 'arm_control' / 'arm-control')
+    cases = [(wrapper, 0.05), (wrapper, 0.5), (wrapper, 3.0), (executable(), 3.0)]
+    procs = [(subprocess.Popen([exe, 'simulate', '--duration', '3600', '--json'], text=True,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE),
+              time.monotonic() + delay) for exe, delay in cases]
+    try:
+        for p, due in procs:
+            time.sleep(max(0.0, due - time.monotonic()))
+            p.send_signal(signal.SIGINT)
+        outputs = [p.communicate(timeout=60) for p, _ in procs]
+    finally:
+        for p, _ in procs:
+            if p.poll() is None:
+                p.kill()
+    for case, (p, _), (out, err) in zip(cases, procs, outputs):
+        assert (p.returncode, out, err) == (130, '', 'arm-control: interrupted\n'), case

@@ -78,6 +78,46 @@ def test_every_node_absorbs_the_signals_of_a_ctrl_c_on_ros2_launch(
     assert len(mcap_messages(tmp_path / 'run')) == written   # closed, nothing lost
 
 
+# Every node executable, the signal it gets and when (s after exec): both signals early and late.
+STOPS_DURING_START_UP = (('plant', signal.SIGINT, 0.05), ('controller', signal.SIGTERM, 0.1),
+                         ('pd_controller', signal.SIGINT, 0.2),
+                         ('pid_controller', signal.SIGTERM, 0.3),
+                         ('pdg_controller', signal.SIGINT, 0.5),
+                         ('ctc_controller', signal.SIGTERM, 0.8),
+                         ('reference', signal.SIGINT, 1.2), ('recorder', signal.SIGTERM, 2.0))
+
+
+def test_every_node_stopped_during_its_start_up_exits_0_quietly(colcon_install, tmp_path):
+    """
+    SIGINT or SIGTERM at any moment of a node's start-up ends it with 0, without a traceback.
+
+    Each executable, as `ros2 run` starts it, gets one of the signals twice from its own delay
+    after exec, all in parallel so the run is short: during Python's start-up, the import of
+    rclpy and the node, rclpy.init, the node's start or its first spins, as the load makes them
+    fall.
+    """
+    from conftest import new_domain_id, release_domain_id
+    domain = new_domain_id()
+    more = overlay(tmp_path, f'recorder:\n  ros__parameters:\n    output_dir: {tmp_path}\n')
+    procs = []
+    try:
+        for name, _, delay in STOPS_DURING_START_UP:
+            procs.append((start(colcon_install, name, domain, *more), time.monotonic() + delay))
+        sends = sorted((due + gap, k) for k, (_, due) in enumerate(procs) for gap in (0.0, 0.1))
+        for due, k in sends:        # twice, 0.1 s apart, as Ctrl-C on ros2 launch does
+            time.sleep(max(0.0, due - time.monotonic()))
+            procs[k][0].send_signal(STOPS_DURING_START_UP[k][1])
+        logs = [p.communicate(timeout=60)[0] for p, _ in procs]
+    finally:
+        for p, _ in procs:
+            if p.poll() is None:
+                p.kill()
+        release_domain_id(domain)
+    for case, (p, _), log in zip(STOPS_DURING_START_UP, procs, logs):
+        assert p.returncode == 0, (case, log)
+        assert 'Traceback' not in log and 'KeyboardInterrupt' not in log, (case, log)
+
+
 def test_controller_killed_then_replaced(ros, colcon_install, tmp_path):
     """Controller SIGKILLed: zero torque within command_timeout; a new one picks the loop up."""
     more = overlay(tmp_path, REALTIME)

@@ -2,7 +2,6 @@
 
 import os
 import re
-import signal
 import sys
 
 import rclpy
@@ -10,6 +9,7 @@ from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
+from . import stop as stop_signals
 from .. import param_schema
 
 POLL = 0.1   # s: the longest a signal waits for the spin to notice it
@@ -21,12 +21,14 @@ def main(make_node, args=None):
 
     A bad parameter ends it with one line.
 
-    The signals only set a flag that the spin checks between callbacks (at least every POLL
-    seconds): rclpy's own handling would raise KeyboardInterrupt wherever the signal lands, in
-    the middle of a callback, a bag write or a destructor. Once the spin has ended, later
-    signals are ignored: Ctrl-C on `ros2 launch` gives each node two SIGINTs (the terminal's to
-    the process group, and launch's own), and one that came while the process shuts down, after
-    Python has put the default handlers back, killed it.
+    The signals only set a flag (`stop.catch`) that the spin checks between callbacks (at least
+    every POLL seconds): rclpy's own handling would raise KeyboardInterrupt wherever the signal
+    lands, in the middle of a callback, a bag write or a destructor. The executables set that
+    flag before they import the node (`arm_control.executables`): a signal that came before
+    the spin ends it there, exit 0, the node destroyed if it was made. Once the spin has ended,
+    later signals are ignored: Ctrl-C on `ros2 launch` gives each node two SIGINTs (the
+    terminal's to the process group, and launch's own), and one that came while the process
+    shuts down, after Python has put the default handlers back, killed it.
 
     Parameters
     ----------
@@ -42,11 +44,14 @@ def main(make_node, args=None):
 
     """
     name = os.path.basename(sys.argv[0])
-    stop = []
-    handled = [sig for sig in (signal.SIGINT, signal.SIGTERM)
-               if signal.getsignal(sig) is not signal.SIG_IGN]  # a background job keeps it off
-    for sig in handled:
-        signal.signal(sig, lambda signum, frame: stop.append(signum))
+    stop = stop_signals.catch()
+    try:
+        return 0 if stop else _spin(make_node, args, stop, name)
+    finally:
+        stop.release()
+
+
+def _spin(make_node, args, stop, name):
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except RCLError as err:     # e.g. a params file that is missing or not YAML
@@ -55,6 +60,8 @@ def main(make_node, args=None):
         return 2
     node, status = None, 0
     try:
+        if stop:            # during rclpy.init: make no node (a recorder would open a bag)
+            return 0
         node = make_node()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
@@ -64,8 +71,6 @@ def main(make_node, args=None):
         print(f'{name}: error: {err}', file=sys.stderr)
         status = 2
     finally:
-        for sig in handled:
-            signal.signal(sig, signal.SIG_IGN)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
