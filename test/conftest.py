@@ -141,24 +141,29 @@ def start_loop(ros, law_type, reference_p, plant_p=None, listeners=2, ready=lamb
     return ref, ctl, plant, states
 
 
-@pytest.fixture(scope='session')
-def colcon_install(tmp_path_factory):
-    """`colcon build` of this package in a fresh workspace; returns install/arm_control."""
+def copy_package(dest):
+    """Copy what a build of this package reads (no build or test output) to `dest`."""
     import shutil
-    import subprocess
-    import sys
     from pathlib import Path
     root = Path(__file__).resolve().parents[1]
-    ws = tmp_path_factory.mktemp('ws')
-    src = ws / 'src' / 'arm_control'
+    dest.mkdir(parents=True, exist_ok=True)
     for item in ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'arm_control', 'config',
                  'launch'):
         if (root / item).is_dir():
-            shutil.copytree(root / item, src / item,
+            shutil.copytree(root / item, dest / item,
                             ignore=shutil.ignore_patterns('__pycache__'))
         elif (root / item).exists():
-            src.mkdir(parents=True, exist_ok=True)
-            shutil.copy(root / item, src / item)
+            shutil.copy(root / item, dest / item)
+
+
+@pytest.fixture(scope='session')
+def colcon_install(tmp_path_factory):
+    """`colcon build` of this package in a fresh workspace; returns install/arm_control."""
+    import subprocess
+    import sys
+    from pathlib import Path
+    ws = tmp_path_factory.mktemp('ws')
+    copy_package(ws / 'src' / 'arm_control')
     colcon = Path(sys.executable).with_name('colcon')
     done = subprocess.run([str(colcon), 'build', '--base-paths', 'src'], cwd=ws,
                           capture_output=True, text=True, timeout=300)

@@ -15,24 +15,71 @@ from arm_control import analysis, offline, param_schema, param_table, param_valu
 from conftest import CONFIG, start, subprocess_env
 
 EXECUTABLES = ('plant', 'controller', 'pd_controller', 'pid_controller', 'pdg_controller',
-               'ctc_controller', 'reference', 'arm-control')
+               'ctc_controller', 'reference', 'recorder', 'arm-control')
 
 
-def test_colcon_install_layout_is_what_ros2_run_uses(colcon_install):
-    """ament_index finds the package; every executable is in lib/arm_control; config in share."""
+def assert_ros2_finds_the_package(prefix, env):
+    """
+    Check what `ros2 run` and `ros2 launch` use in `prefix`, with the environment `env`.
+
+    ament_index finds the package there, lib/arm_control holds each executable once (ros2 run
+    refuses a name found twice), share/arm_control its arm.yaml and launch file.
+    """
     probe = ('from ament_index_python.packages import get_package_prefix, '
              'get_package_share_directory as share\n'
              'print(get_package_prefix("arm_control")); print(share("arm_control"))')
     out = subprocess.run([sys.executable, '-c', probe], capture_output=True, text=True, check=True,
-                         env={**os.environ, 'AMENT_PREFIX_PATH': str(colcon_install)}).stdout
-    prefix, share = out.split()
-    assert Path(prefix) == colcon_install
+                         env=env).stdout
+    found, share = out.split()
+    assert Path(found) == prefix
+    lib = prefix / 'lib' / 'arm_control'
+    assert sorted(p.name for p in lib.rglob('*')) == sorted(EXECUTABLES)
     for name in EXECUTABLES:
-        exe = Path(prefix) / 'lib' / 'arm_control' / name
-        assert exe.is_file() and os.access(exe, os.X_OK), name
+        assert os.access(lib / name, os.X_OK), name
     installed = param_values.load(Path(share) / 'config' / 'arm.yaml', 'plant')
     assert installed == param_values.load(CONFIG, 'plant')
     assert (Path(share) / 'launch' / 'arm.launch.py').is_file()
+
+
+def test_colcon_install_layout_is_what_ros2_run_uses(colcon_install):
+    """ament_index finds the package; every executable is in lib/arm_control; config in share."""
+    assert_ros2_finds_the_package(colcon_install,
+                                  {**os.environ, 'AMENT_PREFIX_PATH': str(colcon_install)})
+
+
+def test_pip_install_lays_out_what_ros2_run_uses(tmp_path):
+    """
+    `pip install .` gives the layout of a colcon build: ros2 run and ros2 launch work there.
+
+    With AMENT_PREFIX_PATH at the prefix (a venv's, here a --prefix); the node started from
+    lib/arm_control runs and stops on Ctrl-C with 0.
+    """
+    from conftest import copy_package, new_domain_id, release_domain_id
+    copy_package(tmp_path / 'src')
+    prefix = tmp_path / 'prefix'
+    subprocess.run([sys.executable, '-m', 'pip', 'install', '--quiet', '--no-deps', '--no-index',
+                    '--no-build-isolation', '--no-compile', '--disable-pip-version-check',
+                    '--ignore-installed',      # else pip uninstalls this venv's arm_control
+                    '--prefix', str(prefix), '.'], cwd=tmp_path / 'src', check=True,
+                   capture_output=True, timeout=300)
+    site = next(prefix.glob('lib/python3*/site-packages'))
+    env = {**os.environ, 'AMENT_PREFIX_PATH': str(prefix), 'PYTHONPATH': str(site)}
+    assert_ros2_finds_the_package(prefix, env)
+    domain, node = new_domain_id(), None
+    try:
+        node = subprocess.Popen(
+            [str(prefix / 'lib' / 'arm_control' / 'reference'), '--ros-args', '--params-file',
+             str(prefix / 'share' / 'arm_control' / 'config' / 'arm.yaml')],
+            env={**subprocess_env(domain), **env}, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, text=True)
+        started = first_lines(node, 'published')
+        node.send_signal(signal.SIGINT)
+        log = started + node.communicate(timeout=30)[0]
+    finally:
+        if node is not None and node.poll() is None:
+            node.kill()
+        release_domain_id(domain)
+    assert 'published step reference' in started and node.returncode == 0, log
 
 
 def test_the_shipped_arms_are_installed(colcon_install):
