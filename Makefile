@@ -17,8 +17,7 @@ setup: $(STAMP)
 
 $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	test -x $(PY) || python3 -m venv $(VENV)
-	# pip 23 (the venv's own) installs -e . by `setup.py develop`, which follows setup.cfg's
-	# colcon script_dir and leaves the executables out of .venv/bin: use the pinned pip
+	# the same pip everywhere, not the venv's own (pip 23 installs -e . by `setup.py develop`)
 	$(PY) -m pip install --quiet --disable-pip-version-check pip==26.3
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
