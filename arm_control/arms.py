@@ -44,6 +44,11 @@ class Arm:
         """Whether this is the source's closed-form arm (no URDF model)."""
         return self.model is None
 
+    @property
+    def mimic(self):
+        """(joint, the joint it follows, multiplier, offset) of each mimic joint of the URDF."""
+        return () if self.model is None else self.model.mimic
+
 
 @functools.lru_cache(maxsize=1)
 def source_arm():

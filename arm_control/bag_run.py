@@ -15,7 +15,7 @@ from .bag import TRAJECTORY, TYPESTORE, BagError
 from .simulate import Run
 
 
-def read_run(path, tau_max, joints=('joint1', 'joint2'), max_gap=1.0):
+def read_run(path, tau_max, joints=('joint1', 'joint2'), max_gap=1.0, mimic=()):
     """
     Read the run recorded in a bag: joint_states joined by stamp with the reference followed.
 
@@ -36,6 +36,8 @@ def read_run(path, tau_max, joints=('joint1', 'joint2'), max_gap=1.0):
         The joints, the order of q when the reference is rebuilt from trajectories.
     max_gap : float, optional
         The controller's max_stamp_jump (s), used when the reference is rebuilt.
+    mimic : sequence of tuple, optional
+        The URDF's mimic joints (`arms.Arm.mimic`), which trajectories may name.
 
     Returns
     -------
@@ -75,7 +77,8 @@ def read_run(path, tau_max, joints=('joint1', 'joint2'), max_gap=1.0):
                                f'{sorted({c.topic for c in trajectories})}')
             errors = [c for c in reader.connections if c.topic.endswith('/error')
                       and c.msgtype == 'sensor_msgs/msg/JointState']
-            tracker = tracking.Tracker(joints, max_gap=max_gap) if trajectories else None
+            tracker = tracking.Tracker(joints, max_gap=max_gap, mimic=mimic) if trajectories \
+                else None
             order = tracking.JointOrder(joints)
             rows, ref_rows, cmd_rows = {}, {}, {}
             for conn, _, raw in reader.messages(connections=states + refs + trajectories +

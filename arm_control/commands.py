@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis, offline, param_table, param_values, plants, plots, scenarios
+from . import analysis, arms, offline, param_table, param_values, plants, plots, scenarios
 
 
 def load_all(path, robot=None):
@@ -175,7 +175,8 @@ def analyze(args):
                 f', {dropped} bytes of an unfinished chunk dropped' if dropped else ''),
                 file=sys.stderr)
     runs = {Path(b).name: bag_run.read_run(b, plant_p.arm.tau_max, ctrl_p.joints,
-                                           ctrl_p.max_stamp_jump) for b in args.bags}
+                                           ctrl_p.max_stamp_jump, arms.arm_of(ctrl_p).mimic)
+            for b in args.bags}
     results = {k: analysis.metrics(r, args.metrics_from, args.min_step) for k, r in runs.items()}
     _print_metrics(results, args.json)
     if not args.json:

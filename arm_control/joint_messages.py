@@ -11,9 +11,13 @@ import numpy as np
 from . import cdr
 
 
-def trajectory_arrays(msg, joints):
+def trajectory_arrays(msg, joints, mimic=()):
     """
     Give the fields of a `cdr.JointTrajectory` in the order of `joints`.
+
+    As joint_trajectory_controller (without allow_partial_joints_goal), a trajectory names each
+    of `joints` once and no other joint; a mimic joint of the URDF may be named too, and its
+    values are left out (it follows its joint: `mimic_deviation`).
 
     Parameters
     ----------
@@ -21,6 +25,9 @@ def trajectory_arrays(msg, joints):
         The trajectory as read.
     joints : sequence of str
         The controller's joints, in the order of q.
+    mimic : sequence of tuple, optional
+        (joint, the joint it follows, multiplier, offset) of each mimic joint
+        (`urdf_model.UrdfModel.mimic`).
 
     Returns
     -------
@@ -32,13 +39,22 @@ def trajectory_arrays(msg, joints):
     Raises
     ------
     ValueError
-        Unless the names are `joints` (in any order) and every point has positions and one
-        value per joint in each field it gives.
+        Unless the names are `joints` (in any order) and mimic joints, each once, and every
+        point has positions and one value per name in each field it gives.
 
     """
     names = list(msg.joint_names)
-    if sorted(names) != sorted(joints):
-        raise ValueError(f'trajectory joints {names} do not name each of {list(joints)} once')
+    followers = [m[0] for m in mimic]
+    unknown = [n for n in names if n not in joints and n not in followers]
+    if unknown:
+        also = f' nor mimic joints {followers}' if followers else ''
+        raise ValueError(f'trajectory names {unknown}, not joints of this controller '
+                         f'{list(joints)}{also}')
+    twice = sorted({n for n in names if names.count(n) > 1})
+    missing = [j for j in joints if j not in names]
+    if twice or missing:
+        raise ValueError(f'trajectory joints {names} do not name each of {list(joints)} once' +
+                         (f': {twice} twice' if twice else f': {missing} missing'))
     if not msg.times.size:
         raise ValueError('trajectory has no points')
     order = [names.index(j) for j in joints]
@@ -54,6 +70,33 @@ def trajectory_arrays(msg, joints):
         else:
             fields.append(values[:, order])
     return (msg.times, *fields)
+
+
+def mimic_deviation(msg, mimic):
+    """
+    Tell how far a trajectory's positions of mimic joints are from what they follow.
+
+    A mimic joint is at multiplier q + offset of the joint it follows; a trajectory that names
+    it is followed without its values (`trajectory_arrays`), which should agree.
+
+    Parameters
+    ----------
+    msg : cdr.JointTrajectory
+        A trajectory `trajectory_arrays` took.
+    mimic : sequence of tuple
+        (joint, the joint it follows, multiplier, offset) of each mimic joint.
+
+    Returns
+    -------
+    list of tuple
+        (joint, the joint it follows, the largest deviation over the points) of each mimic
+        joint the trajectory names, in `mimic`'s order (rad, or m).
+
+    """
+    names, q = list(msg.joint_names), msg.positions
+    return [(joint, followed, float(np.max(np.abs(
+        q[:, names.index(joint)] - (k * q[:, names.index(followed)] + offset)))))
+        for joint, followed, k, offset in mimic if joint in names and followed in names]
 
 
 def finite(a):

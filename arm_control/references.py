@@ -6,7 +6,7 @@ Build the reference node's trajectory from its parameters.
 
 import numpy as np
 
-from . import reference, tracking
+from . import arms, reference, tracking
 from .param_schema import ConfigError
 
 
@@ -57,7 +57,7 @@ def trajectory_points(p):
         from .bag import trajectory_file
         try:
             return tracking.trajectory_arrays(trajectory_file(p.trajectory.file),
-                                              p.joints)
+                                              p.joints, arms.arm_of(p).mimic)
         except ValueError as err:
             raise ConfigError(f'trajectory.file: {err}') from None
     times, flat = np.asarray(p.waypoints.times, float), np.asarray(p.waypoints.positions)

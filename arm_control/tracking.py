@@ -78,6 +78,9 @@ class Tracker(TrajectoryIntake):
     report : callable, optional
         Called as report(level, kind, text) for what a log should say ('info', 'warning',
         'error'; kind names the event, for throttling); `counts` counts the kinds.
+    mimic : sequence of tuple, optional
+        (joint, the joint it follows, multiplier, offset) of each mimic joint of the URDF
+        (`arms.Arm.mimic`): a trajectory may name them.
 
     Attributes
     ----------
@@ -91,8 +94,8 @@ class Tracker(TrajectoryIntake):
 
     """
 
-    def __init__(self, joints, law=None, limit=np.inf, max_gap=1.0, report=None):
-        self.joints, self.law, self.limit = list(joints), law, limit
+    def __init__(self, joints, law=None, limit=np.inf, max_gap=1.0, report=None, mimic=()):
+        self.joints, self.law, self.limit, self.mimic = list(joints), law, limit, tuple(mimic)
         self.max_gap_ns = int(max_gap * 1e9)
         self._report = report or (lambda level, kind, text: None)
         self.counts = collections.Counter()

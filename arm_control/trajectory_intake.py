@@ -10,6 +10,8 @@ They follow joint_trajectory_controller's rules:
   the stamp is zero; it is interpolated from the measured state (`reference.Trajectory`'s
   start) and its last point is held; one that would end before that state is refused then, and
   the current one goes on;
+- a trajectory names each joint once and no other, but for a mimic joint of the URDF, whose
+  values are left out: it follows its joint (a value that disagrees is warned of);
 - a message identical to the trajectory in hand changes nothing: it is a latched topic's
   repeat (the reference node sends its trajectory again to each subscriber that joins).
 """
@@ -17,7 +19,10 @@ They follow joint_trajectory_controller's rules:
 import numpy as np
 
 from . import cdr, reference
-from .joint_messages import trajectory_arrays
+from .joint_messages import mimic_deviation, trajectory_arrays
+
+
+MIMIC_TOLERANCE = 1e-9      # a mimic joint's position this far from what it follows: no warning
 
 
 def _same(a, b):
@@ -28,9 +33,9 @@ class TrajectoryIntake:
     """
     The trajectory half of `tracking.Tracker`, which holds the stream's state it works on.
 
-    It uses the Tracker's `joints`, `counts`, `note`, `epoch_ns`, `last_ns` and `reference`,
-    and keeps the trajectories as (message, arrays) in `pending` (accepted, starting at the
-    next state) and `current` (followed now).
+    It uses the Tracker's `joints`, `mimic`, `counts`, `note`, `epoch_ns`, `last_ns` and
+    `reference`, and keeps the trajectories as (message, arrays) in `pending` (accepted,
+    starting at the next state) and `current` (followed now).
     """
 
     def trajectory(self, msg):
@@ -52,7 +57,7 @@ class TrajectoryIntake:
         if latest is not None and self._identical(latest[0], msg):
             self.counts['repeated trajectory'] += 1     # the reference node's, to a new
             return                                      # subscriber: nothing to log
-        arrays = trajectory_arrays(msg, self.joints)
+        arrays = trajectory_arrays(msg, self.joints, self.mimic)
         times, positions, velocities, accelerations, effort = arrays
         reference.Trajectory(times, positions, velocities, accelerations, effort=effort)
         if msg.stamp_ns and self.last_ns is not None:   # a zero stamp starts at the next state
@@ -60,6 +65,10 @@ class TrajectoryIntake:
             if late > 0:
                 raise ValueError(f'it ends {late:.3f} s before the last state')
         self.pending = (msg, arrays)
+        for joint, followed, deviation in mimic_deviation(msg, self.mimic):
+            if deviation > MIMIC_TOLERANCE:
+                self.note('warning', 'mimic', f'{joint} follows {followed} (a mimic joint): '
+                          f'its positions, up to {deviation:.3g} from that, are ignored')
 
     @staticmethod
     def _identical(a, b):

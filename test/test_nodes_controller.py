@@ -88,6 +88,35 @@ def test_controller_refuses_bad_trajectories_and_keeps_the_current_one(ros):
         assert ctl.tracker.pending is good
 
 
+def test_controller_on_an_arm_with_a_mimic_joint_takes_a_trajectory_naming_it(ros):
+    """
+    A URDF arm's mimic joint named in a trajectory (the Panda's second finger) is followed.
+
+    The trajectory is taken without the mimic's values, and a third joint of the 2-DOF arm is
+    refused with a reason naming it (joint_trajectory_controller refuses it too).
+    """
+    from builtin_interfaces.msg import Duration
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+    from test_urdf_model import GRIPPER
+
+    def traj(names, positions):
+        return serialize_message(JointTrajectory(joint_names=names, points=[
+            JointTrajectoryPoint(positions=positions, time_from_start=Duration(sec=1))]))
+    urdf = GRIPPER.replace('MIMIC', '<mimic joint="left" multiplier="1" offset="0"/>')
+    ctl = ros.add(ControllerNode('pd', context=ros.context,
+                                 parameter_overrides=overrides({'robot_description': urdf})))
+    assert ctl.joints == ['shoulder', 'left']
+    ctl.on_trajectory(traj(['shoulder', 'left', 'right'], [0.5, 0.02, 0.02]))
+    assert np.array_equal(ctl.tracker.pending[1][1], [[0.5, 0.02]])
+    source = ros.add(ControllerNode('pd', context=ros.context, namespace='source'))
+    said = []
+    source.tracker._report = lambda level, kind, text: said.append(text)
+    source.on_trajectory(traj(['joint1', 'joint2', 'joint3'], [0.5, 0.5, 0.0]))
+    assert source.tracker.pending is None
+    assert said == ["trajectory refused, keeping the current one: trajectory names "
+                    "['joint3'], not joints of this controller ['joint1', 'joint2']"]
+
+
 def test_controller_takes_a_trajectory_from_a_volatile_one_shot_publisher(ros):
     """What `ros2 topic pub --once` does (a volatile publisher, one message): taken."""
     from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint

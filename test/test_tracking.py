@@ -130,6 +130,35 @@ def test_the_same_trajectory_again_keeps_it_running():
     assert tracker.reference is not followed
 
 
+MIMIC = (('right', 'left', -0.5, 0.01),)        # right = -0.5 left + 0.01
+
+
+def test_a_mimic_joint_in_a_trajectory_follows_its_joint_and_other_joints_are_refused():
+    """
+    Take a trajectory that names a mimic joint too, without its values: it follows its joint.
+
+    A value that disagrees with the mimic's multiplier and offset is warned of, naming it; a
+    joint the controller does not control is refused naming it, as
+    joint_trajectory_controller refuses one, and so is a joint named twice or missing.
+    """
+    joints, names, said = ['shoulder', 'left'], ['right', 'left', 'shoulder'], []
+    tracker = tracking.Tracker(joints, report=lambda *event: said.append(event), mimic=MIMIC)
+    plain = tracking.Tracker(joints)
+    plain.trajectory(traj((1.0, [0.5, 0.02]), names=joints))
+    for right in (-0.5 * 0.02 + 0.01, 0.7):                    # as the mimic says, and not
+        tracker.trajectory(traj((1.0, [right, 0.02, 0.5]), names=names))
+        assert np.array_equal(tracker.pending[1][1], plain.pending[1][1])   # [[0.5, 0.02]]
+    assert [kind for _, kind, _ in said] == ['mimic']
+    assert said[-1][0] == 'warning' and said[-1][2].startswith('right follows left')
+    for bad, why in ((['shoulder', 'left', 'gripper'], r"names \['gripper'\], not joints"),
+                     (names + ['right'], r"\['right'\] twice"),
+                     (['shoulder', 'right'], r"\['left'\] missing")):
+        with pytest.raises(ValueError, match=why):
+            tracker.trajectory(traj((1.0, [0.0] * len(bad)), names=bad))
+    with pytest.raises(ValueError, match=r"names \['right'\]"):     # no mimic on this arm
+        plain.trajectory(traj((1.0, [0.0, 0.02, 0.5]), names=names))
+
+
 def test_effort_is_fed_forward_linearly_between_points():
     """
     Add the trajectory's effort to the law's command, interpolated linearly.

@@ -60,7 +60,8 @@ class ControllerNode(Node):
                                     start={'type': law_type} if law_type else None,
                                     description=description)
         self.joints = self.p.joints
-        self.tracker = tracking.Tracker(self.joints, report=logs.Throttled(self.get_logger()))
+        self.tracker = tracking.Tracker(self.joints, report=logs.Throttled(self.get_logger()),
+                                        mimic=arms.arm_of(self.p).mimic)
         self.configure(self.p)
         self.command_pub = convert.publisher(self, Float64MultiArray, 'effort_controller/commands')
         self.reference_pub = convert.publisher(self, JointTrajectory, '~/reference')
