@@ -192,8 +192,8 @@ def controller(p, seconds, grown, totals, update, age, since, integrator):
         The window's length (s).
     grown : collections.Counter
         `tracking.Tracker.counts` in the window ('states' answered, 'saturated' commands,
-        'refused state', 'duplicate', 'refused trajectory', 'law failed', ...) and, with an
-        integrator, its 'frozen' updates.
+        'refused state', 'duplicate', 'refused trajectory', 'accepted trajectory', 'repeated
+        trajectory', 'law failed', ...) and, with an integrator, its 'frozen' updates.
     totals : dict of str to int
         The same counts since start.
     update : tuple
@@ -226,6 +226,8 @@ def controller(p, seconds, grown, totals, update, age, since, integrator):
                else '-'),
               ('refused states (malformed)', _count(grown, totals, 'refused state')),
               ('refused trajectories', _count(grown, totals, 'refused trajectory')),
+              ('accepted trajectories', _count(grown, totals, 'accepted trajectory')),
+              ('repeated trajectories (ignored)', _count(grown, totals, 'repeated trajectory')),
               ('state age mean, max (ms)', '-' if not age_n else
                f'{1e3 * age_mean:.3f}, {1e3 * age_max:.3f}'),
               ('time since the last state (ms)', '-' if since is None else f'{1e3 * since:.1f}')]

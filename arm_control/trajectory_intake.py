@@ -12,7 +12,8 @@ They follow joint_trajectory_controller's rules:
   the current one goes on;
 - a trajectory names each joint once and no other, but for a mimic joint of the URDF, whose
   values are left out: it follows its joint (a value that disagrees is warned of);
-- a message identical to the trajectory in hand changes nothing: it is a latched topic's
+- each one accepted is reported at info (its joints, points and duration); a message identical
+  to the trajectory in hand changes nothing and is only counted: it is a latched topic's
   repeat (the reference node sends its trajectory again to each subscriber that joins).
 """
 
@@ -65,6 +66,10 @@ class TrajectoryIntake:
             if late > 0:
                 raise ValueError(f'it ends {late:.3f} s before the last state')
         self.pending = (msg, arrays)
+        self.note('info', 'accepted trajectory', f'trajectory accepted: {len(times)} point(s) '
+                  f'for {self.joints}, ending {times[-1]:g} s after its start, ' + (
+                      f'starting at its stamp {msg.stamp_ns * 1e-9:.9f} s' if msg.stamp_ns else
+                      'starting at the next state'))
         for joint, followed, deviation in mimic_deviation(msg, self.mimic):
             if deviation > MIMIC_TOLERANCE:
                 self.note('warning', 'mimic', f'{joint} follows {followed} (a mimic joint): '

@@ -122,6 +122,10 @@ def test_the_values_say_what_was_counted():
     p, status = controller('ctc', frozen=100)
     assert dict(status(p).values)['frozen integrators'] == '10 %'
     assert dict(status(p).values)['law'] == 'ctc, conditional_integration'
+    p, status = controller(**{'accepted trajectory': 2, 'repeated trajectory': 5})
+    values = dict(status(p).values)
+    assert values['accepted trajectories'] == '2 (2 since start)'
+    assert values['repeated trajectories (ignored)'] == '5 (5 since start)'
 
 
 def test_window_counts_growth_and_a_counter_that_starts_again():

@@ -130,6 +130,33 @@ def test_the_same_trajectory_again_keeps_it_running():
     assert tracker.reference is not followed
 
 
+def test_each_accepted_trajectory_is_reported_and_a_repeat_only_counted():
+    """
+    Report each trajectory accepted at info: its points, joints and duration, and its start.
+
+    A repeat of the one in hand is counted, not reported; a refused one is not reported as
+    accepted; the same trajectory after another is accepted again (A, B, A gives A).
+    """
+    said = []
+    tracker = tracking.Tracker(JOINTS, law('pd'), limit=1.18,
+                               report=lambda *event: said.append(event))
+    a, b = traj((0.5, [0.1, 0.1]), (1.5, [0.5, 0.5])), traj((2.0, [0.3, 0.0]), stamp_ns=3 * MS)
+    tracker.trajectory(a)
+    assert said == [('info', 'accepted trajectory', "trajectory accepted: 2 point(s) for "
+                     "['joint1', 'joint2'], ending 1.5 s after its start, starting at the "
+                     "next state")]
+    tracker.trajectory(a)                                       # the latched repeat
+    with pytest.raises(ValueError):
+        tracker.trajectory(traj((1.0, [0.5, 0.5]), names=['joint1', 'elbow']))
+    assert len(said) == 1 and tracker.counts['repeated trajectory'] == 1
+    for msg in (b, a):
+        tracker.trajectory(msg)
+    assert [text for _, _, text in said[1:]] == [
+        "trajectory accepted: 1 point(s) for ['joint1', 'joint2'], ending 2 s after its start, "
+        "starting at its stamp 0.003000000 s", said[0][2]]
+    assert tracker.pending[0] is a and tracker.counts['accepted trajectory'] == 3
+
+
 MIMIC = (('right', 'left', -0.5, 0.01),)        # right = -0.5 left + 0.01
 
 
@@ -148,7 +175,8 @@ def test_a_mimic_joint_in_a_trajectory_follows_its_joint_and_other_joints_are_re
     for right in (-0.5 * 0.02 + 0.01, 0.7):                    # as the mimic says, and not
         tracker.trajectory(traj((1.0, [right, 0.02, 0.5]), names=names))
         assert np.array_equal(tracker.pending[1][1], plain.pending[1][1])   # [[0.5, 0.02]]
-    assert [kind for _, kind, _ in said] == ['mimic']
+    assert [kind for _, kind, _ in said] == ['accepted trajectory', 'accepted trajectory',
+                                             'mimic']
     assert said[-1][0] == 'warning' and said[-1][2].startswith('right follows left')
     for bad, why in ((['shoulder', 'left', 'gripper'], r"names \['gripper'\], not joints"),
                      (names + ['right'], r"\['right'\] twice"),
