@@ -2,9 +2,9 @@
 Reference node: the `kind` reference (step, sine, waypoints, a file) as a JointTrajectory.
 
 Published again to each subscriber that joins, so that a controller started later gets it
-too: controllers subscribe volatile (to take any publisher, as joint_trajectory_controller
-does), and a volatile subscription gets no history. The publisher is transient local as well,
-for subscribers that ask for the latched sample. Republished when a parameter changes. A zero
+too, until another node publishes on the topic (`resend`: then it steps back, so that it never
+replaces another node's newer trajectory). The publisher is transient local as well, for
+subscribers that ask for the latched sample. Republished when a parameter changes. A zero
 header stamp: the controller starts it at the next state it receives. The joints are those of
 the arm its parameters name, or with `robot: topic` of the robot_description topic's.
 """
@@ -17,7 +17,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from trajectory_msgs.msg import JointTrajectory
 
 from . import convert, ros_params, run
-from .. import param_table, references
+from .. import param_table, references, resend
 
 
 class ReferenceNode(Node):
@@ -33,9 +33,9 @@ class ReferenceNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('reference', **kwargs)
-        qos = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.pub = self.create_publisher(JointTrajectory, 'joint_trajectory', qos)
-        self.msg, self.subscribers, self.joined = None, 0, False
+        self.qos = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.pub = self.create_publisher(JointTrajectory, 'joint_trajectory', self.qos)
+        self.msg, self.resend = None, resend.Resend()
         self.robot = ros_params.Robot(self, self.start)
 
     def start(self, description):
@@ -68,20 +68,22 @@ class ReferenceNode(Node):
         self.msg = convert.trajectory(p.joints, times, positions, velocities, accelerations,
                                       effort=effort)
         self.pub.publish(self.msg)
+        self.resend.published()
         self.get_logger().info(f'published {p.kind} reference: {len(times)} point(s), the '
                                f'last at time_from_start {times[-1]:g} s')
 
     def watch_subscribers(self):
-        """
-        Send the trajectory again when a subscriber joined, and once more at the next poll.
-
-        The others take it as a repeat; the second time because the graph may count a
-        subscriber a moment before DDS delivers to it.
-        """
-        count = self.pub.get_subscription_count()
-        if count > self.subscribers or self.joined:
+        """Send the trajectory again to subscribers that join, or step back (`resend.Resend`)."""
+        again, step_back = self.resend.poll(self.pub.get_subscription_count(),
+                                            self.count_publishers(self.pub.topic_name))
+        if step_back:               # a new publisher has no history: the latched copy goes
+            self.destroy_publisher(self.pub)
+            self.pub = self.create_publisher(JointTrajectory, 'joint_trajectory', self.qos)
+            self.get_logger().info(f'another node publishes on {self.pub.topic_name}: not '
+                                   f'sending the reference again to nodes that join, until '
+                                   f'a parameter changes')
+        elif again:
             self.pub.publish(self.msg)
-        self.joined, self.subscribers = count > self.subscribers, count
 
 
 def main(args=None):
