@@ -83,7 +83,7 @@ def run_scenario(scenario, plant_p, ctrl_p, ref_p, out_dir, realtime=False, time
                                  parameter_overrides=_overrides(
                                      {k: v for k, v in ctrl_p.to_dict().items()
                                       if k != 'joints'})))
-        rec = add(RecorderNode(context=ctx, parameter_overrides=_overrides(
+        rec = add(RecorderNode(message_info=False, context=ctx, parameter_overrides=_overrides(
             {'output_dir': str(out_dir), 'bag_name': scenario.name})))
         plant = add(PlantNode(context=ctx, parameter_overrides=_overrides(
             {**{k: v for k, v in plant_p.to_dict().items() if k != 'joints'},
