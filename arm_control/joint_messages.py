@@ -47,8 +47,8 @@ def trajectory_arrays(msg, joints, mimic=()):
     followers = [m[0] for m in mimic]
     unknown = [n for n in names if n not in joints and n not in followers]
     if unknown:
-        also = f' nor mimic joints {followers}' if followers else ''
-        raise ValueError(f'trajectory names {unknown}, not joints of this controller '
+        also = f' nor its mimic joints {followers}' if followers else ''
+        raise ValueError(f'trajectory names {unknown}, not among the arm\'s joints '
                          f'{list(joints)}{also}')
     twice = sorted({n for n in names if names.count(n) > 1})
     missing = [j for j in joints if j not in names]

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from arm_control import (analysis, cdr, controllers, offline, param_schema, param_table,
-                         param_values, plants, plots, robots, tracking, tune)
+                         param_values, plants, plots, references, robots, tracking, tune)
 from arm_control.param_schema import ConfigError
 from test_cli import run_main
 
@@ -264,6 +264,20 @@ def test_a_trajectory_file_is_followed_as_the_controller_follows_it(tmp_path, ca
         rows[-1] += plant.step(step.command, 1e-3).tolist()
     np.testing.assert_allclose(got, rows, rtol=0, atol=1e-12)
     assert abs(got[-1, 1] - 0.4) < 1e-3 and abs(got[-1, 3] - 0.6) < 1e-3   # it did get there
+
+
+def test_a_trajectory_file_may_name_a_mimic_joint_of_the_urdf(tmp_path):
+    """The reference node's trajectory file names the gripper's mimic finger: left out."""
+    from test_urdf_model import GRIPPER
+    urdf = GRIPPER.replace('MIMIC', '<mimic joint="left" multiplier="1" offset="0"/>')
+    path = tmp_path / 'traj.yaml'
+    path.write_text('joint_names: [shoulder, right, left]\npoints:\n'
+                    '- positions: [0.5, 0.02, 0.02]\n  time_from_start: {sec: 1}\n')
+    p = param_values.validate(param_table.REFERENCE, param_values.complete(
+        param_table.REFERENCE, {'robot_description': urdf, 'kind': 'trajectory',
+                                'trajectory.file': str(path)}))
+    times, positions, *_ = references.trajectory_points(p)
+    assert times.tolist() == [1.0] and positions.tolist() == [[0.5, 0.02]]
 
 
 @pytest.mark.parametrize('text, words', [

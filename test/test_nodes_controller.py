@@ -114,7 +114,7 @@ def test_controller_on_an_arm_with_a_mimic_joint_takes_a_trajectory_naming_it(ro
     source.on_trajectory(traj(['joint1', 'joint2', 'joint3'], [0.5, 0.5, 0.0]))
     assert source.tracker.pending is None
     assert said == ["trajectory refused, keeping the current one: trajectory names "
-                    "['joint3'], not joints of this controller ['joint1', 'joint2']"]
+                    "['joint3'], not among the arm's joints ['joint1', 'joint2']"]
 
 
 def test_controller_takes_a_trajectory_from_a_volatile_one_shot_publisher(ros):

@@ -178,7 +178,7 @@ def test_a_mimic_joint_in_a_trajectory_follows_its_joint_and_other_joints_are_re
     assert [kind for _, kind, _ in said] == ['accepted trajectory', 'accepted trajectory',
                                              'mimic']
     assert said[-1][0] == 'warning' and said[-1][2].startswith('right follows left')
-    for bad, why in ((['shoulder', 'left', 'gripper'], r"names \['gripper'\], not joints"),
+    for bad, why in ((['shoulder', 'left', 'gripper'], r"names \['gripper'\], not among"),
                      (names + ['right'], r"\['right'\] twice"),
                      (['shoulder', 'right'], r"\['left'\] missing")):
         with pytest.raises(ValueError, match=why):
