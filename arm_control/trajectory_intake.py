@@ -14,7 +14,8 @@ They follow joint_trajectory_controller's rules:
   values are left out: it follows its joint (a value that disagrees is warned of);
 - each one accepted is reported at info (its joints, points and duration); a message identical
   to the trajectory in hand changes nothing and is only counted: it is a latched topic's
-  repeat (the reference node sends its trajectory again to each subscriber that joins).
+  repeat (the reference node sends its trajectory again to each subscriber that joins, while
+  no other node publishes trajectories: `resend`).
 """
 
 import numpy as np
