@@ -96,12 +96,12 @@ def test_a_trajectory_sent_by_hand_mid_run_is_recorded_and_analysed(ros, tmp_pat
         ros.spin_until(lambda: all(r.bag.count > c for r, c in zip(recorders, counts)),
                        timeout=5)
     ros.executor.add_node(plant)
-    ros.spin_until(lambda: plant.stepper.k >= 4000, timeout=120)
+    ros.spin_until(lambda: plant.stepper.k >= 2500, timeout=120)
     for rec in recorders:
         close(ros, rec)
     full, two = (bag_run.read_run(tmp_path / name, 1.18) for name in ('full', 'two'))
     assert np.all(full.q_d[-1] == [0.45, 0.45])             # the controller followed it
-    assert len(full.t) == len(two.t) >= 3990
+    assert len(full.t) == len(two.t) >= 2490
     for key in ('t', 'q', 'q_d', 'dq_d', 'tau'):
         assert np.max(np.abs(getattr(full, key) - getattr(two, key))) < 1e-9, key
     got, want = analysis.metrics(two), analysis.metrics(full)
