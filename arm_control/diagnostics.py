@@ -192,8 +192,8 @@ def controller(p, seconds, grown, totals, update, age, since, integrator):
         The window's length (s).
     grown : collections.Counter
         `tracking.Tracker.counts` in the window ('states' answered, 'saturated' commands,
-        'refused state', 'duplicate', 'refused trajectory', 'law failed', ...) and, with an
-        integrator, its 'frozen' updates.
+        'refused state', 'duplicate', 'sent again', 'refused trajectory', 'law failed', ...)
+        and, with an integrator, its 'frozen' updates.
     totals : dict of str to int
         The same counts since start.
     update : tuple
@@ -231,7 +231,8 @@ def controller(p, seconds, grown, totals, update, age, since, integrator):
               ('time since the last state (ms)', '-' if since is None else f'{1e3 * since:.1f}')]
     values += [(f'{k}s', _count(grown, totals, k)) for k in
                ('duplicate', 'outlier', 'restart', 'jump')]
-    values += [('law failures', _count(grown, totals, 'law failed')),
+    values += [('states sent again, answered again', _count(grown, totals, 'sent again')),
+               ('law failures', _count(grown, totals, 'law failed')),
                ('window (s)', f'{seconds:.3f}')]
     if since is None:
         return Status(WARN, 'waiting for joint_states', values)

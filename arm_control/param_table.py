@@ -156,7 +156,8 @@ CONTROLLER = SHARED + (
           'arm.tau_max (one per joint on a URDF arm, arm.tau_max by default); voltage commands '
           'to +-motor.v_max', low=1e-9, high=1e5, per_joint=1),
     Param('state_timeout', 0.5, 'no joint_states for this long (wall time): publish zero torque '
-          'once, reset the integrators and wait (s)', low=1e-3, high=3600.0),
+          'once and wait; a state stamped this long after the last starts the integrators '
+          'again (s)', low=1e-3, high=3600.0),
     Param('max_stamp_jump', 1.0, 'a joint_states stamp further ahead of the last one, or behind '
           'it, is answered provisionally: an outlier unless the next state goes on from it (s)',
           low=1e-6, high=3600.0),

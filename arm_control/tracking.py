@@ -16,9 +16,15 @@ The stream's own rules (the controller's time is the states' stamps, t = 0 at th
   was, the provisional state was an outlier and everything is as it was before it. So a single
   stray stamp cannot take the stream's clock, and a restarted plant is followed from its first
   state;
-- a repeated stamp is a duplicate and skipped;
+- a state sent again (its stamp, positions and velocities those of the last state: a lockstep
+  plant does so when a controller may have missed it) is answered again with the step it had,
+  the law not run again; a stamp repeated with other values is a duplicate and skipped;
 - no state answered for a timeout of wall time (`timed_out`, the node's state_timeout) is a
-  pause: the integrators are reset once, and the next state answered (`heard`) ends it.
+  pause: the node commands zero torque once, and the next state answered (`heard`) ends it;
+- a stamp more than `max_pause` after the last (the stream's own time went on over a pause) is
+  answered with the integrators reset, so that nothing is integrated over the gap. A pause in
+  wall time alone resets nothing: in lockstep the stream's time stands still while its states
+  wait (a slow plant or controller), and the run goes on as if there had been none.
 """
 
 import collections
@@ -49,6 +55,8 @@ class Step(NamedTuple):
         The law's command before the limit (N m, or V); None without a law.
     command : ndarray, shape (n,) or None
         tau within +-limit, zero where the law failed.
+    again : bool
+        The step of a state sent again: the one it had (its command is to be sent again).
 
     """
 
@@ -56,6 +64,7 @@ class Step(NamedTuple):
     ref: reference.Sample
     tau: np.ndarray
     command: np.ndarray
+    again: bool = False
 
 
 class Tracker(TrajectoryIntake):
@@ -75,6 +84,8 @@ class Tracker(TrajectoryIntake):
     max_gap : float, optional
         The most a state's stamp may move time on before it needs the next state to confirm
         it (s).
+    max_pause : float, optional
+        The longest gap between two stamps over which the integrators go on (s); None: any.
     report : callable, optional
         Called as report(level, kind, text) for what a log should say ('info', 'warning',
         'error'; kind names the event, for throttling); `counts` counts the kinds.
@@ -82,8 +93,8 @@ class Tracker(TrajectoryIntake):
     Attributes
     ----------
     counts : collections.Counter
-        The events reported, 'states' answered and 'saturated' commands (a joint's clipped to
-        the limit).
+        The events reported, 'states' answered, 'saturated' commands (a joint's clipped to
+        the limit) and states 'sent again'.
     reference : reference.Step or reference.Trajectory
         What the controller follows now; None before the first state.
     last_wall_ns : int or None
@@ -91,14 +102,17 @@ class Tracker(TrajectoryIntake):
 
     """
 
-    def __init__(self, joints, law=None, limit=np.inf, max_gap=1.0, report=None):
+    def __init__(self, joints, law=None, limit=np.inf, max_gap=1.0, max_pause=None,
+                 report=None):
         self.joints, self.law, self.limit = list(joints), law, limit
         self.max_gap_ns = int(max_gap * 1e9)
+        self.max_pause_ns = None if max_pause is None else int(max_pause * 1e9)
         self._report = report or (lambda level, kind, text: None)
         self.counts = collections.Counter()
         self.current = self.pending = None      # (message, arrays) of trajectories
         self._saved = self._next_law = None
         self.last_wall_ns, self._waiting = None, False
+        self._last = None           # (q, q', step) of the last state
         self.restart()
 
     def note(self, level, kind, text):
@@ -146,9 +160,9 @@ class Tracker(TrajectoryIntake):
         """
         Tell whether the states stopped: none answered for more than `timeout` of wall time.
 
-        True once per pause in the states, and then the integrators are reset (`pause`): the
-        caller commands zero torque and waits; the next state answered (`heard`) ends the pause.
-        False before the first state.
+        True once per pause in the states: the caller commands zero torque and waits; the next
+        state answered (`heard`) ends the pause. False before the first state. The integrators
+        are reset only if the stamps show the pause (`max_pause`).
 
         Parameters
         ----------
@@ -168,7 +182,6 @@ class Tracker(TrajectoryIntake):
         if (wall_ns - self.last_wall_ns) * 1e-9 <= timeout:
             return False
         self._waiting = True
-        self.pause()
         return True
 
     def switch(self, law, bumpless=False):
@@ -211,6 +224,10 @@ class Tracker(TrajectoryIntake):
             The step; None for a state that is skipped (a duplicate stamp).
 
         """
+        if t_ns == self.last_ns and self._last is not None and \
+                np.array_equal(q, self._last[0]) and np.array_equal(dq, self._last[1]):
+            self.counts['sent again'] += 1
+            return self._last[2]._replace(again=True)
         if self._saved is not None:
             self._decide(t_ns)
         if self.last_ns is not None and not self._follows(self.last_ns, t_ns):
@@ -220,6 +237,9 @@ class Tracker(TrajectoryIntake):
             self._saved = self._save(t_ns)
             if t_ns < self.last_ns:
                 self.restart()
+        if self.max_pause_ns is not None and self.last_ns is not None and \
+                t_ns - self.last_ns > self.max_pause_ns:
+            self.pause()
         self.last_ns = t_ns
         if self.epoch_ns is None:
             self.epoch_ns, self.reference = t_ns, reference.Step(q)   # hold the first position
@@ -228,13 +248,16 @@ class Tracker(TrajectoryIntake):
             self._start_pending(t, q, dq)
         ref = self.reference.sample(t)
         if self.law is None:
-            return Step(t, ref, None, None)
-        self.counts['states'] += 1
-        tau = self._update(t, q, dq, ref)
-        command = saturation.clip(tau, -self.limit, self.limit)
-        if command.tolist() != tau.tolist():    # lists: cheaper than numpy on a joint vector
-            self.counts['saturated'] += 1
-        return Step(t, ref, tau, command)
+            step = Step(t, ref, None, None)
+        else:
+            self.counts['states'] += 1
+            tau = self._update(t, q, dq, ref)
+            command = saturation.clip(tau, -self.limit, self.limit)
+            if command.tolist() != tau.tolist():    # lists: cheaper than numpy on a joint vector
+                self.counts['saturated'] += 1
+            step = Step(t, ref, tau, command)
+        self._last = q, dq, step
+        return step
 
     def _follows(self, last_ns, t_ns):
         return last_ns < t_ns <= last_ns + self.max_gap_ns

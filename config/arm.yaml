@@ -124,7 +124,8 @@ controller:
                                   # arm.tau_max (one per joint on a URDF arm, arm.tau_max by
                                   # default); voltage commands to +-motor.v_max
     state_timeout: 0.5            # no joint_states for this long (wall time): publish zero torque
-                                  # once, reset the integrators and wait (s)
+                                  # once and wait; a state stamped this long after the last starts
+                                  # the integrators again (s)
     max_stamp_jump: 1.0           # a joint_states stamp further ahead of the last one, or behind
                                   # it, is answered provisionally: an outlier unless the next state
                                   # goes on from it (s)

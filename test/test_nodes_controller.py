@@ -13,18 +13,27 @@ from test_fuzz import state
 
 
 def test_controller_without_states_sends_zero_torque_once(ros):
-    """No joint_states for state_timeout: one zero command, integrators reset, then silence."""
+    """
+    No joint_states for state_timeout: one zero command, then silence.
+
+    The integrators are reset only at a state stamped more than state_timeout after the last,
+    not by the wait (in lockstep the stamps go on by a step after it).
+    """
     ctl = ros.add(ControllerNode('pid', context=ros.context,
                                  parameter_overrides=overrides({'state_timeout': 0.2})))
     sent = []
     ctl.command_pub.publish = sent.append
     ctl.on_state(state(['joint1', 'joint2'], [0.0, 0.0], [0.0, 0.0], (1, 0)))
     ctl.on_state(state(['joint1', 'joint2'], [0.1, 0.1], [0.0, 0.0], (1, 1_000_000)))
-    assert len(sent) == 2 and np.any(ctl.tracker.law.integral.value != 0)
+    integral = ctl.tracker.law.integral.value.copy()
+    assert len(sent) == 2 and np.any(integral != 0)
     ros.spin_until(lambda: len(sent) == 3, timeout=5)
-    assert list(sent[2].data) == [0.0, 0.0] and np.all(ctl.tracker.law.integral.value == 0)
+    assert list(sent[2].data) == [0.0, 0.0]
+    assert np.array_equal(ctl.tracker.law.integral.value, integral)
     ros.spin_for(0.5)
     assert len(sent) == 3
+    ctl.on_state(state(['joint1', 'joint2'], [0.1, 0.1], [0.0, 0.0], (1, 201_000_001)))
+    assert len(sent) == 4 and np.all(ctl.tracker.law.integral.value == 0)
 
 
 def test_controller_skips_repeated_stamps_and_bad_states(ros):

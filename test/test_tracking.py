@@ -116,6 +116,34 @@ def test_a_jump_ahead_that_goes_on_is_taken_and_a_repeated_stamp_skipped():
     assert steps[4].t == pytest.approx(5.001) and tracker.counts['jump'] == 1
 
 
+@pytest.mark.parametrize('again', [0, 1, 2000])
+def test_a_state_sent_again_is_answered_again_and_changes_nothing(again):
+    """
+    Answer a state sent again (a lockstep plant's) with the step it had.
+
+    The law goes on as if the state had come once, PID's integral too; on the first state of
+    a restarted plant (provisional: `again` 0) as on any other.
+    """
+    def states(tracker, repeat):
+        steps = run(tracker, [k * MS for k in range(again + 1)])
+        if repeat:
+            q = np.array([0.01 * again, -0.02 * again])     # the last state's, as `run` has it
+            steps.append(tracker.state(again * MS, q, np.zeros(2)))
+        return steps + run(tracker, [k * MS for k in range(again + 1, again + 50)],
+                           q=lambda k: np.array([0.01 * k, 0.0]))
+    trackers = []
+    for repeat in (True, False):
+        trackers.append(tracking.Tracker(JOINTS, law('pid'), limit=1.18))
+        trackers[-1].trajectory(traj((1.0, [0.5, -0.5])))
+        run(trackers[-1], [k * MS for k in range(3000)])    # then a restarted plant's stream
+    sent, once = (states(t, repeat) for t, repeat in zip(trackers, (True, False)))
+    assert sent[again + 1].again and sent[again + 1].command is sent[again].command
+    del sent[again + 1]
+    assert all(np.array_equal(a, b) for a, b in zip(commands(sent), commands(once)))
+    assert trackers[0].counts['sent again'] == 1 and trackers[0].counts['duplicate'] == 0
+    assert trackers[0].counts['states'] == trackers[1].counts['states']
+
+
 def test_the_same_trajectory_again_keeps_it_running():
     """A latched topic's repeat (the reference node sends it again to a new subscriber)."""
     tracker = tracking.Tracker(JOINTS, law('pd'), limit=1.18)
@@ -317,18 +345,40 @@ def test_the_state_timeout_pauses_once_and_the_next_state_ends_it():
     """
     Time out when no state is answered for longer than the timeout of wall time.
 
-    Nothing before the first state, nothing while within the timeout; past it, True once with
-    the integrators reset, then False until a state is heard again.
+    Nothing before the first state, nothing while within the timeout; past it, True once (the
+    integrators as they were), then False until a state is heard again.
     """
     tracker = tracking.Tracker(JOINTS, law('pid'), limit=1.18)
     assert not tracker.timed_out(10**12, 0.2)            # no state yet
     run(tracker, [0, MS], q=lambda k: np.full(2, 0.1 * k))
     tracker.heard(5 * 10**9)
-    assert np.any(tracker.law.integral.value != 0)
+    integral = tracker.law.integral.value.copy()
+    assert np.any(integral != 0)
     assert not tracker.timed_out(5 * 10**9 + 200 * MS, 0.2)     # at the timeout, not past it
     assert tracker.timed_out(5 * 10**9 + 201 * MS, 0.2)
-    assert np.all(tracker.law.integral.value == 0)
+    assert np.array_equal(tracker.law.integral.value, integral)
     assert not tracker.timed_out(9 * 10**9, 0.2)          # once per pause
     tracker.heard(9 * 10**9)
     assert not tracker.timed_out(9 * 10**9 + 100 * MS, 0.2)
     assert tracker.timed_out(9 * 10**9 + 300 * MS, 0.2)   # a new pause
+
+
+@pytest.mark.parametrize('gap_ms', [1, 200, 201, 900])
+def test_a_pause_resets_the_integrators_only_if_the_stamps_show_it(gap_ms):
+    """
+    Reset the integrators at a stamp more than max_pause after the last; go on below it.
+
+    A lockstep stream's stamps go on by one step however long its states took in wall time:
+    its integral is the one of a stream without the pause. A realtime stream's stamps show the
+    pause, and nothing is integrated over it.
+    """
+    trackers = [tracking.Tracker(JOINTS, law('pid'), limit=1.18, max_pause=p)
+                for p in (0.2, None)]
+    for tracker in trackers:
+        run(tracker, [k * MS for k in range(50)], q=lambda k: np.full(2, 0.01 * k))
+        tracker.state((49 + gap_ms) * MS, np.full(2, 0.5), np.zeros(2))
+    paused, going_on = (t.law.integral.value for t in trackers)
+    if gap_ms <= 200:
+        assert np.array_equal(paused, going_on)
+    else:
+        assert np.all(paused == 0) and np.all(going_on != 0)

@@ -100,6 +100,7 @@ class ControllerNode(Node):
         self.p = p
         self.tracker.limit = controllers.command_limit(p)
         self.tracker.max_gap_ns = int(p.max_stamp_jump * 1e9)
+        self.tracker.max_pause_ns = int(p.state_timeout * 1e9)
         if law:
             self.tracker.switch(controllers.build_law(p, plants.build_model(p)), p.bumpless)
         if changed:
@@ -126,7 +127,8 @@ class ControllerNode(Node):
         """
         Answer a state with the law's command, and publish the reference and error.
 
-        ~/reference and ~/error are built only when something listens.
+        ~/reference and ~/error are built only when something listens, and not again for a
+        state sent again (`Tracker.state`).
 
         Parameters
         ----------
@@ -152,6 +154,8 @@ class ControllerNode(Node):
         self.tracker.heard(time.monotonic_ns())
         self.command_msg = convert.command(step.command, t_ns, self.command_msg)
         self.command_pub.publish(self.command_msg)
+        if step.again:          # a state sent again: its reference and error went out with it
+            return
         ref = step.ref
         if self.reference_pub.get_subscription_count():     # built only for a listener
             self.reference_pub.publish(convert.trajectory(
