@@ -113,7 +113,7 @@ def _count(grown, totals, name):
     return f'{grown[name]} ({totals[name]} since start)'
 
 
-def plant(p, seconds, grown, totals, started, diverged):
+def plant(p, seconds, grown, totals, started, diverged, alone=False):
     """
     Judge the plant over a window.
 
@@ -126,15 +126,18 @@ def plant(p, seconds, grown, totals, started, diverged):
         The window's length (s).
     grown : collections.Counter
         Counts in the window: 'steps', 'published' states, 'commands' received and 'refused',
-        lockstep 'misses' (steps under zero torque after lockstep_timeout) and 'late commands'
-        (dropped), and in realtime 'late ticks' (a tick that took the steps of periods it
-        missed), 'missed periods' and 'zero torque steps' (after command_timeout).
+        lockstep 'misses' (steps under zero torque after the opt-in lockstep_timeout), 'late
+        commands' (dropped) and 'states sent again', and in realtime 'late ticks' (a tick
+        that took the steps of periods it missed), 'missed periods' and 'zero torque steps'
+        (after command_timeout).
     totals : dict of str to int
         The same counts since start.
     started : bool
         Stepping (lockstep) or commanded (realtime).
     diverged : bool
         Holding its last finite state.
+    alone : bool, optional
+        Lockstep: started, and no controller publishes commands now (it waits for one).
 
     Returns
     -------
@@ -150,10 +153,14 @@ def plant(p, seconds, grown, totals, started, diverged):
     if lockstep:
         uncommanded, states = grown['misses'], []
         values += [('lockstep misses', _count(grown, totals, 'misses')),
-                   ('late commands dropped', _count(grown, totals, 'late commands'))]
-        if started and not steps:
-            states = [(ERROR, f'no step in {seconds:.2f} s: no command came (lockstep_timeout '
-                      f'{p.lockstep_timeout:g} s)')]
+                   ('late commands dropped', _count(grown, totals, 'late commands')),
+                   ('states sent again', _count(grown, totals, 'states sent again'))]
+        if alone:
+            states = [(WARN, 'waiting for a controller: none publishes commands')]
+        elif started and not steps:
+            states = [(ERROR, f'no step in {seconds:.2f} s: waiting for a command' + (
+                f' (lockstep_timeout {p.lockstep_timeout:g} s)' if p.lockstep_timeout else
+                ''))]
         waiting = (f'waiting for {p.lockstep_listeners} joint_states subscriber(s) and a '
                    f'command publisher')
     else:

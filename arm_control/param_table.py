@@ -146,8 +146,10 @@ PLANT = SHARED + (
     Param('lockstep_listeners', 1, 'lockstep: joint_states subscribers (controller, recorder, '
           'probe) to wait for before the first state, so none misses it (2 with a recorder)',
           low=1, high=1000),
-    Param('lockstep_timeout', 1.0, 'lockstep: wall time to wait for a command before stepping '
-          'with zero torque (s)', low=1e-3, high=3600.0),
+    Param('lockstep_timeout', 0.0, 'lockstep: 0, a state waits for its command however long it '
+          'takes (a slow controller changes nothing); above 0 (an opt-in), a state with no '
+          'command within this wall time is stepped under zero torque (s)', low=1e-3,
+          high=3600.0, off=0.0),
 ) + PLANT_DIAGNOSTICS
 CONTROLLER = SHARED + (
     Param('type', 'pd', 'control law: pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs. 42, 47)',

@@ -15,6 +15,7 @@ import numpy as np
 from .tracking import finite
 
 LATE = 10   # realtime: a tick more periods late than this is logged (the soak's gap bound)
+RESEND = 1.0    # s: lockstep, how often a state a controller may lack is sent again
 
 
 def _silent(level, kind, text):
@@ -26,8 +27,11 @@ class _Stepping:
     Step a plant as both modes do, holding a diverged state.
 
     It keeps the plant, the step count `k`, the command held, `counts` for /diagnostics
-    (beside `k` and `misses`), and the hold of a diverged state.
+    (beside `k` and `misses`), and the hold of a diverged state. `alone` is lockstep's (False
+    here).
     """
+
+    alone = False
 
     def __init__(self, plant, dt_ns, joints, timeout, report=None):
         self.plant, self.dt_ns, self.joints, self.timeout = plant, dt_ns, list(joints), timeout
@@ -68,19 +72,43 @@ class _Stepping:
                          f'{[j for j, at in zip(self.joints, plant.at_limit) if at]}')
         return True
 
-    def reset(self):
-        """Put the plant back to its initial state, a diverged one included."""
+    def reset(self, wall_ns):
+        """
+        Put the plant back to its initial state, a diverged one included.
+
+        Parameters
+        ----------
+        wall_ns : int
+            The steady clock's time (ns).
+
+        Returns
+        -------
+        bool
+            True if the reset state is to be published now.
+
+        """
         self.plant.reset()
         self.diverged = False
+        return False
 
 
 class Lockstep(_Stepping):
     """
     Step once per command, stamped k dt: the plant node's lockstep mode.
 
-    Stepping starts once the node has its listeners (`watch`); a command must answer the state
-    of the current step (an older one is dropped); with no command for `timeout` seconds of
-    wall time, a step under zero torque (a miss).
+    Stepping starts once the node has its listeners (`watch`), and a command must answer the
+    state of the current step (an older one is dropped). However long the command takes, the
+    plant waits for it, so a slow controller never changes the run; with no controller on the
+    graph (no command publisher) it waits too, and says so. With `timeout` above 0 (an
+    opt-in) a state whose command has not come within `timeout` seconds of wall time is
+    stepped under zero torque (a miss) instead.
+
+    A controller that joins while a state waits (one started again, after a kill) never got
+    that state: once the graph has changed (the subscribers or the command publishers) since
+    the state was sent, and on the first state, which a controller may miss while DDS is still
+    matching its publisher, the state is sent again every RESEND seconds until its command
+    comes. A controller answers a state sent again with the command it gave it
+    (`tracking.Tracker`), and the second answer is dropped.
 
     Parameters
     ----------
@@ -92,10 +120,17 @@ class Lockstep(_Stepping):
     joints : sequence of str
         The joints, in the order of the commands' values.
     timeout : float
-        The wall time a state waits for its command before a step under zero torque (s).
+        The wall time after which a state is stepped under zero torque (s); 0: never.
     report : callable, optional
         report(level, kind, text), called with what is to be logged (`logs.Throttled`);
         default none.
+
+    Attributes
+    ----------
+    listeners : int
+        The joint_states subscribers to wait for before the first state.
+    alone : bool
+        Started, and no controller publishes commands now.
 
     """
 
@@ -103,7 +138,11 @@ class Lockstep(_Stepping):
 
     def __init__(self, plant, dt_ns, joints, timeout, report=None):
         super().__init__(plant, dt_ns, joints, timeout, report)
-        self.started, self.waiting_since = False, None
+        self.listeners, self.started, self.alone = 1, False, False
+        self.waiting_since = self.sent_ns = self.resent_ns = None
+        self._graph = self._graph_sent = None   # (subscribers, publishers): now, at the send
+        self._stirred = False       # the graph changed since the current state was sent
+        self._told = False          # its wait was logged
 
     def now_ns(self):
         """
@@ -133,11 +172,15 @@ class Lockstep(_Stepping):
         Returns
         -------
         bool
-            True if a step was taken and its state is to be published; False for a late
-            command (dropped), before the start or when the plant is held diverged.
+            True if a step was taken and its state is to be published; False for a command
+            that answers another state (dropped), before the start or when the plant is held
+            diverged.
 
         """
         if answered_ns is not None and answered_ns != self.now_ns():
+            if answered_ns == self.resent_ns:       # the answer to the state sent again
+                self.counts['second answers'] += 1
+                return False
             self.counts['late commands'] += 1
             self._report('warning', 'late command',
                          f'late command for t = {answered_ns * 1e-9:.3f} s dropped')
@@ -145,41 +188,91 @@ class Lockstep(_Stepping):
         self.take(tau, wall_ns)
         return self.started and self._published(self.advance((self.command, 1)), wall_ns)
 
-    def watch(self, wall_ns, listening):
+    def watch(self, wall_ns, subscribers, publishers):
         """
-        Start once the node has its listeners, then step under zero torque on a missed command.
+        Start once the node has its listeners, then watch the wait for the current command.
 
-        Called from a wall-clock timer: a step under zero torque is taken when no command came
-        for `timeout` seconds.
+        Called from a wall-clock timer. It sends the state again when a controller may not
+        have it (class docstring), says when no controller is left and when one is back, and
+        with the opt-in `timeout` steps under zero torque when no command came within it.
 
         Parameters
         ----------
         wall_ns : int
             The steady clock's time (ns).
-        listening : bool
-            Whether the subscribers and the command publisher are there.
+        subscribers : int
+            The joint_states subscribers.
+        publishers : int
+            The command publishers: the controllers.
 
         Returns
         -------
         bool
-            True if a state is to be published (the first, or that of a missed command).
+            True if a state is to be published: the first, one sent again, or that of a
+            missed command.
 
         """
         if self.diverged:
             return False
+        self._graph = (subscribers, publishers)
         if not self.started:
-            self.started = listening
-            return self._published(listening, wall_ns)
-        if (wall_ns - self.waiting_since) * 1e-9 <= self.timeout:
+            self.started = subscribers >= self.listeners and publishers > 0
+            return self._published(self.started, wall_ns, stirred=True)
+        self._stirred = self._stirred or self._graph != self._graph_sent
+        if self.alone != (publishers == 0):
+            self.alone = publishers == 0
+            self._report(*(('warning', 'controller gone', f'no controller publishes commands: '
+                            f'waiting at step {self.k}') if self.alone else
+                           ('info', 'controller back', f'a controller publishes commands: '
+                            f'going on from step {self.k}')))
+        waited = (wall_ns - self.waiting_since) * 1e-9
+        if self.timeout and waited > self.timeout:
+            self.misses += 1
+            self._report('warning', 'missed command', f'no command within {self.timeout} s at '
+                         f'step {self.k}: zero torque ({self.misses} missed)')
+            return self._published(self.advance((self.zero, 1)), wall_ns)
+        if self.alone or (wall_ns - self.sent_ns) * 1e-9 < RESEND:
             return False
-        self.misses += 1
-        self._report('warning', 'missed command', f'no command within {self.timeout} s at step '
-                     f'{self.k}: zero torque ({self.misses} missed)')
-        return self._published(self.advance((self.zero, 1)), wall_ns)
+        if not self._stirred:
+            if not self._told:      # once a state
+                self._told = True
+                self._report('warning', 'waiting', f'no command for step {self.k} within '
+                             f'{waited:.1f} s: waiting for it')
+            return False
+        self.sent_ns, self.resent_ns = wall_ns, self.now_ns()
+        self.counts['states sent again'] += 1
+        self._report('info', 'sent again', f'state of step {self.k} sent again: the graph '
+                     f'changed while it waited {waited:.1f} s for its command')
+        return True
 
-    def _published(self, publish, wall_ns):
+    def reset(self, wall_ns):
+        """
+        Put the plant back to its initial state, published as the next step's.
+
+        Its time moves on by one step, so that a command for the state before the reset is
+        told from one for the reset state, and dropped.
+
+        Parameters
+        ----------
+        wall_ns : int
+            The steady clock's time (ns).
+
+        Returns
+        -------
+        bool
+            True if the state is to be published (once started).
+
+        """
+        super().reset(wall_ns)
+        if not self.started:
+            return False
+        self.k += 1
+        return self._published(True, wall_ns)
+
+    def _published(self, publish, wall_ns, stirred=False):
         if publish:
-            self.waiting_since = wall_ns    # the wait for the command of this state begins
+            self.waiting_since = self.sent_ns = wall_ns   # the wait for its command begins
+            self._stirred, self._graph_sent, self._told = stirred, self._graph, False
         return publish
 
 
@@ -284,7 +377,21 @@ class Realtime(_Stepping):
                          f'{(wall_ns - self.command_ns) * 1e-9:.3f} s old: zero torque')
         return self.advance((self.command, held), (self.zero, steps - held))
 
-    def reset(self):
-        """Put the plant back to its initial state; the next tick takes one step, no catch-up."""
-        super().reset()
+    def reset(self, wall_ns):
+        """
+        Put the plant back to its initial state; the next tick takes one step, no catch-up.
+
+        Parameters
+        ----------
+        wall_ns : int
+            The steady clock's time (ns).
+
+        Returns
+        -------
+        bool
+            False: the next tick publishes it.
+
+        """
+        super().reset(wall_ns)
         self.origin_ns = None
+        return False

@@ -93,7 +93,9 @@ plant:
     lockstep_listeners: 1         # lockstep: joint_states subscribers (controller, recorder,
                                   # probe) to wait for before the first state, so none misses it (2
                                   # with a recorder)
-    lockstep_timeout: 1.0         # lockstep: wall time to wait for a command before stepping with
+    lockstep_timeout: 0.0         # lockstep: 0, a state waits for its command however long it
+                                  # takes (a slow controller changes nothing); above 0 (an opt-in),
+                                  # a state with no command within this wall time is stepped under
                                   # zero torque (s)
     diagnostics:
       period: 1.0                 # time between two reports on /diagnostics (s, steady clock: in

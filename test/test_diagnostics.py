@@ -11,11 +11,11 @@ from arm_control.diagnostics import ERROR, OK, WARN
 N = 1000        # the events of a window: shares of it are exact at the thresholds used below
 
 
-def plant(mode='lockstep', started=True, diverged=False, **counts):
+def plant(mode='lockstep', started=True, diverged=False, alone=False, **counts):
     """Judge the plant on a clean window of N steps, with `counts` changed; (p, Status)."""
     p = param_schema.defaults(param_table.PLANT).replace({'mode': mode})
     grown = collections.Counter({'steps': N, 'published': N, 'commands': N, **counts})
-    return p, lambda p: diagnostics.plant(p, 1.0, grown, grown, started, diverged)
+    return p, lambda p: diagnostics.plant(p, 1.0, grown, grown, started, diverged, alone)
 
 
 def controller(law='pid', update=20e-6, age=1e-3, since=1e-3, **counts):
@@ -98,6 +98,14 @@ def test_states_with_a_level_of_their_own():
     assert status(p).level == WARN and 'waiting for 1 joint_states' in status(p).message
     p, status = plant('realtime', started=False)
     assert status(p).level == WARN and 'first command' in status(p).message
+    p, status = plant(steps=0, alone=True)          # its controller gone: waiting for one
+    assert (status(p).level, status(p).message) == (
+        WARN, 'waiting for a controller: none publishes commands')
+    p, status = plant(steps=0)                      # its controller there, but silent
+    assert (status(p).level, status(p).message) == (
+        ERROR, 'no step in 1.00 s: waiting for a command')
+    p = p.replace({'lockstep_timeout': 2.0})
+    assert status(p).message == 'no step in 1.00 s: waiting for a command (lockstep_timeout 2 s)'
     p, status = plant(diverged=True, refused=5)
     assert status(p).level == ERROR and status(p).message.startswith('integration diverged')
     p, status = plant(steps=0, published=0, commands=0)

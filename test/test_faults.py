@@ -10,9 +10,12 @@ import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory
 
-from arm_control import analysis, offline, param_schema, param_table, scenarios
-from conftest import start
+from arm_control import (analysis, offline, param_schema, param_table, param_values, references,
+                         scenarios)
+from arm_control.nodes import convert
+from conftest import CONFIG, start
 from test_bag import mcap_messages
 
 
@@ -23,6 +26,11 @@ def overlay(tmp_path, text):
 
 
 REALTIME = 'plant:\n  ros__parameters:\n    mode: realtime\n    rate_hz: 500.0\n'
+BOTH = 'plant:\n  ros__parameters:\n    lockstep_listeners: 2\n'     # a probe and a controller
+
+
+def stamp(msg):
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
 def stop(procs):
@@ -113,7 +121,7 @@ def test_controller_resumes_after_the_plant_restarts(ros, colcon_install, tmp_pa
     states = []
     ros.node('probe').create_subscription(JointState, 'joint_states', states.append,
                                           QoSProfile(depth=10000))
-    both = overlay(tmp_path, 'plant:\n  ros__parameters:\n    lockstep_listeners: 2\n')
+    both = overlay(tmp_path, BOTH)
     procs = [start(colcon_install, n, ros.domain_id) for n in ('reference', 'pdg_controller')]
     procs.append(start(colcon_install, 'plant', ros.domain_id, *both))   # probe and controller
     logs = []
@@ -134,7 +142,95 @@ def test_controller_resumes_after_the_plant_restarts(ros, colcon_install, tmp_pa
     assert restarted[-1].header.stamp.sec >= 2           # the new plant was answered for 2 s
     assert np.max(np.abs(np.array(restarted[-1].position) - 1)) < 0.01   # and it tracks again
     assert not any('Traceback' in log for log in logs), logs
-    assert 'no command within' not in logs[-1]          # the new plant was answered at once
+    assert 'sent again' not in logs[-1]                 # the new plant was answered at once
+
+
+def lockstep_run(ros, colcon_install, tmp_path, fault, until):
+    """
+    Run pdg_controller and a lockstep plant as processes, the reference's step from here.
+
+    The step goes to the controller before the plant starts, so that it follows it from the
+    first state; fault(procs, states, step) at a stamp of 1 s (step: the publisher of the
+    step, `trajectory` its message), and the run goes on to a stamp of `until` s. The states
+    the probe got, and the nodes' logs.
+    """
+    states = []
+    probe = ros.node('probe')
+    probe.create_subscription(JointState, 'joint_states', states.append, QoSProfile(depth=10000))
+    step = probe.create_publisher(JointTrajectory, 'joint_trajectory', QoSProfile(depth=1))
+    ref_p = param_values.load(CONFIG, 'reference')
+    times, q, dq, ddq, effort = references.trajectory_points(ref_p)
+    procs = [start(colcon_install, 'pdg_controller', ros.domain_id)]
+    try:
+        ros.spin_until(lambda: step.get_subscription_count() > 0, timeout=60)
+        step.trajectory = convert.trajectory(ref_p.joints, times, q, dq, ddq, 0, effort)
+        step.publish(step.trajectory)
+        procs.append(start(colcon_install, 'plant', ros.domain_id, *overlay(tmp_path, BOTH)))
+        ros.spin_until(lambda: states and stamp(states[-1]) >= 1.0, timeout=60)
+        fault(procs, states, step)
+        ros.spin_until(lambda: stamp(states[-1]) >= until, timeout=60)
+    finally:
+        logs = stop(procs)
+        print(*logs, sep='\n')                            # shown by pytest on a failure
+    assert not any('Traceback' in log for log in logs), logs
+    return states, logs
+
+
+def test_lockstep_controller_stopped_longer_than_a_second_changes_nothing(
+        ros, colcon_install, tmp_path):
+    """
+    SIGSTOP the controller for 1.5 s mid-run: the plant waits, and the run is the offline one.
+
+    Every state, velocity and torque equals the offline simulation to 1e-9, as without the
+    stop (a plant that stepped on without the command, after the 1 s the old lockstep_timeout
+    gave it, was 1.2e-4 rad off).
+    """
+    def pause(procs, states, step):
+        procs[0].send_signal(signal.SIGSTOP)
+        try:
+            ros.spin_for(0.3)                   # the states in flight come
+            at = len(states)
+            ros.spin_for(1.2)
+            assert len(states) == at            # and then none: the plant waits
+        finally:
+            procs[0].send_signal(signal.SIGCONT)
+    states, logs = lockstep_run(ros, colcon_install, tmp_path, pause, 2.5)
+    assert 'waiting' in logs[1] and 'zero torque' not in logs[1]    # it said it waited
+    t = np.array([stamp(m) for m in states])
+    assert np.array_equal(np.round(t * 1e3), np.arange(len(t)))    # every step, once
+    p = {node: param_values.load(CONFIG, node) for node in ('plant', 'controller', 'reference')}
+    run = offline.run(p['plant'], p['controller'].replace({'type': 'pdg'}), p['reference'],
+                      duration=(len(states) - 1) * 1e-3)
+    n = len(run.q)
+    assert n >= 2400
+    for got, want in ((np.array([m.position for m in states[:n]]), run.q),
+                      (np.array([m.velocity for m in states[:n]]), run.dq),
+                      (np.array([m.effort for m in states[1:n + 1]]), run.tau)):
+        assert np.max(np.abs(got - want)) < 1e-9
+
+
+def test_lockstep_controller_killed_then_replaced(ros, colcon_install, tmp_path):
+    """
+    SIGKILL the controller mid-run, start another 1 s later: the plant waits, then goes on.
+
+    The graph still lists the killed controller (DDS forgets it only after its lease, 20 s
+    here), so the plant cannot tell it is gone; the new one never got the state that waits,
+    and the plant sends it again when the new one joins. No step is taken without a command.
+    """
+    def replace(procs, states, step):
+        matched = step.get_subscription_count()     # the killed one's included
+        procs[0].kill()
+        procs[0].communicate()
+        ros.spin_for(1.0)
+        procs[0] = start(colcon_install, 'pdg_controller', ros.domain_id)
+        ros.spin_until(lambda: step.get_subscription_count() > matched, timeout=60)
+        step.publish(step.trajectory)                # the new one's step
+    states, logs = lockstep_run(ros, colcon_install, tmp_path, replace, 2.5)
+    t = np.array([stamp(m) for m in states])
+    assert np.all(np.diff(t) >= 0) and np.max(np.diff(t)) < 0.0015    # no step skipped
+    assert 'sent again' in logs[1] and 'zero torque' not in logs[1]
+    assert not any(list(m.effort) == [0.0, 0.0] for m in states[1:])   # every step commanded
+    assert np.max(np.abs(np.array(states[-1].position) - 1)) < 0.01     # and it holds again
 
 
 def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path):

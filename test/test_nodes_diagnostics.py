@@ -160,3 +160,28 @@ def test_realtime_plant_reports_its_late_ticks(ros, monkeypatch):
     assert figures['late ticks'] == '1 (1 since start)'
     assert figures['missed periods'] == '9 (9 since start)'
     assert figures['rate achieved (Hz)'] == '8.0'       # 2 states in 0.25 s
+
+
+def test_a_lockstep_plant_whose_controller_is_gone_waits_and_says_so(ros):
+    """
+    Wait, WARN on /diagnostics and log it when no controller publishes commands.
+
+    No step is taken meanwhile; a new controller gets the waiting state sent again, and the
+    loop goes on.
+    """
+    from arm_control.nodes.controller import ControllerNode
+    got = listen(ros)
+    _, ctl, plant, _ = start_loop(ros, 'pdg', {'kind': 'step'}, FAST, controller_p=FAST)
+    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
+    ros.executor.remove_node(ctl)
+    ros.nodes.remove(ctl)
+    ctl.destroy_node()
+    ros.spin_until(lambda: got['plant'][-1].message ==
+                   'waiting for a controller: none publishes commands', timeout=30)
+    assert got['plant'][-1].level == WARN
+    k = plant.stepper.k
+    latest(ros, got, 2, ['plant'])
+    assert plant.stepper.k == k and plant.stepper.misses == 0
+    ros.add(ControllerNode('pdg', context=ros.context))
+    ros.spin_until(lambda: plant.stepper.k >= k + 200, timeout=60)
+    assert plant.stepper.counts['states sent again'] >= 1 and plant.stepper.misses == 0

@@ -112,7 +112,7 @@ def test_controller_matches_joints_by_name(ros):
 
 
 def test_lockstep_drops_a_late_command_and_stays_in_step(ros):
-    """A command that misses the timeout is counted, and dropped when it comes: no extra step."""
+    """With the opt-in lockstep_timeout, a missed command is counted, and dropped when it comes."""
     from std_msgs.msg import Float64MultiArray
     from arm_control.nodes import convert
     from arm_control.nodes.plant import PlantNode

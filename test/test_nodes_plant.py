@@ -29,7 +29,7 @@ def test_plant_refuses_bad_commands_and_keeps_the_last_valid_one(ros):
 
 def test_plant_holds_instead_of_publishing_a_diverged_state(ros):
     """
-    Hold instead of publishing a diverged state; ~/reset clears the hold.
+    Hold instead of publishing a diverged state; ~/reset clears the hold and publishes.
 
     A command whose step would leave a non-finite state publishes nothing (the hold itself:
     test_stepping).
@@ -45,9 +45,10 @@ def test_plant_holds_instead_of_publishing_a_diverged_state(ros):
     plant.on_command(Float64MultiArray(data=[0.0, 0.0]))
     assert plant.stepper.diverged and plant.stepper.k == k and not published
     del plant.plant.step
-    plant.on_reset(None, type('R', (), {})())
+    plant.on_reset(None, type('R', (), {})())       # the reset state, as the next step's
+    assert not plant.stepper.diverged and plant.stepper.k == k + 1 and len(published) == 1
     plant.on_command(Float64MultiArray(data=[0.0, 0.0]))
-    assert not plant.stepper.diverged and plant.stepper.k == k + 1 and published
+    assert plant.stepper.k == k + 2 and len(published) == 2
 
 
 def test_realtime_plant_takes_the_steps_of_a_late_tick(ros, monkeypatch):

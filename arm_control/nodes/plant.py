@@ -3,8 +3,9 @@ Plant node: the simulated arm (`arm_plant.Plant`) behind ROS topics.
 
 Publishes `joint_states` (effort = torque applied after saturation), takes
 `effort_controller/commands` (std_msgs/Float64MultiArray in `joints` order). In `lockstep` mode it
-publishes `/clock` and advances one step per command; in `realtime` mode a wall-clock timer steps
-it at `rate_hz` (`stepping.Lockstep`, `stepping.Realtime`: the stepping itself). Reports on
+publishes `/clock` and advances one step per command, however long the command takes; in
+`realtime` mode a wall-clock timer steps it at `rate_hz` (`stepping.Lockstep`,
+`stepping.Realtime`: the stepping itself). Reports on
 `/diagnostics` (`diagnostics.plant`) from the timer it has in either mode. The arm is its
 parameters' (`robot`, `robot_description`) or, with `robot: topic`, the robot_description
 topic's (`ros_params.Robot`: nothing is published before); with publish_robot_description it
@@ -75,7 +76,8 @@ class PlantNode(Node):
         if self.lockstep:
             self.clock_pub = convert.publisher(self, ClockMsg, '/clock')
             self.clock_msg = ClockMsg()
-            period = min(0.05, 0.5 * self.p.lockstep_timeout)    # start and timeouts
+            timeout = self.p.lockstep_timeout       # the start, the waits and the opt-in
+            period = min(0.05, 0.5 * timeout) if timeout else 0.05
             self.create_timer(period, self.watch_lockstep, clock=self.steady)
         else:
             self.create_timer(self.stepper.dt_ns * 1e-9, self.tick, clock=self.steady)
@@ -101,6 +103,7 @@ class PlantNode(Node):
         old, self.p = self.plant, p
         self.plant = self.stepper.plant = plants.build_plant(p)
         self.stepper.timeout = p.lockstep_timeout if self.lockstep else p.command_timeout
+        self.stepper.listeners = p.lockstep_listeners
         if old is not None:
             self.plant.take_state(old)
 
@@ -143,11 +146,10 @@ class PlantNode(Node):
             self.publish_state()
 
     def watch_lockstep(self):
-        """Start once a controller listens; step with zero torque when no command comes."""
+        """Start once a controller listens, and watch the graph for it (`Lockstep.watch`)."""
         self.report()
-        listening = (self.state_pub.get_subscription_count() >= self.p.lockstep_listeners and
-                     self.command_sub.get_publisher_count() > 0)
-        if self.stepper.watch(time.monotonic_ns(), listening):
+        if self.stepper.watch(time.monotonic_ns(), self.state_pub.get_subscription_count(),
+                              self.command_sub.get_publisher_count()):
             self.publish_state()
 
     def tick(self):
@@ -166,11 +168,11 @@ class PlantNode(Node):
                   'refused': self.refused}
         seconds, grown = self.reporter.take(now, counts)
         self.reporter.publish(diagnostics.plant(self.p, seconds, grown, counts, s.started,
-                                                s.diverged))
+                                                s.diverged, s.alone))
 
     def on_reset(self, request, response):
         """
-        Reset the arm to initial_position (the ~/reset service).
+        Reset the arm to initial_position (the ~/reset service; `stepping`'s reset).
 
         Parameters
         ----------
@@ -185,7 +187,8 @@ class PlantNode(Node):
             `response`, successful.
 
         """
-        self.stepper.reset()
+        if self.stepper.reset(time.monotonic_ns()):
+            self.publish_state()
         response.success, response.message = True, f'state reset to {self.p.initial_position}'
         return response
 
