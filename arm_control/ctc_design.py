@@ -1,8 +1,13 @@
 """Gain design of the source's section 7: computed torque's outer loop and its poles."""
 
+import functools
+
 import numpy as np
 
 from .design import check_stable
+from .placement import Placer
+
+_PLACE = Placer()   # control.place, in a process of its own
 
 
 def double_integrator(n=2):
@@ -37,7 +42,9 @@ def ctc_state_feedback(poles):
     n-dimensional eigenspace, all that rank(B) = n allows, which fixes A - B K. It is taken in
     closed form (`per_joint_gains`); `control.place` gives the same to rounding (tested to
     1e-12). The source's poles (-4, -4, -9, -9) give K = [[36, 0, 13, 0], [0, 36, 0, 13]].
-    Any other set (distinct poles give a coupled K) is placed by `control.place`, imported then.
+    Any other set (distinct poles give a coupled K) is placed by `control.place`, in a process
+    of its own (`placement`: python-control never enters this one), its K kept for the next
+    design of the same poles: a runtime change designs the law twice (checked, then built).
 
     Parameters
     ----------
@@ -72,11 +79,17 @@ def ctc_state_feedback(poles):
     if gains is not None:
         Kp, Kd, I = *gains, np.eye(B.shape[1])     # noqa: E741 (I: the identity matrix)
         return np.hstack([Kp * I, Kd * I])
-    import control      # imported here: it takes a second, and only these designs need it
+    return _placed(tuple(poles.tolist())).copy()
+
+
+@functools.lru_cache(maxsize=16)
+def _placed(poles):
+    """K of `control.place` on the double integrator of len(poles) / 2 joints (cached)."""
+    A, B = double_integrator(len(poles) // 2)
     try:
-        return np.real(control.place(A, B, poles))
+        return _PLACE(A, B, poles)
     except ValueError as err:   # e.g. a pole repeated more than rank(B) = n times
-        raise ValueError(f'cannot place poles {poles.tolist()} with control.place: {err}; '
+        raise ValueError(f'cannot place poles {list(poles)} with control.place: {err}; '
                          f'each pole may appear at most {B.shape[1]} times') from None
 
 

@@ -109,11 +109,12 @@ def test_per_joint_closed_form_only_for_one_pair_n_times(poles):
     assert ctc_design.per_joint_gains(np.asarray(poles)) is None
 
 
-def test_checking_the_default_design_does_not_import_python_control():
+def test_designing_never_imports_python_control():
     """
-    Design all four laws of the controller's defaults without importing python-control.
+    Design all four laws without importing python-control, distinct CTC poles included.
 
-    CTC's K included (python-control takes a second to import); distinct poles import it.
+    CTC's K of the defaults is in closed form; distinct poles are placed by control.place in a
+    process of its own (`placement`): the 2 s and 100 MB of its import never enter this one.
     """
     code = ('import sys; from arm_control import param_schema, param_table, param_values; '
             'specs = param_table.CONTROLLER; p = param_schema.defaults(specs); '
@@ -122,7 +123,7 @@ def test_checking_the_default_design_does_not_import_python_control():
             'print("control" in sys.modules)')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True).stdout
-    assert out.split() == ['False', 'True']
+    assert out.split() == ['False', 'False']
 
 
 POLE_SETS = [
