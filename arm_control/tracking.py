@@ -110,7 +110,8 @@ class Tracker(TrajectoryIntake):
         self._report = report or (lambda level, kind, text: None)
         self.counts = collections.Counter()
         self.current = self.pending = None      # (message, arrays) of trajectories
-        self._saved = self._next_law = None
+        self._saved = None
+        self._next_law = collections.deque(maxlen=1)    # (law, bumpless) to take over
         self.last_wall_ns, self._waiting = None, False
         self._last = None           # (q, q', step) of the last state
         self.restart()
@@ -189,7 +190,9 @@ class Tracker(TrajectoryIntake):
         Let `law` take over at the next state.
 
         Its integrators at zero, or with `bumpless` (a law with `match`) set so that its first
-        command equals the one the old law gives there.
+        command equals the one the old law gives there. It may be called from another thread
+        than `state` (the controller node designs in a worker): the law is handed over whole,
+        the latest of several.
 
         Parameters
         ----------
@@ -200,10 +203,11 @@ class Tracker(TrajectoryIntake):
 
         """
         if self.law is None or self.last_ns is None:
-            self.law = law
             law.reset()
+            self._next_law.clear()
+            self.law = law
         else:
-            self._next_law = (law, bumpless)
+            self._next_law.append((law, bumpless))
 
     def state(self, t_ns, q, dq):
         """
@@ -289,8 +293,8 @@ class Tracker(TrajectoryIntake):
     def _update(self, t, q, dq, ref):
         """Compute the law's torque, through a switch of law; zero where the law fails."""
         try:
-            if self._next_law is not None:
-                (law, bumpless), self._next_law = self._next_law, None
+            if self._next_law:      # only this thread takes it: it is still there
+                law, bumpless = self._next_law.popleft()
                 old = self.law.update(t, q, dq, ref)
                 self.law = law
                 if bumpless and hasattr(law, 'match'):

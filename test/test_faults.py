@@ -13,9 +13,9 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
 from arm_control import (analysis, offline, param_schema, param_table, param_values, references,
-                         scenarios)
+                         robots, scenarios)
 from arm_control.nodes import convert
-from conftest import CONFIG, start
+from conftest import CONFIG, start, subprocess_env
 from test_bag import mcap_messages
 
 
@@ -231,6 +231,56 @@ def test_lockstep_controller_killed_then_replaced(ros, colcon_install, tmp_path)
     assert 'sent again' in logs[1] and 'zero torque' not in logs[1]
     assert not any(list(m.effort) == [0.0, 0.0] for m in states[1:])   # every step commanded
     assert np.max(np.abs(np.array(states[-1].position) - 1)) < 0.01     # and it holds again
+
+
+@pytest.mark.parametrize('robot, placed', [
+    ('source_2dof', [-4.0, -5.0, -9.0, -10.0]),
+    ('ur5_like', [-8.0 - 0.2 * i for i in range(6)] + [-16.0 - 0.2 * i for i in range(6)])])
+def test_a_burst_of_gain_changes_keeps_the_loop_going(ros, colcon_install, tmp_path, robot,
+                                                      placed):
+    """
+    Command on through a burst of ctc.poles changes, each designed off the loop.
+
+    A realtime plant at 500 Hz and ctc_controller as processes; six SetParameters requests, sent
+    one after the other as `ros2 param set` sends them, alternate poles that need control.place
+    with the arm's default ones. The longest gap between two commands stays under the
+    controller's state_timeout (0.5 s): designing on the loop stopped it for the 3 to 12 s of
+    python-control's first import, and for place()'s 0.1 s and more on the 6-DOF arm, while
+    this VM pauses for up to 0.1 s with nothing changed.
+    """
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+    got = []
+    node = ros.node('probe')
+    node.create_subscription(Float64MultiArray, 'effort_controller/commands',
+                             lambda raw: got.append(time.monotonic()), QoSProfile(depth=1000),
+                             raw=True)
+    client = node.create_client(SetParameters, '/controller/set_parameters')
+    params = tmp_path / 'params.yaml'
+    params.write_text(f'{REALTIME}/**:\n  ros__parameters:\n    robot: {robot}\n')
+    files = ['--params-file', str(params)] if robot != 'source_2dof' else \
+        ['--params-file', CONFIG, '--params-file', str(params)]     # as the nodes are run
+    procs = [subprocess.Popen([str(colcon_install / 'lib' / 'arm_control' / exe), '--ros-args',
+                               *files], env=subprocess_env(ros.domain_id),
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+             for exe in ('ctc_controller', 'plant')]
+    default = robots.default_design(robot)['ctc.poles']
+    try:
+        ros.spin_until(lambda: client.service_is_ready() and len(got) > 200, timeout=60)
+        started = time.monotonic()
+        for k in range(6):
+            future = client.call_async(SetParameters.Request(parameters=[Parameter(
+                'ctc.poles', value=placed if k % 2 == 0 else default).to_parameter_msg()]))
+            ros.spin_until(future.done, timeout=60)
+            result, = future.result().results
+            assert result.successful, result.reason
+        ended = time.monotonic()
+        ros.spin_for(0.1)
+    finally:
+        logs = stop(procs)
+    assert not any('Traceback' in log for log in logs), logs
+    t = np.array([started] + [x for x in got if started < x < ended] + [ended])
+    assert np.max(np.diff(t)) < 0.5, (np.max(np.diff(t)), ended - started)
 
 
 def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path):

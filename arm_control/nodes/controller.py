@@ -6,6 +6,8 @@ Subscribes `joint_states` and `joint_trajectory` (joint_trajectory_controller se
 at each state) and `~/error` (e, e' and the torque before saturation). Reports on `/diagnostics`
 (`diagnostics.controller`). The arm is its parameters' (`robot`, `robot_description`) or, with
 `robot: topic`, the robot_description topic's (`ros_params.Robot`): it commands nothing before.
+Parameter changes are checked and designed in a worker thread while the loop goes on
+(`param_service`).
 """
 
 import sys
@@ -19,7 +21,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
-from . import convert, logs, reporter, ros_params, run
+from . import convert, logs, param_service, reporter, ros_params, run
 from .. import arms, cdr, controllers, diagnostics, param_table, plants, stamps, tracking
 from ..diagnostic_windows import Durations
 
@@ -32,17 +34,23 @@ class ControllerNode(Node):
     ----------
     law_type : {'pd', 'pid', 'pdg', 'ctc'}, optional
         Overrides the parameter `type` at start.
-    message_info : bool, optional
-        The states come with their MessageInfo, whose DDS source timestamp dates their age for
-        /diagnostics; rclpy's EventsExecutor (the demo's) gives none, so it needs False.
+    events_executor : bool, optional
+        Spun by rclpy's EventsExecutor (the demo's), which gives the states no MessageInfo (whose
+        DDS source timestamp dates their age for /diagnostics) and does not await a coroutine
+        callback: the states' age is not measured, and rclpy's own parameter services design
+        on the loop.
     **kwargs : dict
         Passed to rclpy.node.Node (context, parameter_overrides, ...).
 
     """
 
-    def __init__(self, law_type=None, message_info=True, **kwargs):
-        super().__init__('controller', **kwargs)
-        self.law_type, self.message_info, self.tracker = law_type, message_info, None
+    def __init__(self, law_type=None, events_executor=False, **kwargs):
+        super().__init__('controller', start_parameter_services=events_executor, **kwargs)
+        # a gain change is checked and designed in a worker thread (`param_service`) while the
+        # loop goes on, python-control's place() in a process of its own (`ctc_design`)
+        self.parameter_service = None if events_executor else \
+            param_service.ParameterService(self)
+        self.law_type, self.message_info, self.tracker = law_type, not events_executor, None
         self.robot = ros_params.Robot(self, self.start)
 
     def start(self, description):
@@ -85,7 +93,9 @@ class ControllerNode(Node):
         """
         Build the law of `type`: it takes over at the next state (`Tracker.switch`).
 
-        A change of the diagnostics' thresholds alone leaves the law as it is.
+        A change of the diagnostics' thresholds alone leaves the law as it is. At runtime it is
+        called in the parameter worker (`param_service`), beside the loop's callbacks: what
+        they read is set whole.
 
         Parameters
         ----------
@@ -95,14 +105,14 @@ class ControllerNode(Node):
         """
         changed = self.p.type != p.type
         new, old = p.to_dict(), self.p.to_dict()
-        law = self.tracker.law is None or any(
-            new[k] != old[k] for k in new if not k.startswith('diagnostics.'))
+        law = controllers.build_law(p, plants.build_model(p)) if self.tracker.law is None or any(
+            new[k] != old[k] for k in new if not k.startswith('diagnostics.')) else None
         self.p = p
         self.tracker.limit = controllers.command_limit(p)
         self.tracker.max_gap_ns = int(p.max_stamp_jump * 1e9)
         self.tracker.max_pause_ns = int(p.state_timeout * 1e9)
-        if law:
-            self.tracker.switch(controllers.build_law(p, plants.build_model(p)), p.bumpless)
+        if law is not None:
+            self.tracker.switch(law, p.bumpless)
         if changed:
             self.get_logger().info(f'switched to {p.type}' + (
                 ' (bumpless)' if p.bumpless and p.type in ('pid', 'ctc') else ''))
@@ -165,6 +175,20 @@ class ControllerNode(Node):
             self.error_msg = convert.joint_state(self.joints, t_ns, ref.q - q, ref.dq - dq,
                                                  step.tau, self.error_msg)
             self.error_pub.publish(self.error_msg)
+
+    def destroy_node(self):
+        """
+        Destroy the node once a parameter change under way is done (`param_service`).
+
+        Returns
+        -------
+        bool
+            rclpy's Node.destroy_node's.
+
+        """
+        if self.parameter_service is not None:
+            self.parameter_service.shutdown()
+        return super().destroy_node()
 
     def watch(self):
         """Check the state timeout and, when due, report on /diagnostics (every 50 ms)."""

@@ -79,7 +79,7 @@ def run_scenario(scenario, plant_p, ctrl_p, ref_p, out_dir, realtime=False, time
 
     try:
         add(ReferenceNode(context=ctx, parameter_overrides=_overrides(ref_p.to_dict())))
-        ctl = add(ControllerNode(ctrl_p.type, message_info=False, context=ctx,
+        ctl = add(ControllerNode(ctrl_p.type, events_executor=True, context=ctx,
                                  parameter_overrides=_overrides(
                                      {k: v for k, v in ctrl_p.to_dict().items()
                                       if k != 'joints'})))
