@@ -137,3 +137,45 @@ def test_controller_takes_trajectories_up_to_max_points_and_refuses_longer_ones(
                                                                dq, ddq)))
     assert ctl.tracker.pending[1][0].size == reference.MAX_POINTS
     assert f'{reference.MAX_POINTS + 1} points, more than {reference.MAX_POINTS}' in said[-1]
+
+
+def test_a_parameter_change_is_checked_off_the_executor(ros, monkeypatch):
+    """
+    Answer states while a change through the parameter service is still being checked.
+
+    The check is held until a state has been answered: a service that checked on the
+    executor would never answer that state, and the test would time out.
+    """
+    import threading
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray
+    from arm_control import param_values
+    from test_nodes_lockstep import set_parameters
+    checking, release, change = threading.Event(), threading.Event(), param_values.change
+
+    def held(*args):
+        checking.set()
+        assert release.wait(timeout=30)
+        return change(*args)
+    monkeypatch.setattr(param_values, 'change', held)
+    ctl = ros.add(ControllerNode('pd', context=ros.context))
+    test = ros.node('test')
+    commands = []
+    test.create_subscription(Float64MultiArray, 'effort_controller/commands', commands.append, 10)
+    states = test.create_publisher(JointState, 'joint_states', 10)
+    client = test.create_client(SetParameters, '/controller/set_parameters')
+    assert client.wait_for_service(timeout_sec=10)
+    future = client.call_async(SetParameters.Request(parameters=[
+        Parameter('pd.wn', value=[6.0, 6.0]).to_parameter_msg()]))
+    ros.spin_until(checking.is_set)
+    ros.spin_until(lambda: states.get_subscription_count() > 0)
+    states.publish(state(['joint1', 'joint2'], [0.1, 0.1], [0.0, 0.0], (1, 0)))
+    ros.spin_until(lambda: commands)                # answered while the check waits
+    assert not future.done()
+    release.set()
+    ros.spin_until(future.done)
+    assert future.result().results[0].successful
+    assert list(ctl.get_parameter('pd.wn').value) == [6.0, 6.0]
+    assert set_parameters(ros, client, **{'pd.wn': [0.0, 6.0]})[0].successful is False

@@ -382,3 +382,20 @@ def test_a_pause_resets_the_integrators_only_if_the_stamps_show_it(gap_ms):
         assert np.array_equal(paused, going_on)
     else:
         assert np.all(paused == 0) and np.all(going_on != 0)
+
+
+def test_the_latest_of_several_switches_takes_over():
+    """Two switches before a state: the latest law takes over; a restart lets it at once."""
+    tracker = tracking.Tracker(JOINTS, law('pd'), limit=1.18)
+    run(tracker, [0, MS])
+    pid, pdg = law('pid'), law('pdg')
+    tracker.switch(pid)
+    tracker.switch(pdg)
+    run(tracker, [2 * MS])
+    assert tracker.law is pdg
+    tracker.switch(pid)             # pending when the stream starts again
+    tracker.restart()
+    tracker.switch(law('pd'))       # no state since: it takes over now, the pending one dropped
+    pd = tracker.law
+    run(tracker, [0, MS])
+    assert tracker.law is pd and isinstance(pd, control_laws.PD)
