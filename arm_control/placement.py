@@ -11,8 +11,9 @@ waits on a pipe (the GIL released), and the child runs on a core of its own when
 
 The child reads one JSON line per request from its stdin and writes one per answer, floats
 exact (JSON keeps a float's shortest repr); it ends when its stdin closes, which the end of the
-parent process does whatever killed it. It runs in a session of its own: a Ctrl-C at the
-terminal goes to the parent, not to it.
+parent process does whatever killed it. It runs in a session of its own, so that a Ctrl-C at
+the terminal goes to the parent, not to it, and at the lowest priority (nice 19), so that its
+seconds of import take no CPU from the loop on a busy machine.
 """
 
 import atexit
@@ -129,6 +130,7 @@ def serve(stdin=sys.stdin, stdout=sys.stdout):
         The answers, one JSON line each: K, or the error control.place raised.
 
     """
+    os.nice(19)     # the loop's processes first: the import takes seconds of CPU
     import control
     for line in stdin:
         r = json.loads(line)

@@ -14,9 +14,10 @@ Parameter changes against the control loop: how long the loop goes without a com
    commands raw and timing their receipt. The longest gap between two commands and the commands
    per second over a quiet window (the baseline, same run) and over a burst of `--changes`
    SetParameters requests sent one after the other as `ros2 param set` sends them: ctc.poles
-   sets that need `control.place` (the first imports python-control in the controller),
-   alternating with the arm's default poles. Each request's answer time, and the controller's
-   resident memory after start and after the burst.
+   sets that need `control.place` (the first starts the process that places them, which
+   imports python-control), alternating with the arm's default poles; the same from the first
+   answer on. Each request's answer time, and the controller's resident memory after start and
+   after the burst.
 
 Every process runs with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST in a ROS domain of 150-169 (the
 lock file of test/conftest.py held, so no test takes it).
@@ -223,7 +224,7 @@ def loop_case(args, rows):
                 answers.append(seconds)
             t1 = time.monotonic()
             loop.spin_for(0.2)
-            burst = gaps(loop.received, t0, t1)
+            burst, later = gaps(loop.received, t0, t1), gaps(loop.received, t0 + answers[0], t1)
             after = rss_mb(loop.procs[0].pid)
         finally:
             loop.close()
@@ -233,7 +234,9 @@ def loop_case(args, rows):
         (f'3 burst of {args.changes}: longest gap between commands, commands/s',
          f'{1e3 * burst[0]:.1f} ms, {burst[1]:.0f}/s'),
         ('3 the longest gap, burst / quiet', f'{burst[0] / quiet[0]:.2f}'),
-        ('3 answers: the first (python-control imported), then the median',
+        ('3 the same after the first answer (the placing process started)',
+         f'{1e3 * later[0]:.1f} ms, {later[1]:.0f}/s; / quiet {later[0] / quiet[0]:.2f}'),
+        ('3 answers: the first (the placing process started), then the median',
          f'{answers[0]:.2f} s, {statistics.median(answers[1:]):.3f} s'),
         ('3 controller resident memory: after start, after the burst',
          f'{started:.0f} MB, {after:.0f} MB')]
