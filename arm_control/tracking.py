@@ -16,15 +16,13 @@ The stream's own rules (the controller's time is the states' stamps, t = 0 at th
   was, the provisional state was an outlier and everything is as it was before it. So a single
   stray stamp cannot take the stream's clock, and a restarted plant is followed from its first
   state;
-- a state sent again (its stamp, positions and velocities those of the last state: a lockstep
-  plant does so when a controller may have missed it) is answered again with the step it had,
-  the law not run again; a stamp repeated with other values is a duplicate and skipped;
+- a state sent again (the stamp, positions and velocities of the last: a lockstep plant's, to a
+  controller that may have missed it) is answered with the step it had; a stamp repeated with
+  other values is a duplicate and skipped;
 - no state answered for a timeout of wall time (`timed_out`, the node's state_timeout) is a
-  pause: the node commands zero torque once, and the next state answered (`heard`) ends it;
-- a stamp more than `max_pause` after the last (the stream's own time went on over a pause) is
-  answered with the integrators reset, so that nothing is integrated over the gap. A pause in
-  wall time alone resets nothing: in lockstep the stream's time stands still while its states
-  wait (a slow plant or controller), and the run goes on as if there had been none.
+  pause: the node commands zero torque once, and the next state answered (`heard`) ends it. The
+  integrators are reset at a stamp more than `max_pause` after the last, not by the wait: a
+  lockstep stream's time stands still while its states wait, as if there were no pause.
 """
 
 import collections
@@ -56,7 +54,7 @@ class Step(NamedTuple):
     command : ndarray, shape (n,) or None
         tau within +-limit, zero where the law failed.
     again : bool
-        The step of a state sent again: the one it had (its command is to be sent again).
+        The step of a state sent again: the one it had, its command to be sent again.
 
     """
 
@@ -110,10 +108,9 @@ class Tracker(TrajectoryIntake):
         self._report = report or (lambda level, kind, text: None)
         self.counts = collections.Counter()
         self.current = self.pending = None      # (message, arrays) of trajectories
-        self._saved = None
+        self._saved = self._last = None     # _last: (q, q', step) of the last state
         self._next_law = collections.deque(maxlen=1)    # (law, bumpless) to take over
         self.last_wall_ns, self._waiting = None, False
-        self._last = None           # (q, q', step) of the last state
         self.restart()
 
     def note(self, level, kind, text):
@@ -140,11 +137,6 @@ class Tracker(TrajectoryIntake):
         if self.law is not None:
             self.law.reset()
 
-    def pause(self):
-        """Reset the integrators after a pause in the states: the next one integrates nothing."""
-        if self.law is not None:
-            self.law.reset()
-
     def heard(self, wall_ns):
         """
         Note that a state was answered: the state timeout counts from it (`timed_out`).
@@ -161,9 +153,8 @@ class Tracker(TrajectoryIntake):
         """
         Tell whether the states stopped: none answered for more than `timeout` of wall time.
 
-        True once per pause in the states: the caller commands zero torque and waits; the next
-        state answered (`heard`) ends the pause. False before the first state. The integrators
-        are reset only if the stamps show the pause (`max_pause`).
+        True once per pause: the caller commands zero torque and waits, and the next state
+        answered (`heard`) ends it; False before the first state. It resets no integrator.
 
         Parameters
         ----------
@@ -190,9 +181,8 @@ class Tracker(TrajectoryIntake):
         Let `law` take over at the next state.
 
         Its integrators at zero, or with `bumpless` (a law with `match`) set so that its first
-        command equals the one the old law gives there. It may be called from another thread
-        than `state` (the controller node designs in a worker): the law is handed over whole,
-        the latest of several.
+        command equals the one the old law gives there. From another thread than `state`'s too
+        (the node's parameter worker): the latest law is handed over whole.
 
         Parameters
         ----------
@@ -241,9 +231,9 @@ class Tracker(TrajectoryIntake):
             self._saved = self._save(t_ns)
             if t_ns < self.last_ns:
                 self.restart()
-        if self.max_pause_ns is not None and self.last_ns is not None and \
-                t_ns - self.last_ns > self.max_pause_ns:
-            self.pause()
+        if self.max_pause_ns is not None and self.last_ns is not None and self.law is not None \
+                and t_ns - self.last_ns > self.max_pause_ns:
+            self.law.reset()        # the stream paused: nothing is integrated over the gap
         self.last_ns = t_ns
         if self.epoch_ns is None:
             self.epoch_ns, self.reference = t_ns, reference.Step(q)   # hold the first position
@@ -252,16 +242,14 @@ class Tracker(TrajectoryIntake):
             self._start_pending(t, q, dq)
         ref = self.reference.sample(t)
         if self.law is None:
-            step = Step(t, ref, None, None)
-        else:
-            self.counts['states'] += 1
-            tau = self._update(t, q, dq, ref)
-            command = saturation.clip(tau, -self.limit, self.limit)
-            if command.tolist() != tau.tolist():    # lists: cheaper than numpy on a joint vector
-                self.counts['saturated'] += 1
-            step = Step(t, ref, tau, command)
-        self._last = q, dq, step
-        return step
+            return Step(t, ref, None, None)
+        self.counts['states'] += 1
+        tau = self._update(t, q, dq, ref)
+        command = saturation.clip(tau, -self.limit, self.limit)
+        if command.tolist() != tau.tolist():    # lists: cheaper than numpy on a joint vector
+            self.counts['saturated'] += 1
+        self._last = q, dq, Step(t, ref, tau, command)
+        return self._last[2]
 
     def _follows(self, last_ns, t_ns):
         return last_ns < t_ns <= last_ns + self.max_gap_ns

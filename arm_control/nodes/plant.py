@@ -4,7 +4,7 @@ Plant node: the simulated arm (`arm_plant.Plant`) behind ROS topics.
 Publishes `joint_states` (effort = torque applied after saturation), takes
 `effort_controller/commands` (std_msgs/Float64MultiArray in `joints` order). In `lockstep` mode it
 publishes `/clock` and advances one step per command, however long the command takes; in
-`realtime` mode a wall-clock timer steps it at `rate_hz` (`stepping.Lockstep`,
+`realtime` mode a wall-clock timer steps it at `rate_hz` (`lockstep.Lockstep`,
 `stepping.Realtime`: the stepping itself). Reports on
 `/diagnostics` (`diagnostics.plant`) from the timer it has in either mode. The arm is its
 parameters' (`robot`, `robot_description`) or, with `robot: topic`, the robot_description
@@ -26,7 +26,7 @@ from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 from . import convert, logs, reporter, ros_params, run
-from .. import arms, diagnostics, param_table, plants, stepping
+from .. import arms, diagnostics, lockstep, param_table, plants, stepping
 
 
 class PlantNode(Node):
@@ -59,7 +59,7 @@ class PlantNode(Node):
                                     check=plants.check_keeps_up, description=description)
         self.lockstep = self.p.mode == 'lockstep'
         self.log = logs.Throttled(self.get_logger())
-        self.stepper = (stepping.Lockstep if self.lockstep else stepping.Realtime)(
+        self.stepper = (lockstep.Lockstep if self.lockstep else stepping.Realtime)(
             None, int(round(1e9 / self.p.rate_hz)), self.p.joints, None, self.log)
         self.configure(self.p)
         self.state_pub = convert.publisher(self, JointState, 'joint_states')
@@ -172,7 +172,7 @@ class PlantNode(Node):
 
     def on_reset(self, request, response):
         """
-        Reset the arm to initial_position (the ~/reset service; `stepping`'s reset).
+        Reset the arm to initial_position (the ~/reset service; the stepper's reset).
 
         Parameters
         ----------
