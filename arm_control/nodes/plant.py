@@ -103,7 +103,8 @@ class PlantNode(Node):
         old, self.p = self.plant, p
         self.plant = self.stepper.plant = plants.build_plant(p)
         self.stepper.timeout = p.lockstep_timeout if self.lockstep else p.command_timeout
-        self.stepper.listeners = p.lockstep_listeners
+        if self.lockstep:
+            self.stepper.listeners = p.lockstep_listeners
         if old is not None:
             self.plant.take_state(old)
 
