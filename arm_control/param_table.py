@@ -148,8 +148,10 @@ PLANT = SHARED + (
     Param('lockstep_listeners', 1, 'lockstep: joint_states subscribers (controller, recorder, '
           'probe) to wait for before the first state, so none misses it (2 with a recorder)',
           low=1, high=1000),
-    Param('lockstep_timeout', 1.0, 'lockstep: wall time to wait for a command before stepping '
-          'with zero torque (s)', low=1e-3, high=3600.0),
+    Param('lockstep_timeout', 0.0, 'lockstep: 0, a state waits for its command however long it '
+          'takes (a slow controller changes nothing); above 0 (an opt-in), a state with no '
+          'command within this wall time is stepped under zero torque (s)', low=1e-3,
+          high=3600.0, off=0.0),
 ) + PLANT_DIAGNOSTICS
 CONTROLLER = SHARED + (
     Param('type', 'pd', 'control law: pd (eq. 35), pid (eq. 39), pdg (eq. 40), ctc (eqs. 42, 47)',
@@ -159,7 +161,8 @@ CONTROLLER = SHARED + (
           'arm.tau_max (one per joint on a URDF arm, arm.tau_max by default); voltage commands '
           'to +-motor.v_max', low=1e-9, high=1e5, per_joint=1),
     Param('state_timeout', 0.5, 'no joint_states for this long (wall time): publish zero torque '
-          'once, reset the integrators and wait (s)', low=1e-3, high=3600.0),
+          'once and wait; a state stamped this long after the last starts the integrators '
+          'again (s)', low=1e-3, high=3600.0),
     Param('max_stamp_jump', 1.0, 'a joint_states stamp further ahead of the last one, or behind '
           'it, is answered provisionally: an outlier unless the next state goes on from it (s)',
           low=1e-6, high=3600.0),

@@ -1,11 +1,12 @@
 """
 How the simulated arm moves on in time: the plant node's two modes, without ROS.
 
-`Lockstep` takes one step per command, at simulated time k dt; `Realtime` takes as many steps as
-wall-clock periods have passed. Both step an `arm_plant.Plant` through `advance`, which holds a
-state that is not finite. The plant node passes them the commands it has converted and the
-steady clock's time (ns), publishes the state when a call returns True, and logs what they
-report through `report(level, kind, text)` (as `tracking.Tracker` reports: `logs.Throttled`).
+`lockstep.Lockstep` takes one step per command, at simulated time k dt; `Realtime` takes as many
+steps as wall-clock periods have passed. Both step an `arm_plant.Plant` through `advance`
+(`Stepping`, their base), which holds a state that is not finite. The plant node passes them
+the commands it has converted and the steady clock's time (ns), publishes the state when a
+call returns True, and logs what they report through `report(level, kind, text)` (as
+`tracking.Tracker` reports: `logs.Throttled`).
 """
 
 import collections
@@ -21,13 +22,32 @@ def _silent(level, kind, text):
     pass
 
 
-class _Stepping:
+class Stepping:
     """
-    Step a plant as both modes do, holding a diverged state.
+    Step a plant as both modes do, holding a diverged state: the base of the two modes.
 
     It keeps the plant, the step count `k`, the command held, `counts` for /diagnostics
-    (beside `k` and `misses`), and the hold of a diverged state.
+    (beside `k` and `misses`), and the hold of a diverged state. `alone` is
+    `lockstep.Lockstep`'s (False here).
+
+    Parameters
+    ----------
+    plant : arm_plant.Plant
+        The plant stepped: its q (rad), dq (rad/s), `step(tau, dt)`, `reset()` and position
+        limits.
+    dt_ns : int
+        The step (ns).
+    joints : sequence of str
+        The joints, in the order of the commands' values.
+    timeout : float
+        The mode's command timeout (s).
+    report : callable, optional
+        report(level, kind, text), called with what is to be logged (`logs.Throttled`);
+        default none.
+
     """
+
+    alone = False
 
     def __init__(self, plant, dt_ns, joints, timeout, report=None):
         self.plant, self.dt_ns, self.joints, self.timeout = plant, dt_ns, list(joints), timeout
@@ -38,16 +58,37 @@ class _Stepping:
         self._report = report or _silent
 
     def take(self, tau, wall_ns):
-        """Hold the command tau from wall_ns (ns) on; None (no command yet) holds zero torque."""
+        """
+        Hold the command tau from wall_ns on.
+
+        Parameters
+        ----------
+        tau : ndarray, shape (n,) or None
+            The command (N m, or V); None (no command yet) holds zero torque.
+        wall_ns : int
+            The steady clock's time (ns).
+
+        """
         self.command = self.zero if tau is None else tau
         self.command_ns = wall_ns
 
     def advance(self, *spans):
         """
-        Take the steps of each (torque, count) span in turn; True if their state is published.
+        Take the steps of each (torque, count) span in turn.
 
         A state that is not finite is not taken: the plant holds the last finite one and says
         so, and stays held until `reset`.
+
+        Parameters
+        ----------
+        *spans : tuple of (ndarray, int)
+            Each a torque (N m, or V) and the count of steps under it.
+
+        Returns
+        -------
+        bool
+            True if their state is to be published; False when held diverged.
+
         """
         if self.diverged:
             return False
@@ -68,122 +109,27 @@ class _Stepping:
                          f'{[j for j, at in zip(self.joints, plant.at_limit) if at]}')
         return True
 
-    def reset(self):
-        """Put the plant back to its initial state, a diverged one included."""
+    def reset(self, wall_ns):
+        """
+        Put the plant back to its initial state, a diverged one included.
+
+        Parameters
+        ----------
+        wall_ns : int
+            The steady clock's time (ns).
+
+        Returns
+        -------
+        bool
+            True if the reset state is to be published now.
+
+        """
         self.plant.reset()
         self.diverged = False
+        return False
 
 
-class Lockstep(_Stepping):
-    """
-    Step once per command, stamped k dt: the plant node's lockstep mode.
-
-    Stepping starts once the node has its listeners (`watch`); a command must answer the state
-    of the current step (an older one is dropped); with no command for `timeout` seconds of
-    wall time, a step under zero torque (a miss).
-
-    Parameters
-    ----------
-    plant : arm_plant.Plant
-        The plant stepped: its q (rad), dq (rad/s), `step(tau, dt)`, `reset()` and position
-        limits.
-    dt_ns : int
-        The step (ns).
-    joints : sequence of str
-        The joints, in the order of the commands' values.
-    timeout : float
-        The wall time a state waits for its command before a step under zero torque (s).
-    report : callable, optional
-        report(level, kind, text), called with what is to be logged (`logs.Throttled`);
-        default none.
-
-    """
-
-    answers = True      # commands name the stamp of the state they answer
-
-    def __init__(self, plant, dt_ns, joints, timeout, report=None):
-        super().__init__(plant, dt_ns, joints, timeout, report)
-        self.started, self.waiting_since = False, None
-
-    def now_ns(self):
-        """
-        Give the simulated time of the current state, k dt.
-
-        Returns
-        -------
-        int
-            The time (ns).
-
-        """
-        return self.k * self.dt_ns
-
-    def on_command(self, tau, answered_ns, wall_ns):
-        """
-        Take a command and step under it, if it answers the current state.
-
-        Parameters
-        ----------
-        tau : ndarray, shape (n,) or None
-            The command (N m, or V with voltage commands); None for none yet (zero torque).
-        answered_ns : int or None
-            The stamp of the state it answers (ns); None for a command that names none.
-        wall_ns : int
-            The steady clock's time (ns).
-
-        Returns
-        -------
-        bool
-            True if a step was taken and its state is to be published; False for a late
-            command (dropped), before the start or when the plant is held diverged.
-
-        """
-        if answered_ns is not None and answered_ns != self.now_ns():
-            self.counts['late commands'] += 1
-            self._report('warning', 'late command',
-                         f'late command for t = {answered_ns * 1e-9:.3f} s dropped')
-            return False
-        self.take(tau, wall_ns)
-        return self.started and self._published(self.advance((self.command, 1)), wall_ns)
-
-    def watch(self, wall_ns, listening):
-        """
-        Start once the node has its listeners, then step under zero torque on a missed command.
-
-        Called from a wall-clock timer: a step under zero torque is taken when no command came
-        for `timeout` seconds.
-
-        Parameters
-        ----------
-        wall_ns : int
-            The steady clock's time (ns).
-        listening : bool
-            Whether the subscribers and the command publisher are there.
-
-        Returns
-        -------
-        bool
-            True if a state is to be published (the first, or that of a missed command).
-
-        """
-        if self.diverged:
-            return False
-        if not self.started:
-            self.started = listening
-            return self._published(listening, wall_ns)
-        if (wall_ns - self.waiting_since) * 1e-9 <= self.timeout:
-            return False
-        self.misses += 1
-        self._report('warning', 'missed command', f'no command within {self.timeout} s at step '
-                     f'{self.k}: zero torque ({self.misses} missed)')
-        return self._published(self.advance((self.zero, 1)), wall_ns)
-
-    def _published(self, publish, wall_ns):
-        if publish:
-            self.waiting_since = wall_ns    # the wait for the command of this state begins
-        return publish
-
-
-class Realtime(_Stepping):
+class Realtime(Stepping):
     """
     Step as many times as wall-clock periods have passed: the plant node's realtime mode.
 
@@ -284,7 +230,21 @@ class Realtime(_Stepping):
                          f'{(wall_ns - self.command_ns) * 1e-9:.3f} s old: zero torque')
         return self.advance((self.command, held), (self.zero, steps - held))
 
-    def reset(self):
-        """Put the plant back to its initial state; the next tick takes one step, no catch-up."""
-        super().reset()
+    def reset(self, wall_ns):
+        """
+        Put the plant back to its initial state; the next tick takes one step, no catch-up.
+
+        Parameters
+        ----------
+        wall_ns : int
+            The steady clock's time (ns).
+
+        Returns
+        -------
+        bool
+            False: the next tick publishes it.
+
+        """
+        super().reset(wall_ns)
         self.origin_ns = None
+        return False

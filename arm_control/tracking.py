@@ -16,9 +16,13 @@ The stream's own rules (the controller's time is the states' stamps, t = 0 at th
   was, the provisional state was an outlier and everything is as it was before it. So a single
   stray stamp cannot take the stream's clock, and a restarted plant is followed from its first
   state;
-- a repeated stamp is a duplicate and skipped;
+- a state sent again (the stamp, positions and velocities of the last: a lockstep plant's, to a
+  controller that may have missed it) is answered with the step it had; a stamp repeated with
+  other values is a duplicate and skipped;
 - no state answered for a timeout of wall time (`timed_out`, the node's state_timeout) is a
-  pause: the integrators are reset once, and the next state answered (`heard`) ends it.
+  pause: the node commands zero torque once, and the next state answered (`heard`) ends it. The
+  integrators are reset at a stamp more than `max_pause` after the last, not by the wait: a
+  lockstep stream's time stands still while its states wait, as if there were no pause.
 """
 
 import collections
@@ -49,6 +53,8 @@ class Step(NamedTuple):
         The law's command before the limit (N m, or V); None without a law.
     command : ndarray, shape (n,) or None
         tau within +-limit, zero where the law failed.
+    again : bool
+        The step of a state sent again: the one it had, its command to be sent again.
 
     """
 
@@ -56,6 +62,7 @@ class Step(NamedTuple):
     ref: reference.Sample
     tau: np.ndarray
     command: np.ndarray
+    again: bool = False
 
 
 class Tracker(TrajectoryIntake):
@@ -75,6 +82,8 @@ class Tracker(TrajectoryIntake):
     max_gap : float, optional
         The most a state's stamp may move time on before it needs the next state to confirm
         it (s).
+    max_pause : float, optional
+        The longest gap between two stamps over which the integrators go on (s); None: any.
     report : callable, optional
         Called as report(level, kind, text) for what a log should say ('info', 'warning',
         'error'; kind names the event, for throttling); `counts` counts the kinds.
@@ -85,8 +94,8 @@ class Tracker(TrajectoryIntake):
     Attributes
     ----------
     counts : collections.Counter
-        The events reported, 'states' answered and 'saturated' commands (a joint's clipped to
-        the limit).
+        The events reported, 'states' answered, 'saturated' commands (a joint's clipped to
+        the limit) and states 'sent again'.
     reference : reference.Step or reference.Trajectory
         What the controller follows now; None before the first state.
     last_wall_ns : int or None
@@ -94,13 +103,16 @@ class Tracker(TrajectoryIntake):
 
     """
 
-    def __init__(self, joints, law=None, limit=np.inf, max_gap=1.0, report=None, mimic=()):
+    def __init__(self, joints, law=None, limit=np.inf, max_gap=1.0, max_pause=None,
+                 report=None, mimic=()):
         self.joints, self.law, self.limit, self.mimic = list(joints), law, limit, tuple(mimic)
         self.max_gap_ns = int(max_gap * 1e9)
+        self.max_pause_ns = None if max_pause is None else int(max_pause * 1e9)
         self._report = report or (lambda level, kind, text: None)
         self.counts = collections.Counter()
         self.current = self.pending = None      # (message, arrays) of trajectories
-        self._saved = self._next_law = None
+        self._saved = self._last = None     # _last: (q, q', step) of the last state
+        self._next_law = collections.deque(maxlen=1)    # (law, bumpless) to take over
         self.last_wall_ns, self._waiting = None, False
         self.restart()
 
@@ -128,11 +140,6 @@ class Tracker(TrajectoryIntake):
         if self.law is not None:
             self.law.reset()
 
-    def pause(self):
-        """Reset the integrators after a pause in the states: the next one integrates nothing."""
-        if self.law is not None:
-            self.law.reset()
-
     def heard(self, wall_ns):
         """
         Note that a state was answered: the state timeout counts from it (`timed_out`).
@@ -149,9 +156,8 @@ class Tracker(TrajectoryIntake):
         """
         Tell whether the states stopped: none answered for more than `timeout` of wall time.
 
-        True once per pause in the states, and then the integrators are reset (`pause`): the
-        caller commands zero torque and waits; the next state answered (`heard`) ends the pause.
-        False before the first state.
+        True once per pause: the caller commands zero torque and waits, and the next state
+        answered (`heard`) ends it; False before the first state. It resets no integrator.
 
         Parameters
         ----------
@@ -171,7 +177,6 @@ class Tracker(TrajectoryIntake):
         if (wall_ns - self.last_wall_ns) * 1e-9 <= timeout:
             return False
         self._waiting = True
-        self.pause()
         return True
 
     def switch(self, law, bumpless=False):
@@ -179,7 +184,8 @@ class Tracker(TrajectoryIntake):
         Let `law` take over at the next state.
 
         Its integrators at zero, or with `bumpless` (a law with `match`) set so that its first
-        command equals the one the old law gives there.
+        command equals the one the old law gives there. From another thread than `state`'s too
+        (the node's parameter worker): the latest law is handed over whole.
 
         Parameters
         ----------
@@ -190,10 +196,11 @@ class Tracker(TrajectoryIntake):
 
         """
         if self.law is None or self.last_ns is None:
-            self.law = law
             law.reset()
+            self._next_law.clear()
+            self.law = law
         else:
-            self._next_law = (law, bumpless)
+            self._next_law.append((law, bumpless))
 
     def state(self, t_ns, q, dq):
         """
@@ -214,6 +221,10 @@ class Tracker(TrajectoryIntake):
             The step; None for a state that is skipped (a duplicate stamp).
 
         """
+        if t_ns == self.last_ns and self._last is not None and \
+                np.array_equal(q, self._last[0]) and np.array_equal(dq, self._last[1]):
+            self.counts['sent again'] += 1
+            return self._last[2]._replace(again=True)
         if self._saved is not None:
             self._decide(t_ns)
         if self.last_ns is not None and not self._follows(self.last_ns, t_ns):
@@ -223,6 +234,9 @@ class Tracker(TrajectoryIntake):
             self._saved = self._save(t_ns)
             if t_ns < self.last_ns:
                 self.restart()
+        if self.max_pause_ns is not None and self.last_ns is not None and self.law is not None \
+                and t_ns - self.last_ns > self.max_pause_ns:
+            self.law.reset()        # the stream paused: nothing is integrated over the gap
         self.last_ns = t_ns
         if self.epoch_ns is None:
             self.epoch_ns, self.reference = t_ns, reference.Step(q)   # hold the first position
@@ -237,7 +251,8 @@ class Tracker(TrajectoryIntake):
         command = saturation.clip(tau, -self.limit, self.limit)
         if command.tolist() != tau.tolist():    # lists: cheaper than numpy on a joint vector
             self.counts['saturated'] += 1
-        return Step(t, ref, tau, command)
+        self._last = q, dq, Step(t, ref, tau, command)
+        return self._last[2]
 
     def _follows(self, last_ns, t_ns):
         return last_ns < t_ns <= last_ns + self.max_gap_ns
@@ -269,8 +284,8 @@ class Tracker(TrajectoryIntake):
     def _update(self, t, q, dq, ref):
         """Compute the law's torque, through a switch of law; zero where the law fails."""
         try:
-            if self._next_law is not None:
-                (law, bumpless), self._next_law = self._next_law, None
+            if self._next_law:      # only this thread takes it: it is still there
+                law, bumpless = self._next_law.popleft()
                 old = self.law.update(t, q, dq, ref)
                 self.law = law
                 if bumpless and hasattr(law, 'match'):

@@ -1,14 +1,14 @@
 """
-The plant's two modes without ROS.
+The plant's realtime mode without ROS, and what both modes share.
 
-Lockstep's start, answers and misses, realtime's catch-up and command timeout, and the hold of a
-diverged state.
+Realtime's catch-up and command timeout, and the hold of a diverged state (lockstep's own:
+test_lockstep).
 """
 
 import numpy as np
 import pytest
 
-from arm_control import param_schema, param_table, plants, stepping
+from arm_control import lockstep, param_schema, param_table, plants, stepping
 
 DT = 1_000_000          # ns: the default 1 kHz
 JOINTS = ['joint1', 'joint2']
@@ -25,44 +25,6 @@ def offline(torques):
     for tau in torques:
         arm.step(np.array(tau, float), DT * 1e-9)
     return arm
-
-
-def lockstep(said=None):
-    report = None if said is None else (lambda level, kind, text: said.append((kind, text)))
-    return stepping.Lockstep(plant(), DT, JOINTS, 1.0, report)
-
-
-def test_lockstep_waits_for_its_listeners_then_steps_once_per_command():
-    s = lockstep()
-    assert not s.on_command(np.array([0.5, -0.5]), None, T0) and s.k == 0     # not started
-    assert not s.watch(T0, False) and not s.started
-    assert s.watch(T0, True) and s.started and s.k == 0        # its first state, unstepped
-    for k in range(3):
-        assert s.on_command(np.array([0.5, -0.5]), s.now_ns(), T0 + k)
-    assert s.k == 3 and s.now_ns() == 3 * DT
-    assert np.array_equal(s.plant.q, offline([[0.5, -0.5]] * 3).q)
-
-
-def test_lockstep_drops_a_command_for_another_state():
-    said = []
-    s = lockstep(said)
-    s.watch(T0, True)
-    s.on_command(np.array([0.1, 0.1]), 0, T0)
-    assert not s.on_command(np.array([0.9, 0.9]), 0, T0)        # answers t = 0, now 1 ms
-    assert s.k == 1 and s.command.tolist() == [0.1, 0.1]
-    assert s.counts['late commands'] == 1 and said[-1][0] == 'late command'
-
-
-def test_lockstep_steps_under_zero_torque_after_its_timeout():
-    said = []
-    s = lockstep(said)
-    s.watch(T0, True)
-    s.on_command(np.array([0.5, 0.5]), None, T0)
-    assert not s.watch(T0 + 10**9, True) and s.misses == 0     # 1 s: not beyond the timeout
-    assert s.watch(T0 + 10**9 + 1, True) and s.misses == 1 and s.k == 2
-    assert 'no command within 1.0 s at step 1' in said[-1][1]
-    assert np.array_equal(s.plant.q, offline([[0.5, 0.5], [0.0, 0.0]]).q)
-    assert not s.watch(T0 + 10**9 + 2, True) and s.misses == 1     # the wait starts again
 
 
 def realtime(timeout=0.005):
@@ -102,12 +64,12 @@ def test_realtime_reset_counts_periods_from_the_next_tick():
     s = realtime()
     s.on_command(np.array([0.5, -0.5]), None, T0)
     s.tick(T0)
-    s.reset()
+    assert not s.reset(T0)
     s.tick(T0 + 50 * DT)
     assert s.k == 2 and np.array_equal(s.plant.q, offline([[0.0, 0.0]]).q)
 
 
-@pytest.mark.parametrize('mode', [stepping.Lockstep, stepping.Realtime])
+@pytest.mark.parametrize('mode', [lockstep.Lockstep, stepping.Realtime])
 def test_a_diverged_step_is_not_taken_and_holds_until_reset(mode):
     s = mode(plant(), DT, JOINTS, 1.0)
     q, k = s.plant.q.copy(), s.k
@@ -120,5 +82,5 @@ def test_a_diverged_step_is_not_taken_and_holds_until_reset(mode):
     assert s.diverged and s.k == k and np.array_equal(s.plant.q, q)
     s.plant.step = real
     assert not s.advance((s.zero, 1)) and s.k == k     # held, even with a finite step
-    s.reset()
+    s.reset(T0)
     assert s.advance((s.zero, 1)) and not s.diverged and s.k == k + 1
