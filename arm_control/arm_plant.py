@@ -16,7 +16,7 @@ Pinocchio model takes one state.
 import numpy as np
 
 from . import batch, effects, saturation
-from .model import join_joints, split_joints
+from .batch import join_joints, split_joints
 from .rk4 import rk4_arrays, rk4_components
 
 

@@ -11,7 +11,7 @@ files against them (`param_values.load`), and `param_docs` writes the parameter 
 import numpy as np
 
 from . import control_laws, robots
-from .model_params import COULOMB
+from .model import COULOMB
 from .param_schema import Param
 
 TYPES = ('pd', 'pid', 'pdg', 'ctc')

@@ -7,7 +7,7 @@ components are Python floats for one arm and arrays of shape (B,) for a batch, s
 gives the single run's numbers to the last bit.
 """
 
-from .model import join_joints, split_joints
+from .batch import join_joints, split_joints
 
 
 def rk4_step(model, q, dq, tau, dt):
