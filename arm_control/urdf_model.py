@@ -26,21 +26,21 @@ from `<limit effort>` (a joint without one, effort missing, has none: inf), posi
 from `<limit lower upper>` (none for continuous joints). States are single, shape (n,): batches
 of arms run on the closed form.
 
-Not thread-safe: each model keeps one Pinocchio `Data` for its computations. The dynamics are
-those of its base, `urdf_dynamics.PinocchioDynamics`, the variants (the with_ methods) those of
-`urdf_variants.UrdfVariants`; this class reads the URDF and copies itself for the variants.
+Not thread-safe: each model keeps one Pinocchio `Data` for its computations. A variant (the
+with_ methods: other friction, gravity, torque limits, rotors, masses, payload) is a new model;
+the arm's own stays as it was.
 """
 
 import numpy as np
 import pinocchio as pin
 
-from .urdf_dynamics import PinocchioDynamics
 from .urdf_parse import (UrdfError, attribute, joints_of, local_tag, stderr_captured,
                          urdfdom_reason)
-from .urdf_variants import UrdfVariants
+
+_FLOAT = np.dtype(float)
 
 
-class UrdfModel(UrdfVariants, PinocchioDynamics):
+class UrdfModel:
     """
     The arm of a URDF, with Pinocchio's dynamics and the package's friction (see the module).
 
@@ -215,3 +215,409 @@ class UrdfModel(UrdfVariants, PinocchioDynamics):
         new._data = new._model.createData()
         new._friction_changed()
         return new
+
+    @property
+    def torque_limit(self):
+        """Bound on torques of shape (n,): tau_max, one per joint (N m, or N)."""
+        return self.tau_max
+
+    def _vector(self, x, name):
+        """Give x as a float array of shape (n,): one state, one value per joint."""
+        if type(x) is np.ndarray and x.dtype is _FLOAT and x.shape == self._shape:
+            return x        # the inner loops' case, checked cheaply
+        x = np.asarray(x, float)
+        if x.shape != self._shape:
+            raise ValueError(f'{name} must have shape ({self.n},) for the {self.n} joints of '
+                             f'{self.name} (one state; batches run on the closed form), got '
+                             f'shape {x.shape}')
+        return x
+
+    def _configuration(self, q):
+        """
+        Give Pinocchio's configuration of the joint angles q (n,).
+
+        (cos, sin) of continuous joints, q itself when there are none.
+        """
+        if self._angles is None:
+            return q
+        q_index, joint, cos_index, continuous, nq = self._angles
+        x = np.empty(nq)
+        x[q_index] = q[joint]
+        x[cos_index], x[cos_index + 1] = np.cos(q[continuous]), np.sin(q[continuous])
+        return x
+
+    def _friction(self, dq):
+        """Give F of a checked dq."""
+        return self.b * dq + self.fc * np.sign(dq) if self._coulomb else self.b * dq
+
+    def D(self, q):
+        """
+        Inertia matrix by CRBA, symmetrised.
+
+        CRBA computes the upper triangle (pin 4.1's Python binding copies it to the lower one
+        already).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+
+        Returns
+        -------
+        ndarray, shape (n, n)
+            D(q) (kg m^2, kg for a prismatic joint).
+
+        """
+        M = pin.crba(self._model, self._data, self._configuration(self._vector(q, 'q')))
+        M[self._lower] = M.T[self._lower]
+        return M
+
+    def C(self, q, dq):
+        """
+        Coriolis matrix (Pinocchio's, D' - 2 C skew-symmetric).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+
+        Returns
+        -------
+        ndarray, shape (n, n)
+            C(q, q') (kg m^2/s).
+
+        """
+        return pin.computeCoriolisMatrix(self._model, self._data,
+                                         self._configuration(self._vector(q, 'q')),
+                                         self._vector(dq, 'dq')).copy()
+
+    def Cdq(self, q, dq):
+        """
+        Coriolis and centripetal torques, nonLinearEffects - G.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            C(q, q') q' (N m, or N for a prismatic joint).
+
+        """
+        x = self._configuration(self._vector(q, 'q'))
+        return (pin.nonLinearEffects(self._model, self._data, x, self._vector(dq, 'dq'))
+                - pin.computeGeneralizedGravity(self._model, self._data, x))
+
+    def G(self, q):
+        """
+        Gravity torques, dP/dq.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            G(q) (N m, or N for a prismatic joint).
+
+        """
+        return pin.computeGeneralizedGravity(self._model, self._data,
+                                             self._configuration(self._vector(q, 'q')))
+
+    def F(self, dq):
+        """
+        Friction torques b q' + fc sign(q').
+
+        Parameters
+        ----------
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            F(q') (N m, or N for a prismatic joint).
+
+        """
+        return self._friction(self._vector(dq, 'dq'))
+
+    def V(self, q, dq):
+        """
+        Velocity and gravity torques C(q, q') q' + F(q') + G(q), eq. 41.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            V(q, q') (N m, or N for a prismatic joint).
+
+        """
+        dq = self._vector(dq, 'dq')
+        return (pin.nonLinearEffects(self._model, self._data,
+                                     self._configuration(self._vector(q, 'q')), dq)
+                + self._friction(dq))
+
+    def forward_dynamics(self, q, dq, tau):
+        """
+        Accelerations D(q)^-1 (tau - V(q, q')): ABA on tau - F(q').
+
+        A model with mimic joints solves D q'' = tau - V instead (ABA does not take them).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+        tau : array_like, shape (n,)
+            Joint torques (N m, or N).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            q'' (rad/s^2, or m/s^2); NaN for a non-finite state.
+
+        """
+        q, dq, tau = self._vector(q, 'q'), self._vector(dq, 'dq'), self._vector(tau, 'tau')
+        if self.mimic:
+            try:
+                return np.linalg.solve(self.D(q), tau - self.V(q, dq))
+            except np.linalg.LinAlgError:     # D of a non-finite q: NaN, as ABA answers
+                return np.full(self.n, np.nan)
+        return pin.aba(self._model, self._data, self._configuration(q), dq,
+                       tau - self._friction(dq))
+
+    def accelerations(self, *components):
+        """
+        Compute `forward_dynamics` on joint components, as the two-joint integrator steps them.
+
+        Parameters
+        ----------
+        *components : float
+            q_1..q_n (rad), q_1'..q_n' (rad/s), tau_1..tau_n (N m): 3 n floats.
+
+        Returns
+        -------
+        tuple of float
+            (q_1'', ..., q_n'') (rad/s^2).
+
+        """
+        n = self.n
+        q, dq, tau = (np.array(components[k * n:(k + 1) * n], float) for k in range(3))
+        return tuple(self.forward_dynamics(q, dq, tau).tolist())
+
+    def inverse_dynamics(self, q, dq, ddq):
+        """
+        Torques D(q) q'' + V(q, q') by RNEA, plus F(q'), eq. 41.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+        ddq : array_like, shape (n,)
+            Joint accelerations (rad/s^2, or m/s^2).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            tau (N m, or N for a prismatic joint).
+
+        """
+        dq = self._vector(dq, 'dq')
+        return (pin.rnea(self._model, self._data, self._configuration(self._vector(q, 'q')), dq,
+                         self._vector(ddq, 'ddq')) + self._friction(dq))
+
+    def kinetic_energy(self, q, dq):
+        """
+        Kinetic energy q'^T D(q) q' / 2.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+
+        Returns
+        -------
+        float
+            T (J).
+
+        """
+        dq = self._vector(dq, 'dq')
+        return 0.5 * dq @ self.D(q) @ dq
+
+    def potential_energy(self, q):
+        """
+        Potential energy -M g . c, c the centre of mass of the whole arm.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+
+        Returns
+        -------
+        float
+            P (J); G is its gradient.
+
+        """
+        com = pin.centerOfMass(self._model, self._data, self._configuration(self._vector(q, 'q')))
+        return -self._data.mass[0] * float(self._model.gravity.linear @ com)
+
+    def with_friction(self, b=None, fc=None):
+        """
+        Give the arm with other friction per joint.
+
+        Parameters
+        ----------
+        b : array_like, shape (n,), optional
+            Viscous friction (N m s/rad); None keeps the arm's.
+        fc : array_like, shape (n,), optional
+            Coulomb friction (N m); None keeps the arm's.
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
+        """
+        return self._derived(b=self.b if b is None else self._vector(b, 'b').copy(),
+                             fc=self.fc if fc is None else self._vector(fc, 'fc').copy())
+
+    def with_gravity(self, g):
+        """
+        Give the arm under another gravitational acceleration.
+
+        Parameters
+        ----------
+        g : float
+            Gravitational acceleration (m/s^2), along the URDF's -z, finite and >= 0.
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
+        """
+        if not (np.isfinite(g) and g >= 0):
+            raise UrdfError(f'need a finite g >= 0, got {g}')
+        model = self._model.copy()
+        model.gravity.linear = np.array([0.0, 0.0, -float(g)])
+        return self._derived(model, g=float(g))
+
+    def with_torque_limits(self, tau_max):
+        """
+        Give the arm with other torque limits.
+
+        Parameters
+        ----------
+        tau_max : float or array_like, shape (n,)
+            One limit for every joint or one per joint (N m, or N), positive.
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
+        """
+        tau_max = np.broadcast_to(np.asarray(tau_max, float), (self.n,)).copy()
+        if not np.all(tau_max > 0):
+            raise ValueError(f'torque limits must be positive, got {tau_max.tolist()}')
+        return self._derived(tau_max=tau_max)
+
+    def with_rotor(self, Jr, b):
+        """
+        Give the arm driven through motors behind rigid gears (`motor.Motor.arm`).
+
+        Parameters
+        ----------
+        Jr : float or array_like, shape (n,)
+            Rotor inertia (kg m^2) added to D's diagonal (Pinocchio's armature, which CRBA, ABA
+            and RNEA include).
+        b : float or array_like, shape (n,)
+            Damping added to each joint's (N m s/rad).
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
+        """
+        model = self._model.copy()
+        model.armature = model.armature + np.broadcast_to(np.asarray(Jr, float), (self.n,))
+        return self._derived(model, b=self.b + np.broadcast_to(np.asarray(b, float), (self.n,)))
+
+    def with_mass_scale(self, factor):
+        """
+        Give the arm with every link's mass and rotational inertia scaled.
+
+        Parameters
+        ----------
+        factor : float
+            The scale, positive: a model of the arm with its masses wrong by factor - 1
+            (friction and limits unchanged).
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
+        """
+        if not (np.isfinite(factor) and factor > 0):
+            raise ValueError(f'mass scale must be positive and finite, got {factor}')
+        model = self._model.copy()
+        for j in range(model.njoints):
+            body = model.inertias[j]
+            model.inertias[j] = pin.Inertia(body.mass * factor, body.lever, body.inertia * factor)
+        return self._derived(model)
+
+    def with_payload(self, mass, link=None, xyz=(0.0, 0.0, 0.0)):
+        """
+        Give the arm carrying a point mass.
+
+        Parameters
+        ----------
+        mass : float
+            The payload (kg), finite and >= 0.
+        link : str, optional
+            The link that carries it; default the last one Pinocchio lists (the end of the last
+            branch: the flange of a serial arm, when the URDF gives it a link).
+        xyz : tuple of float, optional
+            Where, in the frame of `link` (m).
+
+        Returns
+        -------
+        UrdfModel
+            The variant.
+
+        """
+        if not (np.isfinite(mass) and mass >= 0):
+            raise ValueError(f'payload mass must be non-negative and finite, got {mass}')
+        model = self._model.copy()
+        bodies = [f for f in model.frames if f.type == pin.FrameType.BODY]
+        frame = bodies[-1] if link is None else next(
+            (f for f in bodies if f.name == link), None)
+        if frame is None:
+            raise ValueError(f'{self.name} has no link {link!r}; its links: '
+                             f'{", ".join(f.name for f in bodies)}')
+        lever = frame.placement.act(np.asarray(xyz, float))
+        model.inertias[frame.parentJoint] = (model.inertias[frame.parentJoint]
+                                             + pin.Inertia(mass, lever, np.zeros((3, 3))))
+        return self._derived(model)
