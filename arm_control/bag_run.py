@@ -11,7 +11,8 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 
 from . import cdr, stamps, tracking
-from .bag import TRAJECTORY, TYPESTORE, BagError
+from .bag import BagError
+from .typestore import TRAJECTORY, TYPESTORE
 from .simulate import Run
 
 

@@ -54,7 +54,7 @@ def trajectory_points(p):
     if p.kind == 'trajectory':
         if not p.trajectory.file:
             raise ConfigError('trajectory.file: kind trajectory needs the path of a file')
-        from .bag import trajectory_file
+        from .trajectory_file import trajectory_file
         try:
             return tracking.trajectory_arrays(trajectory_file(p.trajectory.file),
                                               p.joints, arms.arm_of(p).mimic)

@@ -14,7 +14,8 @@ from mcap import records
 from mcap.stream_reader import StreamReader
 from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos
 
-from .bag import TYPESTORE, BagError
+from .bag import BagError
+from .typestore import TYPESTORE
 
 
 MAGIC = b'\x89MCAP0\r\n'

@@ -178,16 +178,17 @@ def write_bag(path, messages):
     `messages` are (topic, ROS type, log time in ns, rosbags message), in that order.
     """
     from arm_control import bag
+    from arm_control.typestore import TYPESTORE
     writer = bag.BagWriter(path)
     for topic, msgtype, t_ns, msg in messages:
         if topic not in writer.connections:
             writer.add_topic(topic, msgtype)
-        writer.write(topic, t_ns, bag.TYPESTORE.serialize_cdr(msg, msgtype))
+        writer.write(topic, t_ns, TYPESTORE.serialize_cdr(msg, msgtype))
     writer.close()
 
 
 def bag_header(t_ns):
-    from arm_control.bag import TYPESTORE
+    from arm_control.typestore import TYPESTORE
     return TYPESTORE.types['std_msgs/msg/Header'](stamp=TYPESTORE.types[
         'builtin_interfaces/msg/Time'](sec=t_ns // 10**9, nanosec=t_ns % 10**9), frame_id='')
 
@@ -195,7 +196,7 @@ def bag_header(t_ns):
 def bag_joint_state(t_ns, names, q, dq, effort):
     """Build a sensor_msgs/JointState for `write_bag`."""
     import numpy as np
-    from arm_control.bag import TYPESTORE
+    from arm_control.typestore import TYPESTORE
     return TYPESTORE.types['sensor_msgs/msg/JointState'](
         header=bag_header(t_ns), name=list(names), position=np.asarray(q, float),
         velocity=np.asarray(dq, float), effort=np.asarray(effort, float))
@@ -204,7 +205,7 @@ def bag_joint_state(t_ns, names, q, dq, effort):
 def bag_trajectory(t_ns, names, times, positions, velocities=None, accelerations=None):
     """Build a trajectory_msgs/JointTrajectory for `write_bag`: point k at times[k] (s)."""
     import numpy as np
-    from arm_control.bag import TYPESTORE
+    from arm_control.typestore import TYPESTORE
     types, none = TYPESTORE.types, np.zeros(0)
     points = [types['trajectory_msgs/msg/JointTrajectoryPoint'](
         positions=np.asarray(positions[k], float),

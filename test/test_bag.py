@@ -18,6 +18,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from arm_control import (analysis, bag, bag_run, cli, offline, param_schema, param_table,
                          reference, scenarios)
+from arm_control.typestore import TYPESTORE
 from arm_control.nodes.recorder import RecorderNode
 from conftest import (bag_joint_state, bag_trajectory, overrides, start_loop,
                       subprocess_env, write_bag)
@@ -180,7 +181,7 @@ def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path
     with AnyReader([path]) as reader:
         writer = Writer(sqlite, version=9, storage_plugin=StoragePlugin.SQLITE3)
         writer.open()
-        conns = {c.id: writer.add_connection(c.topic, c.msgtype, typestore=bag.TYPESTORE)
+        conns = {c.id: writer.add_connection(c.topic, c.msgtype, typestore=TYPESTORE)
                  for c in reader.connections}
         for c, t, raw in reader.messages():
             writer.write(conns[c.id], t, raw)
@@ -201,7 +202,7 @@ def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path
         writer = Writer(partial, version=9, storage_plugin=StoragePlugin.MCAP)
         writer.open()
         keep = [c for c in reader.connections if c.topic == '/joint_states']
-        out = writer.add_connection('/joint_states', keep[0].msgtype, typestore=bag.TYPESTORE)
+        out = writer.add_connection('/joint_states', keep[0].msgtype, typestore=TYPESTORE)
         for _, t, raw in reader.messages(connections=keep):
             writer.write(out, t, raw)
         writer.close()
@@ -279,8 +280,8 @@ def test_a_sigint_during_a_write_comes_after_it(tmp_path, monkeypatch):
         writer = bag.BagWriter(tmp_path / 'held')
         writer.add_topic('/x', 'std_msgs/msg/String')
         with pytest.raises(KeyboardInterrupt):
-            writer.write('/x', 7, bag.TYPESTORE.serialize_cdr(
-                bag.TYPESTORE.types['std_msgs/msg/String'](data='hi'), 'std_msgs/msg/String'))
+            writer.write('/x', 7, TYPESTORE.serialize_cdr(
+                TYPESTORE.types['std_msgs/msg/String'](data='hi'), 'std_msgs/msg/String'))
             events.append('not interrupted')
         events.append('signal')
     finally:

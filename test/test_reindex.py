@@ -10,6 +10,7 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.highlevel import AnyReader
 
 from arm_control import bag, bag_run, cli, reindex
+from arm_control.typestore import TYPESTORE
 from conftest import start_loop
 from test_bag import TYPES, mcap_messages, recorder_process
 
@@ -84,10 +85,10 @@ def string_bag(path, n):
     """Write a closed bag of n std_msgs/String messages on /x, log times 0 .. n - 1."""
     writer = bag.BagWriter(path)
     writer.add_topic('/x', 'std_msgs/msg/String')
-    String = bag.TYPESTORE.types['std_msgs/msg/String']
+    String = TYPESTORE.types['std_msgs/msg/String']
     for i in range(n):
-        writer.write('/x', i, bag.TYPESTORE.serialize_cdr(String(data=f'{i:0200d}'),
-                                                          'std_msgs/msg/String'))
+        data = TYPESTORE.serialize_cdr(String(data=f'{i:0200d}'), 'std_msgs/msg/String')
+        writer.write('/x', i, data)
     writer.close()
     return path / f'{path.name}.mcap'
 
