@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .reference import MAX_POINTS
+from .sample import MAX_POINTS
 
 FIELDS = ('positions', 'velocities', 'accelerations', 'effort')
 

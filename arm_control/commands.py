@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis, arms, offline, param_table, param_values, plants, plots, scenarios
+from . import analysis, arms, builders, offline, param_table, param_values, plots, scenarios
 
 
 def load_all(path, robot=None):
@@ -166,7 +166,7 @@ def analyze(args):
         A bag that is missing, unfinished (without --reindex) or holds no run.
 
     """
-    from . import bag_run, reindex  # imported here, as the other commands' own: rosbags is slow
+    from . import bag_run, reindex
     plant_p, ctrl_p, _ = load_all(args.config, args.robot)
     for path in args.bags if args.reindex else ():
         if reindex.unfinished(path):
@@ -194,7 +194,7 @@ def analyze(args):
 
 def urdf(args):
     """
-    Print the arm's URDF (`plants.robot_urdf`), as the plant publishes it.
+    Print the arm's URDF (`builders.robot_urdf`), as the plant publishes it.
 
     Parameters
     ----------
@@ -202,4 +202,4 @@ def urdf(args):
         The options of `arm-control urdf` (`cli.parser`).
 
     """
-    print(plants.robot_urdf(load_all(args.config, args.robot)[0]), end='')
+    print(builders.robot_urdf(load_all(args.config, args.robot)[0]), end='')

@@ -22,7 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import controllers
+from . import builders
 
 OK, WARN, ERROR = 0, 1, 2           # the levels of diagnostic_msgs/DiagnosticStatus
 
@@ -223,7 +223,7 @@ def controller(p, seconds, grown, totals, update, age, since, integrator):
     update_n, update_mean, update_max = update
     age_n, age_mean, age_max = age
     law = p.type + (f', {p.antiwindup}' if integrator else '')
-    limit = ', '.join(f'{v:g}' for v in np.ravel(controllers.command_limit(p)))
+    limit = ', '.join(f'{v:g}' for v in np.ravel(builders.command_limit(p)))
     values = [('law', law), ('command limit', limit),
               ('states answered', _count(grown, totals, 'states')),
               ('rate (Hz)', f'{states / seconds:.1f}'),

@@ -8,7 +8,7 @@ follows it.
 
 import numpy as np
 
-from . import cdr, controllers, param_schema, plants, reference, references, simulate, tracking
+from . import builders, cdr, param_schema, reference, simulate, tracking
 
 
 def reference_of(p):
@@ -34,7 +34,7 @@ def reference_of(p):
     if p.kind == 'sine':
         return reference.Sine(p.sine.amplitude, p.sine.omega, p.sine.phase,
                               p.sine.offset)
-    return references.build_trajectory(p)
+    return builders.build_trajectory(p)
 
 
 def followed(msg, joints, q0, dq0):
@@ -111,10 +111,10 @@ def run(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None):
         raise param_schema.ConfigError(f'joints: the controller\'s {controller_p.joints} are '
                                        f'not the plant\'s {plant_p.joints}')
     if ref is None and reference_p.kind == 'trajectory':
-        ref = followed(cdr.JointTrajectory(0, reference_p.joints, *references.trajectory_points(
+        ref = followed(cdr.JointTrajectory(0, reference_p.joints, *builders.trajectory_points(
             reference_p)), controller_p.joints, plant_p.initial_position,
             plant_p.initial_velocity)
-    law = controllers.build_law(controller_p, plants.build_model(controller_p))
-    return simulate.simulate(plants.build_plant(plant_p), law,
+    law = builders.build_law(controller_p, builders.build_model(controller_p))
+    return simulate.simulate(builders.build_plant(plant_p), law,
                              reference_of(reference_p) if ref is None else ref,
                              duration, plant_p.rate_hz if rate is None else rate)

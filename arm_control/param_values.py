@@ -11,7 +11,7 @@ which become dotted names (`pd.wn`).
 import copy
 import re
 
-from . import controllers, params_files, plants, references, robots, stability
+from . import builders, params_files, robots, stability
 from .arms import arm_of
 from .param_table import ALL, NODES, ROS_OWN
 from .param_schema import ConfigError, Params
@@ -161,18 +161,18 @@ def _whole_checks(p):
     Each is (the parameters it reads, the check).
     """
     if 'robot' in p:
-        yield 'arm.*', lambda: plants.build_model(p)
+        yield 'arm.*', lambda: builders.build_model(p)
     if 'type' in p:
         yield 'type, torque_limit, pd.*, pid.ki, ctc.*, motor.*', lambda: \
-            controllers.check_controller(p)
+            builders.check_controller(p)
     if 'kind' in p:
         yield 'kind, step.*, sine.*, waypoints.*, trajectory.file', lambda: \
-            references.build_trajectory(p)
+            builders.build_trajectory(p)
     if getattr(p, 'publish_robot_description', False) and p.robot == 'topic':
         yield 'publish_robot_description', _no_echo
     if 'rate_hz' in p:
         yield 'rate_hz, substeps, arm.*, motor.*, backlash.*, sensor.*', lambda: \
-            stability.check_step(plants.build_plant(p), 1.0 / p.rate_hz)
+            stability.check_step(builders.build_plant(p), 1.0 / p.rate_hz)
 
 
 def _no_echo():

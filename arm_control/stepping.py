@@ -13,7 +13,7 @@ import collections
 
 import numpy as np
 
-from .tracking import finite
+from .joint_messages import finite
 
 LATE = 10   # realtime: a tick more periods late than this is logged (the soak's gap bound)
 

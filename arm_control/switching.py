@@ -10,7 +10,7 @@ switched as `ros2 param set /controller type ...` does (`Tracker.switch`).
 
 import numpy as np
 
-from . import cdr, controllers, plants, references, tracking
+from . import builders, cdr, tracking
 
 LAWS = ('pd', 'pid', 'pdg', 'ctc')
 
@@ -27,7 +27,7 @@ def switch_run(plant_p, controller_p, reference_p, old, new, at=10.0, after=20.0
     controller_p : param_schema.Params
         The controller node's parameters (its type is replaced by `old`, then `new`).
     reference_p : param_schema.Params
-        The reference node's parameters: the trajectory followed (`references.trajectory_points`).
+        The reference node's parameters: the trajectory followed (`builders.trajectory_points`).
     old : str
         The law before the switch: one of LAWS.
     new : str
@@ -48,17 +48,17 @@ def switch_run(plant_p, controller_p, reference_p, old, new, at=10.0, after=20.0
         The tracking error from the switch on (rad).
 
     """
-    rate, limit = plant_p.rate_hz, controllers.command_limit(controller_p)
-    plant, model = plants.build_plant(plant_p), plants.build_model(controller_p)
-    trackers = [tracking.Tracker(controller_p.joints, controllers.build_law(
+    rate, limit = plant_p.rate_hz, builders.command_limit(controller_p)
+    plant, model = builders.build_plant(plant_p), builders.build_model(controller_p)
+    trackers = [tracking.Tracker(controller_p.joints, builders.build_law(
         controller_p.replace({'type': old}), model), limit)
         for _ in range(2)]   # and one that stays
     msg = cdr.JointTrajectory(0, controller_p.joints,
-                              *references.trajectory_points(reference_p))
+                              *builders.trajectory_points(reference_p))
     for tracker in trackers:
         tracker.trajectory(msg)
     dt_ns, switch = int(round(1e9 / rate)), int(round(at * rate))
-    new_law, errors = controllers.build_law(controller_p.replace({'type': new}), model), []
+    new_law, errors = builders.build_law(controller_p.replace({'type': new}), model), []
     for k in range(switch + int(round(after * rate))):
         q, dq = plant.measure()
         if k == switch:

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import (analysis, arms, computed_torque, control_laws, controllers, ctc_design, design,
-               offline, plants, plots, saturation, simulate)
+from . import (analysis, arms, builders, computed_torque, control_laws, ctc_design, design,
+               offline, plots, saturation, simulate)
 
 
 @dataclass
@@ -103,10 +103,10 @@ def _candidates(plant_p, ctrl_p, law, count, ref, duration):
     """
     rate = plant_p.rate_hz
     if arms.arm_of(plant_p).closed_form and arms.arm_of(ctrl_p).closed_form:
-        plant = plants.build_plant(plant_p, np.tile(plant_p.initial_position, (count, 1)),
-                                   np.tile(plant_p.initial_velocity, (count, 1)))
+        plant = builders.build_plant(plant_p, np.tile(plant_p.initial_position, (count, 1)),
+                                     np.tile(plant_p.initial_velocity, (count, 1)))
         return simulate.simulate(plant, law(slice(None)), ref, duration, rate)
-    runs = [simulate.simulate(plants.build_plant(plant_p), law(i), ref, duration, rate)
+    runs = [simulate.simulate(builders.build_plant(plant_p), law(i), ref, duration, rate)
             for i in range(count)]
     return simulate.Run(t=runs[0].t, tau_max=runs[0].tau_max, **{
         k: np.stack([getattr(r, k) for r in runs], 1) for k in simulate.SERIES})
@@ -154,8 +154,8 @@ def sweep_wn(plant_p, ctrl_p, ref_p, values, settle=1.0, max_saturation=0.1, dur
     """
     values = np.asarray(values, float)
     wn = np.repeat(values[:, np.newaxis], len(ctrl_p.joints), axis=1)
-    Kp, Kd = design.pd_gains(np.asarray(ctrl_p.pd.zeta), wn, *controllers.joint_design(ctrl_p))
-    model, gain = controllers.controller_model(ctrl_p, plants.build_model(ctrl_p))
+    Kp, Kd = design.pd_gains(np.asarray(ctrl_p.pd.zeta), wn, *builders.joint_design(ctrl_p))
+    model, gain = builders.controller_model(ctrl_p, builders.build_model(ctrl_p))
     laws = {'pd': lambda i: control_laws.PD(Kp[i], Kd[i]),
             'pdg': lambda i: control_laws.PDG(Kp[i], Kd[i], model, gain)}
     if law not in laws:
@@ -211,9 +211,9 @@ def sweep_ki(plant_p, ctrl_p, ref_p, values, duration=30.0, reference='step'):
     Ki = np.repeat(values[:, np.newaxis], len(ctrl_p.joints), axis=1)
     for v in values:
         design.check_stable(ctc_design.ctc_poles(K, v), f'CTC with Ki = {v:g}')
-    model, gain = controllers.controller_model(ctrl_p, plants.build_model(ctrl_p))
+    model, gain = builders.controller_model(ctrl_p, builders.build_model(ctrl_p))
     run = _candidates(plant_p, ctrl_p, lambda i: computed_torque.CTC(
-        model, K, Ki[i], controllers.command_limit(ctrl_p), ctrl_p.antiwindup, gain),
+        model, K, Ki[i], builders.command_limit(ctrl_p), ctrl_p.antiwindup, gain),
         len(values), offline.reference_of(ref_p.replace({'kind': reference})), duration)
     error = np.max(analysis.residual(run.e)[0], axis=-1)
     return Sweep('Ki', values, {'steady-state |e| (rad)': error}, before_increase(error))

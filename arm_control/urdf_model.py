@@ -34,8 +34,7 @@ the arm's own stays as it was.
 import numpy as np
 import pinocchio as pin
 
-from .urdf_parse import (UrdfError, attribute, joints_of, local_tag, stderr_captured,
-                         urdfdom_reason)
+from .urdf_parse import UrdfError, attribute, joints_of, local_tag, stderr_captured, urdfdom_reason
 
 _FLOAT = np.dtype(float)
 

@@ -34,8 +34,8 @@ import time
 
 import numpy as np
 
-from arm_control import arm_plant, controllers, param_schema, param_table, robots, simulate
-from arm_control.reference import Trajectory
+from arm_control import arm_plant, builders, param_schema, param_table, robots, simulate
+from arm_control.trajectory import Trajectory
 from bench_simulation import (SINE, Timing, best_of, machine, random_scenarios, row, table,
                               timed, verdict)
 
@@ -63,7 +63,7 @@ def ur5_ctc(duration):
     model = robots.load('ur5_like')
     design = robots.default_design('ur5_like', model)
     home = np.array(design['initial_position'])
-    law = controllers.build_law(
+    law = builders.build_law(
         param_schema.defaults(param_table.CONTROLLER).replace({**design, 'type': 'ctc'}), model)
     half = duration / 2
     ref = Trajectory([0.0, half, duration], [home, home + 0.5, home], np.zeros((3, 6)),

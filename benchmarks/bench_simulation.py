@@ -50,8 +50,8 @@ import time
 import control
 import numpy as np
 
-from arm_control import (arm_plant, control_laws, controllers, design, param_schema, param_table,
-                         param_values, plants, rk4, simulate)
+from arm_control import (arm_plant, builders, control_laws, design, param_schema, param_table,
+                         param_values, rk4, simulate)
 from arm_control.model import ArmModel
 from arm_control.reference import Sine
 
@@ -218,8 +218,8 @@ def main():
 
     # 1. one run, the default configuration
     plant_p, ctrl_p = default_parameters()
-    model = plants.build_model(plant_p)
-    law = controllers.build_law(ctrl_p, plants.build_model(ctrl_p))
+    model = builders.build_model(plant_p)
+    law = builders.build_law(ctrl_p, builders.build_model(ctrl_p))
     Kp, Kd, d = law.Kp, law.Kd, args.duration
     strict, user = python_control_system(model, Kp, Kd), python_control_system(
         model, Kp, Kd, vector_rk4=True)

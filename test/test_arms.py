@@ -14,8 +14,8 @@ import sys
 import numpy as np
 import pytest
 
-from arm_control import (analysis, cdr, controllers, offline, param_schema, param_table,
-                         param_values, plants, plots, references, robots, tracking, tune)
+from arm_control import (analysis, builders, cdr, offline, param_schema, param_table, param_values,
+                         plots, robots, tracking, tune)
 from arm_control.param_schema import ConfigError
 from test_cli import run_main
 
@@ -127,7 +127,7 @@ def test_a_prismatic_joint_s_effort_is_in_newtons(tmp_path):
     """The plant's log line and the refusals give the finger's limit and friction in N."""
     path = tmp_path / 'limited.urdf'
     path.write_text(LIMITED)
-    assert '|tau| <= [40 N m, 20 N m, 20 N];' in plants.describe_plant(
+    assert '|tau| <= [40 N m, 20 N m, 20 N];' in builders.describe_plant(
         on(str(path), param_table.PLANT, substeps=2))
     with pytest.raises(ConfigError) as err:
         on(str(path), torque_limit=[40.0, 20.0, 30.0])
@@ -168,19 +168,19 @@ def test_urdf_figures_are_overridden_by_their_parameters():
     urdf = robots.load('ur5_like')
     p = on('ur5_like', param_table.PLANT)
     q, dq = np.array(robots.DESIGNS['ur5_like']['home']), np.full(6, 0.3)
-    same = plants.build_model(p)
+    same = builders.build_model(p)
     np.testing.assert_array_equal(same.D(q), urdf.D(q))
     np.testing.assert_array_equal(same.V(q, dq), urdf.V(q, dq))
     tau_max = [150.0, 150.0, 150.0, 28.0, 28.0, 10.0]
-    model = plants.build_model(p.replace({'arm.tau_max': tau_max, 'arm.b': [1.0] * 6,
-                                          'arm.fc': [0.5] * 6}))
+    model = builders.build_model(p.replace({'arm.tau_max': tau_max, 'arm.b': [1.0] * 6,
+                                            'arm.fc': [0.5] * 6}))
     np.testing.assert_array_equal(model.tau_max, tau_max)
     np.testing.assert_allclose(model.F(dq), 1.0 * dq + 0.5 * np.sign(dq))
-    np.testing.assert_allclose(plants.build_model(p.replace({'arm.g': 4.905})).G(q), urdf.G(q) / 2,
-                               rtol=1e-12)
-    np.testing.assert_allclose(plants.build_model(p.replace({'arm.mass_scale': 1.1})).D(q),
+    half = builders.build_model(p.replace({'arm.g': 4.905}))
+    np.testing.assert_allclose(half.G(q), urdf.G(q) / 2, rtol=1e-12)
+    np.testing.assert_allclose(builders.build_model(p.replace({'arm.mass_scale': 1.1})).D(q),
                                1.1 * urdf.D(q), rtol=1e-12)
-    heavier = plants.build_model(p.replace({'arm.payload': 2.0}))
+    heavier = builders.build_model(p.replace({'arm.payload': 2.0}))
     assert abs(heavier.G(q)[1]) > abs(urdf.G(q)[1]) + 1.0
     with pytest.raises(ConfigError, match=r'^torque_limit: .* above .*wrist_3_joint'):
         on('ur5_like', **{'arm.tau_max': tau_max})      # the controller's 28 N m default
@@ -190,7 +190,7 @@ def test_robot_description_is_the_arm_whatever_robot_says():
     """A non-empty robot_description is the arm; robot is not read then."""
     p = on('ur5_like', param_table.CONTROLLER, robot_description=robots.urdf('planar_3dof'))
     assert p.joints == ['joint1', 'joint2', 'joint3']
-    assert plants.build_model(p).n == 3
+    assert builders.build_model(p).n == 3
 
 
 @pytest.mark.parametrize('robot, words', [
@@ -232,8 +232,8 @@ def test_joint_limits_hold_a_joint_driven_past_its_urdf_limit():
     held = offline.run(plant_p.replace({'joint_limits': True}), ctrl_p, ref_p, duration=2.0)
     assert free.q[-1, 1] > upper + 0.5
     assert upper < held.q[-1, 1] < upper + 0.01
-    plant = plants.build_plant(plant_p.replace({'joint_limits': True,
-                                                'initial_position': [0.5, 2.4, 0.0]}))
+    plant = builders.build_plant(plant_p.replace({'joint_limits': True,
+                                                  'initial_position': [0.5, 2.4, 0.0]}))
     for _ in range(300):    # gravity held, joint 2 pushed up
         plant.step(plant.model.G(plant.q) + [0.0, 1.0, 0.0], 1e-3)
     assert plant.at_limit.tolist() == [False, True, False]
@@ -242,7 +242,7 @@ def test_joint_limits_hold_a_joint_driven_past_its_urdf_limit():
             {'joint_limits': True, 'initial_position': [0.5, 2.6, 0.0]}))
     source = param_values.validate(param_table.PLANT, param_schema.defaults(
         param_table.PLANT).replace({'joint_limits': True}))
-    assert plants.build_plant(source).limits is None
+    assert builders.build_plant(source).limits is None
 
 
 def test_the_step_check_holds_on_a_urdf_arm():
@@ -321,12 +321,12 @@ def test_a_trajectory_file_is_followed_as_the_controller_follows_it(tmp_path, ca
     assert code == 0, err
     got = np.loadtxt(tmp_path / 'run.csv', delimiter=',', skiprows=1)
     plant_p, ctrl_p = on('planar_3dof', param_table.PLANT), on('planar_3dof', type='ctc')
-    plant = plants.build_plant(plant_p)
+    plant = builders.build_plant(plant_p)
     msg = cdr.JointTrajectory(0, ['joint3', 'joint1', 'joint2'], np.array([1.0, 2.5]),
                               np.array([[0.2, 0.8, 0.3], [0.6, 0.4, 0.9]]), np.zeros((2, 3)),
                               np.zeros((2, 3)), None)
-    tracker = tracking.Tracker(ctrl_p.joints, controllers.build_law(
-        ctrl_p, plants.build_model(ctrl_p)), controllers.command_limit(ctrl_p))
+    tracker = tracking.Tracker(ctrl_p.joints, builders.build_law(
+        ctrl_p, builders.build_model(ctrl_p)), builders.command_limit(ctrl_p))
     tracker.trajectory(msg)
     rows = []
     for k in range(3000):
@@ -347,7 +347,7 @@ def test_a_trajectory_file_may_name_a_mimic_joint_of_the_urdf(tmp_path):
     p = param_values.validate(param_table.REFERENCE, param_values.complete(
         param_table.REFERENCE, {'robot_description': urdf, 'kind': 'trajectory',
                                 'trajectory.file': str(path)}))
-    times, positions, *_ = references.trajectory_points(p)
+    times, positions, *_ = builders.trajectory_points(p)
     assert times.tolist() == [1.0] and positions.tolist() == [[0.5, 0.02]]
 
 

@@ -8,10 +8,11 @@ initial state and reference; the batched run must equal the B single runs to 1e-
 import numpy as np
 import pytest
 
-from arm_control import (arm_plant, computed_torque, control_laws, controllers, offline,
-                         param_schema, param_table, param_values, plants, simulate)
+from arm_control import (arm_plant, builders, computed_torque, control_laws, offline, param_schema,
+                         param_table, param_values, simulate)
 from arm_control.model import ArmModel
-from arm_control.reference import Sine, Step, Trajectory
+from arm_control.reference import Sine, Step
+from arm_control.trajectory import Trajectory
 
 LAWS = ('pd', 'pid', 'pdg', 'ctc')
 REFERENCES = ('step', 'sine')
@@ -143,8 +144,8 @@ def test_batch_of_the_default_configuration():
             (param_table.PLANT, {'initial_velocity': [1.0, 1.0]}),
             (param_table.CONTROLLER, {'type': 'ctc'}), (param_table.REFERENCE, {'kind': 'sine'})))
     single = offline.run(plant_p, ctrl_p, ref_p, duration=DURATION)
-    model = ArmModel.stack([plants.build_model(plant_p)] * 4)
-    law = controllers.build_law(ctrl_p, plants.build_model(ctrl_p))
+    model = ArmModel.stack([builders.build_model(plant_p)] * 4)
+    law = builders.build_law(ctrl_p, builders.build_model(ctrl_p))
     batched = simulate.simulate(arm_plant.Plant(model, dq0=(1.0, 1.0)), law,
                                 offline.reference_of(ref_p), DURATION)
     assert_runs_equal(batched, [single] * 4)

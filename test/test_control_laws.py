@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from arm_control import (computed_torque, control_laws, controllers, param_schema, param_table,
-                         plants, reference)
+from arm_control import (builders, computed_torque, control_laws, param_schema, param_table,
+                         reference)
 from arm_control.model import ArmModel
-from arm_control.reference import Sample
+from arm_control.sample import Sample
 
 KP, KD = np.array([3.7872, 3.3984]), np.array([0.6312, 0.5664])
 K_SOURCE = np.array([[36.0, 0, 13, 0], [0, 36, 0, 13]])
@@ -218,7 +218,7 @@ def test_ctc_antiwindup_judges_the_torque_that_the_coupled_integral_moves():
     joint 1 must not be frozen.
     """
     p = param_schema.defaults(param_table.CONTROLLER).replace({'type': 'ctc', 'torque_limit': 0.1})
-    law = controllers.build_law(p, plants.build_model(p))
+    law = builders.build_law(p, builders.build_model(p))
     q, dq = np.zeros(2), np.zeros(2)
     ref = reference.Sample(np.array([0.001, -0.5]), np.zeros(2), np.zeros(2))
     law.update(0.0, q, dq, ref)

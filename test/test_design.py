@@ -5,7 +5,7 @@ import sys
 import numpy as np
 import pytest
 
-from arm_control import controllers, ctc_design, design, param_schema, param_table, plants
+from arm_control import builders, ctc_design, design, param_schema, param_table
 from arm_control.design import UnstableDesign
 
 JP = (0.0263, 0.0236)   # the source's section 7.2
@@ -229,7 +229,7 @@ def test_pid_integral_gain_below_routh_bound_is_accepted(joint):
     """A PID Ki just below Kd Kp / Jp builds a law."""
     ki = [4.0, 4.0]
     ki[joint] = 0.98 * routh_bound(joint)
-    law = controllers.build_law(controller_params(**{'type': 'pid', 'pid.ki': ki}), None)
+    law = builders.build_law(controller_params(**{'type': 'pid', 'pid.ki': ki}), None)
     np.testing.assert_allclose(law.Ki, ki)
 
 
@@ -239,7 +239,7 @@ def test_pid_integral_gain_above_routh_bound_is_refused(joint):
     ki = [4.0, 4.0]
     ki[joint] = 1.02 * routh_bound(joint)
     with pytest.raises(UnstableDesign) as err:
-        controllers.build_law(controller_params(**{'type': 'pid', 'pid.ki': ki}), None)
+        builders.build_law(controller_params(**{'type': 'pid', 'pid.ki': ki}), None)
     message = str(err.value)
     assert f'joint {joint + 1}' in message
     assert f'joint {2 - joint}' not in message
@@ -253,15 +253,15 @@ def test_pid_integral_gain_above_routh_bound_is_refused(joint):
 def test_ctc_integral_gain_above_routh_bound_is_refused():
     """A CTC Ki above Kd Kp = 13 * 36 makes s^3 + 13 s^2 + 36 s + Ki unstable: refused."""
     with pytest.raises(UnstableDesign, match='pole'):
-        controllers.build_law(controller_params(**{'type': 'ctc', 'ctc.ki': [0.6, 480.0]}), None)
-    controllers.build_law(controller_params(**{'type': 'ctc', 'ctc.ki': [0.6, 460.0]}), None)
+        builders.build_law(controller_params(**{'type': 'ctc', 'ctc.ki': [0.6, 480.0]}), None)
+    builders.build_law(controller_params(**{'type': 'ctc', 'ctc.ki': [0.6, 460.0]}), None)
 
 
 def test_ctc_unstable_poles_are_refused_by_build_law():
     """controllers.build_law refuses a ctc pole set with a non-negative pole, naming it."""
     with pytest.raises(UnstableDesign) as err:
-        controllers.build_law(controller_params(**{'type': 'ctc',
-                                                   'ctc.poles': [-4.0, -4.0, 3.0, -9.0]}), None)
+        builders.build_law(controller_params(**{'type': 'ctc',
+                                                'ctc.poles': [-4.0, -4.0, 3.0, -9.0]}), None)
     assert 3.0 in numbers(str(err.value))
 
 
@@ -271,4 +271,4 @@ def test_ctc_without_integral_gain_is_stable_and_accepted():
     np.testing.assert_allclose(np.sort(ctc_design.ctc_poles(K, 0.0).real), [-9, -9, -4, -4],
                                atol=1e-6)
     p = param_schema.defaults(param_table.CONTROLLER)
-    controllers.build_law(p.replace({'type': 'ctc', 'ctc.ki': [0.0, 0.6]}), plants.build_model(p))
+    builders.build_law(p.replace({'type': 'ctc', 'ctc.ki': [0.0, 0.6]}), builders.build_model(p))

@@ -11,8 +11,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from arm_control import (analysis, arm_plant, controllers, design, effects, offline, param_schema,
-                         param_table, param_values, plants, rk4, scenarios, simulate)
+from arm_control import (analysis, arm_plant, builders, design, effects, offline, param_schema,
+                         param_table, param_values, rk4, scenarios, simulate)
 from arm_control.model import ArmModel
 from arm_control.motor import Motor
 from arm_control.reference import Step
@@ -35,7 +35,7 @@ def defaults():
 
 def default_pd_gains(p):
     """Kp, Kd of eq. 38 as build_law designs them from the controller parameters p."""
-    Jp, B, K = controllers.joint_design(p)
+    Jp, B, K = builders.joint_design(p)
     return design.pd_gains(p.pd.zeta, p.pd.wn, Jp, B, K)
 
 
@@ -52,10 +52,10 @@ def random_states(n, seed, speed=3.0):
 def test_defaults_build_the_ideal_plant():
     """With the default parameters no effect is on and measure() is the state itself."""
     P, _, _ = defaults()
-    plant = plants.build_plant(P)
+    plant = builders.build_plant(P)
     assert plant.motor is None and plant.deadzone is None
     assert plant.backlash is None and plant.sensor is None
-    assert plant.model == plants.build_model(P)
+    assert plant.model == builders.build_model(P)
     plant.step(np.array([0.3, -0.2]), 1e-3)
     q, dq = plant.measure()
     assert q is plant.q and dq is plant.dq
@@ -156,8 +156,8 @@ def test_pd_design_on_the_motor_is_critically_damped():
     """
     _, C, _ = defaults()
     p = C.replace(VOLTAGE)
-    m = plants.build_motor(p)
-    Jp, B, K = controllers.joint_design(p)
+    m = builders.build_motor(p)
+    Jp, B, K = builders.joint_design(p)
     np.testing.assert_allclose(Jp, m.Jm + m.r**2 * np.array(C.pd.Jp), rtol=1e-12)
     np.testing.assert_allclose(B, m.Bm + m.Km**2 / m.Ra + m.r**2 * C.pd.B, rtol=1e-12)
     np.testing.assert_allclose(K, m.r * m.Km / m.Ra, rtol=1e-12)
@@ -174,7 +174,7 @@ def test_pd_on_the_motor_settles_where_the_voltage_holds_gravity():
     """PD step on the voltage plant comes to rest with gain Kp e = G(q): v = Kp e holds gravity."""
     P, C, R = defaults()
     run = offline.run(P.replace(VOLTAGE), C.replace(VOLTAGE), R, duration=10.0)
-    gain = plants.build_motor(P.replace(VOLTAGE)).gain
+    gain = builders.build_motor(P.replace(VOLTAGE)).gain
     Kp, _ = default_pd_gains(C.replace(VOLTAGE))
     np.testing.assert_allclose(run.dq[-1], 0.0, atol=1e-6)
     assert np.all(np.abs(run.e[-1]) > 1e-3)
@@ -313,7 +313,7 @@ def test_stiff_backlash_without_gap_is_the_rigid_gear(motor):
     """
     _, C, _ = defaults()
     inertia, arm = 0.01, ArmModel()
-    law = controllers.build_law(C if motor is None else C.replace(VOLTAGE), arm)
+    law = builders.build_law(C if motor is None else C.replace(VOLTAGE), arm)
     bl = effects.Backlash(gap=(0.0, 0.0), stiffness=1e4, damping=5.0, inertia=inertia)
 
     def run(plant):
@@ -346,9 +346,9 @@ def test_backlash_keeps_the_actuator_within_the_gap(gap):
     the contact); at rest, holding gravity, it sits at sign(tau) (gap/2 + |tau| / k) with tau = G.
     """
     P, C, _ = defaults()
-    plant = plants.build_plant(P.replace({'backlash.gap': [gap, gap]}))
+    plant = builders.build_plant(P.replace({'backlash.gap': [gap, gap]}))
     bl, tau_max = plant.backlash, P.arm.tau_max
-    law = controllers.build_law(C.replace({'type': 'pdg'}), plants.build_model(C))
+    law = builders.build_law(C.replace({'type': 'pdg'}), builders.build_model(C))
     q, motor_q = backlash_loop(plant, law, [1.0, 1.0], 5.0)
     x = (tau_max + np.sqrt(tau_max**2 + 2 * bl.stiffness * tau_max * gap)) / bl.stiffness
     delta = motor_q - q
@@ -478,13 +478,13 @@ def test_sensor_changes_what_the_law_sees_not_the_arm():
     on a plant without sensor gives its recorded q bit for bit.
     """
     P, C, R = defaults()
-    law = controllers.build_law(C, plants.build_model(C))
+    law = builders.build_law(C, builders.build_model(C))
     noisy_p = P.replace({'sensor.position_noise': 0.01, 'sensor.seed': 5})
-    noisy = simulate.simulate(plants.build_plant(noisy_p), law, Step(R.step.target), 1.0)
-    clean = simulate.simulate(plants.build_plant(P), law, Step(R.step.target), 1.0)
+    noisy = simulate.simulate(builders.build_plant(noisy_p), law, Step(R.step.target), 1.0)
+    clean = simulate.simulate(builders.build_plant(P), law, Step(R.step.target), 1.0)
     assert np.max(np.abs(noisy.tau_command - clean.tau_command)) > 1e-3
     assert np.max(np.abs(noisy.q - clean.q)) > 0
-    with_sensor, without = plants.build_plant(noisy_p), plants.build_plant(P)
+    with_sensor, without = builders.build_plant(noisy_p), builders.build_plant(P)
     assert with_sensor.sensor is not None
     for k, u in enumerate(noisy.tau_command):
         assert np.array_equal(with_sensor.q, noisy.q[k]) and np.array_equal(without.q,
@@ -527,27 +527,27 @@ def test_command_limit_follows_the_interface():
     """command_limit is torque_limit for effort commands and motor.v_max for voltage."""
     _, C, _ = defaults()
     c = C.replace({'torque_limit': 0.9, 'motor.v_max': 6.5})
-    assert controllers.command_limit(c) == 0.9
-    assert controllers.command_limit(c.replace(VOLTAGE)) == 6.5
+    assert builders.command_limit(c) == 0.9
+    assert builders.command_limit(c.replace(VOLTAGE)) == 6.5
 
 
 def test_build_plant_turns_on_each_effect_given():
     """Each effect parameter set gives the plant that effect with its values, and no other."""
     P, _, _ = defaults()
-    plant = plants.build_plant(P.replace({'deadzone': [0.1, 0.0]}))
+    plant = builders.build_plant(P.replace({'deadzone': [0.1, 0.0]}))
     np.testing.assert_array_equal(plant.deadzone, [0.1, 0.0])
     assert plant.backlash is None and plant.sensor is None and plant.motor is None
-    plant = plants.build_plant(P.replace({'backlash.gap': [0.0, 0.02],
-                                          'backlash.stiffness': 50.0}))
+    plant = builders.build_plant(P.replace({'backlash.gap': [0.0, 0.02],
+                                            'backlash.stiffness': 50.0}))
     assert plant.backlash == effects.Backlash((0.0, 0.02), 50.0, P.backlash.damping,
                                               P.backlash.inertia)
     assert plant.deadzone is None and plant.sensor is None
-    plant = plants.build_plant(P.replace({'sensor.velocity_noise': 0.1, 'sensor.seed': 7}))
+    plant = builders.build_plant(P.replace({'sensor.velocity_noise': 0.1, 'sensor.seed': 7}))
     assert (plant.sensor.velocity_noise, plant.sensor.seed) == (0.1, 7)
     assert plant.backlash is None and plant.deadzone is None
-    plant = plants.build_plant(P.replace({**VOLTAGE, 'motor.r': [0.5, 0.4]}))
+    plant = builders.build_plant(P.replace({**VOLTAGE, 'motor.r': [0.5, 0.4]}))
     assert plant.motor == Motor(P.motor.Jm, P.motor.Bm, P.motor.Km, P.motor.Ra,
                                 [0.5, 0.4], P.motor.v_max)
     assert plant.limit == P.motor.v_max
-    plant = plants.build_plant(P.replace({'arm.coulomb': 'stiction', 'arm.fs': [0.2, 0.1]}))
+    plant = builders.build_plant(P.replace({'arm.coulomb': 'stiction', 'arm.fs': [0.2, 0.1]}))
     assert plant.model.coulomb == 'stiction' and plant.model.fs == (0.2, 0.1)

@@ -12,7 +12,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
-from arm_control import (analysis, offline, param_schema, param_table, param_values, references,
+from arm_control import (analysis, builders, offline, param_schema, param_table, param_values,
                          robots, scenarios)
 from arm_control.nodes import convert
 from conftest import CONFIG, start, subprocess_env
@@ -199,7 +199,7 @@ def lockstep_run(ros, colcon_install, tmp_path, fault, until):
     probe.create_subscription(JointState, 'joint_states', states.append, QoSProfile(depth=10000))
     step = probe.create_publisher(JointTrajectory, 'joint_trajectory', QoSProfile(depth=1))
     ref_p = param_values.load(CONFIG, 'reference')
-    times, q, dq, ddq, effort = references.trajectory_points(ref_p)
+    times, q, dq, ddq, effort = builders.trajectory_points(ref_p)
     procs = [start(colcon_install, 'pdg_controller', ros.domain_id)]
     try:
         ros.spin_until(lambda: step.get_subscription_count() > 0, timeout=60)

@@ -19,8 +19,8 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayou
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control import (controllers, param_schema, param_table, param_values, plant_modes, plants,
-                         reference, references, robots)
+from arm_control import (builders, param_schema, param_table, param_values, plant_modes, reference,
+                         robots)
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from arm_control.nodes.reference import ReferenceNode
@@ -187,7 +187,7 @@ def names_one_of(reason, names):
 
 def finite_plant(p):
     """Every reading and torque of 300 steps under commands at +-the limit are finite."""
-    plant = plants.build_plant(p)
+    plant = builders.build_plant(p)
     for k in range(300):
         tau = plant.step(plant.limit * np.array([1.0, -1.0]) * (-1) ** (k // 50),
                          1.0 / p.rate_hz)
@@ -197,10 +197,10 @@ def finite_plant(p):
 
 def finite_laws(p):
     """Every law's torque is finite at rest, far out (1e3 rad, 1e3 rad/s) and in between."""
-    model = plants.build_model(p)
+    model = builders.build_model(p)
     states = [np.zeros(2), np.array([1e3, -1e3]), np.array([0.3, -2.0])]
     for kind in param_table.TYPES:
-        law = controllers.build_law(p.replace({'type': kind}), model)
+        law = builders.build_law(p.replace({'type': kind}), model)
         for k, (q, dq) in enumerate(itertools.product(states, states)):
             ref = reference.Sample(-q, dq[::-1], 10 * dq)
             assert np.isfinite(law.update(0.001 * k, q, dq, ref)).all(), (kind, q, dq)
@@ -208,10 +208,10 @@ def finite_laws(p):
 
 def finite_reference(p):
     """Check the points are finite and at most MAX_POINTS; the reference sampled at them too."""
-    times, *fields = references.trajectory_points(p)
+    times, *fields = builders.trajectory_points(p)
     assert len(times) <= reference.MAX_POINTS
     assert all(np.isfinite(f).all() for f in fields if f is not None)
-    trajectory = references.build_trajectory(p)
+    trajectory = builders.build_trajectory(p)
     for t in (-1.0, 0.0, times[-1] / 2, times[-1], times[-1] + 1.0):
         assert all(np.isfinite(x).all() for x in trajectory.sample(t)[:3])
 
@@ -336,7 +336,7 @@ def test_controller_node_refuses_by_name_or_commands_within_its_limit(controller
             q = [1e3 * (-1) ** k, 0.3 * k] if k % 5 == 4 else [0.01 * k, -0.02 * k]
             controller.on_state(state(['joint1', 'joint2'], q, [0.5, -0.5 * k],
                                       (start[0] + k, start[1])))
-        limit = controllers.command_limit(controller.p)
+        limit = builders.command_limit(controller.p)
         assert len(controller.sent) >= 10
         assert all(np.isfinite(tau).all() and np.all(np.abs(tau) <= limit)
                    for tau in controller.sent)
@@ -456,11 +456,11 @@ def finite_plant6(p):
     <limit velocity> bounds them (`plant_modes`), and beyond them the plant node holds once the
     step cannot follow.
     """
-    plant = plants.build_plant(p)
+    plant = builders.build_plant(p)
     checked = plant_modes.top_speed(plant, min(np.linalg.eigvalsh(plant.model.D(q))[0]
                                                for q in plant_modes.poses(plant)))
     ctrl_p = param_values.complete(param_table.CONTROLLER, UR5)
-    law = controllers.build_law(ctrl_p.replace({'type': 'pdg'}), plants.build_model(ctrl_p))
+    law = builders.build_law(ctrl_p.replace({'type': 'pdg'}), builders.build_model(ctrl_p))
     home = np.array(robots.DESIGNS['ur5_like']['home'])
     for k in range(1000):
         within = np.all(np.abs(plant.dq) <= checked)
@@ -476,10 +476,10 @@ def finite_plant6(p):
 
 def finite_laws6(p):
     """Every law's torque is finite at home, far out and in between."""
-    model = plants.build_model(p)
+    model = builders.build_model(p)
     states = [np.zeros(6), np.array([1e3, -1e3] * 3), np.array([0.3, -2.0, 1.0, 0.0, 1.0, 2.0])]
     for kind in param_table.TYPES:
-        law = controllers.build_law(p.replace({'type': kind}), model)
+        law = builders.build_law(p.replace({'type': kind}), model)
         for k, (q, dq) in enumerate(itertools.product(states, states)):
             assert np.isfinite(law.update(0.001 * k, q, dq,
                                           reference.Sample(-q, dq[::-1], 10 * dq))).all()

@@ -14,7 +14,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 
-from arm_control import (computed_torque, control_laws, controllers, offline, param_table,
+from arm_control import (builders, computed_torque, control_laws, offline, param_table,
                          param_values, reference, robots, scenarios)
 from arm_control.param_schema import ConfigError
 from arm_control.model import ArmModel
@@ -90,7 +90,7 @@ def test_a_controller_takes_its_urdf_from_a_robot_description_published_after_it
                      velocity=dq.tolist())
     state_pub.publish(msg)
     ros.spin_until(lambda: commands)
-    law = controllers.build_law(ctl.p, robots.load('planar_3dof'))
+    law = builders.build_law(ctl.p, robots.load('planar_3dof'))
     want = law.update(0.0, q, dq, reference.Sample(q, dq, dq))     # holds the first position
     np.testing.assert_allclose(commands[0], want, atol=1e-12)
     description.publish(String(data=robots.urdf('ur5_like')))

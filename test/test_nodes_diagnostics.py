@@ -11,8 +11,7 @@ from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from arm_control.nodes import convert
-from arm_control.nodes import plant as plant_node
+from arm_control.nodes import convert, plant as plant_node
 from arm_control.nodes.plant import PlantNode
 from conftest import overrides, start_loop
 

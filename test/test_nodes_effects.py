@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from arm_control import (controllers, param_schema, param_table, plants, references, scenarios,
-                         simulate)
+from arm_control import builders, param_schema, param_table, scenarios, simulate
 from conftest import start_loop
 
 VOLTAGE = {'command_interface': 'voltage'}
@@ -33,9 +32,9 @@ def test_effects_over_ros_reproduce_offline(ros, name):
     ros.spin_until(lambda: len(states) > n, timeout=60)
     assert plant.stepper.misses == 0
 
-    offline = plants.build_plant(plant_p)
-    run = simulate.simulate(offline, controllers.build_law(ctrl_p, plants.build_model(ctrl_p)),
-                            references.build_trajectory(ref_p), n / 1000.0)
+    offline = builders.build_plant(plant_p)
+    run = simulate.simulate(offline, builders.build_law(ctrl_p, builders.build_model(ctrl_p)),
+                            builders.build_trajectory(ref_p), n / 1000.0)
     tau = np.array([s.effort for s in states[1:n + 1]])    # effort: the joint torque before it
     assert np.max(np.abs(tau - run.tau)) < 1e-9
     q = np.array([s.position for s in states[:n]])

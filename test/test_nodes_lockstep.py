@@ -7,8 +7,8 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
-from arm_control import (arm_plant, computed_torque, controllers, param_schema, param_table,
-                         plants, reference, references, scenarios, simulate, stamps)
+from arm_control import (arm_plant, builders, computed_torque, param_schema, param_table,
+                         reference, scenarios, simulate, stamps)
 from arm_control.nodes.controller import ControllerNode
 from conftest import start_loop
 
@@ -28,10 +28,10 @@ def test_lockstep_reproduces_offline_simulation(ros, name):
     ros.spin_until(lambda: len(states) > n, timeout=60)
     assert plant.stepper.misses == 0
 
-    model = plants.build_model(plant_p)
+    model = builders.build_model(plant_p)
     run = simulate.simulate(
         arm_plant.Plant(model, plant_p.initial_position, plant_p.initial_velocity),
-        controllers.build_law(ctrl_p, model), references.build_trajectory(ref_p), n / 1000.0)
+        builders.build_law(ctrl_p, model), builders.build_trajectory(ref_p), n / 1000.0)
     stamps = np.array([s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states])
     assert np.array_equal(stamps[:n + 1], np.arange(n + 1) * 10**6)
     q = np.array([s.position for s in states[:n]])
@@ -105,7 +105,7 @@ def test_controller_matches_joints_by_name(ros):
     state_pub.publish(msg)
     ros.spin_until(lambda: commands)
     p = param_schema.defaults(param_table.CONTROLLER)
-    law = controllers.build_law(p, plants.build_model(p))
+    law = builders.build_law(p, builders.build_model(p))
     ref = reference.Sample(np.array([0.2, 0.5]), np.zeros(2), np.zeros(2))
     expected = np.clip(law.update(0.0, q, dq, ref), -1.18, 1.18)
     assert np.allclose(commands[0].data, expected, atol=1e-12)
@@ -162,7 +162,7 @@ def test_gains_reset_service_and_hold_before_any_trajectory(ros):
     assert ctl.tracker.pending is None
     assert np.allclose(ctl.tracker.reference.sample(1.0).q, [0.3, -0.2])
     q = np.array(states[-1].position)            # at rest, PD's Kp e balances gravity
-    G = plants.build_model(ctl.p).G(q)
+    G = builders.build_model(ctl.p).G(q)
     assert np.allclose(ctl.tracker.law.Kp * ([0.3, -0.2] - q), G, rtol=1e-2)
 
     client = ros.node('client').create_client(SetParameters, '/controller/set_parameters')

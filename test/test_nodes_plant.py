@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 from std_msgs.msg import Float64MultiArray
 
-from arm_control import plants
+from arm_control import builders
 from arm_control.nodes import plant as plant_node
 from arm_control.nodes.plant import PlantNode
 from conftest import overrides
@@ -70,7 +70,7 @@ def test_realtime_plant_takes_the_steps_of_a_late_tick(ros, monkeypatch):
     clock.ns += 10 * plant.stepper.dt_ns
     plant.tick()
     assert plant.stepper.k == 11 and len(published) == 2
-    offline = plants.build_plant(plant.p)
+    offline = builders.build_plant(plant.p)
     for tau in [[0.5, -0.5]] * 6 + [[0.0, 0.0]] * 5:
         offline.step(np.array(tau), plant.stepper.dt_ns * 1e-9)
     assert np.array_equal(published[-1], offline.q)

@@ -11,8 +11,7 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from arm_control import (controllers, effects, param_schema, param_table, param_values, plants,
-                         reference, references)
+from arm_control import builders, effects, param_schema, param_table, param_values, reference
 from arm_control.param_schema import ConfigError
 
 P, C, R = (param_schema.defaults(s)
@@ -51,7 +50,7 @@ def test_a_sine_of_max_points_is_taken():
     """A sine of exactly MAX_POINTS points is a valid reference; one more point is not."""
     last = (reference.MAX_POINTS - 1) * 0.01
     p = param_values.change(param_table.REFERENCE, R, {'kind': 'sine', 'sine.duration': last})
-    assert len(references.trajectory_points(p)[0]) == reference.MAX_POINTS
+    assert len(builders.trajectory_points(p)[0]) == reference.MAX_POINTS
     refusal(param_table.REFERENCE, R, **{'kind': 'sine', 'sine.duration': last + 0.01})
 
 
@@ -123,7 +122,7 @@ def test_with_voltage_commands_the_limit_is_the_supply():
     """With voltage commands torque_limit is not the command's limit: motor.v_max is."""
     p = param_values.change(param_table.CONTROLLER, C, {'command_interface': 'voltage',
                                                         'torque_limit': 5.0})
-    assert controllers.command_limit(p) == p.motor.v_max
+    assert builders.command_limit(p) == p.motor.v_max
 
 
 def test_gains_beyond_what_the_limit_can_use_are_refused():
@@ -134,7 +133,7 @@ def test_gains_beyond_what_the_limit_can_use_are_refused():
     joint 1 (Jp = 0.0263) at wn = 211.8 rad/s.
     """
     assert 'pd.K' in refusal(param_table.CONTROLLER, C, **{'pd.K': 1e-12})
-    wn = float(np.sqrt(C.torque_limit / controllers.LINEAR_RANGE / C.pd.Jp[0]))
+    wn = float(np.sqrt(C.torque_limit / builders.LINEAR_RANGE / C.pd.Jp[0]))
     param_values.change(param_table.CONTROLLER, C, {'pd.wn': [0.99 * wn, 12.0]})
     assert 'pd.wn' in refusal(param_table.CONTROLLER, C, **{'pd.wn': [1.01 * wn, 12.0]})
     assert 'ctc.poles' in refusal(param_table.CONTROLLER, C, **{'ctc.poles': [-1e3] * 4})
@@ -157,8 +156,8 @@ def test_a_realtime_plant_refuses_a_step_it_cannot_take_in_its_period():
     """
     p = P.replace({'mode': 'realtime', 'rate_hz': 500.0})
     with pytest.raises(ConfigError, match='^substeps: .*rate_hz 500') as err:
-        plants.check_keeps_up(p.replace({'substeps': 1000}))
+        builders.check_keeps_up(p.replace({'substeps': 1000}))
     fits = int(str(err.value).split('substeps ')[-1].split()[0])
     assert 1 <= fits < 1000
-    plants.check_keeps_up(p.replace({'substeps': 1}))
-    plants.check_keeps_up(p.replace({'mode': 'lockstep', 'substeps': 1000}))
+    builders.check_keeps_up(p.replace({'substeps': 1}))
+    builders.check_keeps_up(p.replace({'mode': 'lockstep', 'substeps': 1000}))

@@ -11,11 +11,12 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from arm_control import (arm_plant, control_laws, controllers, ctc_design, design, effects,
+from arm_control import (arm_plant, builders, control_laws, ctc_design, design, effects,
                          param_schema, param_table, robots, simulate)
 from arm_control.design import UnstableDesign
 from arm_control.model import ArmModel
-from arm_control.reference import Step, Trajectory
+from arm_control.reference import Step
+from arm_control.trajectory import Trajectory
 
 N_JOINT_ARMS = ('planar_3dof', 'ur5_like')
 
@@ -37,7 +38,7 @@ def law(kind, name, model=None, **changes):
     """
     p = param_schema.defaults(param_table.CONTROLLER).replace(
         {**robots.default_design(name, arm(name)), 'type': kind, **changes})
-    return controllers.build_law(p, arm(name) if model is None else model)
+    return builders.build_law(p, arm(name) if model is None else model)
 
 
 def random_poses(name, count, seed):

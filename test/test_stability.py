@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from arm_control import param_schema, param_table, param_values, plants, stability
+from arm_control import builders, param_schema, param_table, param_values, stability
 from arm_control.param_schema import ConfigError
 
 P = param_schema.defaults(param_table.PLANT)
@@ -40,7 +40,7 @@ def test_a_step_the_check_refuses_diverges_and_the_substeps_it_names_do_not(case
 
     def finite(substeps, share):
         """Whether 500 steps under +-share of the limit (alternating) stay finite."""
-        plant = plants.build_plant(P.replace({**STIFF[case], 'substeps': substeps}))
+        plant = builders.build_plant(P.replace({**STIFF[case], 'substeps': substeps}))
         for k in range(500):
             plant.step(share * plant.limit * np.array([1.0, -1.0]) * (-1) ** (k // 100), 1e-3)
             if not (np.isfinite(plant.q).all() and np.isfinite(plant.dq).all()):
@@ -62,7 +62,7 @@ def test_coulomb_friction_beyond_the_drive_is_refused_and_at_the_drive_runs():
     with pytest.raises(ConfigError, match=r'^arm\.fc: Coulomb friction'):
         param_values.change(param_table.PLANT, P, heavy)
     for fc, finite in (([1e5, 1e5], False), ([1.18, 1.18], True)):
-        plant = plants.build_plant(P.replace({**heavy, 'arm.fc': fc}))
+        plant = builders.build_plant(P.replace({**heavy, 'arm.fc': fc}))
         with np.errstate(all='ignore'):
             for k in range(200):
                 plant.step(plant.limit * np.array([1.0, -1.0]) * (-1) ** (k // 50), 1e-3)

@@ -8,7 +8,7 @@ test_lockstep).
 import numpy as np
 import pytest
 
-from arm_control import lockstep, param_schema, param_table, plants, stepping
+from arm_control import builders, lockstep, param_schema, param_table, stepping
 
 DT = 1_000_000          # ns: the default 1 kHz
 JOINTS = ['joint1', 'joint2']
@@ -16,7 +16,7 @@ T0 = 10**12             # ns of wall time at the first call
 
 
 def plant():
-    return plants.build_plant(param_schema.defaults(param_table.PLANT))
+    return builders.build_plant(param_schema.defaults(param_table.PLANT))
 
 
 def offline(torques):

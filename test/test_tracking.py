@@ -7,8 +7,8 @@ from builtin_interfaces.msg import Duration
 from rclpy.serialization import serialize_message
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control import (arm_plant, cdr, control_laws, controllers, param_schema, param_table,
-                         plants, reference, simulate, tracking)
+from arm_control import (arm_plant, builders, cdr, control_laws, param_schema, param_table,
+                         reference, simulate, tracking)
 
 JOINTS = ['joint1', 'joint2']
 MS = 1_000_000
@@ -16,7 +16,7 @@ MS = 1_000_000
 
 def law(kind='pid'):
     p = param_schema.defaults(param_table.CONTROLLER).replace({'type': kind})
-    return controllers.build_law(p, plants.build_model(p))
+    return builders.build_law(p, builders.build_model(p))
 
 
 def traj(*points, stamp_ns=0, names=JOINTS, **fields):
@@ -236,14 +236,14 @@ def test_effort_is_fed_forward_linearly_between_points():
 def test_gravity_fed_forward_removes_pd_steady_state_error():
     """PD with G(q_d) as the trajectory's effort holds q_d; without it, Kp e = G(q) remains."""
     p = param_schema.defaults(param_table.CONTROLLER).replace({'type': 'pd'})
-    model = plants.build_model(p)
+    model = builders.build_model(p)
     target = np.array([0.6, 0.4])
     G = model.G(target)
     errors = {}
     for name, effort in (('feed-forward', G), ('none', None)):
         ref = reference.Trajectory([0.0], [target], effort=None if effort is None else [effort])
         plant = arm_plant.Plant(model, q0=target)
-        run_ = simulate.simulate(plant, controllers.build_law(p, model), ref, 10.0)
+        run_ = simulate.simulate(plant, builders.build_law(p, model), ref, 10.0)
         errors[name] = np.abs(run_.e[-1])
     assert np.all(errors['feed-forward'] < 1e-6) and np.all(errors['none'] > 1e-2)
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from arm_control import (analysis, arm_plant, cli, commands, computed_torque, ctc_design, offline,
-                         param_values, plants, simulate, tune)
+from arm_control import (analysis, arm_plant, builders, cli, commands, computed_torque, ctc_design,
+                         offline, param_values, simulate, tune)
 
 
 def defaults():
@@ -52,10 +52,10 @@ def test_ki_sweep_reduces_the_error_a_payload_leaves():
     error = sweep.figures['steady-state |e| (rad)']
     assert error[0] > 1e-3 and np.all(np.diff(error) < 0)
     # each figure is the single CTC run's, from the batch
-    model = plants.build_model(ctrl_p)
+    model = builders.build_model(ctrl_p)
     law = computed_torque.CTC(model, ctc_design.ctc_state_feedback(ctrl_p.ctc.poles),
                               [0.6, 0.6], ctrl_p.torque_limit)
-    plant = arm_plant.Plant(plants.build_model(plant_p.replace({'arm.payload': 0.05})))
+    plant = arm_plant.Plant(builders.build_model(plant_p.replace({'arm.payload': 0.05})))
     run = simulate.simulate(plant, law, offline.reference_of(ref_p), 10.0)
     single = np.max(analysis.metrics(run)['steady_state_error'])
     assert error[2] == pytest.approx(single, rel=1e-9)

@@ -12,7 +12,8 @@ from arm_control import arm_plant, control_laws, robots, simulate
 from arm_control.model import ArmModel
 from arm_control.motor import Motor
 from arm_control.reference import Sine, Step
-from arm_control.urdf_model import UrdfError, UrdfModel
+from arm_control.urdf_parse import UrdfError
+from arm_control.urdf_model import UrdfModel
 from test_model import random_model
 
 CLOSED_FORMS = {'source': ArmModel(), 'random1': random_model(1), 'random2': random_model(2),

@@ -22,7 +22,7 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
 from . import convert, logs, param_service, reporter, ros_params, run
-from .. import arms, cdr, controllers, diagnostics, param_table, plants, stamps, tracking
+from .. import arms, builders, cdr, diagnostics, param_table, stamps, tracking
 from ..diagnostic_windows import Durations
 
 
@@ -106,10 +106,10 @@ class ControllerNode(Node):
         """
         changed = self.p.type != p.type
         new, old = p.to_dict(), self.p.to_dict()
-        law = controllers.build_law(p, plants.build_model(p)) if self.tracker.law is None or any(
+        law = builders.build_law(p, builders.build_model(p)) if self.tracker.law is None or any(
             new[k] != old[k] for k in new if not k.startswith('diagnostics.')) else None
         self.p = p
-        self.tracker.limit = controllers.command_limit(p)
+        self.tracker.limit = builders.command_limit(p)
         self.tracker.max_gap_ns = int(p.max_stamp_jump * 1e9)
         self.tracker.max_pause_ns = int(p.state_timeout * 1e9)
         if law is not None:

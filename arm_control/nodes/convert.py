@@ -9,7 +9,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayou
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from .. import stamps
-from ..tracking import finite
+from ..joint_messages import finite
 
 
 def time_msg(t_ns):

@@ -18,15 +18,14 @@ import time
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from rclpy.qos import DurabilityPolicy
 from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 from . import convert, logs, reporter, ros_params, run
-from .. import arms, diagnostics, lockstep, param_table, plants, stepping
+from .. import arms, builders, diagnostics, lockstep, param_table, stepping
 
 
 class PlantNode(Node):
@@ -56,7 +55,7 @@ class PlantNode(Node):
 
         """
         self.p = ros_params.declare(self, param_table.PLANT, self.configure,
-                                    check=plants.check_keeps_up, description=description)
+                                    check=builders.check_keeps_up, description=description)
         self.lockstep = self.p.mode == 'lockstep'
         self.log = logs.Throttled(self.get_logger())
         self.stepper = (lockstep.Lockstep if self.lockstep else stepping.Realtime)(
@@ -84,11 +83,11 @@ class PlantNode(Node):
         if self.p.publish_robot_description:
             self.description_pub = self.create_publisher(String, 'robot_description', QoSProfile(
                 depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-            self.description_pub.publish(String(data=plants.robot_urdf(self.p)))
+            self.description_pub.publish(String(data=builders.robot_urdf(self.p)))
         self.get_logger().info(
             f'{self.p.mode} at {self.p.rate_hz:g} Hz, {arms.arm_of(self.p).name}, '
             f'joints {self.p.joints}, q0 {self.p.initial_position}, '
-            f'{plants.describe_plant(self.p)}')
+            f'{builders.describe_plant(self.p)}')
 
     def configure(self, p):
         """
@@ -101,7 +100,7 @@ class PlantNode(Node):
 
         """
         old, self.p = self.plant, p
-        self.plant = self.stepper.plant = plants.build_plant(p)
+        self.plant = self.stepper.plant = builders.build_plant(p)
         self.stepper.timeout = p.lockstep_timeout if self.lockstep else p.command_timeout
         if self.lockstep:
             self.stepper.listeners = p.lockstep_listeners

@@ -17,7 +17,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from trajectory_msgs.msg import JointTrajectory
 
 from . import convert, ros_params, run
-from .. import param_table, references, resend
+from .. import builders, param_table, resend
 
 
 class ReferenceNode(Node):
@@ -64,7 +64,7 @@ class ReferenceNode(Node):
             Every parameter's value.
 
         """
-        times, positions, velocities, accelerations, effort = references.trajectory_points(p)
+        times, positions, velocities, accelerations, effort = builders.trajectory_points(p)
         self.msg = convert.trajectory(p.joints, times, positions, velocities, accelerations,
                                       effort=effort)
         self.pub.publish(self.msg)

@@ -205,7 +205,8 @@ def load(robot, g=9.81):
     if robot == 'source_2dof':
         from ..model import ArmModel
         return ArmModel(g=g)
-    from ..urdf_model import UrdfError, UrdfModel
+    from ..urdf_parse import UrdfError
+    from ..urdf_model import UrdfModel
     if robot in ARMS:
         return UrdfModel(urdf(robot), g, source=f'the shipped arm {robot}')
     if not os.path.isfile(robot):
