@@ -1,5 +1,5 @@
 # make demo: set up .venv and run the demo; make test: set up .venv and run the tests;
-# make docs: write the parameter reference (docs/parameters.md, config/arm.yaml, README tables)
+# make docs: write the parameter reference (docs/parameters.md and config/arm.yaml)
 # from arm_control/param_table.py.
 VENV ?= .venv
 PY := $(VENV)/bin/python

@@ -1,10 +1,8 @@
 """
 Write the parameter reference from the one table (`param_table`).
 
-The reference is docs/parameters.md, config/arm.yaml below its hand-written header (each value
-its default, each comment its description) and the README's tables between its
-`<!-- BEGIN generated: <node> parameters -->` and `<!-- END generated: <node> parameters -->`
-lines.
+The reference is docs/parameters.md and config/arm.yaml below its hand-written header (each
+value its default, each comment its description).
 
     python -m arm_control.param_docs           # write them (make docs)
     python -m arm_control.param_docs --check   # list the files that differ, exit 1 if any
@@ -15,12 +13,12 @@ import os
 import sys
 import textwrap
 
-from .param_markdown import summary, table
+from .param_markdown import table
 from .param_table import NODES, SHARED
 from .param_yaml import WIDTH, yaml_section
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PAGE, ARM_YAML, README = 'docs/parameters.md', 'config/arm.yaml', 'README.md'
+PAGE, ARM_YAML = 'docs/parameters.md', 'config/arm.yaml'
 # config/arm.yaml: the lines above this one are written by hand and kept as they are
 GENERATED = ('# Written below by `make docs` (python -m arm_control.param_docs) from the table '
              'of\n# arm_control/param_table.py: edit descriptions and defaults there, not here.\n')
@@ -153,37 +151,6 @@ def arm_yaml(current):
     return head + ''.join('\n' + yaml_section(s, blocks) for s, blocks in arm_sections())
 
 
-def readme(current):
-    """
-    Write README.md with each node's table between its marker lines.
-
-    Parameters
-    ----------
-    current : str
-        The README's text now; all but the tables is kept.
-
-    Returns
-    -------
-    str
-        The new README, its other text as it was.
-
-    Raises
-    ------
-    StaleMarkers
-        A node's marker lines are missing.
-
-    """
-    for node, specs in SECTIONS[1:]:
-        begin = f'<!-- BEGIN generated: {node} parameters -->\n'
-        end = f'<!-- END generated: {node} parameters -->'
-        if begin not in current or end not in current.split(begin, 1)[-1]:
-            raise StaleMarkers(f'{README}: no {begin.strip()} ... {end} lines for the {node} '
-                               'table')
-        before, rest = current.split(begin, 1)
-        current = before + begin + summary(specs, f'{PAGE}#{node}') + end + rest.split(end, 1)[1]
-    return current
-
-
 def generated(root=ROOT):
     """
     Give the generated files as `make docs` writes them.
@@ -191,7 +158,7 @@ def generated(root=ROOT):
     Parameters
     ----------
     root : str, optional
-        The checkout whose config/arm.yaml and README.md are read; this one by default.
+        The checkout whose config/arm.yaml is read; this one by default.
 
     Returns
     -------
@@ -207,7 +174,7 @@ def generated(root=ROOT):
     def read(path):
         with open(os.path.join(root, path), encoding='utf-8') as f:
             return f.read()
-    return {PAGE: page(), ARM_YAML: arm_yaml(read(ARM_YAML)), README: readme(read(README))}
+    return {PAGE: page(), ARM_YAML: arm_yaml(read(ARM_YAML))}
 
 
 def stale(root=ROOT):

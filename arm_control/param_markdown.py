@@ -1,4 +1,4 @@
-"""Write parameters as Markdown tables: the full one of docs/parameters.md, the README's."""
+"""Write parameters as the Markdown tables of docs/parameters.md."""
 
 from .param_yaml import yaml_value
 
@@ -110,37 +110,3 @@ def table(specs):
     rows = ['| name | type | default | range | description | read-only |',
             '| --- | --- | --- | --- | --- | --- |']
     return '\n'.join(rows + [row(p) for p in specs]) + '\n'
-
-
-def summary(specs, link):
-    """
-    Write the README's table of `specs`: name, default and description.
-
-    Type, range and read-only in full are on the page `link` points to; here a read-only
-    parameter says so, and the /diagnostics thresholds take one line that names them.
-
-    Parameters
-    ----------
-    specs : iterable of param_schema.Param
-        The declarations of one node.
-    link : str
-        The node's section of docs/parameters.md.
-
-    Returns
-    -------
-    str
-        The table, a newline after each line.
-
-    """
-    rows = ['| name | default | description |', '| --- | --- | --- |']
-    thresholds = [p for p in specs if p.name.endswith(('.warn', '.error'))]
-    rows += [f'| `{p.name}` | `{cell(yaml_value(p.default))}` | {cell(p.description)}'
-             f'{" (read-only)" if p.read_only else ""} |' for p in specs if p not in thresholds]
-    if thresholds:
-        checks = sorted({p.name.rsplit('.', 1)[0] for p in thresholds})
-        prefix = checks[0].split('.', 1)[0]
-        names = ', '.join(c.split('.', 1)[1] for c in checks)
-        rows.append(f'| `{prefix}.<check>.warn`, `.error` | | /diagnostics thresholds of '
-                    f'{names} |')
-    rows.append(f'\nTypes, ranges and every threshold: [docs/parameters.md]({link}).')
-    return '\n'.join(rows) + '\n'

@@ -1,8 +1,7 @@
 """
 Test that the parameter reference is what `make docs` writes from the one table.
 
-The reference is docs/parameters.md, config/arm.yaml's values and comments, and the README's
-tables between their marker lines.
+The reference is docs/parameters.md and config/arm.yaml's values and comments.
 """
 
 import dataclasses
@@ -12,7 +11,7 @@ import shutil
 
 from arm_control import param_docs, param_yaml
 
-FILES = (param_docs.PAGE, param_docs.ARM_YAML, param_docs.README)
+FILES = (param_docs.PAGE, param_docs.ARM_YAML)
 
 
 def test_the_committed_reference_is_the_table():
@@ -40,7 +39,7 @@ def test_a_description_edited_in_the_table_makes_every_file_stale(tmp_path, monk
                 for name, specs in param_docs.SECTIONS]
     monkeypatch.setattr(param_docs, 'SECTIONS', tuple(sections))
     stale = param_docs.stale(root)
-    assert len(stale) == 3
+    assert len(stale) == 2
     for path, line in zip(FILES, stale):
         assert line.startswith(path) and 'make docs' in line
 
@@ -66,13 +65,10 @@ def test_a_generated_file_edited_by_hand_is_stale(tmp_path):
 
 def test_a_missing_marker_is_named(tmp_path):
     root = copy_of_the_reference(tmp_path)
-    edit(root / param_docs.README, '<!-- END generated: reference parameters -->', '')
-    stale = param_docs.stale(root)
-    assert len(stale) == 1
-    assert stale[0].startswith('README.md: no <!-- BEGIN generated: reference parameters -->')
-    assert param_docs.main(['--root', str(root)]) == 2
     edit(root / param_docs.ARM_YAML, param_docs.GENERATED, '')
-    assert param_docs.stale(root)[0].startswith('config/arm.yaml: no line')
+    stale = param_docs.stale(root)
+    assert len(stale) == 1 and stale[0].startswith('config/arm.yaml: no line')
+    assert param_docs.main(['--root', str(root)]) == 2
 
 
 def test_every_value_of_arm_yaml_is_where_a_p_after_it_overrides_it(tmp_path):
