@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 from rosbags.highlevel import AnyReader
 
-from . import cdr, stamps, tracking
+from . import cdr, joint_messages, stamps, tracking
 from .bag import BagError
 from .typestore import TRAJECTORY, TYPESTORE
 from .simulate import Run
@@ -80,7 +80,7 @@ def read_run(path, tau_max, joints=('joint1', 'joint2'), max_gap=1.0, mimic=()):
                       and c.msgtype == 'sensor_msgs/msg/JointState']
             tracker = tracking.Tracker(joints, max_gap=max_gap, mimic=mimic) if trajectories \
                 else None
-            order = tracking.JointOrder(joints)
+            order = joint_messages.JointOrder(joints)
             rows, ref_rows, cmd_rows = {}, {}, {}
             for conn, _, raw in reader.messages(connections=states + refs + trajectories +
                                                 errors):
@@ -110,7 +110,7 @@ def read_run(path, tau_max, joints=('joint1', 'joint2'), max_gap=1.0, mimic=()):
 
 def _joint_arrays(msg, order):
     """
-    Give q, q' and the effort of a JointState in the order of the joints (`tracking.JointOrder`).
+    Give q, q' and the effort of a JointState in the joints' order (`joint_messages.JointOrder`).
 
     None for a state the controller skips. An effort not given is NaN.
     """

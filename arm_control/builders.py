@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from . import (arm_plant, arms, computed_torque, control_laws, ctc_design, design, effects,
-               reference, tracking)
+               joint_messages, reference)
 from .arms import arm_of
 from .model import ArmModel
 from .motor import Motor
@@ -485,8 +485,8 @@ def trajectory_points(p):
             raise ConfigError('trajectory.file: kind trajectory needs the path of a file')
         from .trajectory_file import trajectory_file
         try:
-            return tracking.trajectory_arrays(trajectory_file(p.trajectory.file),
-                                              p.joints, arms.arm_of(p).mimic)
+            return joint_messages.trajectory_arrays(trajectory_file(p.trajectory.file),
+                                                    p.joints, arms.arm_of(p).mimic)
         except ValueError as err:
             raise ConfigError(f'trajectory.file: {err}') from None
     times, flat = np.asarray(p.waypoints.times, float), np.asarray(p.waypoints.positions)

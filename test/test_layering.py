@@ -37,5 +37,6 @@ def test_core_source_has_no_rclpy_import(module):
 def test_core_list_is_complete():
     """The core modules checked are those the design names, nodes/ excluded."""
     assert {'model', 'control_laws', 'design', 'reference', 'simulate', 'analysis', 'cli',
-            'scenarios', 'param_schema', 'param_table', 'param_values', 'arms', 'builders'} <= set(CORE)
+            'scenarios', 'param_schema', 'param_table', 'param_values', 'arms',
+            'builders'} <= set(CORE)
     assert 'nodes' not in CORE

@@ -22,7 +22,7 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
 from . import convert, logs, param_service, reporter, ros_params, run
-from .. import arms, builders, cdr, diagnostics, param_table, stamps, tracking
+from .. import arms, builders, cdr, diagnostics, joint_messages, param_table, stamps, tracking
 from ..diagnostic_windows import Durations
 
 
@@ -82,7 +82,7 @@ class ControllerNode(Node):
         self.create_subscription(JointTrajectory, 'joint_trajectory', self.on_trajectory,
                                  QoSProfile(depth=10), raw=True)
         self.create_timer(0.05, self.watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.order = tracking.JointOrder(self.joints)
+        self.order = joint_messages.JointOrder(self.joints)
         self.update_time, self.state_age = Durations(), Durations()
         self.reporter = reporter.Reporter(self, 'control loop', ', '.join(self.joints),
                                           self.p.diagnostics.period, time.monotonic_ns())
