@@ -14,6 +14,8 @@ import numpy as np
 
 from . import (arm_plant, arms, computed_torque, control_laws, ctc_design, design, effects,
                joint_messages, reference)
+from .sample import MAX_POINTS, Sample
+from .trajectory import Trajectory
 from .arms import arm_of
 from .model import ArmModel
 from .motor import Motor
@@ -382,7 +384,7 @@ def _check_linear_range(law, limit, what):
 
     def command(e, de):
         law.reset()
-        return np.asarray(law.update(0.0, zero, zero, reference.Sample(e, de, zero)))
+        return np.asarray(law.update(0.0, zero, zero, Sample(e, de, zero)))
 
     rest = command(zero, zero)
     for j, unit in itertools.product(range(n), ('rad', 'rad/s')):
@@ -472,11 +474,11 @@ def trajectory_points(p):
         return np.zeros(1), np.array([p.step.target]), None, None, None
     if p.kind == 'sine':
         ratio = p.sine.duration / p.sine.dt
-        count = round(ratio) + 1 if ratio < 2 * reference.MAX_POINTS else ratio
-        if count > reference.MAX_POINTS:
+        count = round(ratio) + 1 if ratio < 2 * MAX_POINTS else ratio
+        if count > MAX_POINTS:
             raise ConfigError(f'sine.duration / sine.dt = {p.sine.duration:g} s / '
                               f'{p.sine.dt:g} s gives {count:.6g} points, more than the '
-                              f'{reference.MAX_POINTS} a trajectory may have')
+                              f'{MAX_POINTS} a trajectory may have')
         return (*reference.sine_points(p.sine.amplitude, p.sine.omega, p.sine.phase,
                                        p.sine.offset, p.sine.duration, p.sine.dt),
                 None)
@@ -490,9 +492,9 @@ def trajectory_points(p):
         except ValueError as err:
             raise ConfigError(f'trajectory.file: {err}') from None
     times, flat = np.asarray(p.waypoints.times, float), np.asarray(p.waypoints.positions)
-    if times.size > reference.MAX_POINTS:
+    if times.size > MAX_POINTS:
         raise ConfigError(f'waypoints.times: {times.size} points, more than the '
-                          f'{reference.MAX_POINTS} a trajectory may have')
+                          f'{MAX_POINTS} a trajectory may have')
     n = len(p.joints)
     if flat.size != n * times.size:
         raise ConfigError(f'waypoints.positions needs {n} values per time (the joints '
@@ -527,5 +529,5 @@ def build_trajectory(p, t0=0.0, start=None):
 
     """
     times, positions, velocities, accelerations, effort = trajectory_points(p)
-    return reference.Trajectory(times, positions, velocities, accelerations, t0=t0, start=start,
-                                effort=effort)
+    return Trajectory(times, positions, velocities, accelerations, t0=t0, start=start,
+                      effort=effort)

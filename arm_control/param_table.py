@@ -10,7 +10,8 @@ files against them (`param_values.load`), and `param_docs` writes the parameter 
 
 import numpy as np
 
-from . import control_laws, robots
+from . import robots
+from .integral import ANTIWINDUP
 from .model import COULOMB
 from .param_schema import Param
 
@@ -187,7 +188,7 @@ CONTROLLER = SHARED + (
     Param('ctc.ki', [0.6, 0.6], 'outer-loop integral gains Ki, eq. 47, source 7.3', low=0.0,
           high=1e6, per_joint=1),
     Param('antiwindup', 'conditional_integration', 'integrator anti-windup of pid and ctc',
-          one_of=control_laws.ANTIWINDUP),
+          one_of=ANTIWINDUP),
 ) + CONTROLLER_DIAGNOSTICS
 REFERENCE = SHARED + (
     Param('kind', 'step', 'reference: step, sine, waypoints or trajectory (trajectory.file)',

@@ -45,6 +45,8 @@ from typing import NamedTuple
 import numpy as np
 
 from . import cdr, reference, saturation
+from .sample import Sample
+from .trajectory import Trajectory
 from .joint_messages import finite, mimic_deviation, trajectory_arrays
 
 MIMIC_TOLERANCE = 1e-9      # a mimic joint's position this far from what it follows: no warning
@@ -74,7 +76,7 @@ class Step(NamedTuple):
     """
 
     t: float
-    ref: reference.Sample
+    ref: Sample
     tau: np.ndarray
     command: np.ndarray
     again: bool = False
@@ -338,7 +340,7 @@ class Tracker:
             return                                      # subscriber: nothing to log
         arrays = trajectory_arrays(msg, self.joints, self.mimic)
         times, positions, velocities, accelerations, effort = arrays
-        reference.Trajectory(times, positions, velocities, accelerations, effort=effort)
+        Trajectory(times, positions, velocities, accelerations, effort=effort)
         if msg.stamp_ns and self.last_ns is not None:   # a zero stamp starts at the next state
             late = (self.last_ns - msg.stamp_ns) * 1e-9 - times[-1]
             if late > 0:
@@ -368,6 +370,6 @@ class Tracker:
                       f'{t - t0 - times[-1]:.3f} s before this state, keeping the current one')
             return
         self.current = (msg, arrays)
-        self.reference = reference.Trajectory(
+        self.reference = Trajectory(
             times, positions, velocities, accelerations, t0=t0, effort=effort,
-            start=reference.Sample(q, dq, np.zeros_like(q)))
+            start=Sample(q, dq, np.zeros_like(q)))

@@ -36,6 +36,7 @@ def main():
     from rclpy.serialization import deserialize_message, serialize_message
     from trajectory_msgs.msg import JointTrajectory
     from arm_control import reference
+    from arm_control.sample import MAX_POINTS
     from arm_control.nodes import convert
     from arm_control.nodes.controller import ControllerNode
     ctx = rclpy.Context()
@@ -43,7 +44,7 @@ def main():
     node = ControllerNode('pd', context=ctx)
     print(f'{"points":>7} {"callback (ms)":>14} {"rclpy deserialize (ms)":>23} {"ratio":>6}')
     try:
-        for m in (1000, 5000, 10000, reference.MAX_POINTS):
+        for m in (1000, 5000, 10000, MAX_POINTS):
             times, q, dq, ddq = reference.sine_points([1.0, 1.0], [1.0, 1.0],
                                                       duration=0.01 * (m - 1))
             data = serialize_message(convert.trajectory(['joint1', 'joint2'], times, q, dq, ddq))

@@ -17,7 +17,9 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from arm_control import (analysis, bag, bag_run, cli, offline, param_schema, param_table,
-                         reference, scenarios)
+                         scenarios)
+from arm_control.trajectory import Trajectory
+from arm_control.sample import Sample
 from arm_control.typestore import TYPESTORE
 from arm_control.nodes.recorder import RecorderNode
 from conftest import (bag_joint_state, bag_trajectory, overrides, start_loop,
@@ -112,7 +114,7 @@ def test_recorded_trajectories_are_replayed_in_recorded_order(tmp_path, capsys):
               [state(k) for k in range(700, n)])
 
     def started(k, t0, times, positions, velocities=None):
-        return reference.Trajectory(times, positions, velocities, t0=t0, start=reference.Sample(
+        return Trajectory(times, positions, velocities, t0=t0, start=Sample(
             q[k], dq[k], np.zeros(2)))
     a, b, c = started(0, 0.0, *linear), started(400, 0.4, *cubic), started(700, 0.9, *stamped)
     want = [(a if k < 400 else b if k < 700 else c).sample(t[k]) for k in range(n - 1)]

@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from arm_control import (builders, computed_torque, control_laws, param_schema, param_table,
-                         reference)
-from arm_control.model import ArmModel
+from arm_control import (builders, computed_torque, control_laws, param_schema, param_table)
+from arm_control.integral import ANTIWINDUP
 from arm_control.sample import Sample
+from arm_control.model import ArmModel
 
 KP, KD = np.array([3.7872, 3.3984]), np.array([0.6312, 0.5664])
 K_SOURCE = np.array([[36.0, 0, 13, 0], [0, 36, 0, 13]])
@@ -76,7 +76,7 @@ def constant_error_reference():
     return np.zeros(2), np.zeros(2), Sample(np.array([0.2, -0.1]), np.zeros(2), np.zeros(2))
 
 
-@pytest.mark.parametrize('antiwindup', control_laws.ANTIWINDUP)
+@pytest.mark.parametrize('antiwindup', ANTIWINDUP)
 def test_pid_integrates_error_over_time(antiwindup):
     """Integrate: PID's integral term is Ki times e dt, dt from successive t (unsaturated)."""
     Ki = np.array([0.5, 2.0])
@@ -193,7 +193,7 @@ def test_conditional_integration_integrates_out_of_saturation():
 
 
 @pytest.mark.parametrize('kind', ['pid', 'ctc'])
-@pytest.mark.parametrize('antiwindup', control_laws.ANTIWINDUP)
+@pytest.mark.parametrize('antiwindup', ANTIWINDUP)
 def test_time_going_backwards_raises(kind, antiwindup):
     """An update at an earlier time than the previous one raises ValueError."""
     law = make_law(kind, antiwindup)
@@ -220,7 +220,7 @@ def test_ctc_antiwindup_judges_the_torque_that_the_coupled_integral_moves():
     p = param_schema.defaults(param_table.CONTROLLER).replace({'type': 'ctc', 'torque_limit': 0.1})
     law = builders.build_law(p, builders.build_model(p))
     q, dq = np.zeros(2), np.zeros(2)
-    ref = reference.Sample(np.array([0.001, -0.5]), np.zeros(2), np.zeros(2))
+    ref = Sample(np.array([0.001, -0.5]), np.zeros(2), np.zeros(2))
     law.update(0.0, q, dq, ref)
     before = law.integral.value.copy()
     tau = law.update(0.01, q, dq, ref)

@@ -21,6 +21,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from arm_control import (builders, param_schema, param_table, param_values, plant_modes, reference,
                          robots)
+from arm_control.sample import MAX_POINTS, Sample
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from arm_control.nodes.reference import ReferenceNode
@@ -202,14 +203,14 @@ def finite_laws(p):
     for kind in param_table.TYPES:
         law = builders.build_law(p.replace({'type': kind}), model)
         for k, (q, dq) in enumerate(itertools.product(states, states)):
-            ref = reference.Sample(-q, dq[::-1], 10 * dq)
+            ref = Sample(-q, dq[::-1], 10 * dq)
             assert np.isfinite(law.update(0.001 * k, q, dq, ref)).all(), (kind, q, dq)
 
 
 def finite_reference(p):
     """Check the points are finite and at most MAX_POINTS; the reference sampled at them too."""
     times, *fields = builders.trajectory_points(p)
-    assert len(times) <= reference.MAX_POINTS
+    assert len(times) <= MAX_POINTS
     assert all(np.isfinite(f).all() for f in fields if f is not None)
     trajectory = builders.build_trajectory(p)
     for t in (-1.0, 0.0, times[-1] / 2, times[-1], times[-1] + 1.0):
@@ -363,7 +364,7 @@ def test_reference_node_refuses_by_name_or_publishes_a_finite_bounded_trajectory
         return
     try:
         msg, = published
-        assert 1 <= len(msg.points) <= reference.MAX_POINTS
+        assert 1 <= len(msg.points) <= MAX_POINTS
         assert np.isfinite([x for pt in msg.points for x in (
             *pt.positions, *pt.velocities, *pt.accelerations)]).all()
     finally:
@@ -482,7 +483,7 @@ def finite_laws6(p):
         law = builders.build_law(p.replace({'type': kind}), model)
         for k, (q, dq) in enumerate(itertools.product(states, states)):
             assert np.isfinite(law.update(0.001 * k, q, dq,
-                                          reference.Sample(-q, dq[::-1], 10 * dq))).all()
+                                          Sample(-q, dq[::-1], 10 * dq))).all()
 
 
 FINITE6 = {'plant': finite_plant6, 'controller': finite_laws6, 'reference': finite_reference}

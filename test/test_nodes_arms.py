@@ -15,7 +15,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 
 from arm_control import (builders, computed_torque, control_laws, offline, param_table,
-                         param_values, reference, robots, scenarios)
+                         param_values, robots, scenarios)
+from arm_control.sample import Sample
 from arm_control.param_schema import ConfigError
 from arm_control.model import ArmModel
 from arm_control.nodes.controller import ControllerNode
@@ -91,7 +92,7 @@ def test_a_controller_takes_its_urdf_from_a_robot_description_published_after_it
     state_pub.publish(msg)
     ros.spin_until(lambda: commands)
     law = builders.build_law(ctl.p, robots.load('planar_3dof'))
-    want = law.update(0.0, q, dq, reference.Sample(q, dq, dq))     # holds the first position
+    want = law.update(0.0, q, dq, Sample(q, dq, dq))     # holds the first position
     np.testing.assert_allclose(commands[0], want, atol=1e-12)
     description.publish(String(data=robots.urdf('ur5_like')))
     ros.spin_for(0.2)

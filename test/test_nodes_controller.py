@@ -156,16 +156,17 @@ def test_controller_takes_trajectories_up_to_max_points_and_refuses_longer_ones(
     The longer one is refused before its points are read.
     """
     from arm_control import reference
+    from arm_control.sample import MAX_POINTS
     from arm_control.nodes import convert
     ctl = ros.add(ControllerNode('pd', context=ros.context))
     said = []
     ctl.tracker._report = lambda level, kind, text: said.append(text)
-    for m in (reference.MAX_POINTS, reference.MAX_POINTS + 1):
+    for m in (MAX_POINTS, MAX_POINTS + 1):
         times, q, dq, ddq = reference.sine_points([1.0, 1.0], [1.0, 1.0], duration=0.01 * (m - 1))
         ctl.on_trajectory(serialize_message(convert.trajectory(['joint1', 'joint2'], times, q,
                                                                dq, ddq)))
-    assert ctl.tracker.pending[1][0].size == reference.MAX_POINTS
-    assert f'{reference.MAX_POINTS + 1} points, more than {reference.MAX_POINTS}' in said[-1]
+    assert ctl.tracker.pending[1][0].size == MAX_POINTS
+    assert f'{MAX_POINTS + 1} points, more than {MAX_POINTS}' in said[-1]
 
 
 def test_a_parameter_change_is_checked_off_the_executor(ros, monkeypatch):

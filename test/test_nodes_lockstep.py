@@ -8,7 +8,8 @@ from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
 from arm_control import (arm_plant, builders, computed_torque, param_schema, param_table,
-                         reference, scenarios, simulate, stamps)
+                         scenarios, simulate, stamps)
+from arm_control.sample import Sample
 from arm_control.nodes.controller import ControllerNode
 from conftest import start_loop
 
@@ -106,7 +107,7 @@ def test_controller_matches_joints_by_name(ros):
     ros.spin_until(lambda: commands)
     p = param_schema.defaults(param_table.CONTROLLER)
     law = builders.build_law(p, builders.build_model(p))
-    ref = reference.Sample(np.array([0.2, 0.5]), np.zeros(2), np.zeros(2))
+    ref = Sample(np.array([0.2, 0.5]), np.zeros(2), np.zeros(2))
     expected = np.clip(law.update(0.0, q, dq, ref), -1.18, 1.18)
     assert np.allclose(commands[0].data, expected, atol=1e-12)
 

@@ -11,7 +11,8 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from arm_control import builders, effects, param_schema, param_table, param_values, reference
+from arm_control import builders, effects, param_schema, param_table, param_values
+from arm_control.sample import MAX_POINTS
 from arm_control.param_schema import ConfigError
 
 P, C, R = (param_schema.defaults(s)
@@ -28,7 +29,7 @@ def refusal(specs, base, **new):
 # ---------------------------------------------------------------------------------------------
 # Allocation: a reference of more than reference.MAX_POINTS points is refused before it is made
 
-@pytest.mark.parametrize('duration', [1e9, 1e308, (reference.MAX_POINTS + 1) * 0.01])
+@pytest.mark.parametrize('duration', [1e9, 1e308, (MAX_POINTS + 1) * 0.01])
 def test_a_sine_of_too_many_points_is_refused_without_allocating_it(duration):
     """
     A sine of 1e9 s (745 GiB of 0.01 s points) or 1e308 s (a count overflows) is refused.
@@ -41,22 +42,22 @@ def test_a_sine_of_too_many_points_is_refused_without_allocating_it(duration):
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    assert 'sine.duration' in reason and 'sine.dt' in reason and str(reference.MAX_POINTS) in \
+    assert 'sine.duration' in reason and 'sine.dt' in reason and str(MAX_POINTS) in \
         reason
     assert peak < 1e6
 
 
 def test_a_sine_of_max_points_is_taken():
     """A sine of exactly MAX_POINTS points is a valid reference; one more point is not."""
-    last = (reference.MAX_POINTS - 1) * 0.01
+    last = (MAX_POINTS - 1) * 0.01
     p = param_values.change(param_table.REFERENCE, R, {'kind': 'sine', 'sine.duration': last})
-    assert len(builders.trajectory_points(p)[0]) == reference.MAX_POINTS
+    assert len(builders.trajectory_points(p)[0]) == MAX_POINTS
     refusal(param_table.REFERENCE, R, **{'kind': 'sine', 'sine.duration': last + 0.01})
 
 
 def test_too_many_waypoints_are_refused():
     """More than MAX_POINTS waypoint times are refused naming waypoints.times."""
-    n = reference.MAX_POINTS + 1
+    n = MAX_POINTS + 1
     reason = refusal(param_table.REFERENCE, R, **{
         'kind': 'waypoints', 'waypoints.times': [0.1 * (k + 1) for k in range(n)],
         'waypoints.positions': [0.0] * (2 * n)})

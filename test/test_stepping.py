@@ -8,7 +8,7 @@ test_lockstep).
 import numpy as np
 import pytest
 
-from arm_control import builders, lockstep, param_schema, param_table, stepping
+from arm_control import builders, param_schema, param_table, stepping
 
 DT = 1_000_000          # ns: the default 1 kHz
 JOINTS = ['joint1', 'joint2']
@@ -69,7 +69,7 @@ def test_realtime_reset_counts_periods_from_the_next_tick():
     assert s.k == 2 and np.array_equal(s.plant.q, offline([[0.0, 0.0]]).q)
 
 
-@pytest.mark.parametrize('mode', [lockstep.Lockstep, stepping.Realtime])
+@pytest.mark.parametrize('mode', [stepping.Lockstep, stepping.Realtime])
 def test_a_diverged_step_is_not_taken_and_holds_until_reset(mode):
     s = mode(plant(), DT, JOINTS, 1.0)
     q, k = s.plant.q.copy(), s.k

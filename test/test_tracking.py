@@ -9,6 +9,8 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from arm_control import (arm_plant, builders, cdr, control_laws, param_schema, param_table,
                          reference, simulate, tracking)
+from arm_control.sample import MAX_POINTS
+from arm_control.trajectory import Trajectory
 
 JOINTS = ['joint1', 'joint2']
 MS = 1_000_000
@@ -241,7 +243,7 @@ def test_gravity_fed_forward_removes_pd_steady_state_error():
     G = model.G(target)
     errors = {}
     for name, effort in (('feed-forward', G), ('none', None)):
-        ref = reference.Trajectory([0.0], [target], effort=None if effort is None else [effort])
+        ref = Trajectory([0.0], [target], effort=None if effort is None else [effort])
         plant = arm_plant.Plant(model, q0=target)
         run_ = simulate.simulate(plant, builders.build_law(p, model), ref, 10.0)
         errors[name] = np.abs(run_.e[-1])
@@ -307,7 +309,7 @@ def test_taking_trajectories_retains_nothing_but_the_one_in_hand():
     import tracemalloc
     rng = random.Random(3)
     messages = []
-    for m in (10, 1000, 5000, reference.MAX_POINTS):
+    for m in (10, 1000, 5000, MAX_POINTS):
         times, q, dq, ddq = reference.sine_points([1.0, 1.0], [1.0, 1.0],
                                                   duration=0.01 * (m - 1))
         msg = JointTrajectory(joint_names=JOINTS)

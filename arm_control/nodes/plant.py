@@ -2,9 +2,9 @@
 Plant node: the simulated arm (`arm_plant.Plant`) behind ROS topics.
 
 Publishes `joint_states` (effort = torque applied after saturation), takes
-`effort_controller/commands` (std_msgs/Float64MultiArray in `joints` order). In `lockstep` mode it
+`effort_controller/commands` (std_msgs/Float64MultiArray in `joints` order). In `stepping` mode it
 publishes `/clock` and advances one step per command, however long the command takes; in
-`realtime` mode a wall-clock timer steps it at `rate_hz` (`lockstep.Lockstep`,
+`realtime` mode a wall-clock timer steps it at `rate_hz` (`stepping.Lockstep`,
 `stepping.Realtime`: the stepping itself). Reports on
 `/diagnostics` (`diagnostics.plant`) from the timer it has in either mode. The arm is its
 parameters' (`robot`, `robot_description`) or, with `robot: topic`, the robot_description
@@ -25,7 +25,7 @@ from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 from . import convert, logs, reporter, ros_params, run
-from .. import arms, builders, diagnostics, lockstep, param_table, stepping
+from .. import arms, builders, diagnostics, param_table, stepping
 
 
 class PlantNode(Node):
@@ -58,7 +58,7 @@ class PlantNode(Node):
                                     check=builders.check_keeps_up, description=description)
         self.lockstep = self.p.mode == 'lockstep'
         self.log = logs.Throttled(self.get_logger())
-        self.stepper = (lockstep.Lockstep if self.lockstep else stepping.Realtime)(
+        self.stepper = (stepping.Lockstep if self.lockstep else stepping.Realtime)(
             None, int(round(1e9 / self.p.rate_hz)), self.p.joints, None, self.log)
         self.configure(self.p)
         self.state_pub = convert.publisher(self, JointState, 'joint_states')
