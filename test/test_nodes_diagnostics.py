@@ -18,6 +18,9 @@ from conftest import overrides, start_loop
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 FAST = {'diagnostics.period': 0.25}     # s: four reports a second, so that a test is short
+# the controller's update time is wall time, which a loaded machine stretches (2.2 ms seen in a
+# test run at a load of 4, against 0.02 ms quiet): these tests judge the other checks
+STEADY = {**FAST, 'diagnostics.update_time.warn': 1.0, 'diagnostics.update_time.error': 1.0}
 
 
 def listen(ros):
@@ -55,7 +58,7 @@ def test_a_clean_run_is_ok_and_a_silent_plant_an_error(ros):
     controller's time since the last state makes it ERROR.
     """
     got = listen(ros)
-    _, _, plant, _ = start_loop(ros, 'pdg', {'kind': 'sine'}, FAST, controller_p=FAST)
+    _, _, plant, _ = start_loop(ros, 'pdg', {'kind': 'sine'}, FAST, controller_p=STEADY)
     ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
     last = latest(ros, got)
     assert (last['plant'].level, last['plant'].message) == (OK, 'OK'), last['plant']
@@ -102,7 +105,7 @@ def test_refused_commands_and_states_raise_the_levels(ros, error, level):
     got = listen(ros)
     _, _, plant, _ = start_loop(
         ros, 'pdg', {'kind': 'sine'}, {**FAST, 'diagnostics.refused_commands.error': error},
-        listeners=3, controller_p={**FAST, 'diagnostics.refused_states.error': error})
+        listeners=3, controller_p={**STEADY, 'diagnostics.refused_states.error': error})
     ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
     last = latest(ros, got)
     assert last['plant'].level == level and 'refused commands' in last['plant'].message
@@ -120,7 +123,7 @@ def test_saturated_commands_and_frozen_integrators(ros):
     """
     got = listen(ros)
     _, ctl, plant, _ = start_loop(ros, 'pid', {'kind': 'step'}, FAST, controller_p={
-        **FAST, 'torque_limit': 0.05, 'diagnostics.saturation.error': 1.0})
+        **STEADY, 'torque_limit': 0.05, 'diagnostics.saturation.error': 1.0})
     ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
     status = latest(ros, got)['controller']
     assert status.level == ERROR
@@ -171,7 +174,7 @@ def test_a_lockstep_plant_whose_controller_is_gone_waits_and_says_so(ros):
     """
     from arm_control.nodes.controller import ControllerNode
     got = listen(ros)
-    _, ctl, plant, _ = start_loop(ros, 'pdg', {'kind': 'step'}, FAST, controller_p=FAST)
+    _, ctl, plant, _ = start_loop(ros, 'pdg', {'kind': 'step'}, FAST, controller_p=STEADY)
     ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
     ros.executor.remove_node(ctl)
     ros.nodes.remove(ctl)
