@@ -4,6 +4,13 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+# The partial control_msgs (interfaces/build.sh): rebuilt when its files change, or the pins
+# of the rosidl wheels it is generated with; not built where a complete one is importable.
+MSGS := interfaces/control_msgs
+MSGS_STAMP := $(VENV)/.control_msgs
+MSGS_FILES := interfaces/build.sh $(MSGS)/CMakeLists.txt $(MSGS)/package.xml \
+	$(wildcard $(MSGS)/msg/*.msg $(MSGS)/action/*.action)
+SETUP := $(STAMP) $(MSGS_STAMP)
 
 # DDS stays on loopback and in a domain of its own (tests pick their own domains too).
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
@@ -13,7 +20,7 @@ export MPLBACKEND := Agg
 .PHONY: demo test docs soak setup clean
 SOAK_SECONDS ?= 1800
 
-setup: $(STAMP)
+setup: $(SETUP)
 
 $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -23,16 +30,19 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
-demo: $(STAMP)
+$(MSGS_STAMP): $(MSGS_FILES) requirements.txt | $(STAMP)
+	bash interfaces/build.sh $(VENV)
+
+demo: $(SETUP)
 	$(VENV)/bin/arm-control demo --out runs
 
-test: $(STAMP)
+test: $(SETUP)
 	$(PY) -m pytest -q
 
 docs: $(STAMP)
 	$(PY) -m arm_control.param_docs
 
-soak: $(STAMP)
+soak: $(SETUP)
 	$(PY) benchmarks/soak.py --seconds $(SOAK_SECONDS)
 
 clean:
