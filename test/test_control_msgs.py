@@ -207,8 +207,8 @@ def test_a_missing_tool_is_named_in_one_line(tmp_path, missing, says):
     """Without cmake, or a C or C++ compiler, setup stops with one line naming it."""
     venv = fake_venv(tmp_path)
     env = {**os.environ, 'PATH': path_without(tmp_path, missing)}
-    env.pop('CC', None)
-    env.pop('CXX', None)
+    for name in ('CC', 'CXX', 'PYTHONPATH'):     # PYTHONPATH: a sourced ROS's control_msgs
+        env.pop(name, None)
     done = subprocess.run([shutil.which('bash'), str(BUILD), str(venv)], capture_output=True,
                           text=True, timeout=60, env=env)
     assert done.returncode == 1
