@@ -36,14 +36,19 @@ $(MSGS_STAMP): $(MSGS_FILES) requirements.txt | $(STAMP)
 demo: $(SETUP)
 	$(VENV)/bin/arm-control demo --out runs
 
+# The tests run with a /dev/shm of their own (tools/own_shm.sh: no stale Fast DDS file of another
+# process can stall them), in JOBS processes at once; then the ones marked realtime, which bound
+# a loop in wall time, alone. Both parts run; make fails if either does.
+JOBS ?= 3
 test: $(SETUP)
-	$(PY) -m pytest -q
+	tools/own_shm.sh $(PY) -m pytest -q -n $(JOBS) -m 'not realtime'; rc=$$?; \
+	tools/own_shm.sh $(PY) -m pytest -q -m realtime && exit $$rc
 
 docs: $(STAMP)
 	$(PY) -m arm_control.param_docs
 
 soak: $(SETUP)
-	$(PY) benchmarks/soak.py --seconds $(SOAK_SECONDS)
+	tools/own_shm.sh $(PY) benchmarks/soak.py --seconds $(SOAK_SECONDS)
 
 clean:
 	rm -rf $(VENV) build install log runs *.egg-info

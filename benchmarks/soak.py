@@ -93,7 +93,11 @@ def main():
         arrivals.append(time.monotonic())
     node.create_subscription(JointState, 'joint_states', on_state, QoSProfile(depth=1000))
     try:
+        deadline = time.monotonic() + 60.0
         while len(stamps) < 10:
+            if time.monotonic() > deadline:
+                raise SystemExit('soak: no joint states within 60 s of starting the loop (see '
+                                 'tools/own_shm.sh for a cause: stale Fast DDS files in /dev/shm)')
             rclpy.spin_once(node, timeout_sec=0.1)
         start = time.monotonic()
         while time.monotonic() < start + args.warmup:
@@ -111,8 +115,12 @@ def main():
     finally:
         for p in procs.values():
             p.terminate()
-        for p in procs.values():
-            p.wait(timeout=20)
+        for name, p in procs.items():
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                print(f'soak: {name} did not stop within 20 s of SIGTERM; killed', file=sys.stderr)
         for p in sleepers:
             p.terminate()
         pauses = sorted(tuple(map(float, line.split())) for p in sleepers

@@ -126,6 +126,7 @@ def test_every_node_stopped_during_its_start_up_exits_0_quietly(colcon_install, 
         assert 'Traceback' not in log and 'KeyboardInterrupt' not in log, (case, log)
 
 
+@pytest.mark.realtime
 def test_controller_killed_then_replaced(ros, colcon_install, tmp_path):
     """Controller SIGKILLed: zero torque within command_timeout; a new one picks the loop up."""
     more = overlay(tmp_path, REALTIME)
@@ -276,6 +277,7 @@ def test_lockstep_controller_killed_then_replaced(ros, colcon_install, tmp_path)
 @pytest.mark.parametrize('robot, placed', [
     ('source_2dof', [-4.0, -5.0, -9.0, -10.0]),
     ('ur5_like', [-8.0 - 0.2 * i for i in range(6)] + [-16.0 - 0.2 * i for i in range(6)])])
+@pytest.mark.realtime
 def test_a_burst_of_gain_changes_keeps_the_loop_going(ros, colcon_install, tmp_path, robot,
                                                       placed):
     """
@@ -323,6 +325,7 @@ def test_a_burst_of_gain_changes_keeps_the_loop_going(ros, colcon_install, tmp_p
     assert np.max(np.diff(t)) < 0.5, (np.max(np.diff(t)), ended - started)
 
 
+@pytest.mark.realtime
 def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path):
     """10 % of states and commands dropped by a relay: stable, within 3x the loss-free error."""
     more = overlay(tmp_path, REALTIME + 'reference:\n  ros__parameters:\n    kind: sine\n')
@@ -368,6 +371,7 @@ def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path
     assert lossy < 3 * loss_free, (lossy, loss_free)
 
 
+@pytest.mark.realtime
 def test_realtime_plant_restarted_after_a_kill_is_commanded_from_its_first_step(
         ros, colcon_install, tmp_path):
     """

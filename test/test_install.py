@@ -109,6 +109,7 @@ def test_installed_node_refuses_a_bad_params_file_in_one_line(colcon_install, tm
     assert 'Traceback' not in done.stderr + done.stdout
 
 
+@pytest.mark.realtime
 def test_realtime_loop_as_separate_processes(ros, colcon_install, tmp_path):
     """Plant and controller processes at 500 Hz track the sine within twice the offline error."""
     # A second params file overrides the first node by node.
