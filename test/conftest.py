@@ -6,6 +6,7 @@ ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST is set here, before any test imports rcl
 
 import fcntl
 import os
+import signal
 import tempfile
 import time
 
@@ -43,6 +44,25 @@ def new_domain_id():
 
 def release_domain_id(domain):
     _held.pop(domain).close()
+
+
+_HANDLERS = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+
+@pytest.fixture(autouse=True)
+def _signal_handlers():
+    """
+    Run each test with the SIGINT and SIGTERM handlers pytest started with.
+
+    A node's spin run in-process (`nodes.run.main`) ends by ignoring both signals, as a node
+    shutting down must; left so, every later test of the same process would ignore Ctrl-C, and
+    so would each process it starts (an ignored signal stays ignored across exec).
+    """
+    for sig, handler in _HANDLERS.items():
+        signal.signal(sig, handler)
+    yield
+    for sig, handler in _HANDLERS.items():
+        signal.signal(sig, handler)
 
 
 @pytest.fixture
