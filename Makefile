@@ -4,6 +4,13 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+# The partial control_msgs (interfaces/build.sh): rebuilt when its files change, or the pins
+# of the rosidl wheels it is generated with; not built where a complete one is importable.
+MSGS := interfaces/control_msgs
+MSGS_STAMP := $(VENV)/.control_msgs
+MSGS_FILES := interfaces/build.sh $(MSGS)/CMakeLists.txt $(MSGS)/package.xml \
+	$(wildcard $(MSGS)/msg/*.msg $(MSGS)/action/*.action)
+SETUP := $(STAMP) $(MSGS_STAMP)
 
 # DDS stays on loopback and in a domain of its own (tests pick their own domains too).
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
@@ -13,7 +20,7 @@ export MPLBACKEND := Agg
 .PHONY: demo test docs soak setup clean
 SOAK_SECONDS ?= 1800
 
-setup: $(STAMP)
+setup: $(SETUP)
 
 $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -23,17 +30,25 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
-demo: $(STAMP)
+$(MSGS_STAMP): $(MSGS_FILES) requirements.txt | $(STAMP)
+	bash interfaces/build.sh $(VENV)
+
+demo: $(SETUP)
 	$(VENV)/bin/arm-control demo --out runs
 
-test: $(STAMP)
-	$(PY) -m pytest -q
+# The tests run with a /dev/shm of their own (tools/own_shm.sh: no stale Fast DDS file of another
+# process can stall them), in JOBS processes at once; then the ones marked realtime, which bound
+# a loop in wall time, alone. Both parts run; make fails if either does.
+JOBS ?= 3
+test: $(SETUP)
+	tools/own_shm.sh $(PY) -m pytest -q -n $(JOBS) -m 'not realtime'; rc=$$?; \
+	tools/own_shm.sh $(PY) -m pytest -q -m realtime && exit $$rc
 
 docs: $(STAMP)
 	$(PY) -m arm_control.param_docs
 
-soak: $(STAMP)
-	$(PY) benchmarks/soak.py --seconds $(SOAK_SECONDS)
+soak: $(SETUP)
+	tools/own_shm.sh $(PY) benchmarks/soak.py --seconds $(SOAK_SECONDS)
 
 clean:
 	rm -rf $(VENV) build install log runs *.egg-info
