@@ -1,6 +1,6 @@
 # make demo: set up .venv and run the demo; make test: set up .venv and run the tests;
 # make docs: write the parameter reference (docs/parameters.md and config/arm.yaml)
-# from arm_control/param_table.py.
+# from arm_control/params/declarations.py.
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
@@ -45,7 +45,7 @@ test: $(SETUP)
 	tools/own_shm.sh $(PY) -m pytest -q -m realtime && exit $$rc
 
 docs: $(STAMP)
-	$(PY) -m arm_control.param_docs
+	$(PY) -m arm_control.params.docs
 
 soak: $(SETUP)
 	tools/own_shm.sh $(PY) benchmarks/soak.py --seconds $(SOAK_SECONDS)

@@ -4,9 +4,10 @@ The entry points of the installed executables (`setup.py`): a stop signal counts
 A node module imports rclpy, numpy and the core, 0.3 to 1.5 s; a SIGINT or SIGTERM in that time
 ended the process by KeyboardInterrupt (exit -2, "process has died" under `ros2 launch`). A node's
 entry point here sets the stop flag (`nodes.stop`) before it imports its node module, and ends
-with 0 at once if a signal came meanwhile; `nodes.run.main` goes on from the same flag. `cli` ends
-`arm-control` on Ctrl-C with 130 and one line, as a command line does. Nothing but the standard
-library is imported before that, and importing this module changes no signal handling.
+with 0 at once if a signal came meanwhile; `spin.main` goes on from the same flag.
+`command_line` ends `arm-control` on Ctrl-C with 130 and one line, as a command line does.
+Nothing but the standard library is imported before that, and importing this module changes no
+signal handling.
 
 What `ros2 run` and `ros2 launch` start, lib/arm_control/<name> (`resource/ros2_run.sh`), blocks
 both signals from exec until these handle them, so Python's own start-up is covered too; the
@@ -24,7 +25,7 @@ def _node(module, function='main'):
     flag = stop.catch()
     main = getattr(importlib.import_module(f'arm_control.nodes.{module}'), function)
     if flag:                        # during the import: nothing has started, nothing to stop
-        flag.release()              # a second signal must not kill the exit (`run.main`)
+        flag.release()              # a second signal must not kill the exit (`spin.main`)
         sys.exit(0)
     main()
 
@@ -71,13 +72,13 @@ def recorder():
 
 def cli():
     """
-    Run `arm-control` (`cli.main`); Ctrl-C ends it with exit code 130 and one line.
+    Run `arm-control` (`command_line.main`); Ctrl-C ends it with exit code 130 and one line.
 
     SIGTERM keeps its default action.
     """
     try:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, stop.SIGNALS)   # held by its ros2 wrapper
-        from .cli import main
+        from .cli.command_line import main
         status = main()
     except KeyboardInterrupt:
         print('arm-control: interrupted', file=sys.stderr)

@@ -34,8 +34,11 @@ import time
 
 import numpy as np
 
-from arm_control import arm_plant, builders, param_schema, param_table, robots, simulate
-from arm_control.trajectory import Trajectory
+from arm_control.sim import arm_plant, simulate
+from arm_control.configure import builders
+from arm_control.params import declarations, schema
+from arm_control import robots
+from arm_control.reference.trajectory import Trajectory
 from bench_simulation import (SINE, Timing, best_of, machine, random_scenarios, row, table,
                               timed, verdict)
 
@@ -64,7 +67,7 @@ def ur5_ctc(duration):
     design = robots.default_design('ur5_like', model)
     home = np.array(design['initial_position'])
     law = builders.build_law(
-        param_schema.defaults(param_table.CONTROLLER).replace({**design, 'type': 'ctc'}), model)
+        schema.defaults(declarations.CONTROLLER).replace({**design, 'type': 'ctc'}), model)
     half = duration / 2
     ref = Trajectory([0.0, half, duration], [home, home + 0.5, home], np.zeros((3, 6)),
                      np.zeros((3, 6)))
@@ -73,13 +76,19 @@ def ur5_ctc(duration):
 
 def source_jobs(package, duration, batch_arm, Kp, Kd, batch_duration):
     """Run the single and batched PD+G runs of the source's arm by `package` (a module)."""
-    sim, laws = importlib.import_module(package.__name__ + '.simulate'), \
-        importlib.import_module(package.__name__ + '.control_laws')
-    ArmModel = importlib.import_module(package.__name__ + '.model').ArmModel
-    Sine = importlib.import_module(package.__name__ + '.reference').Sine
+    def module(*names):     # the first of its names the package has (a baseline's are older)
+        for name in names:
+            try:
+                return importlib.import_module(f'{package.__name__}.{name}')
+            except ModuleNotFoundError:
+                pass
+        raise ModuleNotFoundError(f'{package.__name__} has none of {names}')
+    sim = module('sim.simulate', 'simulate')
+    laws = module('control.independent_joint', 'control_laws')
+    ArmModel = module('model.closed_form', 'model').ArmModel
+    Sine = module('reference.signals', 'reference').Sine
     # a baseline from before arm_plant has its Plant in simulate
-    Plant = getattr(sim, 'Plant', None) or importlib.import_module(
-        package.__name__ + '.arm_plant').Plant
+    Plant = getattr(sim, 'Plant', None) or module('sim.arm_plant', 'arm_plant').Plant
     sine = Sine(SINE.amplitude, SINE.omega)
     single, batched = ArmModel(), ArmModel(**batch_arm)
     Kp1, Kd1 = np.array([3.7872, 3.3984]), np.array([0.6312, 0.5664])

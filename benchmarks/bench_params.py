@@ -6,7 +6,7 @@ Parameter changes against the control loop: how long the loop goes without a com
 
 1. place: `control.place`'s own time (median of 20 calls) on the 2-DOF arm's four poles and on
    ur5_like's twelve (distinct poles, which need it), and a whole runtime change of ctc.poles:
-   validated (`param_values.change`, which designs every law, place included), then built
+   validated (`validation.change`, which designs every law, place included), then built
    (`builders.build_law`, which finds the K the validation placed), in this process.
 2. import: `import control` in a fresh interpreter after the controller's own imports: its wall
    time and what it adds to the resident memory.
@@ -79,18 +79,20 @@ def median_ms(call, repeats=20):
 
 def place_case(rows):
     import control
-    from arm_control import builders, ctc_design, param_table, param_values
+    from arm_control.configure import builders, validation
+    from arm_control.control import ctc_design
+    from arm_control.params import declarations
     print(f'case 1: control.place and a whole change of ctc.poles; load {load()}', flush=True)
-    specs = param_table.CONTROLLER
+    specs = declarations.CONTROLLER
     for robot, poles in PLACED.items():
         A, B = ctc_design.double_integrator(len(poles) // 2)
         place = median_ms(lambda: control.place(A, B, poles))
         given = {'type': 'ctc'} if robot == 'source_2dof' else {'type': 'ctc', 'robot': robot}
-        p = param_values.validate(specs, param_values.complete(specs, given))
+        p = validation.validate(specs, validation.complete(specs, given))
         other = itertools.count(1)      # poles of their own each time: no K kept for them
-        check = median_ms(lambda: param_values.change(specs, p, {'ctc.poles': [
+        check = median_ms(lambda: validation.change(specs, p, {'ctc.poles': [
             x * (1 + 1e-9 * next(other)) for x in poles]}), 5)
-        new = param_values.change(specs, p, {'ctc.poles': poles})
+        new = validation.change(specs, p, {'ctc.poles': poles})
         build = median_ms(lambda: builders.build_law(new, builders.build_model(new)), 5)
         rows += [(f'1 {robot}: control.place, {len(poles)} poles', f'{place:.1f} ms'),
                  (f'1 {robot}: a change validated (every law designed, place included)',

@@ -50,10 +50,12 @@ import time
 import control
 import numpy as np
 
-from arm_control import (arm_plant, builders, control_laws, design, param_schema, param_table,
-                         param_values, rk4, simulate)
-from arm_control.model import ArmModel
-from arm_control.reference import Sine
+from arm_control.sim import arm_plant, rk4, simulate
+from arm_control.configure import builders, validation
+from arm_control.control import design, independent_joint
+from arm_control.params import declarations, schema
+from arm_control.model.closed_form import ArmModel
+from arm_control.reference.signals import Sine
 
 RATE = 1000.0
 DT = 1.0 / RATE
@@ -62,8 +64,8 @@ SINE = Sine([1.0, 1.0], [1.0, 1.0])     # q_d = sin t on both joints
 
 def default_parameters():
     """Give the plant and controller parameters of config's defaults, PD+G."""
-    plant_p, ctrl_p = (param_values.validate(s, param_schema.defaults(s))
-                       for s in (param_table.PLANT, param_table.CONTROLLER))
+    plant_p, ctrl_p = (validation.validate(s, schema.defaults(s))
+                       for s in (declarations.PLANT, declarations.CONTROLLER))
     ctrl_p = ctrl_p.replace({'type': 'pdg'})
     return plant_p, ctrl_p
 
@@ -84,13 +86,13 @@ def random_scenarios(size, seed=2024):
 
 def design_pd(zeta, wn):
     """Eq. 38 with the source's Jp, B = 0, K = 1."""
-    return design.pd_gains(zeta, wn, param_schema.defaults(param_table.CONTROLLER).pd.Jp)
+    return design.pd_gains(zeta, wn, schema.defaults(declarations.CONTROLLER).pd.Jp)
 
 
 def package_run(model, Kp, Kd, duration, q0=(0.0, 0.0)):
     """PD+G on q_d = sin t with the package (single or batched alike)."""
     plant = arm_plant.Plant(model, q0)
-    return simulate.simulate(plant, control_laws.PDG(Kp, Kd, model), SINE, duration, RATE)
+    return simulate.simulate(plant, independent_joint.PDG(Kp, Kd, model), SINE, duration, RATE)
 
 
 def python_control_system(model, Kp, Kd, vector_rk4=False):

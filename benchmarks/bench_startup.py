@@ -7,7 +7,7 @@ the same run.
     python benchmarks/bench_startup.py [--repeats 9] [--long-repeats 3] [--only short,nodes,long]
 
 1. A short run: `arm-control simulate --duration 1 --json` against `python -c "import numpy"`
-   plus the run itself (`cli.main` of the same arguments, timed in this process once its
+   plus the run itself (`command_line.main` of the same arguments, timed in this process once its
    imports are done). Targets: at most 0.5 s, and at most 1.5 times the two together.
 2. Each node from exec to its first message: the plant (lockstep, config/arm.yaml) to its first
    joint_states (it starts once it sees a controller: this process subscribes to its states and
@@ -94,10 +94,10 @@ def timed_process(argv, env):
 
 def timed_here(argv):
     """(wall s, cpu s) of cli.main(argv) in this process, its output discarded."""
-    from arm_control import cli
+    from arm_control.cli import command_line
     w0, c0 = time.monotonic(), time.process_time()
     with contextlib.redirect_stdout(io.StringIO()):
-        cli.main(argv)
+        command_line.main(argv)
     return time.monotonic() - w0, time.process_time() - c0
 
 

@@ -3,7 +3,7 @@ How long the controller's joint_trajectory callback takes, against rclpy's own d
 
     python benchmarks/bench_trajectory.py [--repeats 5]
 
-For sine trajectories of 1,000 to `reference.MAX_POINTS` points (positions, velocities and
+For sine trajectories of 1,000 to `signals.MAX_POINTS` points (positions, velocities and
 accelerations on two joints, as the reference node publishes them) the serialized message is
 given to `ControllerNode.on_trajectory` (the subscription is raw: it reads the bytes with
 `cdr`, checks and takes the trajectory) and, for comparison, to rclpy's
@@ -35,8 +35,8 @@ def main():
     import rclpy
     from rclpy.serialization import deserialize_message, serialize_message
     from trajectory_msgs.msg import JointTrajectory
-    from arm_control import reference
-    from arm_control.sample import MAX_POINTS
+    from arm_control.reference import signals
+    from arm_control.reference.sample import MAX_POINTS
     from arm_control.nodes import convert
     from arm_control.nodes.controller import ControllerNode
     ctx = rclpy.Context()
@@ -45,8 +45,8 @@ def main():
     print(f'{"points":>7} {"callback (ms)":>14} {"rclpy deserialize (ms)":>23} {"ratio":>6}')
     try:
         for m in (1000, 5000, 10000, MAX_POINTS):
-            times, q, dq, ddq = reference.sine_points([1.0, 1.0], [1.0, 1.0],
-                                                      duration=0.01 * (m - 1))
+            times, q, dq, ddq = signals.sine_points([1.0, 1.0], [1.0, 1.0],
+                                                    duration=0.01 * (m - 1))
             data = serialize_message(convert.trajectory(['joint1', 'joint2'], times, q, dq, ddq))
 
             def take():

@@ -20,8 +20,8 @@
 # controllers' model does not know). L, m, lc, I, coulomb, coulomb_band and fs are the source's
 # arm's (its closed form): a URDF arm takes them from its URDF and refuses them; b, fc, tau_max,
 # g, payload and mass_scale hold for both (b, fc and tau_max default to the URDF's).
-# Written below by `make docs` (python -m arm_control.param_docs) from the table of
-# arm_control/param_table.py: edit descriptions and defaults there, not here.
+# Written below by `make docs` (python -m arm_control.params.docs) from the table of
+# arm_control/params/declarations.py: edit descriptions and defaults there, not here.
 
 /**:
   ros__parameters:

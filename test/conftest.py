@@ -54,7 +54,7 @@ def _signal_handlers():
     """
     Run each test with the SIGINT and SIGTERM handlers pytest started with.
 
-    A node's spin run in-process (`nodes.run.main`) ends by ignoring both signals, as a node
+    A node's spin run in-process (`spin.main`) ends by ignoring both signals, as a node
     shutting down must; left so, every later test of the same process would ignore Ctrl-C, and
     so would each process it starts (an ignored signal stays ignored across exec).
     """
@@ -197,9 +197,9 @@ def write_bag(path, messages):
 
     `messages` are (topic, ROS type, log time in ns, rosbags message), in that order.
     """
-    from arm_control import bag
-    from arm_control.typestore import TYPESTORE
-    writer = bag.BagWriter(path)
+    from arm_control.bags import bag_writer
+    from arm_control.messages.typestore import TYPESTORE
+    writer = bag_writer.BagWriter(path)
     for topic, msgtype, t_ns, msg in messages:
         if topic not in writer.connections:
             writer.add_topic(topic, msgtype)
@@ -208,7 +208,7 @@ def write_bag(path, messages):
 
 
 def bag_header(t_ns):
-    from arm_control.typestore import TYPESTORE
+    from arm_control.messages.typestore import TYPESTORE
     return TYPESTORE.types['std_msgs/msg/Header'](stamp=TYPESTORE.types[
         'builtin_interfaces/msg/Time'](sec=t_ns // 10**9, nanosec=t_ns % 10**9), frame_id='')
 
@@ -216,7 +216,7 @@ def bag_header(t_ns):
 def bag_joint_state(t_ns, names, q, dq, effort):
     """Build a sensor_msgs/JointState for `write_bag`."""
     import numpy as np
-    from arm_control.typestore import TYPESTORE
+    from arm_control.messages.typestore import TYPESTORE
     return TYPESTORE.types['sensor_msgs/msg/JointState'](
         header=bag_header(t_ns), name=list(names), position=np.asarray(q, float),
         velocity=np.asarray(dq, float), effort=np.asarray(effort, float))
@@ -225,7 +225,7 @@ def bag_joint_state(t_ns, names, q, dq, effort):
 def bag_trajectory(t_ns, names, times, positions, velocities=None, accelerations=None):
     """Build a trajectory_msgs/JointTrajectory for `write_bag`: point k at times[k] (s)."""
     import numpy as np
-    from arm_control.typestore import TYPESTORE
+    from arm_control.messages.typestore import TYPESTORE
     types, none = TYPESTORE.types, np.zeros(0)
     points = [types['trajectory_msgs/msg/JointTrajectoryPoint'](
         positions=np.asarray(positions[k], float),

@@ -14,19 +14,23 @@ import sys
 import numpy as np
 import pytest
 
-from arm_control import (analysis, builders, cdr, offline, param_schema, param_table, param_values,
-                         plots, robots, tracking, tune)
-from arm_control.param_schema import ConfigError
+from arm_control.studies import analysis, offline, plots, tune
+from arm_control.configure import builders, validation
+from arm_control.messages import cdr
+from arm_control.params import declarations, schema
+from arm_control import robots
+from arm_control.runtime import tracking
+from arm_control.params.schema import ConfigError
 from test_cli import run_main
 
 ARMS = ('planar_3dof', 'ur5_like')
-SPECS = (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)
+SPECS = (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE)
 PER_JOINT = [(specs, p) for specs in SPECS for p in specs if p.per_joint]
 
 
-def on(robot, specs=param_table.CONTROLLER, **given):
+def on(robot, specs=declarations.CONTROLLER, **given):
     """Give the parameters of `specs` on the arm `robot`, with `given`, validated."""
-    return param_values.validate(specs, param_values.complete(specs, {'robot': robot, **given}))
+    return validation.validate(specs, validation.complete(specs, {'robot': robot, **given}))
 
 
 @pytest.mark.parametrize('robot', ARMS)
@@ -61,7 +65,7 @@ def test_a_list_of_the_wrong_length_is_refused_naming_it_its_length_and_the_join
         return          # a URDF arm's joints are its own: test_joints_of_a_urdf_arm_are_its_own
     short = p.to_dict()[param.name][:-1]
     with pytest.raises(ConfigError) as err:
-        param_values.change(specs, p, {param.name: short})
+        validation.change(specs, p, {param.name: short})
     message = str(err.value)
     assert '\n' not in message and message.startswith(param.name)
     assert f'{len(short)} values' in message and 'wrist_3_joint' in message
@@ -109,8 +113,8 @@ def test_a_urdf_arm_s_defaults_keep_off_its_limits(tmp_path, kind):
     """
     path = tmp_path / 'limited.urdf'
     path.write_text(LIMITED)
-    plant_p = on(str(path), param_table.PLANT, joint_limits=True, substeps=2)
-    ctrl_p, ref_p = on(str(path)), on(str(path), param_table.REFERENCE, kind=kind)
+    plant_p = on(str(path), declarations.PLANT, joint_limits=True, substeps=2)
+    ctrl_p, ref_p = on(str(path)), on(str(path), declarations.REFERENCE, kind=kind)
     lower, upper = robots.load(str(path)).position_limits
     inner = lower + 0.1 * (upper - lower) - 1e-12, upper - 0.1 * (upper - lower) + 1e-12
     home, target = np.array(plant_p.initial_position), np.array(ref_p.step.target)
@@ -128,14 +132,14 @@ def test_a_prismatic_joint_s_effort_is_in_newtons(tmp_path):
     path = tmp_path / 'limited.urdf'
     path.write_text(LIMITED)
     assert '|tau| <= [40 N m, 20 N m, 20 N];' in builders.describe_plant(
-        on(str(path), param_table.PLANT, substeps=2))
+        on(str(path), declarations.PLANT, substeps=2))
     with pytest.raises(ConfigError) as err:
         on(str(path), torque_limit=[40.0, 20.0, 30.0])
     assert str(err.value) == ("torque_limit: [40 N m, 20 N m, 30 N] is above the arm's actuator "
                               'limit arm.tau_max = [40 N m, 20 N m, 20 N] on finger_joint1')
     with pytest.raises(ConfigError, match=r'Coulomb friction \[0 N m, 0 N m, 25 N\] above what '
                                           r'the drive can give, \[40 N m, 20 N m, 20 N\]'):
-        on(str(path), param_table.PLANT, substeps=2, **{'arm.fc': [0.0, 0.0, 25.0]})
+        on(str(path), declarations.PLANT, substeps=2, **{'arm.fc': [0.0, 0.0, 25.0]})
 
 
 def test_joints_of_a_urdf_arm_are_its_own():
@@ -143,7 +147,7 @@ def test_joints_of_a_urdf_arm_are_its_own():
     p = on('planar_3dof')
     for joints in (['joint1', 'joint2'], ['joint2', 'joint1', 'joint3'], ['a', 'b', 'c']):
         with pytest.raises(ConfigError, match=r"^joints: .* which its URDF names \['joint1'"):
-            param_values.validate(param_table.CONTROLLER, p.replace({'joints': joints}))
+            validation.validate(declarations.CONTROLLER, p.replace({'joints': joints}))
 
 
 @pytest.mark.parametrize('name, value', [('arm.L', [0.2, 0.3]), ('arm.m', [1.0, 1.0]),
@@ -166,7 +170,7 @@ def test_urdf_figures_are_overridden_by_their_parameters():
     Left at their defaults the model is the URDF's.
     """
     urdf = robots.load('ur5_like')
-    p = on('ur5_like', param_table.PLANT)
+    p = on('ur5_like', declarations.PLANT)
     q, dq = np.array(robots.DESIGNS['ur5_like']['home']), np.full(6, 0.3)
     same = builders.build_model(p)
     np.testing.assert_array_equal(same.D(q), urdf.D(q))
@@ -188,7 +192,7 @@ def test_urdf_figures_are_overridden_by_their_parameters():
 
 def test_robot_description_is_the_arm_whatever_robot_says():
     """A non-empty robot_description is the arm; robot is not read then."""
-    p = on('ur5_like', param_table.CONTROLLER, robot_description=robots.urdf('planar_3dof'))
+    p = on('ur5_like', declarations.CONTROLLER, robot_description=robots.urdf('planar_3dof'))
     assert p.joints == ['joint1', 'joint2', 'joint3']
     assert builders.build_model(p).n == 3
 
@@ -208,7 +212,7 @@ def test_the_source_arm_never_imports_pinocchio():
     """
     code = ('import sys; from arm_control import cli\n'
             'assert cli.main(["simulate", "--controller", "ctc", "--duration", "0.1"]) == 0\n'
-            'assert "pinocchio" not in sys.modules and "arm_control.urdf_model" not in '
+            'assert "pinocchio" not in sys.modules and "arm_control.model.urdf" not in '
             'sys.modules, "imported"\n'
             'assert cli.main(["simulate", "--robot", "planar_3dof", "--duration", "0.1"]) == 0\n'
             'assert "pinocchio" in sys.modules')
@@ -224,9 +228,9 @@ def test_joint_limits_hold_a_joint_driven_past_its_urdf_limit():
     Without, it goes through; a start outside the limits is refused with it on; the source's
     arm, which has no limits, gets no stops.
     """
-    plant_p = on('planar_3dof', param_table.PLANT, initial_position=[0.5, 2.3, 0.0])
+    plant_p = on('planar_3dof', declarations.PLANT, initial_position=[0.5, 2.3, 0.0])
     ctrl_p = on('planar_3dof', type='pdg')
-    ref_p = on('planar_3dof', param_table.REFERENCE, **{'step.target': [0.5, 3.5, 0.0]})
+    ref_p = on('planar_3dof', declarations.REFERENCE, **{'step.target': [0.5, 3.5, 0.0]})
     upper = robots.load('planar_3dof').position_limits[1][1]
     free = offline.run(plant_p, ctrl_p, ref_p, duration=2.0)
     held = offline.run(plant_p.replace({'joint_limits': True}), ctrl_p, ref_p, duration=2.0)
@@ -238,10 +242,10 @@ def test_joint_limits_hold_a_joint_driven_past_its_urdf_limit():
         plant.step(plant.model.G(plant.q) + [0.0, 1.0, 0.0], 1e-3)
     assert plant.at_limit.tolist() == [False, True, False]
     with pytest.raises(ConfigError, match=r'^initial_position: joint2 starts at 2\.6'):
-        param_values.validate(param_table.PLANT, plant_p.replace(
+        validation.validate(declarations.PLANT, plant_p.replace(
             {'joint_limits': True, 'initial_position': [0.5, 2.6, 0.0]}))
-    source = param_values.validate(param_table.PLANT, param_schema.defaults(
-        param_table.PLANT).replace({'joint_limits': True}))
+    source = validation.validate(declarations.PLANT, schema.defaults(
+        declarations.PLANT).replace({'joint_limits': True}))
     assert builders.build_plant(source).limits is None
 
 
@@ -252,11 +256,11 @@ def test_the_step_check_holds_on_a_urdf_arm():
     20 Hz on the 6-DOF arm is refused naming the substeps that would do, and those substeps are
     taken.
     """
-    p = on('ur5_like', param_table.PLANT)
+    p = on('ur5_like', declarations.PLANT)
     with pytest.raises(ConfigError, match=r'substeps (\d+) would do') as err:
-        param_values.change(param_table.PLANT, p.replace({'rate_hz': 20.0}), {'substeps': 1})
+        validation.change(declarations.PLANT, p.replace({'rate_hz': 20.0}), {'substeps': 1})
     enough = int(str(err.value).split('substeps ')[-1].split()[0])
-    param_values.change(param_table.PLANT, p.replace({'rate_hz': 20.0}), {'substeps': enough})
+    validation.change(declarations.PLANT, p.replace({'rate_hz': 20.0}), {'substeps': enough})
 
 
 # --- the command line on any arm -------------------------------------------------------------
@@ -277,7 +281,7 @@ points:
 
 
 @pytest.mark.parametrize('robot', ARMS)
-@pytest.mark.parametrize('controller', param_table.TYPES)
+@pytest.mark.parametrize('controller', declarations.TYPES)
 def test_simulate_any_arm_with_every_controller_and_reference(tmp_path, capsys, robot,
                                                               controller):
     """
@@ -320,7 +324,7 @@ def test_a_trajectory_file_is_followed_as_the_controller_follows_it(tmp_path, ca
     code, _, err = run_main(argv, capsys)
     assert code == 0, err
     got = np.loadtxt(tmp_path / 'run.csv', delimiter=',', skiprows=1)
-    plant_p, ctrl_p = on('planar_3dof', param_table.PLANT), on('planar_3dof', type='ctc')
+    plant_p, ctrl_p = on('planar_3dof', declarations.PLANT), on('planar_3dof', type='ctc')
     plant = builders.build_plant(plant_p)
     msg = cdr.JointTrajectory(0, ['joint3', 'joint1', 'joint2'], np.array([1.0, 2.5]),
                               np.array([[0.2, 0.8, 0.3], [0.6, 0.4, 0.9]]), np.zeros((2, 3)),
@@ -344,9 +348,9 @@ def test_a_trajectory_file_may_name_a_mimic_joint_of_the_urdf(tmp_path):
     path = tmp_path / 'traj.yaml'
     path.write_text('joint_names: [shoulder, right, left]\npoints:\n'
                     '- positions: [0.5, 0.02, 0.02]\n  time_from_start: {sec: 1}\n')
-    p = param_values.validate(param_table.REFERENCE, param_values.complete(
-        param_table.REFERENCE, {'robot_description': urdf, 'kind': 'trajectory',
-                                'trajectory.file': str(path)}))
+    p = validation.validate(declarations.REFERENCE, validation.complete(
+        declarations.REFERENCE, {'robot_description': urdf, 'kind': 'trajectory',
+                                 'trajectory.file': str(path)}))
     times, positions, *_ = builders.trajectory_points(p)
     assert times.tolist() == [1.0] and positions.tolist() == [[0.5, 0.02]]
 
@@ -386,8 +390,8 @@ def test_tune_ki_finds_the_integrator_a_model_error_needs_on_a_urdf_arm():
     The steady-state error falls from Ki = 0 as Ki grows (each candidate run alone, as a URDF
     arm needs).
     """
-    plant_p = on('planar_3dof', param_table.PLANT, **{'arm.mass_scale': 1.1})
-    ctrl_p, ref_p = on('planar_3dof'), on('planar_3dof', param_table.REFERENCE)
+    plant_p = on('planar_3dof', declarations.PLANT, **{'arm.mass_scale': 1.1})
+    ctrl_p, ref_p = on('planar_3dof'), on('planar_3dof', declarations.REFERENCE)
     sweep = tune.sweep_ki(plant_p, ctrl_p, ref_p, [0.0, 30.0, 100.0], duration=3.0)
     error = sweep.figures['steady-state |e| (rad)']
     assert error[0] > 1e-3 and error[2] < error[1] < error[0]
@@ -433,8 +437,8 @@ def test_the_step_check_includes_the_joint_limit_stops():
     planar_3dof at 100 Hz is accepted without them and refused with joint_limits, naming the
     substeps that would do; those are then taken.
     """
-    p = on('planar_3dof', param_table.PLANT, rate_hz=100.0)
+    p = on('planar_3dof', declarations.PLANT, rate_hz=100.0)
     with pytest.raises(ConfigError, match=r'substeps (\d+) would do') as err:
-        param_values.change(param_table.PLANT, p, {'joint_limits': True})
+        validation.change(declarations.PLANT, p, {'joint_limits': True})
     enough = int(str(err.value).split('substeps ')[-1].split()[0])
-    param_values.change(param_table.PLANT, p, {'joint_limits': True, 'substeps': enough})
+    validation.change(declarations.PLANT, p, {'joint_limits': True, 'substeps': enough})

@@ -16,11 +16,13 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from arm_control import (analysis, bag, bag_run, cli, offline, param_schema, param_table,
-                         scenarios)
-from arm_control.trajectory import Trajectory
-from arm_control.sample import Sample
-from arm_control.typestore import TYPESTORE
+from arm_control.studies import analysis, offline, scenarios
+from arm_control.bags import bag_reader, bag_writer
+from arm_control.cli import command_line
+from arm_control.params import declarations, schema
+from arm_control.reference.trajectory import Trajectory
+from arm_control.reference.sample import Sample
+from arm_control.messages.typestore import TYPESTORE
 from arm_control.nodes.recorder import RecorderNode
 from conftest import (bag_joint_state, bag_trajectory, overrides, start_loop,
                       subprocess_env, write_bag)
@@ -70,7 +72,7 @@ def test_a_bag_of_joint_states_and_trajectories_gives_the_metrics_of_the_full_ba
         rec.destroy_node()
     with AnyReader([tmp_path / 'two']) as reader:
         assert {c.topic for c in reader.connections} == {'/joint_states', '/joint_trajectory'}
-    full, two = (bag_run.read_run(tmp_path / name, 1.18) for name in ('full', 'two'))
+    full, two = (bag_reader.read_run(tmp_path / name, 1.18) for name in ('full', 'two'))
     assert len(full.t) == len(two.t) >= 2490
     for key in ('t', 'q', 'q_d', 'dq_d', 'tau'):
         assert np.max(np.abs(getattr(full, key) - getattr(two, key))) < 1e-9, key
@@ -118,14 +120,14 @@ def test_recorded_trajectories_are_replayed_in_recorded_order(tmp_path, capsys):
             q[k], dq[k], np.zeros(2)))
     a, b, c = started(0, 0.0, *linear), started(400, 0.4, *cubic), started(700, 0.9, *stamped)
     want = [(a if k < 400 else b if k < 700 else c).sample(t[k]) for k in range(n - 1)]
-    run = bag_run.read_run(tmp_path / 'replay', 1.18, joints)
+    run = bag_reader.read_run(tmp_path / 'replay', 1.18, joints)
     np.testing.assert_array_equal(run.t, t[:-1])
     np.testing.assert_array_equal(run.q, q[:-1])
     np.testing.assert_allclose(run.q_d, [w.q for w in want], rtol=0, atol=1e-12)
     np.testing.assert_allclose(run.dq_d, [w.dq for w in want], rtol=0, atol=1e-12)
     assert np.ptp(run.q_d[400:700, 1]) > 0.3                   # the cubic moves
     assert np.all(run.q_d[700:901] == q[700]) and np.all(run.q_d[950:] == [-0.3, 0.4])
-    assert cli.main(['analyze', str(tmp_path / 'replay')]) == 0     # the command reads it too
+    assert command_line.main(['analyze', str(tmp_path / 'replay')]) == 0   # the command too
 
 
 def mcap_messages(path):
@@ -140,8 +142,8 @@ def test_bag_holds_every_message_in_order_with_types_and_stamps(recorded):
     path, states = recorded
     assert (path / 'metadata.yaml').exists()
     messages = mcap_messages(path)
-    for schema, topic, _, _ in messages:
-        assert TYPES[topic] == schema.replace('/msg/', '/msg/')
+    for type_name, topic, _, _ in messages:
+        assert TYPES[topic] == type_name.replace('/msg/', '/msg/')
     assert {t for _, t, _, _ in messages} == set(TYPES)
     recorded_states = [m for _, t, _, m in messages if t == '/joint_states']
     stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in recorded_states]
@@ -159,9 +161,9 @@ def test_bag_holds_every_message_in_order_with_types_and_stamps(recorded):
 def test_metrics_from_bag_equal_the_offline_run(recorded):
     """Metrics of the recorded run equal those of the offline simulation of the same run."""
     path, _ = recorded
-    run = bag_run.read_run(path, 1.18)
-    base = [param_schema.defaults(s)
-            for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)]
+    run = bag_reader.read_run(path, 1.18)
+    base = [schema.defaults(s)
+            for s in (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE)]
     scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_step')
     same = offline.run(*scenarios.parameters(scenario, *base), duration=len(run.t) / 1000.0)
     assert np.max(np.abs(run.q - same.q)) < 1e-9
@@ -188,7 +190,7 @@ def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path
         for c, t, raw in reader.messages():
             writer.write(conns[c.id], t, raw)
         writer.close()
-    assert cli.main(['analyze', str(path), str(sqlite), '--json']) == 0
+    assert command_line.main(['analyze', str(path), str(sqlite), '--json']) == 0
     import json
     both = json.loads(capsys.readouterr().out)
     assert both['run'] == both['sqlite_run']
@@ -196,7 +198,7 @@ def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path
     unfinished = tmp_path / 'unfinished'
     shutil.copytree(path, unfinished)
     (unfinished / 'metadata.yaml').unlink()
-    assert cli.main(['analyze', str(unfinished)]) == 2
+    assert command_line.main(['analyze', str(unfinished)]) == 2
     assert 'metadata.yaml' in capsys.readouterr().err
 
     partial = tmp_path / 'partial'
@@ -208,7 +210,7 @@ def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path
         for _, t, raw in reader.messages(connections=keep):
             writer.write(out, t, raw)
         writer.close()
-    assert cli.main(['analyze', str(partial)]) == 2
+    assert command_line.main(['analyze', str(partial)]) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1 and '<controller>/reference' in err
 
@@ -216,7 +218,7 @@ def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path
 def test_recorder_refuses_to_overwrite(ros, recorded):
     """A bag that exists is never overwritten: the recorder stops with a ConfigError."""
     path, _ = recorded
-    with pytest.raises(param_schema.ConfigError, match='exists'):
+    with pytest.raises(schema.ConfigError, match='exists'):
         RecorderNode(context=ros.context, parameter_overrides=overrides(
             {'output_dir': str(path.parent), 'bag_name': path.name}))
 
@@ -278,8 +280,8 @@ def test_a_sigint_during_a_write_comes_after_it(tmp_path, monkeypatch):
     other.start()                               # a thread the kernel may deliver SIGINT to
     previous = signal.getsignal(signal.SIGINT)
     try:
-        bag.hold_sigint()
-        writer = bag.BagWriter(tmp_path / 'held')
+        bag_writer.hold_sigint()
+        writer = bag_writer.BagWriter(tmp_path / 'held')
         writer.add_topic('/x', 'std_msgs/msg/String')
         with pytest.raises(KeyboardInterrupt):
             writer.write('/x', 7, TYPESTORE.serialize_cdr(

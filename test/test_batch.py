@@ -8,11 +8,14 @@ initial state and reference; the batched run must equal the B single runs to 1e-
 import numpy as np
 import pytest
 
-from arm_control import (arm_plant, builders, computed_torque, control_laws, offline, param_schema,
-                         param_table, param_values, simulate)
-from arm_control.model import ArmModel
-from arm_control.reference import Sine, Step
-from arm_control.trajectory import Trajectory
+from arm_control.sim import arm_plant, simulate
+from arm_control.configure import builders, validation
+from arm_control.control import computed_torque, independent_joint
+from arm_control.studies import offline
+from arm_control.params import declarations, schema
+from arm_control.model.closed_form import ArmModel
+from arm_control.reference.signals import Sine, Step
+from arm_control.reference.trajectory import Trajectory
 
 LAWS = ('pd', 'pid', 'pdg', 'ctc')
 REFERENCES = ('step', 'sine')
@@ -55,9 +58,9 @@ def build(kind, reference_kind, s):
     model = ArmModel(**s['arm'])
     tau_max = s['arm']['tau_max']
     law = {
-        'pd': lambda: control_laws.PD(s['Kp'], s['Kd']),
-        'pdg': lambda: control_laws.PDG(s['Kp'], s['Kd'], model),
-        'pid': lambda: control_laws.PID(s['Kp'], s['Kd'], s['Ki'], tau_max),
+        'pd': lambda: independent_joint.PD(s['Kp'], s['Kd']),
+        'pdg': lambda: independent_joint.PDG(s['Kp'], s['Kd'], model),
+        'pid': lambda: independent_joint.PID(s['Kp'], s['Kd'], s['Ki'], tau_max),
         'ctc': lambda: computed_torque.CTC(model, s['K'], s['Ki_ctc'], tau_max),
     }[kind]()
     ref = Step(s['target']) if reference_kind == 'step' else Sine(**s['sine'])
@@ -140,9 +143,10 @@ def test_shared_trajectory_reference():
 def test_batch_of_the_default_configuration():
     """Four copies of the table's defaults (CTC on sin t from q' = 1) equal `offline.run`."""
     plant_p, ctrl_p, ref_p = (
-        param_values.validate(s, param_schema.defaults(s).replace(changes)) for s, changes in (
-            (param_table.PLANT, {'initial_velocity': [1.0, 1.0]}),
-            (param_table.CONTROLLER, {'type': 'ctc'}), (param_table.REFERENCE, {'kind': 'sine'})))
+        validation.validate(s, schema.defaults(s).replace(changes)) for s, changes in (
+            (declarations.PLANT, {'initial_velocity': [1.0, 1.0]}),
+            (declarations.CONTROLLER, {'type': 'ctc'}),
+            (declarations.REFERENCE, {'kind': 'sine'})))
     single = offline.run(plant_p, ctrl_p, ref_p, duration=DURATION)
     model = ArmModel.stack([builders.build_model(plant_p)] * 4)
     law = builders.build_law(ctrl_p, builders.build_model(ctrl_p))
@@ -220,10 +224,10 @@ def test_batched_urdf_is_refused():
     lambda: ArmModel(m=np.ones((3, 2)), L=np.full((4, 2), 0.1)),
     lambda: ArmModel(m=np.ones((3, 2)), tau_max=np.ones(4)),
     lambda: ArmModel(m=np.ones((3, 3))),
-    lambda: control_laws.PD(np.ones((3, 2)), np.ones((4, 2))),
-    lambda: control_laws.PDG(np.ones((3, 2)), np.ones((3, 2)), ArmModel(m=np.ones((4, 2)))),
-    lambda: control_laws.PID(np.ones((3, 2)), np.ones((3, 2)), np.ones((4, 2)), 1.0),
-    lambda: control_laws.PID(np.ones((3, 2)), np.ones(2), np.ones(2), np.ones(4)),
+    lambda: independent_joint.PD(np.ones((3, 2)), np.ones((4, 2))),
+    lambda: independent_joint.PDG(np.ones((3, 2)), np.ones((3, 2)), ArmModel(m=np.ones((4, 2)))),
+    lambda: independent_joint.PID(np.ones((3, 2)), np.ones((3, 2)), np.ones((4, 2)), 1.0),
+    lambda: independent_joint.PID(np.ones((3, 2)), np.ones(2), np.ones(2), np.ones(4)),
     lambda: computed_torque.CTC(ArmModel(), np.ones((3, 2, 4)), np.ones((4, 2)), 1.0),
     lambda: computed_torque.CTC(ArmModel(m=np.ones((4, 2))), np.ones((3, 2, 4)), np.ones(2), 1.0),
     lambda: Sine(np.ones((3, 2)), np.ones((4, 2))),
@@ -239,8 +243,8 @@ def test_inconsistent_batch_sizes_are_refused(make):
 
 
 @pytest.mark.parametrize('law, ref', [
-    (control_laws.PD(np.ones((4, 2)), np.ones((4, 2))), Sine(1.0, 1.0)),
-    (control_laws.PD(np.ones(2), np.ones(2)), Step(np.ones((4, 2)))),
+    (independent_joint.PD(np.ones((4, 2)), np.ones((4, 2))), Sine(1.0, 1.0)),
+    (independent_joint.PD(np.ones(2), np.ones(2)), Step(np.ones((4, 2)))),
 ], ids=['law', 'reference'])
 @pytest.mark.parametrize('q0', [np.zeros((3, 2)), np.zeros(2)], ids=['batch', 'single'])
 def test_simulate_refuses_parts_of_another_batch(law, ref, q0):

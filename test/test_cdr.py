@@ -11,7 +11,7 @@ from hypothesis import given, settings, strategies as st
 from rclpy.serialization import deserialize_message, serialize_message
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control import cdr
+from arm_control.messages import cdr
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 

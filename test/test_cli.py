@@ -11,7 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from arm_control import analysis, cli, design, param_schema, param_table, scenarios, simulate
+from arm_control.studies import analysis, scenarios
+from arm_control.cli import command_line
+from arm_control.control import design
+from arm_control.params import declarations, schema
+from arm_control.sim import simulate
 from conftest import bag_joint_state, bag_trajectory, write_bag
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -40,7 +44,7 @@ def test_simulate_imports_only_what_it_needs(argv):
     The slow packages: python-control, scipy, matplotlib, rosbags, pinocchio, rclpy, together
     over a second.
     """
-    code = (f'import sys; from arm_control import cli; cli.main({argv!r}); '
+    code = (f'import sys; from arm_control import cli; command_line.main({argv!r}); '
             f'print(*sorted({{m.split(".")[0] for m in sys.modules}} & {set(SLOW_IMPORTS)!r}))')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             check=True)
@@ -50,7 +54,7 @@ def test_simulate_imports_only_what_it_needs(argv):
 def run_main(argv, capsys):
     """cli.main(argv) as the command runs it: exit code, stdout, stderr."""
     try:
-        code = cli.main(argv)
+        code = command_line.main(argv)
     except SystemExit as exc:
         code = exc.code
     out, err = capsys.readouterr()
@@ -249,7 +253,7 @@ def test_simulate_with_an_effect_on_the_plant_only(capsys):
                                  '--duration', '10', '--json'], capsys)
         assert code == 0
         errors[effect] = np.array(json.loads(out)['steady_state_error'])
-    c = param_schema.defaults(param_table.CONTROLLER)
+    c = schema.defaults(declarations.CONTROLLER)
     Kp, _ = design.pd_gains(c.pd.zeta, c.pd.wn, c.pd.Jp, c.pd.B, c.pd.K)
     assert np.max(errors['ideal']) < 1e-9
     width = scenarios.EFFECTS['deadzone']['deadzone']

@@ -1,10 +1,12 @@
 import numpy as np
 import pytest
 
-from arm_control import (builders, computed_torque, control_laws, param_schema, param_table)
-from arm_control.integral import ANTIWINDUP
-from arm_control.sample import Sample
-from arm_control.model import ArmModel
+from arm_control.configure import builders
+from arm_control.control import computed_torque, independent_joint
+from arm_control.params import declarations, schema
+from arm_control.control.integral import ANTIWINDUP
+from arm_control.reference.sample import Sample
+from arm_control.model.closed_form import ArmModel
 
 KP, KD = np.array([3.7872, 3.3984]), np.array([0.6312, 0.5664])
 K_SOURCE = np.array([[36.0, 0, 13, 0], [0, 36, 0, 13]])
@@ -21,7 +23,7 @@ def random_cases(n, seed):
 
 def test_pd_is_kd_de_plus_kp_e():
     """PD gives Kd e' + Kp e with e = q_d - q for random states."""
-    law = control_laws.PD(KP, KD)
+    law = independent_joint.PD(KP, KD)
     for k, (q, dq, ref) in enumerate(random_cases(50, 1)):
         np.testing.assert_allclose(law.update(0.01 * k, q, dq, ref),
                                    KD * (ref.dq - dq) + KP * (ref.q - q), rtol=1e-14, atol=1e-15)
@@ -30,7 +32,7 @@ def test_pd_is_kd_de_plus_kp_e():
 @pytest.mark.parametrize('model', [ArmModel(), MODEL], ids=['default', 'other'])
 def test_pdg_is_pd_plus_gravity(model):
     """PD+G gives the PD torque plus G(q) of its model, eq. 40."""
-    pd, pdg = control_laws.PD(KP, KD), control_laws.PDG(KP, KD, model)
+    pd, pdg = independent_joint.PD(KP, KD), independent_joint.PDG(KP, KD, model)
     for k, (q, dq, ref) in enumerate(random_cases(50, 2)):
         np.testing.assert_allclose(pdg.update(0.01 * k, q, dq, ref),
                                    pd.update(0.01 * k, q, dq, ref) + model.G(q), rtol=1e-13,
@@ -39,7 +41,7 @@ def test_pdg_is_pd_plus_gravity(model):
 
 def test_pdg_at_rest_on_reference_holds_the_arm():
     """On the reference at rest PD+G commands exactly the torque that keeps the arm still."""
-    law = control_laws.PDG(KP, KD, MODEL)
+    law = independent_joint.PDG(KP, KD, MODEL)
     q = np.array([0.7, -0.3])
     tau = law.update(0.0, q, np.zeros(2), Sample(q.copy(), np.zeros(2), np.zeros(2)))
     np.testing.assert_allclose(MODEL.forward_dynamics(q, np.zeros(2), tau), 0, atol=1e-12)
@@ -80,7 +82,7 @@ def constant_error_reference():
 def test_pid_integrates_error_over_time(antiwindup):
     """Integrate: PID's integral term is Ki times e dt, dt from successive t (unsaturated)."""
     Ki = np.array([0.5, 2.0])
-    law = control_laws.PID(KP, KD, Ki, tau_max=100.0, antiwindup=antiwindup)
+    law = independent_joint.PID(KP, KD, Ki, tau_max=100.0, antiwindup=antiwindup)
     q, dq, ref = constant_error_reference()
     e = ref.q - q
     pd = KD * (ref.dq - dq) + KP * e
@@ -93,7 +95,7 @@ def test_pid_integrates_error_over_time(antiwindup):
 def test_pid_first_update_integrates_nothing_and_reset_clears():
     """The first update after construction or reset() is pure PD; reset() empties the integral."""
     Ki = np.array([0.5, 2.0])
-    law = control_laws.PID(KP, KD, Ki, tau_max=100.0)
+    law = independent_joint.PID(KP, KD, Ki, tau_max=100.0)
     q, dq, ref = constant_error_reference()
     pd = KD * (ref.dq - dq) + KP * (ref.q - q)
     np.testing.assert_allclose(law.update(5.0, q, dq, ref), pd, rtol=1e-14)
@@ -108,7 +110,7 @@ def test_pid_first_update_integrates_nothing_and_reset_clears():
 def test_pid_integral_with_varying_error():
     """With a changing error, the integral is the sum of e dt with each step's dt."""
     Ki = np.array([1.0, 3.0])
-    law = control_laws.PID(KP, KD, Ki, tau_max=100.0)
+    law = independent_joint.PID(KP, KD, Ki, tau_max=100.0)
     times = np.array([0.0, 0.1, 0.15, 0.4, 0.41])
     eps, prev = np.zeros(2), None
     for k, (q, dq, ref) in enumerate(random_cases(len(times), 4)):
@@ -127,7 +129,7 @@ def test_pid_integral_with_varying_error():
 def make_law(kind, antiwindup, tau_max=1.18):
     """Make a PID or CTC law with the source's gains."""
     if kind == 'pid':
-        return control_laws.PID(KP, KD, [4.0, 4.0], tau_max, antiwindup)
+        return independent_joint.PID(KP, KD, [4.0, 4.0], tau_max, antiwindup)
     return computed_torque.CTC(ArmModel(), K_SOURCE, [0.6, 0.6], tau_max, antiwindup)
 
 
@@ -207,7 +209,7 @@ def test_time_going_backwards_raises(kind, antiwindup):
 def test_unknown_antiwindup_is_refused():
     """An antiwindup name that is not known raises ValueError naming it."""
     with pytest.raises(ValueError, match='clamp'):
-        control_laws.PID(KP, KD, [1.0, 1.0], 1.18, antiwindup='clamp')
+        independent_joint.PID(KP, KD, [1.0, 1.0], 1.18, antiwindup='clamp')
 
 
 def test_ctc_antiwindup_judges_the_torque_that_the_coupled_integral_moves():
@@ -217,7 +219,7 @@ def test_ctc_antiwindup_judges_the_torque_that_the_coupled_integral_moves():
     With joint 1 saturated and e1 tiny, integrating lowers tau1 (e2 is large and negative), so
     joint 1 must not be frozen.
     """
-    p = param_schema.defaults(param_table.CONTROLLER).replace({'type': 'ctc', 'torque_limit': 0.1})
+    p = schema.defaults(declarations.CONTROLLER).replace({'type': 'ctc', 'torque_limit': 0.1})
     law = builders.build_law(p, builders.build_model(p))
     q, dq = np.zeros(2), np.zeros(2)
     ref = Sample(np.array([0.001, -0.5]), np.zeros(2), np.zeros(2))

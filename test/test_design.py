@@ -5,8 +5,10 @@ import sys
 import numpy as np
 import pytest
 
-from arm_control import builders, ctc_design, design, param_schema, param_table
-from arm_control.design import UnstableDesign
+from arm_control.configure import builders
+from arm_control.control import ctc_design, design
+from arm_control.params import declarations, schema
+from arm_control.control.design import UnstableDesign
 
 JP = (0.0263, 0.0236)   # the source's section 7.2
 SOURCE_K = [[36, 0, 13, 0], [0, 36, 0, 13]]   # the source's section 7.3
@@ -116,10 +118,11 @@ def test_designing_never_imports_python_control():
     CTC's K of the defaults is in closed form; distinct poles are placed by control.place in a
     process of its own (`placement`): the 2 s and 100 MB of its import never enter this one.
     """
-    code = ('import sys; from arm_control import param_schema, param_table, param_values; '
-            'specs = param_table.CONTROLLER; p = param_schema.defaults(specs); '
-            'param_values.validate(specs, p); print("control" in sys.modules, end=" "); '
-            'param_values.validate(specs, p.replace({"ctc.poles": [-1.0, -2.0, -3.0, -5.0]})); '
+    code = ('import sys; from arm_control.params import schema, declarations; '
+            'from arm_control.configure import validation; '
+            'specs = declarations.CONTROLLER; p = schema.defaults(specs); '
+            'validation.validate(specs, p); print("control" in sys.modules, end=" "); '
+            'validation.validate(specs, p.replace({"ctc.poles": [-1.0, -2.0, -3.0, -5.0]})); '
             'print("control" in sys.modules)')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True).stdout
@@ -214,7 +217,7 @@ def test_check_stable_accepts_left_half_plane():
 
 def controller_params(**changes):
     """Give the default controller parameters with some changed."""
-    return param_schema.defaults(param_table.CONTROLLER).replace(changes)
+    return schema.defaults(declarations.CONTROLLER).replace(changes)
 
 
 def routh_bound(joint, wn=12.0):
@@ -258,7 +261,7 @@ def test_ctc_integral_gain_above_routh_bound_is_refused():
 
 
 def test_ctc_unstable_poles_are_refused_by_build_law():
-    """controllers.build_law refuses a ctc pole set with a non-negative pole, naming it."""
+    """builders.build_law refuses a ctc pole set with a non-negative pole, naming it."""
     with pytest.raises(UnstableDesign) as err:
         builders.build_law(controller_params(**{'type': 'ctc',
                                                 'ctc.poles': [-4.0, -4.0, 3.0, -9.0]}), None)
@@ -270,5 +273,5 @@ def test_ctc_without_integral_gain_is_stable_and_accepted():
     K = ctc_design.ctc_state_feedback([-4, -4, -9, -9])
     np.testing.assert_allclose(np.sort(ctc_design.ctc_poles(K, 0.0).real), [-9, -9, -4, -4],
                                atol=1e-6)
-    p = param_schema.defaults(param_table.CONTROLLER)
+    p = schema.defaults(declarations.CONTROLLER)
     builders.build_law(p.replace({'type': 'ctc', 'ctc.ki': [0.0, 0.6]}), builders.build_model(p))

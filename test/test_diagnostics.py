@@ -5,22 +5,23 @@ import math
 
 import pytest
 
-from arm_control import diagnostic_windows, diagnostics, param_schema, param_table
-from arm_control.diagnostics import ERROR, OK, WARN
+from arm_control.runtime import diagnostic_windows, diagnostics
+from arm_control.params import declarations, schema
+from arm_control.runtime.diagnostics import ERROR, OK, WARN
 
 N = 1000        # the events of a window: shares of it are exact at the thresholds used below
 
 
 def plant(mode='lockstep', started=True, diverged=False, alone=False, **counts):
     """Judge the plant on a clean window of N steps, with `counts` changed; (p, Status)."""
-    p = param_schema.defaults(param_table.PLANT).replace({'mode': mode})
+    p = schema.defaults(declarations.PLANT).replace({'mode': mode})
     grown = collections.Counter({'steps': N, 'published': N, 'commands': N, **counts})
     return p, lambda p: diagnostics.plant(p, 1.0, grown, grown, started, diverged, alone)
 
 
 def controller(law='pid', update=20e-6, age=1e-3, since=1e-3, **counts):
     """Judge the controller on a clean window of N states, with `counts` changed."""
-    p = param_schema.defaults(param_table.CONTROLLER).replace({'type': law})
+    p = schema.defaults(declarations.CONTROLLER).replace({'type': law})
     grown = collections.Counter({'states': N, **counts})
     return p, lambda p: diagnostics.controller(p, 1.0, grown, grown, (N, update, 2 * update),
                                                (N, age, 2 * age), since, law in ('pid', 'ctc'))

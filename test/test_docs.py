@@ -15,7 +15,7 @@ import re
 import pytest
 
 import arm_control
-from arm_control import param_table
+from arm_control.params import declarations
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 THEORY = os.path.join(ROOT, 'docs', 'theory.md')
@@ -146,8 +146,20 @@ def test_issue_citations_are_read_as_written():
 
 
 def arm_control_modules():
-    """List the modules and subpackages of arm_control by short name (`model`, `robots`)."""
-    return {info.name for info in pkgutil.iter_modules(arm_control.__path__)}
+    """
+    Map the names the docs give arm_control's modules by to the modules.
+
+    A module is named by its own name (`closed_form`) or its path under the package
+    (`model.closed_form`, `nodes.reference`); where two share a name, it is the shallower one's
+    (`reference` is the subpackage, the node is `nodes.reference`).
+    """
+    modules = {}
+    for info in sorted(pkgutil.walk_packages(arm_control.__path__, 'arm_control.'),
+                       key=lambda info: (info.name.count('.'), info.name)):
+        path = info.name[len('arm_control.'):]
+        modules.setdefault(path.rsplit('.', 1)[-1], info.name)
+        modules[path] = info.name
+    return modules
 
 
 def test_the_code_and_tests_theory_cites_exist():
@@ -159,16 +171,19 @@ def test_the_code_and_tests_theory_cites_exist():
     """
     text = read(THEORY)
     modules = arm_control_modules()
-    parameters = {p.name for specs in param_table.NODES.values() for p in specs}
+    parameters = {p.name for specs in declarations.NODES.values() for p in specs}
     prefixes = {name.split('.')[0] for name in parameters if '.' in name}
     missing = []
     for name in sorted(set(CODE_NAME.findall(text))):
-        head, *rest = name.split('.')
+        parts = name.split('.')
         if name in parameters:
             continue
-        if head in modules:
+        known = [k for k in range(len(parts), 0, -1) if '.'.join(parts[:k]) in modules]
+        head = parts[0]
+        if known:
+            rest = parts[known[0]:]
             try:
-                obj = importlib.import_module(f'arm_control.{head}')
+                obj = importlib.import_module(modules['.'.join(parts[:known[0]])])
                 for attribute in rest:
                     obj = getattr(obj, attribute)
             except AttributeError:

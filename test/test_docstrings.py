@@ -21,7 +21,8 @@ import pytest
 import arm_control
 
 # The modules whose examples a newcomer reads first: each must hold at least one.
-WITH_EXAMPLES = {'model', 'control_laws', 'design', 'ctc_design', 'reference'}
+WITH_EXAMPLES = {'model.closed_form', 'control.independent_joint', 'control.design',
+                 'control.ctc_design', 'reference.signals'}
 
 SECTION = re.compile(r'^(\w[\w ]*)\n-+$', re.MULTILINE)
 ENTRY = re.compile(r'^(\*{0,2}\w+(?:\s*,\s*\*{0,2}\w+)*)\s*(?::.*)?$')

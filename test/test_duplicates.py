@@ -4,7 +4,7 @@ import random
 
 import pytest
 
-from arm_control import duplicates
+from arm_control.runtime import duplicates
 
 
 def deliveries(rng, messages, lag):

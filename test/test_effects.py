@@ -11,25 +11,28 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from arm_control import (analysis, arm_plant, builders, design, effects, offline, param_schema,
-                         param_table, param_values, rk4, scenarios, simulate)
-from arm_control.model import ArmModel
-from arm_control.motor import Motor
-from arm_control.reference import Step
+from arm_control.studies import analysis, offline, scenarios
+from arm_control.sim import arm_plant, effects, rk4, simulate
+from arm_control.configure import builders, validation
+from arm_control.control import design
+from arm_control.params import declarations, schema
+from arm_control.model.closed_form import ArmModel
+from arm_control.model.motor import Motor
+from arm_control.reference.signals import Step
 
 VOLTAGE = {'command_interface': 'voltage'}
 
 
 @functools.lru_cache(maxsize=None)
 def _defaults():
-    return tuple(param_values.validate(s, param_schema.defaults(s))
-                 for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
+    return tuple(validation.validate(s, schema.defaults(s))
+                 for s in (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE))
 
 
 def defaults():
     """Fresh copies of the plant, controller and reference parameters of the table's defaults."""
-    return tuple(param_schema.Params({k: list(v) if isinstance(v, list) else v
-                                      for k, v in p.to_dict().items()})
+    return tuple(schema.Params({k: list(v) if isinstance(v, list) else v
+                                for k, v in p.to_dict().items()})
                  for p in _defaults())
 
 
@@ -370,7 +373,7 @@ STICKY = ArmModel(g=0.0, b=(0.0, 0.0), fc=(0.05, 0.05), fs=(0.1, 0.1), coulomb='
 
 
 def hold_torque(model, tau, duration=1.0, dt=1e-3):
-    """Run the plant of `model` from rest for `duration` s under the constant torque tau."""
+    """Run the plant of `closed_form` from rest for `duration` s under the constant torque tau."""
     plant = arm_plant.Plant(model)
     for _ in range(int(round(duration / dt))):
         plant.step(np.array(tau), dt)
@@ -512,15 +515,15 @@ def test_sensor_changes_what_the_law_sees_not_the_arm():
 def test_validate_refuses_bad_effect_parameters(override):
     """A negative width, gap, resolution or fs, an unknown Coulomb model or interface raise."""
     P, _, _ = defaults()
-    with pytest.raises(param_schema.ConfigError, match=next(iter(override)).replace('.', r'\.')):
-        param_values.validate(param_table.PLANT, P.replace(override))
+    with pytest.raises(schema.ConfigError, match=next(iter(override)).replace('.', r'\.')):
+        validation.validate(declarations.PLANT, P.replace(override))
 
 
 def test_controller_refuses_unknown_coulomb():
     """arm.coulomb is checked in the controller's parameters too."""
     _, C, _ = defaults()
-    with pytest.raises(param_schema.ConfigError, match='arm.coulomb'):
-        param_values.validate(param_table.CONTROLLER, C.replace({'arm.coulomb': 'tanh'}))
+    with pytest.raises(schema.ConfigError, match='arm.coulomb'):
+        validation.validate(declarations.CONTROLLER, C.replace({'arm.coulomb': 'tanh'}))
 
 
 def test_command_limit_follows_the_interface():

@@ -12,8 +12,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
-from arm_control import (analysis, builders, offline, param_schema, param_table, param_values,
-                         robots, scenarios)
+from arm_control.studies import analysis, offline, scenarios
+from arm_control.configure import builders, validation
+from arm_control.params import declarations, schema
+from arm_control import robots
 from arm_control.nodes import convert
 from conftest import CONFIG, start, subprocess_env
 from test_bag import mcap_messages
@@ -199,7 +201,7 @@ def lockstep_run(ros, colcon_install, tmp_path, fault, until):
     probe = ros.node('probe')
     probe.create_subscription(JointState, 'joint_states', states.append, QoSProfile(depth=10000))
     step = probe.create_publisher(JointTrajectory, 'joint_trajectory', QoSProfile(depth=1))
-    ref_p = param_values.load(CONFIG, 'reference')
+    ref_p = validation.load(CONFIG, 'reference')
     times, q, dq, ddq, effort = builders.trajectory_points(ref_p)
     procs = [start(colcon_install, 'pdg_controller', ros.domain_id)]
     try:
@@ -239,7 +241,7 @@ def test_lockstep_controller_stopped_longer_than_a_second_changes_nothing(
     assert 'waiting' in logs[1] and 'zero torque' not in logs[1]    # it said it waited
     t = np.array([stamp(m) for m in states])
     assert np.array_equal(np.round(t * 1e3), np.arange(len(t)))    # every step, once
-    p = {node: param_values.load(CONFIG, node) for node in ('plant', 'controller', 'reference')}
+    p = {node: validation.load(CONFIG, node) for node in ('plant', 'controller', 'reference')}
     run = offline.run(p['plant'], p['controller'].replace({'type': 'pdg'}), p['reference'],
                       duration=(len(states) - 1) * 1e-3)
     n = len(run.q)
@@ -362,8 +364,8 @@ def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path
     stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in errors])
     e = np.array([m.position for m in errors])
     lossy = np.max(np.abs(e[stamps >= stamps[0] + 2.0]))
-    base = [param_schema.defaults(s)
-            for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)]
+    base = [schema.defaults(s)
+            for s in (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE)]
     scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_sine')
     run = offline.run(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
     loss_free = max(analysis.metrics(run, start=2.0)['max_abs_error'])

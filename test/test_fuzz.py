@@ -19,9 +19,12 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayou
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control import (builders, param_schema, param_table, param_values, plant_modes, reference,
-                         robots)
-from arm_control.sample import MAX_POINTS, Sample
+from arm_control.configure import builders, validation
+from arm_control.params import declarations, schema
+from arm_control.sim import linearize
+from arm_control.reference import signals
+from arm_control import robots
+from arm_control.reference.sample import MAX_POINTS, Sample
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from arm_control.nodes.reference import ReferenceNode
@@ -169,7 +172,7 @@ def edge_value(p):
             st.lists(element, max_size=n + 1))
 
 
-NUMBERS = {node: [p for p in param_table.NODES[node] if not p.read_only and edge_values(p)]
+NUMBERS = {node: [p for p in declarations.NODES[node] if not p.read_only and edge_values(p)]
            for node in ('plant', 'controller', 'reference')}
 
 
@@ -200,7 +203,7 @@ def finite_laws(p):
     """Every law's torque is finite at rest, far out (1e3 rad, 1e3 rad/s) and in between."""
     model = builders.build_model(p)
     states = [np.zeros(2), np.array([1e3, -1e3]), np.array([0.3, -2.0])]
-    for kind in param_table.TYPES:
+    for kind in declarations.TYPES:
         law = builders.build_law(p.replace({'type': kind}), model)
         for k, (q, dq) in enumerate(itertools.product(states, states)):
             ref = Sample(-q, dq[::-1], 10 * dq)
@@ -224,12 +227,12 @@ FINITE = {'plant': finite_plant, 'controller': finite_laws, 'reference': finite_
 @settings(max_examples=300, deadline=None)
 @given(data=st.data())
 def test_any_parameter_change_is_refused_by_name_or_gives_finite_output(node, data):
-    """The core's check of a runtime change (param_values.change) at the edges of every range."""
+    """The core's check of a runtime change (validation.change) at the edges of every range."""
     new = data.draw(changes(node))
-    specs = param_table.NODES[node]
+    specs = declarations.NODES[node]
     try:
-        p = param_values.change(specs, param_schema.defaults(specs), new)
-    except param_schema.ConfigError as err:
+        p = validation.change(specs, schema.defaults(specs), new)
+    except schema.ConfigError as err:
         assert names_one_of(str(err), new) and '\n' not in str(err), (new, str(err))
         event('refused')
         return
@@ -283,7 +286,7 @@ def set_on(node, new, values):
     Return the old values to set back, or None if refused, and then the reason must name one of
     them.
     """
-    values = values.to_dict() if isinstance(values, param_schema.Params) else values
+    values = values.to_dict() if isinstance(values, schema.Params) else values
     old = [Parameter(n, value=values[n]) for n in new]
     result = node.set_parameters_atomically([Parameter(n, value=v) for n, v in new.items()])
     event('taken' if result.successful else 'refused')
@@ -358,7 +361,7 @@ def test_reference_node_refuses_by_name_or_publishes_a_finite_bounded_trajectory
     published = []
     node.pub.publish = published.append
     old = set_on(node, data.draw(typed_changes('reference')),
-                 {p.name: node.get_parameter(p.name).value for p in param_table.REFERENCE})
+                 {p.name: node.get_parameter(p.name).value for p in declarations.REFERENCE})
     if old is None:
         assert not published
         return
@@ -454,18 +457,18 @@ def finite_plant6(p):
 
     Every reading and torque of 1000 steps of the arm driven by PD+G (the arm's default design)
     to 0.1 rad from home and back is finite while the arm moves within those speeds: a URDF's
-    <limit velocity> bounds them (`plant_modes`), and beyond them the plant node holds once the
+    <limit velocity> bounds them (`linearize`), and beyond them the plant node holds once the
     step cannot follow.
     """
     plant = builders.build_plant(p)
-    checked = plant_modes.top_speed(plant, min(np.linalg.eigvalsh(plant.model.D(q))[0]
-                                               for q in plant_modes.poses(plant)))
-    ctrl_p = param_values.complete(param_table.CONTROLLER, UR5)
+    checked = linearize.top_speed(plant, min(np.linalg.eigvalsh(plant.model.D(q))[0]
+                                             for q in linearize.poses(plant)))
+    ctrl_p = validation.complete(declarations.CONTROLLER, UR5)
     law = builders.build_law(ctrl_p.replace({'type': 'pdg'}), builders.build_model(ctrl_p))
     home = np.array(robots.DESIGNS['ur5_like']['home'])
     for k in range(1000):
         within = np.all(np.abs(plant.dq) <= checked)
-        target = reference.Step(home + 0.1 * (k // 250 % 2)).sample(0.0)
+        target = signals.Step(home + 0.1 * (k // 250 % 2)).sample(0.0)
         with np.errstate(over='ignore', invalid='ignore'):
             tau = plant.step(law.update(k * 1e-3, *plant.measure(), target), 1 / p.rate_hz)
             q, dq = plant.measure()
@@ -479,7 +482,7 @@ def finite_laws6(p):
     """Every law's torque is finite at home, far out and in between."""
     model = builders.build_model(p)
     states = [np.zeros(6), np.array([1e3, -1e3] * 3), np.array([0.3, -2.0, 1.0, 0.0, 1.0, 2.0])]
-    for kind in param_table.TYPES:
+    for kind in declarations.TYPES:
         law = builders.build_law(p.replace({'type': kind}), model)
         for k, (q, dq) in enumerate(itertools.product(states, states)):
             assert np.isfinite(law.update(0.001 * k, q, dq,
@@ -496,11 +499,11 @@ def test_any_parameter_change_on_the_6dof_arm_is_refused_or_gives_finite_output(
     """
     Refuse by name or give finite output for any parameter change on the 6-DOF arm.
 
-    param_values.change on ur5_like at the edges of every range (lists of its length and
+    validation.change on ur5_like at the edges of every range (lists of its length and
     others): refused naming one of the parameters, or finite output.
     """
-    specs = param_table.NODES[node]
-    base = param_values.validate(specs, param_values.complete(specs, UR5))
+    specs = declarations.NODES[node]
+    base = validation.validate(specs, validation.complete(specs, UR5))
     chosen = data.draw(st.lists(st.sampled_from([p for p in NUMBERS[node] if p.name in base]),
                                 min_size=1, max_size=2, unique_by=lambda p: p.name))
     new, given = {}, base.to_dict()
@@ -510,8 +513,8 @@ def test_any_parameter_change_on_the_6dof_arm_is_refused_or_gives_finite_output(
                                 st.lists(element, max_size=7)
                                 if isinstance(given[p.name], list) else element)
     try:
-        p = param_values.change(specs, base, new)
-    except param_schema.ConfigError as err:
+        p = validation.change(specs, base, new)
+    except schema.ConfigError as err:
         assert names_one_of(str(err), new) and '\n' not in str(err), (new, str(err))
         event('refused')
         return

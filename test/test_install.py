@@ -12,7 +12,9 @@ import pytest
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
-from arm_control import analysis, offline, param_schema, param_table, param_values, scenarios
+from arm_control.studies import analysis, offline, scenarios
+from arm_control.params import declarations, schema
+from arm_control.configure import validation
 from conftest import CONFIG, start, subprocess_env
 
 EXECUTABLES = ('plant', 'controller', 'pd_controller', 'pid_controller', 'pdg_controller',
@@ -37,8 +39,8 @@ def assert_ros2_finds_the_package(prefix, env):
     assert sorted(p.name for p in lib.rglob('*')) == sorted(EXECUTABLES)
     for name in EXECUTABLES:
         assert os.access(lib / name, os.X_OK), name
-    installed = param_values.load(Path(share) / 'config' / 'arm.yaml', 'plant')
-    assert installed == param_values.load(CONFIG, 'plant')
+    installed = validation.load(Path(share) / 'config' / 'arm.yaml', 'plant')
+    assert installed == validation.load(CONFIG, 'plant')
     assert (Path(share) / 'launch' / 'arm.launch.py').is_file()
 
 
@@ -139,8 +141,8 @@ def test_realtime_loop_as_separate_processes(ros, colcon_install, tmp_path):
     late = stamps >= stamps[0] + 2.0                  # past the start-up transient
     realtime = np.max(np.abs(e[late]))
 
-    base = [param_schema.defaults(s)
-            for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)]
+    base = [schema.defaults(s)
+            for s in (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE)]
     scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_sine')
     run = offline.run(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
     simulated = max(analysis.metrics(run, start=2.0)['max_abs_error'])

@@ -6,7 +6,7 @@ Its start, answers, waits, states sent again, resets and opt-in misses.
 
 import numpy as np
 
-from arm_control import stepping as lockstep_mode
+from arm_control.runtime import stepping as lockstep_mode
 from test_stepping import DT, JOINTS, T0, offline, plant
 
 

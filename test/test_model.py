@@ -3,8 +3,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from arm_control.model import ArmModel
-from arm_control.rk4 import rk4_step
+from arm_control.model.closed_form import ArmModel
+from arm_control.sim.rk4 import rk4_step
 
 
 def random_model(seed, **override):

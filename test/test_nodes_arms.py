@@ -14,17 +14,20 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 
-from arm_control import (builders, computed_torque, control_laws, offline, param_table,
-                         param_values, robots, scenarios)
-from arm_control.sample import Sample
-from arm_control.param_schema import ConfigError
-from arm_control.model import ArmModel
+from arm_control.configure import builders, validation
+from arm_control.control import computed_torque, independent_joint
+from arm_control.studies import offline, scenarios
+from arm_control.params import declarations
+from arm_control import robots
+from arm_control.reference.sample import Sample
+from arm_control.params.schema import ConfigError
+from arm_control.model.closed_form import ArmModel
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from conftest import overrides, start_loop
 from test_nodes_lockstep import set_parameters
 
-SPECS = (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)
+SPECS = (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE)
 UR5 = {'robot': 'ur5_like'}
 POSES = {**UR5, 'kind': 'trajectory', 'trajectory.file': robots.path('ur5_like_poses.yaml')}
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -45,7 +48,7 @@ def test_lockstep_on_the_6dof_arm_equals_the_offline_simulation(ros):
     _, _, plant, states = start_loop(ros, 'ctc', POSES, UR5, controller_p=UR5)
     ros.spin_until(lambda: len(states) > n, timeout=60)
     assert plant.stepper.misses == 0
-    base = [param_values.validate(s, param_values.complete(s, UR5)) for s in SPECS]
+    base = [validation.validate(s, validation.complete(s, UR5)) for s in SPECS]
     run = offline.run(*scenarios.parameters(scenarios.SIX_DOF[1], *base), duration=n / 1000.0)
     assert list(states[0].name) == list(robots.load('ur5_like').joint_names)
     assert [stamp_ns(s) for s in states[:n + 1]] == list(range(0, (n + 1) * 10**6, 10**6))
@@ -119,7 +122,7 @@ def test_a_plant_publishes_the_urdf_it_simulates_for_controllers_without_it(ros)
     assert ctl.p.pd.Jp == [0.0263, 0.0236] and ctl.p.torque_limit == [1.18, 1.18]
     ros.spin_until(lambda: plant.stepper.k > 200, timeout=30)
     with pytest.raises(ConfigError, match='^publish_robot_description: .*robot: topic'):
-        param_values.validate(param_table.PLANT, param_values.complete(param_table.PLANT, {
+        validation.validate(declarations.PLANT, validation.complete(declarations.PLANT, {
             'robot': 'topic', 'robot_description': got[0].data,
             'publish_robot_description': True}))
 
@@ -166,7 +169,7 @@ def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
     ros.spin_until(lambda: plant.stepper.k >= 2500, timeout=60)
     result, = set_parameters(ros, client, **{'ctc.poles': [-4.0, -4.0, -9.0, -9.0]})
     assert not result.successful and '4 values, needs 12' in result.reason
-    assert isinstance(ctl.tracker.law, control_laws.PDG)
+    assert isinstance(ctl.tracker.law, independent_joint.PDG)
     result, = set_parameters(ros, client, type='ctc')
     assert result.successful, result.reason
     ros.spin_until(lambda: isinstance(ctl.tracker.law, computed_torque.CTC))
@@ -177,7 +180,7 @@ def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
     after = [s for s in states if switched + 1000 <= stamp_ns(s) // 10**6 <= switched + 3000]
     ctc = max(np.max(np.abs(trajectory.sample(stamp_ns(s) * 1e-9).q - s.position))
               for s in after)
-    base = [param_values.validate(s, param_values.complete(s, UR5)) for s in SPECS]
+    base = [validation.validate(s, validation.complete(s, UR5)) for s in SPECS]
     pdg = offline.run(*scenarios.parameters(scenarios.SIX_DOF[0], *base),
                       duration=(switched + 3001) / 1000.0)
     window = slice(switched + 1000, switched + 3001)

@@ -155,14 +155,14 @@ def test_controller_takes_trajectories_up_to_max_points_and_refuses_longer_ones(
 
     The longer one is refused before its points are read.
     """
-    from arm_control import reference
-    from arm_control.sample import MAX_POINTS
+    from arm_control.reference import signals
+    from arm_control.reference.sample import MAX_POINTS
     from arm_control.nodes import convert
     ctl = ros.add(ControllerNode('pd', context=ros.context))
     said = []
     ctl.tracker._report = lambda level, kind, text: said.append(text)
     for m in (MAX_POINTS, MAX_POINTS + 1):
-        times, q, dq, ddq = reference.sine_points([1.0, 1.0], [1.0, 1.0], duration=0.01 * (m - 1))
+        times, q, dq, ddq = signals.sine_points([1.0, 1.0], [1.0, 1.0], duration=0.01 * (m - 1))
         ctl.on_trajectory(serialize_message(convert.trajectory(['joint1', 'joint2'], times, q,
                                                                dq, ddq)))
     assert ctl.tracker.pending[1][0].size == MAX_POINTS
@@ -181,15 +181,15 @@ def test_a_parameter_change_is_checked_off_the_executor(ros, monkeypatch):
     from rclpy.parameter import Parameter
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
-    from arm_control import param_values
+    from arm_control.configure import validation
     from test_nodes_lockstep import set_parameters
-    checking, release, change = threading.Event(), threading.Event(), param_values.change
+    checking, release, change = threading.Event(), threading.Event(), validation.change
 
     def held(*args):
         checking.set()
         assert release.wait(timeout=30)
         return change(*args)
-    monkeypatch.setattr(param_values, 'change', held)
+    monkeypatch.setattr(validation, 'change', held)
     ctl = ros.add(ControllerNode('pd', context=ros.context))
     test = ros.node('test')
     commands = []

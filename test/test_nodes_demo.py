@@ -4,7 +4,9 @@ import dataclasses
 import os
 import re
 
-from arm_control import analysis, bag_run, cli, commands, offline, scenarios
+from arm_control.studies import analysis, offline, scenarios
+from arm_control.bags import bag_reader
+from arm_control.cli import command_line, commands
 from conftest import new_domain_id
 
 
@@ -15,13 +17,13 @@ def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path
                                       metrics_from=0.5) for s in scenarios.SECTION_7)
     monkeypatch.setattr(scenarios, 'SECTION_7', short)
     monkeypatch.setenv('ARM_CONTROL_DEMO_DOMAIN', str(new_domain_id()))
-    assert cli.main(['demo', '--out', str(tmp_path)]) == 0
+    assert command_line.main(['demo', '--out', str(tmp_path)]) == 0
     out, err = capfd.readouterr()
     assert '100 %' in err                                    # progress was shown
     run_dir, = tmp_path.iterdir()
     report = (run_dir / 'report.md').read_text()
     for s in short:
-        run = bag_run.read_run(run_dir / s.name, 1.18)
+        run = bag_reader.read_run(run_dir / s.name, 1.18)
         assert len(run.t) >= s.duration * 1000 - 1
         assert (run_dir / f'{s.name}.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
         assert f'| {s.name} | q1 |' in report
@@ -35,7 +37,7 @@ def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path
     assert 'ctc_sine q2' in out                              # the table on stdout
 
     plots = tmp_path / 'plots'
-    assert cli.main(['analyze', str(run_dir / 'pdg_sine'), str(run_dir / 'ctc_sine'),
-                     '--plot-dir', str(plots)]) == 0
+    assert command_line.main(['analyze', str(run_dir / 'pdg_sine'), str(run_dir / 'ctc_sine'),
+                              '--plot-dir', str(plots)]) == 0
     assert sorted(os.listdir(plots)) == ['ctc_sine.png', 'pdg_sine.png', 'runs.png']
     assert 'pdg_sine q1' in capfd.readouterr().out

@@ -3,7 +3,10 @@
 import numpy as np
 import pytest
 
-from arm_control import builders, param_schema, param_table, scenarios, simulate
+from arm_control.configure import builders
+from arm_control.params import declarations, schema
+from arm_control.studies import scenarios
+from arm_control.sim import simulate
 from conftest import start_loop
 
 VOLTAGE = {'command_interface': 'voltage'}
@@ -23,9 +26,9 @@ CASES = {   # name: (law, plant's parameters, controller's)
 def test_effects_over_ros_reproduce_offline(ros, name):
     """Each effect over ROS in lockstep: every published state and effort is the offline run's."""
     law, plant_extra, ctrl_extra = CASES[name]
-    plant_p, ctrl_p, ref_p = (param_schema.defaults(s).replace(extra) for s, extra in (
-        (param_table.PLANT, plant_extra), (param_table.CONTROLLER, {**ctrl_extra, 'type': law}),
-        (param_table.REFERENCE, {'step.target': scenarios.UPRIGHT})))
+    plant_p, ctrl_p, ref_p = (schema.defaults(s).replace(extra) for s, extra in (
+        (declarations.PLANT, plant_extra), (declarations.CONTROLLER, {**ctrl_extra, 'type': law}),
+        (declarations.REFERENCE, {'step.target': scenarios.UPRIGHT})))
     n = 1500
     _, _, plant, states = start_loop(ros, law, {'step.target': scenarios.UPRIGHT}, plant_extra,
                                      controller_p=ctrl_extra)

@@ -7,9 +7,13 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
-from arm_control import (arm_plant, builders, computed_torque, param_schema, param_table,
-                         scenarios, simulate, stamps)
-from arm_control.sample import Sample
+from arm_control.sim import arm_plant, simulate
+from arm_control.configure import builders
+from arm_control.control import computed_torque
+from arm_control.params import declarations, schema
+from arm_control.studies import scenarios
+from arm_control.messages import stamps
+from arm_control.reference.sample import Sample
 from arm_control.nodes.controller import ControllerNode
 from conftest import start_loop
 
@@ -18,8 +22,8 @@ from conftest import start_loop
 def test_lockstep_reproduces_offline_simulation(ros, name):
     """Every step of a lockstep run over ROS equals the offline simulation to 1e-9 rad."""
     scenario = next(s for s in scenarios.SECTION_7 if s.name == name)
-    base = [param_schema.defaults(s)
-            for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE)]
+    base = [schema.defaults(s)
+            for s in (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE)]
     plant_p, ctrl_p, ref_p = scenarios.parameters(scenario, *base)
     n = 1500
     _, _, plant, states = start_loop(
@@ -105,7 +109,7 @@ def test_controller_matches_joints_by_name(ros):
     msg.header.stamp.sec = 5
     state_pub.publish(msg)
     ros.spin_until(lambda: commands)
-    p = param_schema.defaults(param_table.CONTROLLER)
+    p = schema.defaults(declarations.CONTROLLER)
     law = builders.build_law(p, builders.build_model(p))
     ref = Sample(np.array([0.2, 0.5]), np.zeros(2), np.zeros(2))
     expected = np.clip(law.update(0.0, q, dq, ref), -1.18, 1.18)

@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 from std_msgs.msg import Float64MultiArray
 
-from arm_control import builders
+from arm_control.configure import builders
 from arm_control.nodes import plant as plant_node
 from arm_control.nodes.plant import PlantNode
 from conftest import overrides

@@ -12,7 +12,8 @@ import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control import analysis, bag_run
+from arm_control.studies import analysis
+from arm_control.bags import bag_reader
 from arm_control.nodes.recorder import RecorderNode
 from conftest import overrides, start_loop
 from test_bag import mcap_messages
@@ -99,7 +100,7 @@ def test_a_trajectory_sent_by_hand_mid_run_is_recorded_and_analysed(ros, tmp_pat
     ros.spin_until(lambda: plant.stepper.k >= 2500, timeout=120)
     for rec in recorders:
         close(ros, rec)
-    full, two = (bag_run.read_run(tmp_path / name, 1.18) for name in ('full', 'two'))
+    full, two = (bag_reader.read_run(tmp_path / name, 1.18) for name in ('full', 'two'))
     assert np.all(full.q_d[-1] == [0.45, 0.45])             # the controller followed it
     assert len(full.t) == len(two.t) >= 2490
     for key in ('t', 'q', 'q_d', 'dq_d', 'tau'):

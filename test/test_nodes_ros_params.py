@@ -13,7 +13,7 @@ import yaml
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 
-from arm_control.param_schema import ConfigError
+from arm_control.params.schema import ConfigError
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from arm_control.nodes.recorder import RecorderNode

@@ -11,18 +11,20 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from arm_control import builders, effects, param_schema, param_table, param_values
-from arm_control.sample import MAX_POINTS
-from arm_control.param_schema import ConfigError
+from arm_control.configure import builders, validation
+from arm_control.sim import effects
+from arm_control.params import declarations, schema
+from arm_control.reference.sample import MAX_POINTS
+from arm_control.params.schema import ConfigError
 
-P, C, R = (param_schema.defaults(s)
-           for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
+P, C, R = (schema.defaults(s)
+           for s in (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE))
 
 
 def refusal(specs, base, **new):
-    """Give the reason `param_values.change` refuses `new` with (it must refuse it)."""
+    """Give the reason `validation.change` refuses `new` with (it must refuse it)."""
     with pytest.raises(ConfigError) as err:
-        param_values.change(specs, base, new)
+        validation.change(specs, base, new)
     return str(err.value)
 
 
@@ -38,7 +40,7 @@ def test_a_sine_of_too_many_points_is_refused_without_allocating_it(duration):
     """
     tracemalloc.start()
     try:
-        reason = refusal(param_table.REFERENCE, R, **{'kind': 'sine', 'sine.duration': duration})
+        reason = refusal(declarations.REFERENCE, R, **{'kind': 'sine', 'sine.duration': duration})
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
@@ -50,15 +52,15 @@ def test_a_sine_of_too_many_points_is_refused_without_allocating_it(duration):
 def test_a_sine_of_max_points_is_taken():
     """A sine of exactly MAX_POINTS points is a valid reference; one more point is not."""
     last = (MAX_POINTS - 1) * 0.01
-    p = param_values.change(param_table.REFERENCE, R, {'kind': 'sine', 'sine.duration': last})
+    p = validation.change(declarations.REFERENCE, R, {'kind': 'sine', 'sine.duration': last})
     assert len(builders.trajectory_points(p)[0]) == MAX_POINTS
-    refusal(param_table.REFERENCE, R, **{'kind': 'sine', 'sine.duration': last + 0.01})
+    refusal(declarations.REFERENCE, R, **{'kind': 'sine', 'sine.duration': last + 0.01})
 
 
 def test_too_many_waypoints_are_refused():
     """More than MAX_POINTS waypoint times are refused naming waypoints.times."""
     n = MAX_POINTS + 1
-    reason = refusal(param_table.REFERENCE, R, **{
+    reason = refusal(declarations.REFERENCE, R, **{
         'kind': 'waypoints', 'waypoints.times': [0.1 * (k + 1) for k in range(n)],
         'waypoints.positions': [0.0] * (2 * n)})
     assert reason.startswith('waypoints.times')
@@ -73,13 +75,13 @@ def test_too_many_waypoints_are_refused():
                                          ('sensor.velocity_noise', 1e308)])
 def test_a_sensor_that_could_read_non_finite_is_refused(name, value):
     """A subnormal resolution (q / 5e-324 is inf) or an overflowing noise is refused."""
-    assert refusal(param_table.PLANT, P, **{name: value}).startswith(name)
+    assert refusal(declarations.PLANT, P, **{name: value}).startswith(name)
 
 
 @pytest.mark.parametrize('value', [0.0, 1e-9, 1.0])
 def test_a_sensor_resolution_of_zero_or_in_range_is_taken(value):
     """0 is the exact encoder (off), 1e-9 rad and 1 rad the edges of the range."""
-    param_values.change(param_table.PLANT, P, {'sensor.resolution': value})
+    validation.change(declarations.PLANT, P, {'sensor.resolution': value})
 
 
 def test_a_non_finite_reading_is_not_given_out():
@@ -104,7 +106,7 @@ def test_a_non_finite_reading_is_not_given_out():
                                          ('command_timeout', 1e308)])
 def test_values_beyond_a_real_arm_are_refused(name, value):
     """A value beyond its range is refused with the parameter's name and the bound."""
-    reason = refusal(param_table.PLANT, P, **{name: value})
+    reason = refusal(declarations.PLANT, P, **{name: value})
     assert reason.startswith(f'{name}: ') and 'maximum' in reason
 
 
@@ -114,15 +116,15 @@ def test_values_beyond_a_real_arm_are_refused(name, value):
 @pytest.mark.parametrize('value', [5.0, 1.1800001])
 def test_a_torque_limit_above_the_arms_is_refused(value):
     """An effort controller may not command more than arm.tau_max; 1e308 is beyond the range."""
-    assert 'arm.tau_max' in refusal(param_table.CONTROLLER, C, torque_limit=value)
-    assert refusal(param_table.CONTROLLER, C, torque_limit=1e308).startswith('torque_limit')
-    param_values.change(param_table.CONTROLLER, C, {'torque_limit': 1.0})
+    assert 'arm.tau_max' in refusal(declarations.CONTROLLER, C, torque_limit=value)
+    assert refusal(declarations.CONTROLLER, C, torque_limit=1e308).startswith('torque_limit')
+    validation.change(declarations.CONTROLLER, C, {'torque_limit': 1.0})
 
 
 def test_with_voltage_commands_the_limit_is_the_supply():
     """With voltage commands torque_limit is not the command's limit: motor.v_max is."""
-    p = param_values.change(param_table.CONTROLLER, C, {'command_interface': 'voltage',
-                                                        'torque_limit': 5.0})
+    p = validation.change(declarations.CONTROLLER, C, {'command_interface': 'voltage',
+                                                       'torque_limit': 5.0})
     assert builders.command_limit(p) == p.motor.v_max
 
 
@@ -133,16 +135,16 @@ def test_gains_beyond_what_the_limit_can_use_are_refused():
     The bound is an error of LINEAR_RANGE reaching the limit: Kp = Jp wn^2 / K = 1.18 / 1e-3 on
     joint 1 (Jp = 0.0263) at wn = 211.8 rad/s.
     """
-    assert 'pd.K' in refusal(param_table.CONTROLLER, C, **{'pd.K': 1e-12})
+    assert 'pd.K' in refusal(declarations.CONTROLLER, C, **{'pd.K': 1e-12})
     wn = float(np.sqrt(C.torque_limit / builders.LINEAR_RANGE / C.pd.Jp[0]))
-    param_values.change(param_table.CONTROLLER, C, {'pd.wn': [0.99 * wn, 12.0]})
-    assert 'pd.wn' in refusal(param_table.CONTROLLER, C, **{'pd.wn': [1.01 * wn, 12.0]})
-    assert 'ctc.poles' in refusal(param_table.CONTROLLER, C, **{'ctc.poles': [-1e3] * 4})
+    validation.change(declarations.CONTROLLER, C, {'pd.wn': [0.99 * wn, 12.0]})
+    assert 'pd.wn' in refusal(declarations.CONTROLLER, C, **{'pd.wn': [1.01 * wn, 12.0]})
+    assert 'ctc.poles' in refusal(declarations.CONTROLLER, C, **{'ctc.poles': [-1e3] * 4})
 
 
 def test_every_refusal_names_its_parameter():
     """pd.wn of 1e200 once gave numpy's "Array must not contain infs or NaNs"."""
-    assert refusal(param_table.CONTROLLER, C, **{'pd.wn': [1e200, 1e200]}).startswith('pd.wn')
+    assert refusal(declarations.CONTROLLER, C, **{'pd.wn': [1e200, 1e200]}).startswith('pd.wn')
 
 
 # ---------------------------------------------------------------------------------------------

@@ -4,19 +4,20 @@ from pathlib import Path
 
 import pytest
 
-from arm_control import param_schema, param_table, param_values
-from arm_control.param_schema import ConfigError
+from arm_control.params import declarations, schema
+from arm_control.configure import validation
+from arm_control.params.schema import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 ARM_YAML = ROOT / 'config' / 'arm.yaml'
 
 
-@pytest.mark.parametrize('node', list(param_table.NODES))
+@pytest.mark.parametrize('node', list(declarations.NODES))
 def test_arm_yaml_is_the_defaults(node):
     """config/arm.yaml loaded for each node gives exactly config's defaults, as it claims."""
-    values = param_values.load(ARM_YAML, node)
-    want = param_schema.defaults(param_table.NODES[node])
-    assert {'plant', 'controller', 'reference'} <= set(param_table.NODES)
+    values = validation.load(ARM_YAML, node)
+    want = schema.defaults(declarations.NODES[node])
+    assert {'plant', 'controller', 'reference'} <= set(declarations.NODES)
     assert values == want
     for name, value in values.to_dict().items():
         assert type(value) is type(want.to_dict()[name]), name
@@ -36,9 +37,9 @@ def test_arm_yaml_as_rcl_reads_it(monkeypatch):
     msgs = rclpy_parameter.parameter_dict_from_yaml_file(str(ARM_YAML), use_wildcard=True)
     seen = {name: rclpy_parameter.Parameter.from_parameter_msg(msg).value
             for name, msg in msgs.items()}
-    assert set(seen) == set(param_table.ALL)
-    for node, specs in param_table.NODES.items():
-        loaded = param_values.load(ARM_YAML, node).to_dict()
+    assert set(seen) == set(declarations.ALL)
+    for node, specs in declarations.NODES.items():
+        loaded = validation.load(ARM_YAML, node).to_dict()
         assert set(loaded) == {p.name for p in specs}
         for name, value in loaded.items():
             got = list(seen[name]) if not isinstance(seen[name], (str, bool, int, float)) \
@@ -91,7 +92,7 @@ def test_load_refuses_bad_values(tmp_path, body, words):
     """A bad value in the controller's section raises ConfigError naming the problem."""
     path = controller_file(tmp_path, body)
     with pytest.raises(ConfigError) as err:
-        param_values.load(path, 'controller')
+        validation.load(path, 'controller')
     message = str(err.value)
     assert '\n' not in message
     for word in words:
@@ -101,13 +102,13 @@ def test_load_refuses_bad_values(tmp_path, body, words):
 def test_load_refuses_missing_file(tmp_path):
     """A params file that does not exist raises ConfigError naming the file."""
     with pytest.raises(ConfigError, match='nowhere.yaml'):
-        param_values.load(tmp_path / 'nowhere.yaml', 'controller')
+        validation.load(tmp_path / 'nowhere.yaml', 'controller')
 
 
 def test_load_refuses_a_directory(tmp_path):
     """A path that cannot be read as a file raises ConfigError naming it."""
     with pytest.raises(ConfigError, match=tmp_path.name):
-        param_values.load(tmp_path, 'controller')
+        validation.load(tmp_path, 'controller')
 
 
 @pytest.mark.parametrize('text, words', [
@@ -122,7 +123,7 @@ def test_load_refuses_what_is_not_a_yaml_map(tmp_path, text, words):
     The message says which of the two it is.
     """
     with pytest.raises(ConfigError, match=words):
-        param_values.load(write(tmp_path, text), 'controller')
+        validation.load(write(tmp_path, text), 'controller')
 
 
 def test_load_refuses_non_utf8_file(tmp_path):
@@ -130,7 +131,7 @@ def test_load_refuses_non_utf8_file(tmp_path):
     path = tmp_path / 'image.yaml'
     path.write_bytes(b'\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR')
     with pytest.raises(ConfigError, match='image.yaml'):
-        param_values.load(path, 'controller')
+        validation.load(path, 'controller')
 
 
 @pytest.mark.parametrize('text', [
@@ -142,7 +143,7 @@ def test_load_refuses_non_utf8_file(tmp_path):
 def test_load_refuses_section_without_parameter_map(tmp_path, text):
     """A node section that is not a ros__parameters map raises ConfigError naming the section."""
     with pytest.raises(ConfigError, match='controller'):
-        param_values.load(write(tmp_path, text), 'controller')
+        validation.load(write(tmp_path, text), 'controller')
 
 
 def test_load_node_section_overrides_wildcard(tmp_path):
@@ -151,10 +152,10 @@ def test_load_node_section_overrides_wildcard(tmp_path):
                            '    type: pdg\n    rate_hz: 200.0\n'
                            'controller:\n  ros__parameters:\n    type: ctc\n'
                            'plant:\n  ros__parameters:\n    substeps: 3\n')
-    controller = param_values.load(path, 'controller')
+    controller = validation.load(path, 'controller')
     assert controller.type == 'ctc' and controller.arm.g == 1.62
     assert 'rate_hz' not in controller
-    plant = param_values.load(path, 'plant')
+    plant = validation.load(path, 'plant')
     assert plant.substeps == 3 and plant.rate_hz == 200.0 and plant.arm.g == 1.62
 
 
@@ -162,7 +163,7 @@ def test_load_refuses_unknown_wildcard_parameter(tmp_path):
     """A /** parameter that no node declares is refused."""
     path = write(tmp_path, '/**:\n  ros__parameters:\n    arm:\n      gee: 9.81\n')
     with pytest.raises(ConfigError, match='arm.gee'):
-        param_values.load(path, 'plant')
+        validation.load(path, 'plant')
 
 
 @pytest.mark.parametrize('text', ['controller:\n  ros__parameters: {}\n', None],
@@ -170,16 +171,16 @@ def test_load_refuses_unknown_wildcard_parameter(tmp_path):
 def test_load_does_not_share_lists_between_calls(tmp_path, text):
     """Changing a loaded list changes neither the defaults nor the next load."""
     path = ARM_YAML if text is None else write(tmp_path, text)
-    saved = {p.name: copy.deepcopy(p.default) for p in param_table.CONTROLLER}
+    saved = {p.name: copy.deepcopy(p.default) for p in declarations.CONTROLLER}
     try:
-        values = param_values.load(path, 'controller')
+        values = validation.load(path, 'controller')
         values.pd.wn[0] = 99.0
         values.arm.m.append(1.0)
-        assert param_schema.defaults(param_table.CONTROLLER).pd.wn == [12.0, 12.0]
-        assert param_schema.defaults(param_table.CONTROLLER).arm.m == [0.095, 0.37]
-        assert param_values.load(path, 'controller').pd.wn == [12.0, 12.0]
+        assert schema.defaults(declarations.CONTROLLER).pd.wn == [12.0, 12.0]
+        assert schema.defaults(declarations.CONTROLLER).arm.m == [0.095, 0.37]
+        assert validation.load(path, 'controller').pd.wn == [12.0, 12.0]
     finally:
         # leave the tables as they were for the other tests, whatever happened above
-        for p in param_table.CONTROLLER:
+        for p in declarations.CONTROLLER:
             if isinstance(p.default, list):
                 p.default[:] = saved[p.name]

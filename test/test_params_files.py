@@ -2,8 +2,9 @@
 
 import pytest
 
-from arm_control import param_table, param_values, params_files
-from arm_control.param_schema import ConfigError
+from arm_control.params import declarations, files
+from arm_control.configure import validation
+from arm_control.params.schema import ConfigError
 
 
 def write(tmp_path, text, name='params.yaml'):
@@ -21,7 +22,7 @@ def write(tmp_path, text, name='params.yaml'):
 def test_params_file_sections_match_node_names_as_rcl_does(tmp_path, key, fqn, applies):
     """A section applies to a node by its name, its fully qualified name or rcl's wildcards."""
     tree = {key: {'ros__parameters': {'pd': {'wn': [1.0, 1.0]}}}}
-    assert bool(list(params_files.sections(tree, 'x.yaml', fqn))) is applies
+    assert bool(list(files.sections(tree, 'x.yaml', fqn))) is applies
 
 
 def test_given_lists_every_value_of_every_file_and_p(tmp_path):
@@ -39,13 +40,13 @@ def test_given_lists_every_value_of_every_file_and_p(tmp_path):
             str(first), '-r', '__node:=controller', '--params-file', str(second), '-p',
             'pd.K:=2.0', '--', '-p', 'x:=1']
     got = [(v.where.replace(f'{tmp_path}/', ''), v.name, v.value, v.shared)
-           for v in params_files.given(argv, '/controller')]
+           for v in files.given(argv, '/controller')]
     assert got == [('a.yaml, section controller', 'torque_limit', 1.18, False),
                    ('b.yaml, section controller', 'torque_limit', 'abc', False),
                    ('b.yaml, section /**', 'arm.g', 1.62, True),
                    ('-p pd.K:=2.0', 'pd.K', 2.0, True)]
     with pytest.raises(ConfigError, match=r'b\.yaml, section controller: torque_limit'):
-        param_values.check_given(param_table.CONTROLLER, params_files.given(argv, '/controller'))
+        validation.check_given(declarations.CONTROLLER, files.given(argv, '/controller'))
 
 
 FILES = {
@@ -87,4 +88,4 @@ def test_the_last_value_given_is_the_one_rclpy_gives_the_node(tmp_path, args):
     finally:
         rclpy.shutdown(context=context)
         release_domain_id(domain)
-    assert seen == {v.name: v.value for v in params_files.given(argv, '/plant')}
+    assert seen == {v.name: v.value for v in files.given(argv, '/plant')}

@@ -7,7 +7,7 @@ import control
 import numpy as np
 import pytest
 
-from arm_control import ctc_design, placement
+from arm_control.control import ctc_design, placement
 
 
 @pytest.mark.parametrize('poles', [[-4.0, -5.0, -9.0, -10.0], [-0.5, -20.0, -3.0, -7.0],

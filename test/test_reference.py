@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from arm_control.sample import Sample
-from arm_control.reference import Sine, Step, sine_points
-from arm_control.trajectory import Trajectory
+from arm_control.reference.sample import Sample
+from arm_control.reference.signals import Sine, Step, sine_points
+from arm_control.reference.trajectory import Trajectory
 
 TIMES = np.array([0.5, 1.0, 1.7, 2.0, 3.2])
 T0 = 1.5

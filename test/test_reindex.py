@@ -9,8 +9,9 @@ from mcap import records as mcap_records
 from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.highlevel import AnyReader
 
-from arm_control import bag, bag_run, cli, reindex
-from arm_control.typestore import TYPESTORE
+from arm_control.bags import bag_reader, bag_writer, reindex
+from arm_control.cli import command_line
+from arm_control.messages.typestore import TYPESTORE
 from conftest import start_loop
 from test_bag import TYPES, mcap_messages, recorder_process
 
@@ -54,12 +55,12 @@ def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_pat
         proc.communicate(timeout=30)
     path = tmp_path / 'killed'
     assert proc.returncode == -signal.SIGKILL and not (path / 'metadata.yaml').exists()
-    code = cli.main(['analyze', str(path)])
+    code = command_line.main(['analyze', str(path)])
     assert code == 2 and '--reindex' in capsys.readouterr().err
     chunks = whole_chunks(path / 'killed.mcap')
     assert len(chunks) >= 3, len(chunks)        # about 1 MiB each
 
-    assert cli.main(['analyze', '--reindex', str(path), '--json']) == 0
+    assert command_line.main(['analyze', '--reindex', str(path), '--json']) == 0
     out, err = capsys.readouterr()
     written = [m for chunk in chunks for m in chunk]
     assert f'reindexed {path}: {len(written)} messages' in err
@@ -78,12 +79,12 @@ def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_pat
     assert np.isfinite(json.loads(out)['rms_error']).all()
     # a row for every state the bag has with its reference, but the last (no next state)
     referenced = set(recorded) & {stamp(m) for _, t, _, m in messages if t.endswith('reference')}
-    assert len(bag_run.read_run(path, 1.18).t) >= len(referenced) - 1 > 4000
+    assert len(bag_reader.read_run(path, 1.18).t) >= len(referenced) - 1 > 4000
 
 
 def string_bag(path, n):
     """Write a closed bag of n std_msgs/String messages on /x, log times 0 .. n - 1."""
-    writer = bag.BagWriter(path)
+    writer = bag_writer.BagWriter(path)
     writer.add_topic('/x', 'std_msgs/msg/String')
     String = TYPESTORE.types['std_msgs/msg/String']
     for i in range(n):
@@ -117,16 +118,16 @@ def test_reindex_drops_a_half_written_chunk_and_leaves_closed_bags_alone(tmp_pat
     (tmp_path / 'ros2_reindexed' / 'cut.mcap').write_bytes(data[:int(2.5 * 2**20)])
     shutil.copy(cut / 'metadata.yaml', tmp_path / 'ros2_reindexed')
     assert reindex.unfinished(tmp_path / 'ros2_reindexed')
-    cli.main(['analyze', '--reindex', str(tmp_path / 'ros2_reindexed')])
+    command_line.main(['analyze', '--reindex', str(tmp_path / 'ros2_reindexed')])
     assert f'reindexed {tmp_path / "ros2_reindexed"}: {count} messages' in (
         capsys.readouterr().err)
 
     before = (closed.read_bytes(), (closed.parent / 'metadata.yaml').read_text())
-    assert cli.main(['analyze', '--reindex', str(closed.parent)]) == 2     # no run in it
+    assert command_line.main(['analyze', '--reindex', str(closed.parent)]) == 2     # no run in it
     assert 'reindexed' not in capsys.readouterr().err
     assert (closed.read_bytes(), (closed.parent / 'metadata.yaml').read_text()) == before
 
     (tmp_path / 'empty').mkdir()
-    assert cli.main(['analyze', '--reindex', str(tmp_path / 'empty')]) == 2
+    assert command_line.main(['analyze', '--reindex', str(tmp_path / 'empty')]) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1 and 'no MCAP file' in err

@@ -1,6 +1,6 @@
 """What the commands write for a reader: Markdown tables and the demo's report."""
 
-from arm_control import analysis, report, scenarios
+from arm_control.studies import analysis, report, scenarios
 
 
 def test_markdown_table_escapes_bars_in_headings_and_has_a_rule_per_column():

@@ -1,6 +1,6 @@
 """resend.Resend: when the reference node sends its trajectory again, without ROS."""
 
-from arm_control import resend
+from arm_control.runtime import resend
 
 
 def polls(r, counts):

@@ -11,12 +11,15 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from arm_control import (arm_plant, builders, control_laws, ctc_design, design, effects,
-                         param_schema, param_table, robots, simulate)
-from arm_control.design import UnstableDesign
-from arm_control.model import ArmModel
-from arm_control.reference import Step
-from arm_control.trajectory import Trajectory
+from arm_control.sim import arm_plant, effects, simulate
+from arm_control.configure import builders
+from arm_control.control import ctc_design, design, independent_joint
+from arm_control.params import declarations, schema
+from arm_control import robots
+from arm_control.control.design import UnstableDesign
+from arm_control.model.closed_form import ArmModel
+from arm_control.reference.signals import Step
+from arm_control.reference.trajectory import Trajectory
 
 N_JOINT_ARMS = ('planar_3dof', 'ur5_like')
 
@@ -34,9 +37,9 @@ def law(kind, name, model=None, **changes):
     """
     Build the law `kind` of the arm's default design as the controller node builds it.
 
-    With `model` as the controller's model of the arm (the arm itself by default).
+    With `closed_form` as the controller's model of the arm (the arm itself by default).
     """
-    p = param_schema.defaults(param_table.CONTROLLER).replace(
+    p = schema.defaults(declarations.CONTROLLER).replace(
         {**robots.default_design(name, arm(name)), 'type': kind, **changes})
     return builders.build_law(p, arm(name) if model is None else model)
 
@@ -93,7 +96,7 @@ def test_ur5_like_is_urs_kinematics_and_masses():
 
 def test_source_arm_design_is_the_source_and_configs():
     """The default design of source_2dof is the source's and the table's defaults."""
-    d, c = robots.default_design('source_2dof'), param_schema.defaults(param_table.CONTROLLER)
+    d, c = robots.default_design('source_2dof'), schema.defaults(declarations.CONTROLLER)
     for name in ('pd.zeta', 'pd.wn', 'pd.Jp', 'pid.ki', 'ctc.poles', 'ctc.ki'):
         assert d[name] == c.to_dict()[name], name
     assert d['torque_limit'] == [c.torque_limit] * 2
@@ -185,7 +188,7 @@ def test_unstable_n_joint_designs_are_refused():
     ki[2] = -0.5
     with pytest.raises(UnstableDesign, match='CTC with its integrator'):
         law('ctc', 'ur5_like', **{'ctc.ki': ki})
-    for kind in param_table.TYPES:
+    for kind in declarations.TYPES:
         law(kind, 'ur5_like')    # the default design passes its checks
 
 
@@ -284,7 +287,7 @@ def test_per_joint_torque_limits_clip_each_joint():
     applied = plant.step(np.full(6, 100.0), 1e-3)
     np.testing.assert_array_equal(applied, [100, 100, 100, 28, 28, 28])
     limits = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
-    pid = control_laws.PID(np.full(6, 5.0), np.zeros(6), np.ones(6), limits)
+    pid = independent_joint.PID(np.full(6, 5.0), np.zeros(6), np.ones(6), limits)
     ref = Step(np.full(6, 1.0)).sample(0.0)
     pid.update(0.0, np.zeros(6), np.zeros(6), ref)
     pid.update(0.1, np.zeros(6), np.zeros(6), ref)   # |5 e| = 5: past the wrists' limit only
@@ -332,8 +335,8 @@ def test_joint_limits_hold_the_closed_form_too():
     model = ArmModel()
     limits = effects.JointLimits([-0.5, -0.5], [0.5, 0.5], stiffness=200.0, damping=2.0)
     plant = arm_plant.Plant(model, limits=limits)
-    result = simulate.simulate(plant, control_laws.PDG([3.7872, 3.3984], [0.6312, 0.5664],
-                                                       model), Step([1.0, -1.0]), 5.0)
+    result = simulate.simulate(plant, independent_joint.PDG([3.7872, 3.3984], [0.6312, 0.5664],
+                                                            model), Step([1.0, -1.0]), 5.0)
     past = plant.q - np.clip(plant.q, -0.5, 0.5)      # at rest: the stops hold tau - G
     np.testing.assert_allclose(past, (plant.tau - model.G(plant.q)) / 200.0, rtol=1e-6)
     assert np.all(np.abs(past) > 1e-3) and plant.at_limit.tolist() == [True, True]

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from arm_control import saturation
+from arm_control.control import saturation
 
 
 def test_clip_equals_numpy_clip_bit_for_bit():

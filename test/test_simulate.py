@@ -4,10 +4,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from arm_control import (analysis, arm_plant, control_laws, offline, param_schema, param_table,
-                         param_values, scenarios, simulate)
-from arm_control.model import ArmModel
-from arm_control.reference import Sine, Step
+from arm_control.studies import analysis, offline, scenarios
+from arm_control.sim import arm_plant, simulate
+from arm_control.control import independent_joint
+from arm_control.params import declarations, schema
+from arm_control.configure import validation
+from arm_control.model.closed_form import ArmModel
+from arm_control.reference.signals import Sine, Step
 
 SCENARIOS = {s.name: s for s in scenarios.SECTION_7}
 TAU_MAX = 1.18
@@ -15,8 +18,8 @@ TAU_MAX = 1.18
 
 def default_parameters():
     """Give the plant, controller and reference parameters of the table's defaults."""
-    return tuple(param_values.validate(s, param_schema.defaults(s))
-                 for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
+    return tuple(validation.validate(s, schema.defaults(s))
+                 for s in (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE))
 
 
 @functools.lru_cache(maxsize=None)
@@ -162,7 +165,7 @@ def test_plant_refuses_no_substeps(substeps):
 
 def pd_step_run(plant, rate=100.0, duration=1.0):
     """Run a PD step on `plant`, by default at a coarse rate."""
-    law = control_laws.PD([3.7872, 3.3984], [0.6312, 0.5664])
+    law = independent_joint.PD([3.7872, 3.3984], [0.6312, 0.5664])
     return simulate.simulate(plant, law, Step([1.0, 1.0]), duration, rate)
 
 
@@ -194,7 +197,7 @@ def test_run_has_one_row_per_control_step(duration, rate):
 
 def test_simulate_resets_the_law():
     """Two runs from the same start with the same PID law are identical (the law is reset)."""
-    law = control_laws.PID([3.7872, 3.3984], [0.6312, 0.5664], [4.0, 4.0], TAU_MAX)
+    law = independent_joint.PID([3.7872, 3.3984], [0.6312, 0.5664], [4.0, 4.0], TAU_MAX)
     runs = []
     for _ in range(2):
         plant = arm_plant.Plant(ArmModel())
@@ -221,13 +224,13 @@ class OneAtATime:
 
 
 @pytest.mark.parametrize('law, reference, q0', [
-    (control_laws.PDG([3.7872, 3.3984], [0.6312, 0.5664], ArmModel()), Sine([1.0, 1.0], 1.0),
+    (independent_joint.PDG([3.7872, 3.3984], [0.6312, 0.5664], ArmModel()), Sine([1.0, 1.0], 1.0),
      (0.0, 0.0)),
-    (control_laws.PID([3.7872, 3.3984], [0.6312, 0.5664], [4.0, 4.0], TAU_MAX),
+    (independent_joint.PID([3.7872, 3.3984], [0.6312, 0.5664], [4.0, 4.0], TAU_MAX),
      Step([1.0, 1.0], t0=0.3, initial=[0.2, -0.1]), (0.0, 0.0)),
-    (control_laws.PD(np.array([[3.0, 3.0], [5.0, 2.0]]), [0.6, 0.5]),
+    (independent_joint.PD(np.array([[3.0, 3.0], [5.0, 2.0]]), [0.6, 0.5]),
      Sine([[0.5, 1.0], [1.0, 0.2]], [1.0, 3.0], phase=0.3, offset=0.1), np.zeros((2, 2))),
-    (control_laws.PD([3.0, 3.0], [0.6, 0.5]), Step([1.0, 0.5]), np.zeros((3, 2))),
+    (independent_joint.PD([3.0, 3.0], [0.6, 0.5]), Step([1.0, 0.5]), np.zeros((3, 2))),
 ])
 def test_a_reference_sampled_at_once_gives_the_run_sampled_one_time_at_a_time(law, reference,
                                                                               q0):
@@ -249,14 +252,14 @@ def test_a_reference_sampled_at_once_gives_the_run_sampled_one_time_at_a_time(la
 def test_simulate_refuses_non_positive_duration_or_rate(duration, rate):
     """Refuse duration <= 0 or rate <= 0 in simulate (ValueError)."""
     with pytest.raises(ValueError, match='rate|duration'):
-        simulate.simulate(arm_plant.Plant(ArmModel()), control_laws.PD([1, 1], [1, 1]),
+        simulate.simulate(arm_plant.Plant(ArmModel()), independent_joint.PD([1, 1], [1, 1]),
                           Step([0.0, 0.0]), duration, rate)
 
 
 def test_simulate_refuses_run_without_samples():
     """A duration shorter than half a control period gives no samples: refused."""
     with pytest.raises(ValueError, match='duration'):
-        simulate.simulate(arm_plant.Plant(ArmModel()), control_laws.PD([1, 1], [1, 1]),
+        simulate.simulate(arm_plant.Plant(ArmModel()), independent_joint.PD([1, 1], [1, 1]),
                           Step([0.0, 0.0]), 1e-4, 1000.0)
 
 
@@ -354,8 +357,8 @@ def test_settling_and_overshoot_none_on_a_sine():
 
 def test_last_keeps_the_last_seconds_of_every_series():
     """Run.last(s): the rows with t >= t_end - s, of t and of each series alike."""
-    run = simulate.simulate(arm_plant.Plant(ArmModel()), control_laws.PD([3.0, 3.0], [0.5, 0.5]),
-                            Step([0.3, 0.1]), 1.0, 1000.0)
+    law = independent_joint.PD([3.0, 3.0], [0.5, 0.5])
+    run = simulate.simulate(arm_plant.Plant(ArmModel()), law, Step([0.3, 0.1]), 1.0, 1000.0)
     tail = run.last(0.25)
     assert tail.t[0] == run.t[-251] and len(tail.t) == 251 and tail.tau_max == run.tau_max
     for name in simulate.SERIES:

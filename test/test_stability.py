@@ -3,18 +3,20 @@
 import numpy as np
 import pytest
 
-from arm_control import builders, param_schema, param_table, param_values, stability
-from arm_control.param_schema import ConfigError
+from arm_control.configure import builders, validation
+from arm_control.params import declarations, schema
+from arm_control.sim import step_check
+from arm_control.params.schema import ConfigError
 
-P = param_schema.defaults(param_table.PLANT)
+P = schema.defaults(declarations.PLANT)
 
 
 def test_rk4_stability_limits_are_the_textbook_ones():
     """RK4 is stable on the real axis to lambda h = -2.785 and the imaginary one to 2.828."""
     for mode, limit in ((-1.0, 2.785), (1j, 2 * np.sqrt(2))):
-        assert stability.growth(np.array([mode]), 0.999 * limit)[0] <= 1.0
-        assert stability.growth(np.array([mode]), 1.001 * limit)[0] > 1.0
-    assert stability.growth(np.array([3.0]), 0.5)[0] < 1.0     # a falling arm: not the step's
+        assert step_check.growth(np.array([mode]), 0.999 * limit)[0] <= 1.0
+        assert step_check.growth(np.array([mode]), 1.001 * limit)[0] > 1.0
+    assert step_check.growth(np.array([3.0]), 0.5)[0] < 1.0     # a falling arm: not the step's
 
 
 STIFF = {'tiny_inertia': {'arm.I': [1e-12, 1e-12]},
@@ -32,7 +34,7 @@ def test_a_step_the_check_refuses_diverges_and_the_substeps_it_names_do_not(case
     With the substeps its reason names the check passes and the same run stays finite.
     """
     with pytest.raises(ConfigError) as err:
-        param_values.change(param_table.PLANT, P, STIFF[case])
+        validation.change(declarations.PLANT, P, STIFF[case])
     reason = str(err.value)
     assert reason.startswith(', '.join(STIFF[case])) and 'substeps' in reason
     needed = int(reason.split('substeps ')[2].split()[0])
@@ -48,7 +50,7 @@ def test_a_step_the_check_refuses_diverges_and_the_substeps_it_names_do_not(case
         return True
     with np.errstate(all='ignore'):
         assert not (finite(1, 0.0) and finite(1, 1.0))
-    param_values.change(param_table.PLANT, P, {**STIFF[case], 'substeps': needed})
+    validation.change(declarations.PLANT, P, {**STIFF[case], 'substeps': needed})
     assert finite(needed, 0.0) and finite(needed, 1.0)
 
 
@@ -60,11 +62,11 @@ def test_coulomb_friction_beyond_the_drive_is_refused_and_at_the_drive_runs():
     """
     heavy = {'arm.fc': [1e5, 1e5], 'arm.mass_scale': 0.25}
     with pytest.raises(ConfigError, match=r'^arm\.fc: Coulomb friction'):
-        param_values.change(param_table.PLANT, P, heavy)
+        validation.change(declarations.PLANT, P, heavy)
     for fc, finite in (([1e5, 1e5], False), ([1.18, 1.18], True)):
         plant = builders.build_plant(P.replace({**heavy, 'arm.fc': fc}))
         with np.errstate(all='ignore'):
             for k in range(200):
                 plant.step(plant.limit * np.array([1.0, -1.0]) * (-1) ** (k // 50), 1e-3)
         assert bool(np.isfinite(plant.dq).all()) is finite
-    param_values.change(param_table.PLANT, P, {**heavy, 'arm.fc': [1.18, 1.18]})
+    validation.change(declarations.PLANT, P, {**heavy, 'arm.fc': [1.18, 1.18]})

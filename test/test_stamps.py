@@ -2,7 +2,7 @@
 
 from types import SimpleNamespace
 
-from arm_control import stamps
+from arm_control.messages import stamps
 
 
 def test_split_and_ns_are_inverse_with_nanosec_below_one_second():

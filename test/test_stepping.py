@@ -8,7 +8,9 @@ test_lockstep).
 import numpy as np
 import pytest
 
-from arm_control import builders, param_schema, param_table, stepping
+from arm_control.configure import builders
+from arm_control.params import declarations, schema
+from arm_control.runtime import stepping
 
 DT = 1_000_000          # ns: the default 1 kHz
 JOINTS = ['joint1', 'joint2']
@@ -16,7 +18,7 @@ T0 = 10**12             # ns of wall time at the first call
 
 
 def plant():
-    return builders.build_plant(param_schema.defaults(param_table.PLANT))
+    return builders.build_plant(schema.defaults(declarations.PLANT))
 
 
 def offline(torques):

@@ -7,17 +7,22 @@ from builtin_interfaces.msg import Duration
 from rclpy.serialization import serialize_message
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control import (arm_plant, builders, cdr, control_laws, param_schema, param_table,
-                         reference, simulate, tracking)
-from arm_control.sample import MAX_POINTS
-from arm_control.trajectory import Trajectory
+from arm_control.sim import arm_plant, simulate
+from arm_control.configure import builders
+from arm_control.messages import cdr
+from arm_control.control import independent_joint
+from arm_control.params import declarations, schema
+from arm_control.reference import signals
+from arm_control.runtime import tracking
+from arm_control.reference.sample import MAX_POINTS
+from arm_control.reference.trajectory import Trajectory
 
 JOINTS = ['joint1', 'joint2']
 MS = 1_000_000
 
 
 def law(kind='pid'):
-    p = param_schema.defaults(param_table.CONTROLLER).replace({'type': kind})
+    p = schema.defaults(declarations.CONTROLLER).replace({'type': kind})
     return builders.build_law(p, builders.build_model(p))
 
 
@@ -129,7 +134,7 @@ def test_a_state_sent_again_is_answered_again_and_changes_nothing(again):
     def states(tracker, repeat):
         steps = run(tracker, [k * MS for k in range(again + 1)])
         if repeat:
-            q = np.array([0.01 * again, -0.02 * again])     # the last state's, as `run` has it
+            q = np.array([0.01 * again, -0.02 * again])     # the last state's, as `spin` has it
             steps.append(tracker.state(again * MS, q, np.zeros(2)))
         return steps + run(tracker, [k * MS for k in range(again + 1, again + 50)],
                            q=lambda k: np.array([0.01 * k, 0.0]))
@@ -237,7 +242,7 @@ def test_effort_is_fed_forward_linearly_between_points():
 
 def test_gravity_fed_forward_removes_pd_steady_state_error():
     """PD with G(q_d) as the trajectory's effort holds q_d; without it, Kp e = G(q) remains."""
-    p = param_schema.defaults(param_table.CONTROLLER).replace({'type': 'pd'})
+    p = schema.defaults(declarations.CONTROLLER).replace({'type': 'pd'})
     model = builders.build_model(p)
     target = np.array([0.6, 0.4])
     G = model.G(target)
@@ -276,7 +281,7 @@ def test_a_switch_without_bumpless_starts_the_integrator_at_zero():
     tracker.switch(law('pid'))
     tracker.state(100 * MS, np.full(2, 0.5), np.zeros(2))
     assert np.array_equal(tracker.law.integral.value, np.zeros(2))
-    assert isinstance(tracker.law, control_laws.PID)
+    assert isinstance(tracker.law, independent_joint.PID)
 
 
 def test_switch_runs_measure_the_jump_and_bumpless_removes_it():
@@ -286,9 +291,9 @@ def test_switch_runs_measure_the_jump_and_bumpless_removes_it():
     PID with a zero integral is PD (no jump); PD+G to CTC jumps, and with bumpless transfer
     does not.
     """
-    from arm_control import switching
-    p, c, r = (param_schema.defaults(s)
-               for s in (param_table.PLANT, param_table.CONTROLLER, param_table.REFERENCE))
+    from arm_control.studies import switching
+    p, c, r = (schema.defaults(s)
+               for s in (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE))
     r = r.replace({'kind': 'sine'})
     jump, e = switching.switch_run(p, c, r, 'pd', 'pid', at=2.0, after=0.2)
     assert np.max(np.abs(jump)) < 1e-12 and e.shape == (200, 2)
@@ -310,8 +315,8 @@ def test_taking_trajectories_retains_nothing_but_the_one_in_hand():
     rng = random.Random(3)
     messages = []
     for m in (10, 1000, 5000, MAX_POINTS):
-        times, q, dq, ddq = reference.sine_points([1.0, 1.0], [1.0, 1.0],
-                                                  duration=0.01 * (m - 1))
+        times, q, dq, ddq = signals.sine_points([1.0, 1.0], [1.0, 1.0],
+                                                duration=0.01 * (m - 1))
         msg = JointTrajectory(joint_names=JOINTS)
         msg.points = [JointTrajectoryPoint(positions=q[k].tolist(), velocities=dq[k].tolist(),
                                            accelerations=ddq[k].tolist(),
@@ -457,4 +462,4 @@ def test_the_latest_of_several_switches_takes_over():
     tracker.switch(law('pd'))       # no state since: it takes over now, the pending one dropped
     pd = tracker.law
     run(tracker, [0, MS])
-    assert tracker.law is pd and isinstance(pd, control_laws.PD)
+    assert tracker.law is pd and isinstance(pd, independent_joint.PD)

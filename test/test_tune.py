@@ -3,8 +3,11 @@
 import numpy as np
 import pytest
 
-from arm_control import (analysis, arm_plant, builders, cli, commands, computed_torque, ctc_design,
-                         offline, param_values, simulate, tune)
+from arm_control.studies import analysis, offline, tune
+from arm_control.sim import arm_plant, simulate
+from arm_control.configure import builders, validation
+from arm_control.cli import command_line, commands
+from arm_control.control import computed_torque, ctc_design
 
 
 def defaults():
@@ -64,11 +67,12 @@ def test_ki_sweep_reduces_the_error_a_payload_leaves():
 def test_tune_command_writes_a_params_file_the_nodes_read(tmp_path, capsys):
     """`tune wn --write` gives a params file whose pd.wn is the choice; the plot is written."""
     out, plot = tmp_path / 'wn.yaml', tmp_path / 'wn.png'
-    assert cli.main(['tune', 'wn', '--from', '10', '--to', '13', '--step', '0.5',
-                     '--write', str(out), '--plot', str(plot)]) == 0
+    assert command_line.main(['tune', 'wn', '--from', '10', '--to', '13', '--step', '0.5',
+                              '--write', str(out), '--plot', str(plot)]) == 0
     text = capsys.readouterr().out
     chosen = float(text.split('chosen pd.wn = ')[1].split()[0])
-    assert param_values.load(out, 'controller').pd.wn == [chosen, chosen]
+    assert validation.load(out, 'controller').pd.wn == [chosen, chosen]
     assert plot.read_bytes()[:4] == b'\x89PNG'
-    assert cli.main(['tune', 'ki', '--from', '0.1', '--to', '0.3', '--duration', '2']) == 0
+    argv = ['tune', 'ki', '--from', '0.1', '--to', '0.3', '--duration', '2']
+    assert command_line.main(argv) == 0
     assert 'chosen ctc.ki = ' in capsys.readouterr().out

@@ -8,12 +8,14 @@ joints, vendor files) load or are refused with one clear line.
 import numpy as np
 import pytest
 
-from arm_control import arm_plant, control_laws, robots, simulate
-from arm_control.model import ArmModel
-from arm_control.motor import Motor
-from arm_control.reference import Sine, Step
-from arm_control.urdf_parse import UrdfError
-from arm_control.urdf_model import UrdfModel
+from arm_control.sim import arm_plant, simulate
+from arm_control.control import independent_joint
+from arm_control import robots
+from arm_control.model.closed_form import ArmModel
+from arm_control.model.motor import Motor
+from arm_control.reference.signals import Sine, Step
+from arm_control.model.urdf_xml import UrdfError
+from arm_control.model.urdf import UrdfModel
 from test_model import random_model
 
 CLOSED_FORMS = {'source': ArmModel(), 'random1': random_model(1), 'random2': random_model(2),
@@ -67,7 +69,7 @@ def test_plant_runs_either_model_alike():
     """
     closed = ArmModel()
     runs = [simulate.simulate(arm_plant.Plant(model, (0.3, -0.2)),
-                              control_laws.PDG([3.7872, 3.3984], [0.6312, 0.5664], model),
+                              independent_joint.PDG([3.7872, 3.3984], [0.6312, 0.5664], model),
                               Sine([1.0, 1.0], [1.0, 1.0]), 2.0)
             for model in (closed, UrdfModel(closed.urdf()))]
     for name in ('q', 'dq', 'tau_command', 'tau'):
@@ -189,8 +191,8 @@ def test_a_gripper_branch_runs():
     np.testing.assert_array_equal(model.b, [0.1, 0.3, 0.2])
     np.testing.assert_array_equal(model.fc, [0.0, 0.1, 0.05])
     target, Kp = np.array([0.8, 0.02, 0.01]), np.array([50.0, 40.0, 40.0])
-    run = simulate.simulate(arm_plant.Plant(model), control_laws.PDG(Kp, [5.0, 3.0, 3.0], model),
-                            Step(target), 3.0)
+    law = independent_joint.PDG(Kp, [5.0, 3.0, 3.0], model)
+    run = simulate.simulate(arm_plant.Plant(model), law, Step(target), 3.0)
     # a finger stops where its Coulomb friction holds it: within fc / Kp of its target
     assert np.all(np.abs(run.e[-1]) <= model.fc / Kp + 1e-6)
     assert np.all(np.abs(run.dq[-1]) < 1e-6) and np.all(run.q[-1] > 0.5 * target)

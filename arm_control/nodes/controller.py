@@ -1,5 +1,5 @@
 """
-Controller node: any law of `control_laws`, chosen by the parameter `type`, swappable at runtime.
+Controller node: any law of `control`, chosen by the parameter `type`, swappable at runtime.
 
 Subscribes `joint_states` and `joint_trajectory` (joint_trajectory_controller semantics), publishes
 `effort_controller/commands` and, for plotting and analysis, `~/reference` (the reference sampled
@@ -21,9 +21,12 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
-from . import convert, logs, param_service, reporter, ros_params, run
-from .. import arms, builders, cdr, diagnostics, joint_messages, param_table, stamps, tracking
-from ..diagnostic_windows import Durations
+from . import convert, logs, param_service, reporter, ros_params, spin
+from ..configure import arms, builders
+from ..messages import cdr, joint_messages, stamps
+from ..runtime import diagnostics, tracking
+from ..params import declarations
+from ..runtime.diagnostic_windows import Durations
 
 
 class ControllerNode(Node):
@@ -64,7 +67,7 @@ class ControllerNode(Node):
 
         """
         law_type, message_info = self.law_type, self.message_info
-        self.p = ros_params.declare(self, param_table.CONTROLLER, self.configure,
+        self.p = ros_params.declare(self, declarations.CONTROLLER, self.configure,
                                     start={'type': law_type} if law_type else None,
                                     description=description)
         self.joints = self.p.joints
@@ -100,7 +103,7 @@ class ControllerNode(Node):
 
         Parameters
         ----------
-        p : param_schema.Params
+        p : schema.Params
             Every parameter's value.
 
         """
@@ -217,7 +220,7 @@ class ControllerNode(Node):
 
 def main(args=None, law_type=None):
     """
-    Run the controller node as an executable (`run.main`); exits with its status.
+    Run the controller node as an executable (`spin.main`); exits with its status.
 
     Parameters
     ----------
@@ -227,12 +230,12 @@ def main(args=None, law_type=None):
         Overrides the parameter `type`.
 
     """
-    sys.exit(run.main(lambda: ControllerNode(law_type), args))
+    sys.exit(spin.main(lambda: ControllerNode(law_type), args))
 
 
 def pd_main(args=None):
     """
-    Run the PD controller as an executable (`run.main`); exits with its status.
+    Run the PD controller as an executable (`spin.main`); exits with its status.
 
     Parameters
     ----------
@@ -245,7 +248,7 @@ def pd_main(args=None):
 
 def pid_main(args=None):
     """
-    Run the PID controller as an executable (`run.main`); exits with its status.
+    Run the PID controller as an executable (`spin.main`); exits with its status.
 
     Parameters
     ----------
@@ -258,7 +261,7 @@ def pid_main(args=None):
 
 def pdg_main(args=None):
     """
-    Run the PD + gravity compensation controller (`run.main`); exits with its status.
+    Run the PD + gravity compensation controller (`spin.main`); exits with its status.
 
     Parameters
     ----------
@@ -271,7 +274,7 @@ def pdg_main(args=None):
 
 def ctc_main(args=None):
     """
-    Run the computed torque controller as an executable (`run.main`); exits with its status.
+    Run the computed torque controller as an executable (`spin.main`); exits with its status.
 
     Parameters
     ----------

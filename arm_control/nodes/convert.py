@@ -8,8 +8,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from .. import stamps
-from ..joint_messages import finite
+from ..messages import stamps
+from ..messages.joint_messages import all_finite
 
 
 def time_msg(t_ns):
@@ -172,7 +172,7 @@ def command_values(msg, joints):
     tau = np.asarray(msg.data, float)
     if tau.size != len(joints):
         raise ValueError(f'{tau.size} values for the {len(joints)} joints {list(joints)}')
-    if finite(tau):
+    if all_finite(tau):
         return tau
     if np.isnan(tau).all():
         return None

@@ -37,7 +37,7 @@ def run_scenario(scenario, plant_p, ctrl_p, ref_p, out_dir, realtime=False, time
     ----------
     scenario : scenarios.Scenario
         The scenario: its name and duration (s).
-    plant_p, ctrl_p, ref_p : param_schema.Params
+    plant_p, ctrl_p, ref_p : schema.Params
         The plant's, the controller's and the reference's parameters.
     out_dir : str or pathlib.Path
         Where the bag goes.

@@ -24,8 +24,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
 
-from . import convert, logs, reporter, ros_params, run
-from .. import arms, builders, diagnostics, param_table, stepping
+from . import convert, logs, reporter, ros_params, spin
+from ..configure import arms, builders
+from ..runtime import diagnostics, stepping
+from ..params import declarations
 
 
 class PlantNode(Node):
@@ -54,7 +56,7 @@ class PlantNode(Node):
             The URDF text of the robot_description topic; None for the parameters' arm.
 
         """
-        self.p = ros_params.declare(self, param_table.PLANT, self.configure,
+        self.p = ros_params.declare(self, declarations.PLANT, self.configure,
                                     check=builders.check_keeps_up, description=description)
         self.lockstep = self.p.mode == 'lockstep'
         self.log = logs.Throttled(self.get_logger())
@@ -95,7 +97,7 @@ class PlantNode(Node):
 
         Parameters
         ----------
-        p : param_schema.Params
+        p : schema.Params
             Every parameter's value.
 
         """
@@ -195,7 +197,7 @@ class PlantNode(Node):
 
 def main(args=None):
     """
-    Run the plant node as an executable (`run.main`); exits with its status.
+    Run the plant node as an executable (`spin.main`); exits with its status.
 
     Parameters
     ----------
@@ -203,4 +205,4 @@ def main(args=None):
         The command line for rclpy.init (None: sys.argv).
 
     """
-    sys.exit(run.main(PlantNode, args))
+    sys.exit(spin.main(PlantNode, args))

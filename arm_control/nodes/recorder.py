@@ -5,7 +5,7 @@ Subscribes each topic of `topics` once its type shows up in the graph: volatile,
 publisher matches, and transient local as well once a publisher offers it, for its latched
 message (`duplicates`: each message a transient-local publisher sends comes on both, and is
 recorded once). Stores the serialized messages as received. Ctrl-C or SIGTERM ends the spin
-between two callbacks (`run.main`) and the bag is closed: nothing received is lost.
+between two callbacks (`spin.main`) and the bag is closed: nothing received is lost.
 """
 
 import sys
@@ -16,8 +16,10 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 
-from . import ros_params, run
-from .. import bag, duplicates, param_schema, param_table
+from . import ros_params, spin
+from ..bags import bag_writer
+from ..runtime import duplicates
+from ..params import declarations, schema
 
 DEPTH = 1000        # each subscription's history: 0.5 s of a lockstep loop's states
 
@@ -37,7 +39,7 @@ class RecorderNode(Node):
 
     Raises
     ------
-    param_schema.ConfigError
+    schema.ConfigError
         For a bad parameter or a bag that cannot be written.
 
     """
@@ -45,12 +47,12 @@ class RecorderNode(Node):
     def __init__(self, message_info=True, **kwargs):
         super().__init__('recorder', **kwargs)
         self.message_info, self.duplicates, self.latched = message_info, {}, set()
-        self.p = ros_params.declare(self, param_table.RECORDER, lambda p: None)
+        self.p = ros_params.declare(self, declarations.RECORDER, lambda p: None)
         name = self.p.bag_name or time.strftime('arm_control_%Y%m%d_%H%M%S')
         try:
-            self.bag = bag.BagWriter(Path(self.p.output_dir) / name)
-        except bag.BagError as err:
-            raise param_schema.ConfigError(str(err)) from None
+            self.bag = bag_writer.BagWriter(Path(self.p.output_dir) / name)
+        except bag_writer.BagError as err:
+            raise schema.ConfigError(str(err)) from None
         self.wanted = [self.resolve_topic_name(t) for t in self.p.topics]
         self.create_timer(0.1, self.discover)
         self.discover()
@@ -158,7 +160,7 @@ class RecorderNode(Node):
 
 def main(args=None):
     """
-    Run the recorder node as an executable (`run.main`); exits with its status.
+    Run the recorder node as an executable (`spin.main`); exits with its status.
 
     Parameters
     ----------
@@ -166,4 +168,4 @@ def main(args=None):
         The command line for rclpy.init (None: sys.argv).
 
     """
-    sys.exit(run.main(RecorderNode, args))
+    sys.exit(spin.main(RecorderNode, args))

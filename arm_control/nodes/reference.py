@@ -16,8 +16,10 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from trajectory_msgs.msg import JointTrajectory
 
-from . import convert, ros_params, run
-from .. import builders, param_table, resend
+from . import convert, ros_params, spin
+from ..configure import builders
+from ..params import declarations
+from ..runtime import resend
 
 
 class ReferenceNode(Node):
@@ -48,7 +50,7 @@ class ReferenceNode(Node):
             The URDF text of the robot_description topic; None for the parameters' arm.
 
         """
-        self.publish(ros_params.declare(self, param_table.REFERENCE, self.publish,
+        self.publish(ros_params.declare(self, declarations.REFERENCE, self.publish,
                                         description=description))
         # polled: the EventsExecutor (the demo's) does not deliver the publisher's matched event
         self.create_timer(0.05, self.watch_subscribers,
@@ -60,7 +62,7 @@ class ReferenceNode(Node):
 
         Parameters
         ----------
-        p : param_schema.Params
+        p : schema.Params
             Every parameter's value.
 
         """
@@ -88,7 +90,7 @@ class ReferenceNode(Node):
 
 def main(args=None):
     """
-    Run the reference node as an executable (`run.main`); exits with its status.
+    Run the reference node as an executable (`spin.main`); exits with its status.
 
     Parameters
     ----------
@@ -96,4 +98,4 @@ def main(args=None):
         The command line for rclpy.init (None: sys.argv).
 
     """
-    sys.exit(run.main(ReferenceNode, args))
+    sys.exit(spin.main(ReferenceNode, args))

@@ -4,7 +4,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.qos import QoSProfile
 
 from . import convert
-from .. import diagnostic_windows
+from ..runtime import diagnostic_windows
 
 
 class Reporter:

@@ -13,7 +13,8 @@ from rclpy.exceptions import ParameterNotDeclaredException
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 
-from .. import arms, param_schema, param_values, params_files
+from ..configure import arms, validation
+from ..params import files, schema
 
 ROS_OWN = ('use_sim_time', 'start_type_description_service')
 
@@ -70,19 +71,19 @@ def _given(node, specs, values):
     """
     Collect the values the node's overrides (its params files and -p) give `specs`.
 
-    `values` lists the command line's (`params_files.given`): one another node's in all of
-    them (`param_values.theirs`) is skipped. param_schema.ConfigError for any other key the
+    `values` lists the command line's (`files.given`): one another node's in all of
+    them (`validation.theirs`) is skipped. schema.ConfigError for any other key the
     node does not declare.
     """
     known, given = {p.name for p in specs}, {}
-    theirs = ({v.name for v in values if param_values.theirs(v, known)} -
-              {v.name for v in values if not param_values.theirs(v, known)})
+    theirs = ({v.name for v in values if validation.theirs(v, known)} -
+              {v.name for v in values if not validation.theirs(v, known)})
     for name, override in node._parameter_overrides.items():
         if name in ROS_OWN or name.startswith('qos_overrides.') or name in theirs:
             continue
         if name not in known:
-            raise param_schema.ConfigError(f'unknown parameter {name!r} for node '
-                                           f'{node.get_name()!r}')
+            raise schema.ConfigError(f'unknown parameter {name!r} for node '
+                                     f'{node.get_name()!r}')
         given[name] = _python(override.value)
     return given
 
@@ -93,12 +94,12 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
 
     The values are on the arm they name (`arms.arm_of`; the URDF text `description` of the
     robot_description topic instead, for `robot: topic`): a parameter the files do not give has
-    its default on that arm (`param_values.complete`). Every value the command line gives
+    its default on that arm (`validation.complete`). Every value the command line gives
     (sys.argv, as rclpy.init reads it), in each params file and section, is checked too: rcl's
-    merge would hide a later file's value of another type (`params_files`); a `-p` that the
+    merge would hide a later file's value of another type (`files`); a `-p` that the
     node does not take (a later section naming the node outranks it, or it is another node's)
-    is logged as a warning (`param_values.unheeded`). Runtime changes are
-    refused with a reason unless `param_values.change` accepts the whole new set (and `check`,
+    is logged as a warning (`validation.unheeded`). Runtime changes are
+    refused with a reason unless `validation.change` accepts the whole new set (and `check`,
     if given); accepted ones call `on_change`. A name the node has not declared is refused
     with rclpy's ParameterNotDeclaredException, which names it ('' too, which rclpy's own
     check lets through).
@@ -107,46 +108,46 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
     ----------
     node : rclpy.node.Node
         The node to declare them on.
-    specs : sequence of param_schema.Param
-        The node's parameter table (`param_table`).
+    specs : sequence of schema.Param
+        The node's parameter table (`declarations`).
     on_change : callable
         Called as on_change(values) after an accepted change, with every parameter's value
-        (`param_schema.Params`, as `declare` returns them).
+        (`schema.Params`, as `declare` returns them).
     start : dict, optional
         Values by name that take precedence over the files' (an executable's own controller
         type).
     check : callable, optional
-        A node's own check, check(values), that raises param_schema.ConfigError.
+        A node's own check, check(values), that raises schema.ConfigError.
     description : str, optional
         The URDF text of the robot_description topic, for `robot: topic`.
 
     Returns
     -------
-    param_schema.Params
+    schema.Params
         Every parameter's value.
 
     Raises
     ------
-    param_schema.ConfigError
+    schema.ConfigError
         Naming the first bad or unknown key.
 
     """
     try:
-        line = params_files.given(sys.argv, node.get_fully_qualified_name())
-    except params_files.ParamsFileError as err:
-        raise param_schema.ConfigError(str(err)) from None
+        line = files.given(sys.argv, node.get_fully_qualified_name())
+    except files.ParamsFileError as err:
+        raise schema.ConfigError(str(err)) from None
     given = {**_given(node, specs, line), **(start or {})}
     if description is not None:
         given['robot_description'] = description
-    values = param_values.complete(specs, given).to_dict()   # by dotted name, as ROS has them
-    arm = arms.arm_of(param_schema.Params(values))
-    param_values.check_given(specs, line, arm)
-    checked = param_values.validate(specs, values)
+    values = validation.complete(specs, given).to_dict()   # by dotted name, as ROS has them
+    arm = arms.arm_of(schema.Params(values))
+    validation.check_given(specs, line, arm)
+    checked = validation.validate(specs, values)
     if check:
         check(checked)
     node.declare_parameters('', [(p.name, values[p.name], _descriptor(p, arm.defaults[p.name]))
                                  for p in specs if p.name in values], ignore_override=True)
-    for warning in param_values.unheeded(specs, line):
+    for warning in validation.unheeded(specs, line):
         node.get_logger().warning(warning)
 
     def ours(params):
@@ -162,10 +163,10 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
 
     def on_set(params):
         try:
-            new = param_values.change(specs, param_schema.Params(values), ours(params))
+            new = validation.change(specs, schema.Params(values), ours(params))
             if check:
                 check(new)
-        except param_schema.ConfigError as err:
+        except schema.ConfigError as err:
             return SetParametersResult(successful=False, reason=str(err))
         return SetParametersResult(successful=True)
 
@@ -173,12 +174,12 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
         changed = ours(params)
         if changed:
             values.update(changed)
-            on_change(param_schema.Params(values))
+            on_change(schema.Params(values))
 
     node.add_pre_set_parameters_callback(declared)
     node.add_on_set_parameters_callback(on_set)
     node.add_post_set_parameters_callback(apply)
-    return param_schema.Params(values)
+    return schema.Params(values)
 
 
 class Robot:
@@ -186,16 +187,16 @@ class Robot:
     Give a node its arm, from its parameters or the robot_description topic.
 
     From its parameters, at once: `start(None)` is called from here
-    (a param_schema.ConfigError from it goes to the caller). With `robot: topic` (and no
+    (a schema.ConfigError from it goes to the caller). With `robot: topic` (and no
     robot_description) from the robot_description topic, as Jazzy's controller_manager takes
     it: std_msgs/String, transient local, so that robot_state_publisher's latched URDF reaches
     a node started after it; `start(text)` at each URDF until one is taken. A URDF it refuses
-    (param_schema.ConfigError) is logged with the reason and the node goes on waiting, commanding
+    (schema.ConfigError) is logged with the reason and the node goes on waiting, commanding
     nothing (`refused` counts them); one that comes after the arm is taken is ignored (the
     robot is read-only).
 
     Loading a URDF captures file descriptor 2 for the millisecond urdfdom takes
-    (`urdf_model`): what another thread writes to stderr meanwhile is lost.
+    (`urdf`): what another thread writes to stderr meanwhile is lost.
 
     Parameters
     ----------
@@ -244,7 +245,7 @@ class Robot:
             return
         try:
             self.start(msg.data)
-        except param_schema.ConfigError as err:
+        except schema.ConfigError as err:
             self.refused += 1
             self.node.get_logger().error(f'robot_description refused, still waiting: {err}')
             return

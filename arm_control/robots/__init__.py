@@ -5,7 +5,7 @@ Each is a URDF file of this folder with the sources of its figures in a comment;
 the gains under which PD+G and CTC hold a pose and track on it.
 
 - source_2dof: the source's arm, the URDF `ArmModel().urdf()` prints (its model is the closed
-  form, `model.ArmModel`);
+  form, `closed_form.ArmModel`);
 - planar_3dof: a 3-DOF planar arm in the vertical plane;
 - ur5_like: a 6-DOF arm in the proportions of a UR5 (UR's DH lengths, link masses and torque
   limits; link inertias of uniform cylinders).
@@ -56,7 +56,7 @@ def inner_limits(model):
 
     Parameters
     ----------
-    model : urdf_model.UrdfModel
+    model : urdf.UrdfModel
         The arm, with its `position_limits`.
 
     Returns
@@ -82,7 +82,7 @@ def generic_design(model):
 
     Parameters
     ----------
-    model : urdf_model.UrdfModel
+    model : urdf.UrdfModel
         The arm.
 
     Returns
@@ -176,8 +176,8 @@ def load(robot, g=9.81):
     """
     Load the model of a robot.
 
-    The source's arm is the closed form (`model.ArmModel`, the oracle its URDF is checked
-    against and the batched path); every other arm is a `urdf_model.UrdfModel`.
+    The source's arm is the closed form (`closed_form.ArmModel`, the oracle its URDF is checked
+    against and the batched path); every other arm is a `urdf.UrdfModel`.
 
     Parameters
     ----------
@@ -188,12 +188,12 @@ def load(robot, g=9.81):
 
     Returns
     -------
-    model.ArmModel or urdf_model.UrdfModel
+    model.ArmModel or urdf.UrdfModel
         The arm.
 
     Raises
     ------
-    urdf_model.UrdfError
+    urdf.UrdfError
         A ValueError with one line.
 
     Examples
@@ -203,10 +203,10 @@ def load(robot, g=9.81):
 
     """
     if robot == 'source_2dof':
-        from ..model import ArmModel
+        from ..model.closed_form import ArmModel
         return ArmModel(g=g)
-    from ..urdf_parse import UrdfError
-    from ..urdf_model import UrdfModel
+    from ..model.urdf_xml import UrdfError
+    from ..model.urdf import UrdfModel
     if robot in ARMS:
         return UrdfModel(urdf(robot), g, source=f'the shipped arm {robot}')
     if not os.path.isfile(robot):
@@ -223,7 +223,7 @@ def default_design(name, model=None):
     ----------
     name : str
         A shipped arm (`generic_design` for another name: a URDF file's).
-    model : model.ArmModel or urdf_model.UrdfModel, optional
+    model : model.ArmModel or urdf.UrdfModel, optional
         The arm's model, loaded if not given (for Jp at home).
 
     Returns
@@ -234,7 +234,7 @@ def default_design(name, model=None):
         (N m, the URDF's effort limits).
 
     """
-    from ..design import joint_inertias
+    from ..control.design import joint_inertias
     model = load(name) if model is None else model
     d = DESIGNS[name] if name in DESIGNS else generic_design(model)
     n, (first, second) = model.n, d['ctc_poles']

@@ -1,0 +1,7 @@
+"""
+The `arm-control` command line.
+
+Layer 9: imports the layers below. `command_line` parses the command line, `commands` runs the
+arm (simulate, compare, analyze, urdf), `study_commands` the studies (demo, tune, switch,
+effects).
+"""

@@ -1,0 +1,190 @@
+"""
+The `arm-control` command: simulate, compare, demo, analyze, tune, effects, switch, urdf.
+
+Its options, and the function of `commands` each subcommand calls. Bad input (config, options)
+ends with one line naming the problem and exit code 2.
+"""
+
+import argparse
+import os
+import sys
+
+from . import commands, study_commands
+from ..params import declarations, schema
+from .. import robots
+from ..studies import scenarios
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        self.exit(2, f'{self.prog}: error: {message}\n')
+
+
+def _per_joint(name):
+    """Give an option's keywords: one value per joint (its length is checked with the arm's)."""
+    return dict(nargs='+', type=float, metavar=name)
+
+
+def _mismatch_options(p):
+    p.add_argument('--payload', type=float, metavar='KG',
+                   help="point mass at the last link's tip, on the plant only (a model error)")
+    p.add_argument('--coulomb', **_per_joint('FC'),
+                   help='Coulomb friction (N m) of the plant only, one per joint')
+    p.add_argument('--mass-scale', type=float, metavar='F',
+                   help="the plant's link masses and inertias times F (the controller's model "
+                        "keeps the arm's)")
+    p.add_argument('--effect', choices=list(scenarios.EFFECTS),
+                   help='a non-ideal plant of `arm-control effects` (plant only)')
+
+
+def parser():
+    """
+    Build the parser of the `arm-control` command line, each subcommand's `func` set.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser; `parse_args` gives a namespace whose `func` is the `commands` function of
+        the subcommand, to be called with that namespace. A usage error exits with code 2.
+
+    """
+    p = _Parser(prog='arm-control', description=__doc__.splitlines()[1])
+    sub = p.add_subparsers(dest='command', required=True, parser_class=_Parser)
+    conf = dict(metavar='FILE', help='ROS 2 params file (default: the built-in values, '
+                                     'those of config/arm.yaml)')
+    robot = dict(metavar='NAME_OR_URDF', help='the arm: a shipped arm (' + ', '.join(
+        robots.ARMS) + ') or a URDF file, for every node (default: the params file\'s, or the '
+        "source's arm)")
+
+    s = sub.add_parser('simulate', help='offline closed loop, prints metrics')
+    s.add_argument('--controller', choices=declarations.TYPES)
+    s.add_argument('--reference', choices=('step', 'sine', 'trajectory'), default='step',
+                   help='step or sine (the reference parameters), or trajectory '
+                        '(trajectory.file, --trajectory)')
+    s.add_argument('--trajectory', metavar='FILE.yaml',
+                   help='a JointTrajectory as `ros2 topic pub` takes it, followed as the '
+                        'controller follows one that arrives before its first state')
+    s.add_argument('--config', **conf)
+    s.add_argument('--robot', **robot)
+    s.add_argument('--duration', type=float, default=10.0, help='seconds (default 10)')
+    s.add_argument('--rate', type=float, help='control rate in Hz (default: plant rate_hz)')
+    s.add_argument('--step-target', **_per_joint('Q'))
+    s.add_argument('--initial-position', **_per_joint('Q'))
+    s.add_argument('--initial-velocity', **_per_joint('V'))
+    s.add_argument('--metrics-from', type=float, default=0.0, metavar='S',
+                   help='take metrics over t >= S (default 0)')
+    s.add_argument('--csv', metavar='FILE')
+    s.add_argument('--json', action='store_true', help='print the metrics as JSON only')
+    s.add_argument('--plot', metavar='FILE.png')
+    _mismatch_options(s)
+    s.set_defaults(func=commands.simulate)
+
+    c = sub.add_parser('compare', help="the source's section 7 runs, offline")
+    c.add_argument('--config', **conf)
+    c.add_argument('--plot-dir', metavar='DIR')
+    c.add_argument('--json', action='store_true')
+    c.set_defaults(func=commands.compare)
+
+    d = sub.add_parser('demo', help="the section 7 runs over ROS, recorded, with a report")
+    d.add_argument('--config', **conf)
+    d.add_argument('--out', default='runs', metavar='DIR', help='where runs/<timestamp> goes')
+    d.add_argument('--realtime', action='store_true', help='wall-clock time, not lockstep')
+    d.set_defaults(func=study_commands.demo)
+
+    a = sub.add_parser('analyze', help='metrics and plots of recorded bags')
+    a.add_argument('bags', nargs='+', metavar='BAG')
+    a.add_argument('--config', **conf)
+    a.add_argument('--robot', **robot)
+    a.add_argument('--plot-dir', metavar='DIR')
+    a.add_argument('--metrics-from', type=float, default=0.0, metavar='S')
+    a.add_argument('--min-step', type=float, metavar='RAD',
+                   help='the smallest step given a settling time and overshoot (default: '
+                        '50 counts of a 16-bit encoder, 4.8e-3 rad, or 200 times the noise of '
+                        'q if larger)')
+    a.add_argument('--json', action='store_true')
+    a.add_argument('--reindex', action='store_true',
+                   help='first rebuild the metadata.yaml and MCAP footer of a bag left without '
+                        'them (a recorder killed by SIGKILL), as `ros2 bag reindex` does')
+    a.set_defaults(func=commands.analyze)
+
+    t = sub.add_parser('tune', help="the source's tuning of wn or the CTC Ki, automated")
+    t.add_argument('what', choices=('wn', 'ki'))
+    t.add_argument('--config', **conf)
+    t.add_argument('--robot', **robot)
+    t.add_argument('--from', dest='start', type=float, default=0.1, help='first value (0.1)')
+    t.add_argument('--to', dest='stop', type=float, help='last value (wn: 30, ki: 3)')
+    t.add_argument('--step', type=float, default=0.1, help='increment (0.1)')
+    t.add_argument('--duration', type=float, help='seconds per run (wn: 5, ki: 30)')
+    t.add_argument('--settle', type=float, default=1.0,
+                   help='wn: settle within this many seconds, 2 %% of its final value (1.0)')
+    t.add_argument('--max-saturation', type=float, default=0.1,
+                   help='wn: the largest share of the run a torque may saturate (0.1)')
+    t.add_argument('--controller', choices=('pd', 'pdg'), default='pd', help='wn: the law (pd)')
+    t.add_argument('--reference', choices=('step', 'sine'), default='step',
+                   help='ki: the reference of the runs (step)')
+    _mismatch_options(t)
+    t.add_argument('--plot', metavar='FILE.png', help='the sweep as a plot')
+    t.add_argument('--write', metavar='FILE.yaml', help='the result as a params file')
+    t.set_defaults(func=study_commands.tune)
+
+    e = sub.add_parser('effects', help='dead-zone, backlash, stiction under PD+G, PID, CTC')
+    e.add_argument('--config', **conf)
+    e.add_argument('--duration', type=float, default=40.0, help='seconds per run (40)')
+    e.add_argument('--ros', action='store_true',
+                   help='run each over ROS in lockstep too, recorded under --out')
+    e.add_argument('--out', default='runs', metavar='DIR', help='where the bags go (runs)')
+    e.add_argument('--tune-ki', action='store_true',
+                   help='add CTC with ctc.ki from `tune ki` on each effect')
+    e.add_argument('--plot-dir', metavar='DIR', help='one figure per effect')
+    e.set_defaults(func=study_commands.effects)
+
+    w = sub.add_parser('switch', help='the torque jump of each switch of law, and what '
+                       'bumpless transfer costs after it')
+    w.add_argument('--config', **conf)
+    w.add_argument('--robot', **robot)
+    w.add_argument('--at', type=float, default=10.0, help='switch at this time (10 s)')
+    w.add_argument('--after', type=float, default=20.0, help='seconds run after it (20)')
+    w.add_argument('--json', action='store_true', help='the rows as JSON')
+    w.set_defaults(func=study_commands.switch)
+
+    u = sub.add_parser('urdf', help='print the arm as URDF')
+    u.add_argument('--config', **conf)
+    u.add_argument('--robot', **robot)
+    u.set_defaults(func=commands.urdf)
+    return p
+
+
+def main(argv=None):
+    """
+    Run `arm-control` with the arguments argv.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program's name; default sys.argv[1:].
+
+    Returns
+    -------
+    int
+        The exit code: 0, or 2 after one line on stderr naming the problem when the config or
+        an option is bad (`schema.ConfigError` or ValueError), 1 without a word when
+        the reader of stdout has gone. A usage error exits with 2 in the parser.
+
+    """
+    args = parser().parse_args(argv)
+    if args.command == 'tune':
+        args.stop = args.stop if args.stop is not None else (30.0 if args.what == 'wn' else 3.0)
+        args.duration = args.duration or (5.0 if args.what == 'wn' else 30.0)
+    try:
+        args.func(args)
+    except (schema.ConfigError, ValueError) as err:
+        print(f'arm-control: error: {err}', file=sys.stderr)
+        return 2
+    except BrokenPipeError:     # the reader of stdout has gone (`| head`): end as cat does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,207 @@
+"""
+Run the subcommands of `arm-control` that run the arm: simulate, compare, analyze, urdf.
+
+`command_line` parses the command line and calls one of these functions with the options. The
+parameters load here for every subcommand (`load_all`); `study_commands` runs the others.
+
+Bad input raises `schema.ConfigError` or ValueError, which `command_line.main` prints as one line.
+"""
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..studies import analysis, offline, plots, scenarios
+from ..configure import arms, builders, validation
+from ..params import declarations
+
+
+def load_all(path, robot=None):
+    """
+    Load the plant, controller and reference parameters of a params file, or the defaults.
+
+    Parameters
+    ----------
+    path : str or None
+        The ROS 2 params file; None for the built-in values (those of config/arm.yaml).
+    robot : str, optional
+        The arm for every node: a shipped arm's name or a URDF file; default the params file's,
+        or the source's arm.
+
+    Returns
+    -------
+    tuple of schema.Params
+        The validated parameters of the plant, the controller and the reference nodes.
+
+    Raises
+    ------
+    schema.ConfigError
+        A missing or unreadable file, an unknown parameter or a bad value, naming it.
+
+    """
+    given = {} if robot is None else {'robot': robot}
+    specs = (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE)
+    if path is None:
+        return tuple(validation.validate(s, validation.complete(s, given)) for s in specs)
+    return tuple(validation.load(path, node, given)
+                 for node in ('plant', 'controller', 'reference'))
+
+
+def _given(options):
+    """Give {parameter: value} of the (parameter, option value) pairs whose option was given."""
+    return {name: value for name, value in options if value is not None}
+
+
+def mismatch(plant_p, args):
+    """
+    Add to the plant's parameters the model errors the controller's model does not know.
+
+    Parameters
+    ----------
+    plant_p : schema.Params
+        The plant's parameters.
+    args : argparse.Namespace
+        Options with the attributes payload (kg), coulomb (N m, one per joint), mass_scale and
+        effect (a name of `scenarios.EFFECTS`), each None when not given.
+
+    Returns
+    -------
+    schema.Params
+        `plant_p` with those given and the effect's parameters replaced, validated.
+
+    Raises
+    ------
+    schema.ConfigError
+        A value the plant refuses, naming the parameter.
+
+    """
+    given = _given((('arm.payload', args.payload), ('arm.fc', args.coulomb),
+                    ('arm.mass_scale', args.mass_scale)))
+    return validation.validate(declarations.PLANT, plant_p.replace(
+        {**scenarios.effect(args.effect or 'ideal', len(plant_p.joints)), **given}))
+
+
+def _print_metrics(results, as_json):
+    if as_json:
+        print(json.dumps(results if len(results) > 1 else next(iter(results.values()))))
+    else:
+        print(analysis.table(results))
+
+
+def simulate(args):
+    """
+    Run one offline closed loop and print its metrics; optionally write a CSV and a plot.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control simulate` (`command_line.parser`).
+
+    """
+    plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
+    ctrl_p = ctrl_p.replace({'type': args.controller or ctrl_p.type})
+    plant_p = mismatch(plant_p.replace(_given((('initial_position', args.initial_position),
+                                               ('initial_velocity', args.initial_velocity)))),
+                       args)
+    validation.validate(declarations.CONTROLLER, ctrl_p)
+    ref_p = validation.validate(declarations.REFERENCE, ref_p.replace(
+        {'kind': args.reference, **_given((('step.target', args.step_target),
+                                           ('trajectory.file', args.trajectory)))}))
+    run = offline.run(plant_p, ctrl_p, ref_p, args.rate, args.duration)
+    name = f'{ctrl_p.type} {args.reference}'
+    _print_metrics({name: analysis.metrics(run, args.metrics_from)}, args.json)
+    if args.csv:
+        n = run.q.shape[1]
+        head = ','.join(['t'] + [f'{x}{j + 1}' for x in ('q', 'dq', 'qd', 'tau')
+                                 for j in range(n)])
+        np.savetxt(args.csv, np.column_stack([run.t, run.q, run.dq, run.q_d, run.tau]),
+                   delimiter=',', header=head, comments='', fmt='%.17g')
+    if args.plot:
+        plots.plot({name: run}, args.plot, title=name)
+
+
+def compare(args):
+    """
+    Run the source's section 7 offline: the four runs, their metrics and plots.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control compare` (`command_line.parser`).
+
+    """
+    base = load_all(args.config)
+    results, runs = {}, {}
+    for s in scenarios.SECTION_7:
+        print(f'simulating {s.name} ({s.duration:g} s, {s.figures}) ...', file=sys.stderr)
+        run = offline.run(*scenarios.parameters(s, *base), duration=s.duration)
+        runs[s.name], results[s.name] = run, analysis.metrics(run, s.metrics_from)
+        if args.plot_dir:
+            Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
+            plots.plot({s.name: run}, Path(args.plot_dir) / f'{s.name}.png',
+                       title=f'{s.name}: the source\'s {s.figures}')
+    _print_metrics(results, args.json)
+    if not args.json:
+        pdg, ctc = (max(results[k]['max_abs_error']) for k in ('pdg_sine', 'ctc_sine'))
+        print(f'\nsine tracking after 2 s: max |e| PD+G {pdg:.4f} rad, CTC {ctc:.2e} rad '
+              f'({pdg / ctc:.0f} times smaller; the source: 0.05 against 0.01 rad)')
+    if args.plot_dir:
+        plots.plot({k: runs[k] for k in ('pdg_sine', 'ctc_sine')},
+                   Path(args.plot_dir) / 'pdg_vs_ctc.png',
+                   title='PD+G against CTC, q_d = sin t')
+
+
+def analyze(args):
+    """
+    Print the metrics of recorded runs and plot them, several side by side.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control analyze` (`command_line.parser`).
+
+    Raises
+    ------
+    bag.BagError
+        A bag that is missing, unfinished (without --reindex) or holds no run.
+
+    """
+    from ..bags import bag_reader, reindex
+    plant_p, ctrl_p, _ = load_all(args.config, args.robot)
+    for path in args.bags if args.reindex else ():
+        if reindex.unfinished(path):
+            count, dropped = reindex.reindex(path)
+            print(f'reindexed {path}: {count} messages' + (
+                f', {dropped} bytes of an unfinished chunk dropped' if dropped else ''),
+                file=sys.stderr)
+    runs = {Path(b).name: bag_reader.read_run(b, plant_p.arm.tau_max, ctrl_p.joints,
+                                              ctrl_p.max_stamp_jump, arms.arm_of(ctrl_p).mimic)
+            for b in args.bags}
+    results = {k: analysis.metrics(r, args.metrics_from, args.min_step) for k, r in runs.items()}
+    _print_metrics(results, args.json)
+    if not args.json:
+        floors = ', '.join(f'{name} q{j + 1} {v:.2g}' for name, m in results.items()
+                           for j, v in enumerate(m['min_step']))
+        print(f'\nsettling, overshoot: "-" unless the reference is one value over the run, a '
+              f'step of at least\nmin_step (rad): {floors}')
+    if args.plot_dir:
+        Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
+        for name, run in runs.items():
+            plots.plot({name: run}, Path(args.plot_dir) / f'{name}.png', title=name)
+        if len(runs) > 1:
+            plots.plot(runs, Path(args.plot_dir) / 'runs.png', title=' vs '.join(runs))
+
+
+def urdf(args):
+    """
+    Print the arm's URDF (`builders.robot_urdf`), as the plant publishes it.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control urdf` (`command_line.parser`).
+
+    """
+    print(builders.robot_urdf(load_all(args.config, args.robot)[0]), end='')

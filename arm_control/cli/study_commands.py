@@ -1,0 +1,179 @@
+"""
+Run the subcommands of `arm-control` that study the laws: demo, tune, switch, effects.
+
+`command_line` parses the command line and calls one of these functions with the options; the
+parameters load as `commands` loads them.
+"""
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..studies import analysis, offline, plots, report, scenarios
+from ..configure import arms
+from .. import robots
+from .commands import load_all, mismatch
+
+
+def _over_ros():
+    """
+    Build a function that runs a scenario over ROS in this process and reads its bag back.
+
+    The function, run(scenario, params, out, realtime=False), records to out/<name> and
+    returns the bag's `simulate.Run`. `nodes.demo.run_scenario` is the nodes' in-process entry
+    point: reference, controller, recorder and plant on one executor (a process each would run
+    the lockstep loop several times slower). From here on a Ctrl-C waits for the bag write in
+    progress.
+    """
+    from ..bags import bag_reader, bag_writer
+    from ..nodes.demo import run_scenario
+    bag_writer.hold_sigint()       # before rclpy.init, whose handler then calls this one
+
+    def run(scenario, params, out, realtime=False):
+        path = run_scenario(scenario, *params, out, realtime=realtime)
+        return bag_reader.read_run(path, params[0].arm.tau_max, params[1].joints)
+    return run
+
+
+def demo(args):
+    """
+    Run the source's section 7 over ROS, then PD+G against CTC on the 6-DOF arm.
+
+    Each run is recorded under args.out/<timestamp>, its bag analysed against the same run
+    offline, and a report written there (`report.demo`).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control demo` (`command_line.parser`).
+
+    """
+    over_ros = _over_ros()
+    bases = {robots.SOURCE: load_all(args.config), 'ur5_like': load_all(None, 'ur5_like')}
+    out = Path(args.out) / time.strftime('%Y%m%d_%H%M%S')
+    print(f'recording to {out}', file=sys.stderr)
+    results, offline_results, runs = {}, {}, {}
+    for s in scenarios.SECTION_7 + scenarios.SIX_DOF:
+        params = scenarios.parameters(s, *bases[s.robot])
+        runs[s.name] = over_ros(s, params, out, args.realtime)
+        results[s.name] = analysis.metrics(runs[s.name], s.metrics_from)
+        same = offline.run(*params, duration=len(runs[s.name].t) / params[0].rate_hz)
+        offline_results[s.name] = analysis.metrics(same, s.metrics_from)
+        figures = f'the source\'s {s.figures}' if s.robot == robots.SOURCE else s.robot
+        plots.plot({s.name: runs[s.name]}, out / f'{s.name}.png',
+                   title=f'{s.name} over ROS: {figures}')
+    plots.plot({k: runs[k] for k in ('pdg_sine', 'ctc_sine')}, out / 'pdg_vs_ctc.png',
+               title='PD+G against CTC, q_d = sin t (the source\'s section 7.3)')
+    six = [s.name for s in scenarios.SIX_DOF]
+    plots.plot({k: runs[k] for k in six}, out / 'ur5_like_pdg_vs_ctc.png',
+               title='PD+G against CTC on ur5_like, through three poses and back')
+    (out / 'report.md').write_text(report.demo(
+        out.name, args.realtime, results, report.largest_gap(results, offline_results),
+        params[1].joints))
+    print(analysis.table({k: v for k, v in results.items() if k not in six}))
+    print()
+    print(analysis.table({k: results[k] for k in six}))
+    print(f'\nreport: {out / "report.md"}')
+
+
+def tune(args):
+    """
+    Tune wn (section 7.2) or the CTC Ki (section 7.3) by the source's rule, on a batch.
+
+    Prints the sweep's table and the chosen value; optionally plots the sweep and writes the
+    value as a params file.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control tune` (`command_line.parser`).
+
+    """
+    from ..studies.tune import sweep_ki, sweep_wn
+    plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
+    n = len(ctrl_p.joints)
+    if args.what == 'ki':
+        if args.payload is None and args.coulomb is None and args.mass_scale is None and \
+                args.effect in (None, 'ideal'):
+            args.payload = 0.05     # an integrator needs a model error to act on
+        plant_p = mismatch(plant_p, args)
+    values = np.arange(args.start, args.stop + args.step / 2, args.step)
+    batched = arms.arm_of(plant_p).closed_form and arms.arm_of(ctrl_p).closed_form
+    how = 'in one batch' if batched else 'one after the other'
+    print(f'simulating {len(values)} candidates {how} ...', file=sys.stderr)
+    if args.what == 'wn':
+        sweep = sweep_wn(plant_p, ctrl_p, ref_p, values, args.settle, args.max_saturation,
+                         args.duration, args.controller)
+        limits = {'settling (s)': args.settle, 'saturated': args.max_saturation}
+        key, tree = 'pd.wn', {'pd': {'wn': [sweep.value] * n}}
+    else:
+        sweep = sweep_ki(plant_p, ctrl_p, ref_p, values, args.duration, args.reference)
+        limits = None
+        key, tree = 'ctc.ki', {'ctc': {'ki': [sweep.value] * n}}
+    print(sweep.table())
+    print(f'\nchosen {key} = {sweep.value:.4g}')
+    if args.what == 'ki' and sweep.chosen == len(values) - 1:
+        print('the steady-state error still fell at the last value: raise --to', file=sys.stderr)
+    if args.plot:
+        sweep.plot(args.plot, limits)
+    if args.write:
+        import yaml
+        Path(args.write).write_text(
+            f'# arm-control tune {args.what}: {key} = {sweep.value:.6g}; give it after arm.yaml:\n'
+            f'#   --ros-args --params-file config/arm.yaml --params-file {args.write}\n' +
+            yaml.safe_dump({'controller': {'ros__parameters': tree}}, default_flow_style=None))
+
+
+LAST = 0.25   # effects: the window of the residual figures, long enough for a slow limit cycle
+
+
+def switch(args):
+    """
+    Print every switch of law on the sine run, without and with bumpless transfer.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control switch` (`command_line.parser`).
+
+    """
+    from ..studies import switching
+    plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
+    rows = switching.compare(plant_p, ctrl_p, ref_p.replace({'kind': 'sine'}), args.at, args.after,
+                             progress=lambda what: print(f'simulating {what} ...',
+                                                         file=sys.stderr))
+    print(json.dumps(rows) if args.json else report.switch(rows, args.at, args.after))
+
+
+def effects(args):
+    """
+    Print each plant effect under PD+G, PID and CTC: residual error and limit cycle.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control effects` (`command_line.parser`).
+
+    """
+    out = Path(args.out) / time.strftime('effects_%Y%m%d_%H%M%S') if args.ros else None
+    over_ros = _over_ros() if args.ros else None
+    rows, runs = [], {}
+    for effect, label, s, params in scenarios.effect_runs(*load_all(args.config), args.duration,
+                                                          args.tune_ki):
+        print(f'simulating {s.name} ...', file=sys.stderr)
+        run = runs[s.name] = offline.run(*params, duration=s.duration)
+        row = [effect, label, *analysis.residual(run.e, LAST)]
+        if args.ros:
+            row += analysis.residual(over_ros(s, params, out).e, LAST)
+        rows.append(row)
+    print(report.effects(rows, args.duration, LAST, args.ros))
+    if args.plot_dir:
+        Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
+        for effect in scenarios.EFFECTS:
+            seconds = LAST * args.duration
+            tail = {law: runs[f'{effect}_{law}'].last(seconds) for law in scenarios.EFFECT_LAWS}
+            plots.plot(tail, Path(args.plot_dir) / f'effect_{effect}.png',
+                       title=f'{effect}: the last {seconds:g} s of a step to the upright')

@@ -1,0 +1,199 @@
+"""
+trajectory_msgs/JointTrajectory read from its serialized form (CDR), as DDS delivers it.
+
+rclpy turns a JointTrajectory into one Python object per point, about 10 us each: a
+10,000-point message held the controller's callback for 0.1 s. Read here, the points become
+numpy arrays in one pass over the bytes, whatever their number: every point of a trajectory
+has the same field lengths (or it is refused), so from the second point on the points lie at a
+fixed stride and numpy reads them all at once. The same bytes are what a rosbag2 bag stores, so
+`arm-control analyze` reads recorded trajectories with the same code.
+
+The layout (OMG XCDR1, which rmw_fastrtps writes): a 4-byte encapsulation header (little- or
+big-endian), then each field aligned to its own size counted from the end of that header; a
+string is a uint32 length (with its NUL) and its bytes, a sequence a uint32 count and its
+elements, a Time or Duration an int32 and a uint32.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..reference.sample import MAX_POINTS
+
+FIELDS = ('positions', 'velocities', 'accelerations', 'effort')
+
+
+class JointTrajectory(NamedTuple):
+    """
+    What a JointTrajectory holds: each field an array (points x values), or None if empty.
+
+    Parameters
+    ----------
+    stamp_ns : int
+        The header's stamp (ns).
+    joint_names : list of str
+        The joints, in the order of the values.
+    times : ndarray, shape (m,)
+        time_from_start of each point (s).
+    positions : ndarray, shape (m, n) or None
+        Positions (rad, or m).
+    velocities : ndarray, shape (m, n) or None
+        Velocities (rad/s, or m/s).
+    accelerations : ndarray, shape (m, n) or None
+        Accelerations (rad/s^2, or m/s^2).
+    effort : ndarray, shape (m, n) or None
+        Efforts (N m, or N).
+
+    """
+
+    stamp_ns: int
+    joint_names: list
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+    effort: np.ndarray
+
+
+class _Reader:
+    """Bounds-checked reads at an offset that moves on; every fault is a ValueError."""
+
+    def __init__(self, data):
+        if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
+            raise ValueError('not a CDR message (no encapsulation header)')
+        self.data, self.pos = memoryview(data)[4:], 0
+        self.order = '<' if data[1] == 1 else '>'
+
+    def align(self, size):
+        self.pos += -self.pos % size
+
+    def take(self, size):
+        if self.pos + size > len(self.data):
+            raise ValueError(f'message ends at byte {len(self.data)}, inside a field')
+        start, self.pos = self.pos, self.pos + size
+        return start
+
+    def uint32(self):
+        self.align(4)
+        return int(np.frombuffer(self.data, self.order + 'u4', 1, self.take(4))[0])
+
+    def time_ns(self):
+        self.align(4)
+        sec, nanosec = np.frombuffer(self.data, self.order + 'i4,' + self.order + 'u4', 1,
+                                     self.take(8))[0]
+        return int(sec) * 1_000_000_000 + int(nanosec)
+
+    def string(self):
+        size = self.uint32()
+        raw = bytes(self.data[self.take(size):self.pos])
+        if size == 0 or raw[-1] != 0:
+            raise ValueError('a string is not NUL-terminated')
+        try:
+            return raw[:-1].decode()
+        except UnicodeDecodeError:
+            raise ValueError('a string is not UTF-8') from None
+
+    def count(self, what, limit):
+        k = self.uint32()
+        if k > limit:
+            raise ValueError(f'{k} {what}, more than {limit}')
+        return k
+
+    def doubles(self, k):
+        self.align(8) if k else None
+        return np.frombuffer(self.data, self.order + 'f8', k, self.take(8 * k))
+
+
+def _point(r):
+    """
+    Read one point, leaving r after it.
+
+    Returns its field lengths, its values (each field's array, then time_from_start in ns) and
+    its layout: where, from the point's start, each field's count and data lie, and where
+    time_from_start lies.
+    """
+    start, lengths, values, layout = r.pos, [], [], []
+    for _ in FIELDS:
+        k = r.count('values in a point field', len(r.data) // 8)
+        at = r.pos - 4
+        values.append(r.doubles(k))
+        lengths.append(k)
+        layout.append((at - start, r.pos - 8 * k - start))
+    values.append(r.time_ns())
+    layout.append(r.pos - 8 - start)
+    return tuple(lengths), values, layout
+
+
+def read_joint_trajectory(data, max_points=MAX_POINTS):
+    """
+    Read a serialized trajectory_msgs/JointTrajectory.
+
+    Parameters
+    ----------
+    data : bytes
+        The message as DDS delivers it or a bag stores it (with its 4-byte header).
+    max_points : int, optional
+        The most points taken; a message with more is refused before reading them.
+
+    Returns
+    -------
+    JointTrajectory
+        Its fields as arrays of shape (points, values) in message order.
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not such a message, more than `max_points` points, or points whose
+        fields differ in length (the message names the first that differs).
+
+    """
+    r = _Reader(data)
+    stamp_ns = r.time_ns()
+    r.string()                                          # frame_id: not used
+    names = [r.string() for _ in range(r.count('joint names', len(r.data) // 5))]
+    m = r.count('points', max_points)
+    if m == 0:
+        return JointTrajectory(stamp_ns, names, np.zeros(0), *[None] * len(FIELDS))
+    # Point 0 is read alone: its start may differ from the others' by 4 bytes modulo 8. From
+    # point 1 on, equal field lengths give the same layout at a fixed stride.
+    lengths, first, _ = _point(r)
+    columns = [[x] for x in first]
+    if m > 1:
+        start = r.pos
+        others, second, layout = _point(r)
+        if others != lengths:
+            name, a, b = next(x for x in zip(FIELDS, lengths, others) if x[1] != x[2])
+            raise ValueError(f'every point needs {a} {name} like point 0, point 1 has {b}')
+        for column, values in zip(columns, _at_stride(r, start, r.pos - start, m - 1, lengths,
+                                                      layout)):
+            column.append(values)
+    fields = [np.vstack(columns[i]) if lengths[i] else None for i in range(len(FIELDS))]
+    times = np.concatenate([np.atleast_1d(x) for x in columns[-1]]) * 1e-9
+    return JointTrajectory(stamp_ns, names, times, *fields)
+
+
+def _at_stride(r, start, stride, count, lengths, layout):
+    """
+    Read each field of `count` points at a fixed stride, one numpy read per field.
+
+    The points from `start` on, `stride` bytes apart and laid out as `layout`: each field as an
+    array (count, length), and their times_from_start in ns, after a check that every point has
+    the field lengths of the first.
+    """
+    if start + stride * count > len(r.data):
+        raise ValueError(f'message ends at byte {len(r.data)}, inside a point')
+    block = np.frombuffer(r.data, np.uint8, stride * count, start).reshape(count, stride)
+
+    def column(at, size, dtype):
+        return block[:, at:at + size].copy().view(r.order + dtype)
+
+    counts = np.stack([column(at, 4, 'u4')[:, 0] for at, _ in layout[:-1]], axis=1)
+    bad = np.flatnonzero((counts != lengths).any(axis=1))
+    if bad.size:        # the first point that differs; the points after it are misread
+        i = int(np.argmax(counts[bad[0]] != lengths))
+        raise ValueError(f'every point needs {lengths[i]} {FIELDS[i]} like point 0, point '
+                         f'{bad[0] + 1} has {counts[bad[0], i]}')
+    out = [column(data_at, 8 * k, 'f8') for k, (_, data_at) in zip(lengths, layout)]
+    sec, nanosec = column(layout[-1], 4, 'i4')[:, 0], column(layout[-1] + 4, 4, 'u4')[:, 0]
+    out.append(sec.astype(np.int64) * 1_000_000_000 + nanosec)
+    return out

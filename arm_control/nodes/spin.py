@@ -1,0 +1,77 @@
+"""Start, spin and stop a node the same way for every executable."""
+
+import os
+import re
+import sys
+
+import rclpy
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+
+from . import stop as stop_signals
+from ..params import schema
+
+POLL = 0.1   # s: the longest a signal waits for the spin to notice it
+
+
+def main(make_node, args=None):
+    """
+    Spin the node `make_node()` until SIGINT (Ctrl-C) or SIGTERM.
+
+    A bad parameter ends it with one line.
+
+    The signals only set a flag (`stop.catch`) that the spin checks between callbacks (at least
+    every POLL seconds): rclpy's own handling would raise KeyboardInterrupt wherever the signal
+    lands, in the middle of a callback, a bag write or a destructor. The executables set that
+    flag before they import the node (`arm_control.executables`): a signal that came before
+    the spin ends it there, exit 0, the node destroyed if it was made. Once the spin has ended,
+    later signals are ignored: Ctrl-C on `ros2 launch` gives each node two SIGINTs (the
+    terminal's to the process group, and launch's own), and one that came while the process
+    shuts down, after Python has put the default handlers back, killed it.
+
+    Parameters
+    ----------
+    make_node : callable
+        Builds the node, make_node(), once rclpy is initialized.
+    args : list of str, optional
+        The command line for rclpy.init (None: sys.argv).
+
+    Returns
+    -------
+    int
+        The exit status: 0, or 2 for a configuration error.
+
+    """
+    name = os.path.basename(sys.argv[0])
+    stop = stop_signals.catch()
+    try:
+        return 0 if stop else _spin(make_node, args, stop, name)
+    finally:
+        stop.release()
+
+
+def _spin(make_node, args, stop, name):
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RCLError as err:     # e.g. a params file that is missing or not YAML
+        reason = re.sub(r',? at /\S+', '', ' '.join(str(err).split()))
+        print(f'{name}: error: {reason}', file=sys.stderr)
+        return 2
+    node, status = None, 0
+    try:
+        if stop:            # during rclpy.init: make no node (a recorder would open a bag)
+            return 0
+        node = make_node()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop and rclpy.ok():
+            executor.spin_once(timeout_sec=POLL)
+    except schema.ConfigError as err:
+        print(f'{name}: error: {err}', file=sys.stderr)
+        status = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status

@@ -1,0 +1,125 @@
+"""
+Simulate the closed loop offline from the three nodes' parameters.
+
+The parameters are as `validation.load` returns them: the plant, the controller and the
+reference they describe, simulated by `simulate.simulate`, the reference as the controller
+follows it.
+"""
+
+import numpy as np
+
+from ..configure import builders
+from ..messages import cdr
+from ..params import schema
+from ..reference import signals
+from ..sim import simulate
+from ..runtime import tracking
+
+
+def reference_of(p):
+    """
+    Build the exact reference of `kind` from the reference parameters `p`.
+
+    A step or a sine exactly; the points of waypoints or a trajectory file sampled from t = 0
+    (`followed` samples them as a controller does, from the state it starts at).
+
+    Parameters
+    ----------
+    p : schema.Params
+        The reference node's parameters.
+
+    Returns
+    -------
+    reference.Step, reference.Sine or reference.Trajectory
+        The reference.
+
+    """
+    if p.kind == 'step':
+        return signals.Step(p.step.target)
+    if p.kind == 'sine':
+        return signals.Sine(p.sine.amplitude, p.sine.omega, p.sine.phase,
+                            p.sine.offset)
+    return builders.build_trajectory(p)
+
+
+def followed(msg, joints, q0, dq0):
+    """
+    Give the reference a controller follows when it has the trajectory `msg` at its first state.
+
+    The controller's own rules (`tracking.Tracker`: joints by name, from the measured state, the
+    degree the fields give).
+
+    Parameters
+    ----------
+    msg : cdr.JointTrajectory
+        The trajectory.
+    joints : sequence of str
+        The controller's joint names.
+    q0 : array_like, shape (n,)
+        Joint positions of the first state, at t = 0 (rad).
+    dq0 : array_like, shape (n,)
+        Joint velocities of the first state (rad/s).
+
+    Returns
+    -------
+    reference.Trajectory
+        The trajectory as the controller samples it.
+
+    Raises
+    ------
+    ValueError
+        As the controller refuses a trajectory.
+
+    """
+    tracker = tracking.Tracker(joints)
+    tracker.trajectory(msg)
+    tracker.state(0, np.array(q0, float), np.array(dq0, float))
+    return tracker.reference
+
+
+def run(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None):
+    """
+    Simulate with the three nodes' parameters (as `validation.load` returns them).
+
+    Or with the reference `ref` instead of the reference node's; a trajectory file as the
+    controller follows it (`followed`). The plant's and the controller's joints must be the
+    same (their arms may differ: a controller's model of another URDF).
+
+    Parameters
+    ----------
+    plant_p : schema.Params
+        The plant node's parameters: the arm simulated, its effects, rate and initial state.
+    controller_p : schema.Params
+        The controller node's parameters: the law, its gains and its model of the arm.
+    reference_p : schema.Params
+        The reference node's parameters: what is followed when `ref` is None.
+    rate : float, optional
+        Control rate (Hz); None: the plant's rate_hz.
+    duration : float
+        Length of the run (s); needed: with the default None `simulate.simulate` raises
+        TypeError.
+    ref : reference.Step, reference.Sine or reference.Trajectory, optional
+        The reference followed instead of the reference node's.
+
+    Returns
+    -------
+    simulate.Run
+        The run.
+
+    Raises
+    ------
+    schema.ConfigError
+        If the plant's and the controller's joints differ.
+
+    """
+    if plant_p.joints != controller_p.joints:
+        raise schema.ConfigError(f'joints: the controller\'s {controller_p.joints} are '
+                                 f'not the plant\'s {plant_p.joints}')
+    if ref is None and reference_p.kind == 'trajectory':
+        ref = followed(cdr.JointTrajectory(0, reference_p.joints, *builders.trajectory_points(
+            reference_p)), controller_p.joints, plant_p.initial_position,
+            plant_p.initial_velocity)
+    law = builders.build_law(controller_p, builders.build_model(controller_p))
+    return simulate.simulate(builders.build_plant(plant_p), law,
+                             reference_of(reference_p) if ref is None else ref,
+                             duration, plant_p.rate_hz if rate is None else rate)
