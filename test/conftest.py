@@ -46,13 +46,16 @@ def release_domain_id(domain):
     _held.pop(domain).close()
 
 
-_HANDLERS = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+# SIGINT as Python's default, whatever pytest was started with: a background job of a script
+# starts with SIGINT ignored, which every process a test starts would inherit (and keep, as the
+# nodes do: `nodes.stop`), so that the tests of Ctrl-C could not pass there.
+_HANDLERS = {signal.SIGINT: signal.default_int_handler, signal.SIGTERM: signal.SIG_DFL}
 
 
 @pytest.fixture(autouse=True)
 def _signal_handlers():
     """
-    Run each test with the SIGINT and SIGTERM handlers pytest started with.
+    Run each test with Python's default SIGINT and SIGTERM handlers, and restore them after it.
 
     A node's spin run in-process (`nodes.run.main`) ends by ignoring both signals, as a node
     shutting down must; left so, every later test of the same process would ignore Ctrl-C, and
@@ -114,13 +117,29 @@ CONFIG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))
                       'arm.yaml')
 
 
+_STARTED = []     # the processes `start` made, killed after their test if still running
+
+
+@pytest.fixture(autouse=True)
+def _started_processes_end_with_their_test():
+    """Kill what `start` started and a test left running: it would talk into later tests."""
+    yield
+    while _STARTED:
+        p = _STARTED.pop()
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
+
+
 def start(colcon_install, name, domain_id, *ros_args):
     """Start an installed executable with config/arm.yaml and more ROS arguments."""
     import subprocess
     exe = colcon_install / 'lib' / 'arm_control' / name
-    return subprocess.Popen([str(exe), '--ros-args', '--params-file', str(CONFIG), *ros_args],
-                            env=subprocess_env(domain_id), stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    p = subprocess.Popen([str(exe), '--ros-args', '--params-file', str(CONFIG), *ros_args],
+                         env=subprocess_env(domain_id), stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True)
+    _STARTED.append(p)
+    return p
 
 
 def subprocess_env(domain_id):
