@@ -148,7 +148,7 @@ def run_role(role, mode, rate_hz, joints):
     node = None
     try:
         node = ROLES[role](mode, rate_hz, joints)
-        rclpy.spin(node)        # SingleThreadedExecutor, as the nodes spin (nodes.run)
+        rclpy.spin(node)        # SingleThreadedExecutor, as the nodes spin (nodes.spin)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -57,7 +57,7 @@ def _signal_handlers():
     """
     Run each test with Python's default SIGINT and SIGTERM handlers, and restore them after it.
 
-    A node's spin run in-process (`spin.main`) ends by ignoring both signals, as a node
+    A node's spin run in-process (`nodes.spin.main`) ends by ignoring both signals, as a node
     shutting down must; left so, every later test of the same process would ignore Ctrl-C, and
     so would each process it starts (an ignored signal stays ignored across exec).
     """
