@@ -37,11 +37,11 @@ demo: $(SETUP)
 	$(VENV)/bin/arm-control demo --out runs
 
 # The tests run with a /dev/shm of their own (tools/own_shm.sh: no stale Fast DDS file of another
-# process can stall them), in JOBS processes at once; then the ones marked realtime, which bound
-# a loop in wall time, alone. Both parts run; make fails if either does.
+# process can stall them), in JOBS processes at once, the 15 slowest named; then the ones marked
+# realtime, which bound a loop in wall time, alone. Both parts run; make fails if either does.
 JOBS ?= 3
 test: $(SETUP)
-	tools/own_shm.sh $(PY) -m pytest -q -n $(JOBS) -m 'not realtime'; rc=$$?; \
+	tools/own_shm.sh $(PY) -m pytest -q -n $(JOBS) -m 'not realtime' --durations=15; rc=$$?; \
 	tools/own_shm.sh $(PY) -m pytest -q -m realtime && exit $$rc
 
 docs: $(STAMP)
