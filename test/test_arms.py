@@ -210,11 +210,13 @@ def test_the_source_arm_never_imports_pinocchio():
 
     The URDF model stays unimported too; a URDF arm imports them.
     """
-    code = ('import sys; from arm_control import cli\n'
-            'assert cli.main(["simulate", "--controller", "ctc", "--duration", "0.1"]) == 0\n'
+    code = ('import sys; from arm_control.cli import command_line\n'
+            'assert command_line.main(["simulate", "--controller", "ctc", "--duration", "0.1"])'
+            ' == 0\n'
             'assert "pinocchio" not in sys.modules and "arm_control.model.urdf" not in '
             'sys.modules, "imported"\n'
-            'assert cli.main(["simulate", "--robot", "planar_3dof", "--duration", "0.1"]) == 0\n'
+            'assert command_line.main(["simulate", "--robot", "planar_3dof", "--duration", '
+            '"0.1"]) == 0\n'
             'assert "pinocchio" in sys.modules')
     done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                           timeout=120)

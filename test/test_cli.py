@@ -44,7 +44,7 @@ def test_simulate_imports_only_what_it_needs(argv):
     The slow packages: python-control, scipy, matplotlib, rosbags, pinocchio, rclpy, together
     over a second.
     """
-    code = (f'import sys; from arm_control import cli; command_line.main({argv!r}); '
+    code = (f'import sys; from arm_control.cli import command_line; command_line.main({argv!r}); '
             f'print(*sorted({{m.split(".")[0] for m in sys.modules}} & {set(SLOW_IMPORTS)!r}))')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             check=True)
