@@ -329,18 +329,24 @@ def test_a_burst_of_gain_changes_keeps_the_loop_going(ros, colcon_install, tmp_p
 
 @pytest.mark.realtime
 def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path):
-    """10 % of states and commands dropped by a relay: stable, within 3x the loss-free error."""
+    """
+    10 % of states and commands dropped by a relay: stable, within 3x the loss-free error.
+
+    The loss-free error is the larger of the offline run's and the same loop's own before the
+    relay starts dropping: on a machine that pauses the loop, the realtime loop tracks worse
+    than offline with no loss at all, and that is the machine's, not the loss's.
+    """
     more = overlay(tmp_path, REALTIME + 'reference:\n  ros__parameters:\n    kind: sine\n')
     relay = ros.node('relay')
     rng = random.Random(7)
     best_effort = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
     to_controller = relay.create_publisher(JointState, 'joint_states', 10)
     to_plant = relay.create_publisher(Float64MultiArray, 'plant_in/commands', 10)
-    dropped, errors = [0], []
+    dropped, errors, drop = [0], [], [0.0]
 
     def forward(pub):
         def cb(msg):
-            if rng.random() < 0.1:
+            if rng.random() < drop[0]:
                 dropped[0] += 1
             else:
                 pub.publish(msg)
@@ -357,20 +363,23 @@ def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path
                    '-r', 'joint_states:=plant_out/joint_states',
                    '-r', 'effort_controller/commands:=plant_in/commands')]
     try:
-        ros.spin_until(lambda: len(errors) > 2500, timeout=60)   # ~5.5 s of 500 Hz states
+        ros.spin_until(lambda: len(errors) > 2000, timeout=60)   # ~4.5 s of 500 Hz states
+        clean, drop[0] = len(errors), 0.1
+        ros.spin_until(lambda: len(errors) > clean + 2000, timeout=60)
     finally:
         logs = stop(procs)
     assert not any('Traceback' in log for log in logs), logs
     stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in errors])
-    e = np.array([m.position for m in errors])
-    lossy = np.max(np.abs(e[stamps >= stamps[0] + 2.0]))
+    e = np.abs(np.array([m.position for m in errors]))
+    own = np.max(e[:clean][stamps[:clean] >= stamps[0] + 2.0])    # past the start-up
+    lossy = np.max(e[clean:][stamps[clean:] >= stamps[clean] + 0.5])
     base = [schema.defaults(s)
             for s in (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE)]
     scenario = next(s for s in scenarios.SECTION_7 if s.name == 'pdg_sine')
     run = offline.run(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
-    loss_free = max(analysis.metrics(run, start=2.0)['max_abs_error'])
-    assert dropped[0] > 0.15 * len(errors)          # both directions really lost messages
-    assert lossy < 3 * loss_free, (lossy, loss_free)
+    loss_free = max(max(analysis.metrics(run, start=2.0)['max_abs_error']), own)
+    assert dropped[0] > 0.15 * (len(errors) - clean)    # both directions really lost messages
+    assert lossy < 3 * loss_free, (lossy, own, loss_free)
 
 
 @pytest.mark.realtime

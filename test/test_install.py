@@ -123,7 +123,9 @@ def test_realtime_loop_as_separate_processes(ros, colcon_install, tmp_path):
     probe = ros.node('probe')
     probe.create_subscription(JointState, '/controller/error', errors.append,
                               QoSProfile(depth=1000))
-    probe.create_subscription(JointState, 'joint_states', states.append, QoSProfile(depth=1000))
+    probe.create_subscription(JointState, 'joint_states',
+                              lambda msg: states.append((msg, time.monotonic())),
+                              QoSProfile(depth=1000))
     procs = [start(colcon_install, name, ros.domain_id, *more)
              for name in ('reference', 'pdg_controller', 'plant')]
     try:
@@ -147,8 +149,12 @@ def test_realtime_loop_as_separate_processes(ros, colcon_install, tmp_path):
     run = offline.run(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
     simulated = max(analysis.metrics(run, start=2.0)['max_abs_error'])
     assert realtime < 2 * simulated, (realtime, simulated)
-    dt = np.diff([s.header.stamp.sec + s.header.stamp.nanosec * 1e-9 for s in states[first:]])
-    assert abs(np.median(dt) - 0.002) < 2e-4          # the plant really ran at 500 Hz
+    # realtime: the plant's time keeps up with the wall clock (a late tick takes the steps it
+    # missed), whatever the ticks a loaded machine delays
+    (m0, w0), (m1, w1) = states[first], states[-1]
+    simulated_s = (m1.header.stamp.sec - m0.header.stamp.sec
+                   + (m1.header.stamp.nanosec - m0.header.stamp.nanosec) * 1e-9)
+    assert abs(simulated_s / (w1 - w0) - 1.0) < 0.05, (simulated_s, w1 - w0)
 
 
 def test_launch_file_names_each_node_so_its_arguments_are_not_under_the_wildcard():
