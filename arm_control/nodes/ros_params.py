@@ -15,8 +15,7 @@ from std_msgs.msg import String
 
 from ..configure import arms, validation
 from ..params import files, schema
-
-ROS_OWN = ('use_sim_time', 'start_type_description_service')
+from ..params.declarations import ROS_OWN
 
 
 def _python(value):

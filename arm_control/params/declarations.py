@@ -225,5 +225,5 @@ RECORDER = (
           read_only=True),
 )
 NODES = {'plant': PLANT, 'controller': CONTROLLER, 'reference': REFERENCE, 'recorder': RECORDER}
-ROS_OWN = ('use_sim_time',)   # declared by rclpy itself
+ROS_OWN = ('use_sim_time', 'start_type_description_service')    # declared by rclpy itself
 ALL = {p.name: p for specs in NODES.values() for p in specs}
