@@ -86,6 +86,16 @@ BAD_VALUES = [
 ]
 
 
+@pytest.mark.parametrize('name', declarations.ROS_OWN)
+def test_load_takes_the_parameters_rclpy_declares_itself(tmp_path, name):
+    """use_sim_time and start_type_description_service are rclpy's own: never unknown."""
+    path = tmp_path / 'own.yaml'
+    path.write_text(f'/**:\n  ros__parameters:\n    {name}: false\n')
+    for node in declarations.NODES:
+        validation.load(path, node)
+    assert 'start_type_description_service' in declarations.ROS_OWN
+
+
 @pytest.mark.parametrize('body, words', BAD_VALUES,
                          ids=[f'{k}-{words[0]}' for k, (_, words) in enumerate(BAD_VALUES)])
 def test_load_refuses_bad_values(tmp_path, body, words):
