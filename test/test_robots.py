@@ -364,3 +364,15 @@ def test_joint_limits_need_a_range():
     """A joint whose limits leave it no range is refused, naming the limits."""
     with pytest.raises(ValueError, match='lower < upper'):
         effects.JointLimits([0.0, -1.0], [0.0, 1.0])
+
+
+def test_inner_limits_keep_a_tenth_inside_and_leave_a_continuous_joint_free():
+    """A tenth of each range inside its limits; no limits, no margin, and no NaN warning."""
+    import warnings
+    from types import SimpleNamespace
+    model = SimpleNamespace(position_limits=(np.array([-1.0, -np.inf, 0.0]),
+                                             np.array([1.0, np.inf, 2.0])))
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        lower, upper = robots.inner_limits(model)
+    assert lower.tolist() == [-0.8, -np.inf, 0.2] and upper.tolist() == [0.8, np.inf, 1.8]

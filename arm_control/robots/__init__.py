@@ -66,9 +66,9 @@ def inner_limits(model):
 
     """
     lower, upper = model.position_limits
-    margin = MARGIN * (upper - lower)
-    return (np.where(np.isfinite(margin), lower + margin, lower),
-            np.where(np.isfinite(margin), upper - margin, upper))
+    span = upper - lower
+    margin = np.where(np.isfinite(span), MARGIN * span, 0.0)   # none on a continuous joint
+    return lower + margin, upper - margin
 
 
 def generic_design(model):
