@@ -33,7 +33,7 @@ REFERENCE_LINK = re.compile(r'^ {0,3}\[[^\]]+\]:\s*<?(\S+?)>?(?:\s+.*)?$', re.MU
 ANCHOR = re.compile(r'<a\s+(?:id|name)="([^"]+)"', re.IGNORECASE)
 HEADING = re.compile(r'^ {0,3}#{1,6}\s+(.*?)\s*#*\s*$', re.MULTILINE)
 CODE_NAME = re.compile(r'`([A-Za-z_]\w*(?:\.[A-Za-z_]\w*)+)(?:\(\))?`')
-TEST_NAME = re.compile(r'`(test/\w+\.py)::(\w+)`')
+TEST_NAME = re.compile(r'`(test/(?:\w+/)?\w+\.py)::(\w+)`')
 
 
 def cited_equations(text):

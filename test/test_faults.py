@@ -18,7 +18,7 @@ from arm_control.params import declarations, schema
 from arm_control import robots
 from arm_control.nodes import convert
 from conftest import CONFIG, start, subprocess_env
-from test_bag import mcap_messages
+from support import mcap_messages
 
 
 def overlay(tmp_path, text):

@@ -14,7 +14,6 @@ from builtin_interfaces.msg import Duration
 from hypothesis import HealthCheck, event, given, settings, strategies as st
 from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -28,6 +27,7 @@ from arm_control.reference.sample import MAX_POINTS, Sample
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from arm_control.nodes.reference import ReferenceNode
+from support import state
 
 FUZZ = settings(max_examples=150, deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -36,12 +36,6 @@ values = st.floats(allow_nan=True, allow_infinity=True) | st.sampled_from(
 arrays = st.lists(values, max_size=4)
 names = st.lists(st.sampled_from(['joint1', 'joint2', 'extra', '']), max_size=4)
 stamps = st.tuples(st.integers(0, 2**31 - 1), st.integers(0, 999_999_999))
-
-
-def state(name, position, velocity, stamp):
-    msg = JointState(name=name, position=position, velocity=velocity)
-    msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
-    return msg
 
 
 points = st.builds(

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 from rcl_interfaces.srv import SetParameters
-from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
@@ -16,6 +15,7 @@ from arm_control.messages import stamps
 from arm_control.reference.sample import Sample
 from arm_control.nodes.controller import ControllerNode
 from conftest import start_loop
+from support import set_parameters
 
 
 @pytest.mark.parametrize('name', ['pd_step', 'pdg_step', 'ctc_sine'])
@@ -46,15 +46,6 @@ def test_lockstep_reproduces_offline_simulation(ros, name):
     assert np.max(np.abs(dq - run.dq)) < 1e-9
     assert np.max(np.abs(tau - run.tau)) < 1e-9
     assert np.max(np.abs(run.q[-1] - run.q[0])) > 0.5     # the arm did move
-
-
-def set_parameters(ros, client, **values):
-    """Call the node's SetParameters service as `ros2 param set` does; return the results."""
-    request = SetParameters.Request(
-        parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
-    future = client.call_async(request)
-    ros.spin_until(future.done)
-    return future.result().results
 
 
 def test_switch_pd_to_ctc_while_running_and_refuse_bad_values(ros):

@@ -21,7 +21,7 @@ from arm_control.params import declarations, schema
 from arm_control import robots
 from arm_control.runtime import tracking
 from arm_control.params.schema import ConfigError
-from test_cli import run_main
+from support import run_main
 
 ARMS = ('planar_3dof', 'ur5_like')
 SPECS = (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE)
@@ -345,7 +345,7 @@ def test_a_trajectory_file_is_followed_as_the_controller_follows_it(tmp_path, ca
 
 def test_a_trajectory_file_may_name_a_mimic_joint_of_the_urdf(tmp_path):
     """The reference node's trajectory file names the gripper's mimic finger: left out."""
-    from test_urdf_model import GRIPPER
+    from support import GRIPPER
     urdf = GRIPPER.replace('MIMIC', '<mimic joint="left" multiplier="1" offset="0"/>')
     path = tmp_path / 'traj.yaml'
     path.write_text('joint_names: [shoulder, right, left]\npoints:\n'
@@ -421,7 +421,7 @@ def test_an_arm_with_a_two_finger_gripper_runs(tmp_path, capsys):
     simulate --robot takes its joints in Pinocchio's order, and PD+G holds the arm joint at its
     target.
     """
-    from test_urdf_model import GRIPPER
+    from support import GRIPPER
     path = tmp_path / 'gripper.urdf'
     path.write_text(GRIPPER.replace('MIMIC', ''))
     code, out, err = run_main(['simulate', '--robot', str(path), '--controller', 'pdg',

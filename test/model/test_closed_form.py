@@ -5,19 +5,7 @@ import pytest
 
 from arm_control.model.closed_form import ArmModel
 from arm_control.sim.rk4 import rk4_step
-
-
-def random_model(seed, **override):
-    """Make a valid ArmModel with random parameters (explicit lc, friction)."""
-    rng = np.random.default_rng(seed)
-    L = rng.uniform(0.05, 0.5, 2)
-    p = dict(L=tuple(L.tolist()), m=tuple(rng.uniform(0.05, 2.0, 2).tolist()),
-             I=tuple(rng.uniform(1e-4, 5e-2, 2).tolist()),
-             b=tuple(rng.uniform(0.0, 0.5, 2).tolist()),
-             lc=tuple((L * rng.uniform(0.1, 0.9, 2)).tolist()),
-             fc=tuple(rng.uniform(0.0, 0.2, 2).tolist()), g=9.81)
-    p.update(override)
-    return ArmModel(**p)
+from support import random_model
 
 
 MODELS = {

@@ -9,7 +9,7 @@ from rclpy.serialization import serialize_message
 
 from arm_control.nodes.controller import ControllerNode
 from conftest import overrides
-from test_fuzz import state
+from support import state
 
 
 def test_controller_without_states_sends_zero_torque_once(ros):
@@ -106,7 +106,7 @@ def test_controller_on_an_arm_with_a_mimic_joint_takes_a_trajectory_naming_it(ro
     """
     from builtin_interfaces.msg import Duration
     from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-    from test_urdf_model import GRIPPER
+    from support import GRIPPER
 
     def traj(names, positions):
         return serialize_message(JointTrajectory(joint_names=names, points=[
@@ -182,7 +182,7 @@ def test_a_parameter_change_is_checked_off_the_executor(ros, monkeypatch):
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
     from arm_control.configure import validation
-    from test_nodes_lockstep import set_parameters
+    from support import set_parameters
     checking, release, change = threading.Event(), threading.Event(), validation.change
 
     def held(*args):

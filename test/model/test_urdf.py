@@ -16,7 +16,7 @@ from arm_control.model.motor import Motor
 from arm_control.reference.signals import Sine, Step
 from arm_control.model.urdf_xml import UrdfError
 from arm_control.model.urdf import UrdfModel
-from test_model import random_model
+from support import GRIPPER, random_model
 
 CLOSED_FORMS = {'source': ArmModel(), 'random1': random_model(1), 'random2': random_model(2),
                 'heavy_friction': ArmModel(b=(0.5, 0.3), fc=(0.08, 0.05), I=(1e-3, 4e-3))}
@@ -151,30 +151,6 @@ def test_variants_of_the_arm():
     closed = motor.arm(ArmModel())
     np.testing.assert_allclose(motor.arm(UrdfModel(ArmModel().urdf())).D(q[:2]),
                                closed.D(q[:2]), atol=1e-12)
-
-
-GRIPPER = '''<?xml version="1.0"?>
-<robot name="arm_with_gripper">
-  <link name="base_link"/>
-  <link name="arm"><inertial><origin xyz="0.15 0 0"/><mass value="1.0"/>
-    <inertia ixx="1e-3" ixy="0" ixz="0" iyy="8e-3" iyz="0" izz="8e-3"/></inertial></link>
-  <link name="left_finger"><inertial><origin xyz="0.02 0 0"/><mass value="0.05"/>
-    <inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial></link>
-  <link name="right_finger"><inertial><origin xyz="0.02 0 0"/><mass value="0.05"/>
-    <inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial></link>
-  <joint name="shoulder" type="revolute"><parent link="base_link"/><child link="arm"/>
-    <axis xyz="0 -1 0"/><limit lower="-2" upper="2" effort="20" velocity="2"/>
-    <dynamics damping="0.1"/></joint>
-  <joint name="left" type="prismatic"><parent link="arm"/><child link="left_finger"/>
-    <origin xyz="0.3 0.03 0"/><axis xyz="0 -1 0"/>
-    <limit lower="0" upper="0.03" effort="5" velocity="0.1"/>
-    <dynamics damping="0.3" friction="0.1"/></joint>
-  <joint name="right" type="prismatic"><parent link="arm"/><child link="right_finger"/>
-    <origin xyz="0.3 -0.03 0"/><axis xyz="0 1 0"/>
-    <limit lower="0" upper="0.03" effort="5" velocity="0.1"/>
-    <dynamics damping="0.2" friction="0.05"/>MIMIC</joint>
-</robot>
-'''
 
 
 def test_a_gripper_branch_runs():

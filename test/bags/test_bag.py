@@ -3,16 +3,11 @@
 import os
 import shutil
 import signal
-import subprocess
-import sys
 import threading
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
@@ -25,13 +20,8 @@ from arm_control.reference.sample import Sample
 from arm_control.messages.typestore import TYPESTORE
 from arm_control.nodes.recorder import RecorderNode
 from conftest import (bag_joint_state, bag_trajectory, overrides, start_loop,
-                      subprocess_env, write_bag)
-
-TYPES = {'/joint_states': 'sensor_msgs/msg/JointState',
-         '/effort_controller/commands': 'std_msgs/msg/Float64MultiArray',
-         '/joint_trajectory': 'trajectory_msgs/msg/JointTrajectory',
-         '/controller/reference': 'trajectory_msgs/msg/JointTrajectory',
-         '/controller/error': 'sensor_msgs/msg/JointState'}
+                      write_bag)
+from support import TYPES, mcap_messages, recorder_process
 
 
 @pytest.fixture
@@ -130,13 +120,6 @@ def test_recorded_trajectories_are_replayed_in_recorded_order(tmp_path, capsys):
     assert command_line.main(['analyze', str(tmp_path / 'replay')]) == 0   # the command too
 
 
-def mcap_messages(path):
-    with open(next(Path(path).glob('*.mcap')), 'rb') as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        return [(schema.name, channel.topic, message.log_time, decoded)
-                for schema, channel, message, decoded in reader.iter_decoded_messages()]
-
-
 def test_bag_holds_every_message_in_order_with_types_and_stamps(recorded):
     """An independent reader (mcap) finds each published state, in order, with its stamp."""
     path, states = recorded
@@ -221,17 +204,6 @@ def test_recorder_refuses_to_overwrite(ros, recorded):
     with pytest.raises(schema.ConfigError, match='exists'):
         RecorderNode(context=ros.context, parameter_overrides=overrides(
             {'output_dir': str(path.parent), 'bag_name': path.name}))
-
-
-def recorder_process(ros, tmp_path, bag_name):
-    """Start the installed recorder executable writing tmp_path/bag_name, in the test's domain."""
-    overlay = tmp_path / 'rec.yaml'
-    overlay.write_text(f'recorder:\n  ros__parameters:\n    output_dir: {tmp_path}\n'
-                       f'    bag_name: {bag_name}\n')
-    exe = Path(sys.executable).with_name('recorder')
-    return subprocess.Popen([str(exe), '--ros-args', '--params-file', str(overlay)],
-                            env=subprocess_env(ros.domain_id), stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])

@@ -8,7 +8,7 @@ from arm_control.params import declarations, schema
 from arm_control.configure import validation
 from arm_control.params.schema import ConfigError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 ARM_YAML = ROOT / 'config' / 'arm.yaml'
 
 

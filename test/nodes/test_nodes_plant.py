@@ -1,7 +1,7 @@
 """
 Test the plant node with bad or late input: refuse it, say so, keep going.
 
-The stepping itself: test_stepping and test_lockstep.
+The stepping itself: test_stepping and test_stepping.
 """
 
 from types import SimpleNamespace

@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 
 from arm_control.studies import analysis, scenarios
-from arm_control.cli import command_line
 from arm_control.control import design
 from arm_control.params import declarations, schema
 from arm_control.sim import simulate
 from conftest import bag_joint_state, bag_trajectory, write_bag
+from support import run_main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 ARM_YAML = ROOT / 'config' / 'arm.yaml'
 KEYS = ('max_abs_error', 'rms_error', 'steady_state_error', 'saturation_fraction',
         'max_abs_torque')
@@ -49,16 +49,6 @@ def test_simulate_imports_only_what_it_needs(argv):
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             check=True)
     assert result.stdout.splitlines()[-1] == ''
-
-
-def run_main(argv, capsys):
-    """cli.main(argv) as the command runs it: exit code, stdout, stderr."""
-    try:
-        code = command_line.main(argv)
-    except SystemExit as exc:
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def assert_metrics(metrics):

@@ -16,7 +16,7 @@ from arm_control.studies import analysis
 from arm_control.bags import bag_reader
 from arm_control.nodes.recorder import RecorderNode
 from conftest import overrides, start_loop
-from test_bag import mcap_messages
+from support import mcap_messages
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 

@@ -25,7 +25,7 @@ from arm_control.model.closed_form import ArmModel
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from conftest import overrides, start_loop
-from test_nodes_lockstep import set_parameters
+from support import set_parameters
 
 SPECS = (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE)
 UR5 = {'robot': 'ur5_like'}

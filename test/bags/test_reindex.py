@@ -13,7 +13,7 @@ from arm_control.bags import bag_reader, bag_writer, reindex
 from arm_control.cli import command_line
 from arm_control.messages.typestore import TYPESTORE
 from conftest import start_loop
-from test_bag import TYPES, mcap_messages, recorder_process
+from support import TYPES, mcap_messages, recorder_process
 
 
 def whole_chunks(file):

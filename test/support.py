@@ -1,0 +1,103 @@
+"""What several test files use: messages, a URDF arm, helpers that run the command or a node."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
+from arm_control.cli import command_line
+from arm_control.model.closed_form import ArmModel
+from conftest import subprocess_env
+
+
+def run_main(argv, capsys):
+    """cli.main(argv) as the command runs it: exit code, stdout, stderr."""
+    try:
+        code = command_line.main(argv)
+    except SystemExit as exc:
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+GRIPPER = '''<?xml version="1.0"?>
+<robot name="arm_with_gripper">
+  <link name="base_link"/>
+  <link name="arm"><inertial><origin xyz="0.15 0 0"/><mass value="1.0"/>
+    <inertia ixx="1e-3" ixy="0" ixz="0" iyy="8e-3" iyz="0" izz="8e-3"/></inertial></link>
+  <link name="left_finger"><inertial><origin xyz="0.02 0 0"/><mass value="0.05"/>
+    <inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial></link>
+  <link name="right_finger"><inertial><origin xyz="0.02 0 0"/><mass value="0.05"/>
+    <inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base_link"/><child link="arm"/>
+    <axis xyz="0 -1 0"/><limit lower="-2" upper="2" effort="20" velocity="2"/>
+    <dynamics damping="0.1"/></joint>
+  <joint name="left" type="prismatic"><parent link="arm"/><child link="left_finger"/>
+    <origin xyz="0.3 0.03 0"/><axis xyz="0 -1 0"/>
+    <limit lower="0" upper="0.03" effort="5" velocity="0.1"/>
+    <dynamics damping="0.3" friction="0.1"/></joint>
+  <joint name="right" type="prismatic"><parent link="arm"/><child link="right_finger"/>
+    <origin xyz="0.3 -0.03 0"/><axis xyz="0 1 0"/>
+    <limit lower="0" upper="0.03" effort="5" velocity="0.1"/>
+    <dynamics damping="0.2" friction="0.05"/>MIMIC</joint>
+</robot>
+'''
+
+
+def random_model(seed, **override):
+    """Make a valid ArmModel with random parameters (explicit lc, friction)."""
+    rng = np.random.default_rng(seed)
+    L = rng.uniform(0.05, 0.5, 2)
+    p = dict(L=tuple(L.tolist()), m=tuple(rng.uniform(0.05, 2.0, 2).tolist()),
+             I=tuple(rng.uniform(1e-4, 5e-2, 2).tolist()),
+             b=tuple(rng.uniform(0.0, 0.5, 2).tolist()),
+             lc=tuple((L * rng.uniform(0.1, 0.9, 2)).tolist()),
+             fc=tuple(rng.uniform(0.0, 0.2, 2).tolist()), g=9.81)
+    p.update(override)
+    return ArmModel(**p)
+
+
+def state(name, position, velocity, stamp):
+    msg = JointState(name=name, position=position, velocity=velocity)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
+    return msg
+
+
+def set_parameters(ros, client, **values):
+    """Call the node's SetParameters service as `ros2 param set` does; return the results."""
+    request = SetParameters.Request(
+        parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
+    future = client.call_async(request)
+    ros.spin_until(future.done)
+    return future.result().results
+
+
+def recorder_process(ros, tmp_path, bag_name):
+    """Start the installed recorder executable writing tmp_path/bag_name, in the test's domain."""
+    overlay = tmp_path / 'rec.yaml'
+    overlay.write_text(f'recorder:\n  ros__parameters:\n    output_dir: {tmp_path}\n'
+                       f'    bag_name: {bag_name}\n')
+    exe = Path(sys.executable).with_name('recorder')
+    return subprocess.Popen([str(exe), '--ros-args', '--params-file', str(overlay)],
+                            env=subprocess_env(ros.domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def mcap_messages(path):
+    with open(next(Path(path).glob('*.mcap')), 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        return [(schema.name, channel.topic, message.log_time, decoded)
+                for schema, channel, message, decoded in reader.iter_decoded_messages()]
+
+
+TYPES = {'/joint_states': 'sensor_msgs/msg/JointState',
+         '/effort_controller/commands': 'std_msgs/msg/Float64MultiArray',
+         '/joint_trajectory': 'trajectory_msgs/msg/JointTrajectory',
+         '/controller/reference': 'trajectory_msgs/msg/JointTrajectory',
+         '/controller/error': 'sensor_msgs/msg/JointState'}
