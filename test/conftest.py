@@ -14,6 +14,19 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 200))
 
 import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+
+# Hypothesis draws the same examples at every run: a test's result is the code's, never a run's
+# luck (as a lockstep run's is never the machine's). HYPOTHESIS_PROFILE=explore draws new ones.
+settings.register_profile('repeatable', derandomize=True)
+settings.register_profile('explore', derandomize=False)
+settings.load_profile(os.environ.get('HYPOTHESIS_PROFILE', 'repeatable'))
+
+
+def pytest_collection_modifyitems(items):
+    """Run the tests marked slow first: spread over the processes, none is left to run alone."""
+    items.sort(key=lambda item: item.get_closest_marker('slow') is None)
+
 
 _DOMAIN_LOCKS = os.path.join(tempfile.gettempdir(), 'arm_control_ros_domains')
 _held = {}

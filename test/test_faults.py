@@ -159,6 +159,7 @@ def test_controller_killed_then_replaced(ros, colcon_install, tmp_path):
     assert not any('Traceback' in log for log in logs), logs
 
 
+@pytest.mark.slow
 def test_controller_resumes_after_the_plant_restarts(ros, colcon_install, tmp_path):
     """A lockstep plant restarted (its stamps start again at 0): the controller carries on."""
     states = []

@@ -486,6 +486,7 @@ def finite_laws6(p):
 FINITE6 = {'plant': finite_plant6, 'controller': finite_laws6, 'reference': finite_reference}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('node', list(FINITE6))
 @settings(max_examples=60, deadline=None)
 @given(data=st.data())

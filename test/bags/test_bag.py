@@ -38,6 +38,7 @@ def recorded(ros, tmp_path):
     return tmp_path / 'run', list(states)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('law, kind', [('pdg', 'waypoints'), ('ctc', 'sine')])
 def test_a_bag_of_joint_states_and_trajectories_gives_the_metrics_of_the_full_bag(
         ros, tmp_path, law, kind):

@@ -5,6 +5,7 @@ import shutil
 import signal
 
 import numpy as np
+import pytest
 from mcap import records as mcap_records
 from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.highlevel import AnyReader
@@ -39,6 +40,7 @@ def whole_chunks(file):
     return chunks
 
 
+@pytest.mark.slow
 def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_path, capsys):
     """
     Rebuild with `analyze --reindex` the metadata.yaml and MCAP footer a SIGKILL leaves out.

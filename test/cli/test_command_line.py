@@ -250,6 +250,7 @@ def test_simulate_with_an_effect_on_the_plant_only(capsys):
     assert np.allclose(errors['deadzone'], np.array(width) / Kp, rtol=0.1)
 
 
+@pytest.mark.slow
 def test_effects_prints_a_row_per_effect_and_law_and_plots(tmp_path, capsys):
     """`effects`: one table row per effect and law, and one figure per effect."""
     code, out, _ = run_main(['effects', '--duration', '3', '--plot-dir', str(tmp_path)], capsys)

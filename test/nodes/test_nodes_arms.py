@@ -155,6 +155,7 @@ def test_wrong_length_lists_and_an_arm_of_other_joints_are_refused(ros):
     assert plant.stepper.misses == plant.stepper.k
 
 
+@pytest.mark.slow
 def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
     """
     Switch PD+G to CTC through the parameter service, mid-move on the demo's poses.

@@ -4,12 +4,15 @@ import dataclasses
 import os
 import re
 
+import pytest
+
 from arm_control.studies import analysis, offline, scenarios
 from arm_control.bags import bag_reader
 from arm_control.cli import command_line, commands
 from conftest import new_domain_id
 
 
+@pytest.mark.slow
 def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path, monkeypatch,
                                                                         capfd):
     """Short versions of the four runs: a bag and a plot each, report.md, offline agreement."""

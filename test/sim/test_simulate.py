@@ -102,6 +102,7 @@ def test_ctc_tracks_sine_much_better_than_pdg(pdg_start):
     assert 5 * ctc <= pdg
 
 
+@pytest.mark.slow
 def test_ctc_stays_bounded_over_ten_minutes():
     """CTC on sin t stays finite with max |e| <= 0.01 rad over a 600 s run at 1 kHz."""
     run = section_7_run('ctc_sine', duration=600.0)
