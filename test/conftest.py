@@ -14,11 +14,14 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 200))
 
 import pytest  # noqa: E402
-from hypothesis import settings  # noqa: E402
+from hypothesis import Phase, settings  # noqa: E402
 
 # Hypothesis draws the same examples at every run: a test's result is the code's, never a run's
-# luck (as a lockstep run's is never the machine's). HYPOTHESIS_PROFILE=explore draws new ones.
-settings.register_profile('repeatable', derandomize=True)
+# luck (as a lockstep run's is never the machine's); a failure is reported as drawn, unshrunk,
+# as shrinking a slow example can outlast any timeout. HYPOTHESIS_PROFILE=explore draws new
+# ones and shrinks what fails.
+settings.register_profile('repeatable', derandomize=True,
+                          phases=(Phase.explicit, Phase.generate, Phase.target))
 settings.register_profile('explore', derandomize=False)
 settings.load_profile(os.environ.get('HYPOTHESIS_PROFILE', 'repeatable'))
 
