@@ -142,8 +142,9 @@ def main():
     t = np.array(arrivals[first:])
     inside = [(p0, d) for p0, d in pauses if t[0] <= p0 <= t[-1]]
     left = a.copy()        # each gap less the pauses inside it: only gaps a pause touches
-    touched = {i for p0, d in inside for i in range(max(np.searchsorted(t, p0, 'right') - 1, 0),
-                                                    np.searchsorted(t, p0 + d))}
+    touched = {i for p0, d in inside      # the gaps [t[i], t[i+1]] a pause overlaps
+               for i in range(max(np.searchsorted(t, p0, 'right') - 1, 0),
+                              min(np.searchsorted(t, p0 + d), len(left)))}
     for i in touched:
         left[i] -= paused(t[i], t[i + 1], inside)
     left = float(np.max(left))
