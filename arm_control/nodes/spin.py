@@ -6,6 +6,7 @@ import sys
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
@@ -22,8 +23,9 @@ def main(make_node, args=None):
     A bad parameter ends it with one line.
 
     The signals only set a flag (`stop.catch`) that the spin checks between callbacks (at least
-    every POLL seconds): rclpy's own handling would raise KeyboardInterrupt wherever the signal
-    lands, in the middle of a callback, a bag write or a destructor. The executables set that
+    every POLL seconds of wall time: `_poll`): rclpy's own handling would raise
+    KeyboardInterrupt wherever the signal lands, in the middle of a callback, a bag write or a
+    destructor. The executables set that
     flag before they import the node (`arm_control.executables`): a signal that came before
     the spin ends it there, exit 0, the node destroyed if it was made. Once the spin has ended,
     later signals are ignored: Ctrl-C on `ros2 launch` gives each node two SIGINTs (the
@@ -51,6 +53,26 @@ def main(make_node, args=None):
         stop.release()
 
 
+def _poll(node):
+    """
+    Give the node a wall-clock timer of POLL seconds, unless it has one that fires as often.
+
+    A spin_once ends after any callback, so the spin checks the stop flag at least every POLL.
+    rclpy's spin_once(timeout_sec) would do the same with a timer of its own, made, added to the
+    wait set and destroyed at every call: at every wake-up of the loop. A timer on ROS time does
+    not count: sim time may stand still.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node spun.
+
+    """
+    if not any(t.clock.clock_type == ClockType.STEADY_TIME and t.timer_period_ns <= POLL * 1e9
+               for t in node.timers):
+        node.create_timer(POLL, lambda: None, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+
 def _spin(make_node, args, stop, name):
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -65,8 +87,9 @@ def _spin(make_node, args, stop, name):
         node = make_node()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
+        _poll(node)
         while not stop and rclpy.ok():
-            executor.spin_once(timeout_sec=POLL)
+            executor.spin_once()
     except schema.ConfigError as err:
         print(f'{name}: error: {err}', file=sys.stderr)
         status = 2
