@@ -225,7 +225,7 @@ def test_any_parameter_change_is_refused_by_name_or_gives_finite_output(node, da
     new = data.draw(changes(node))
     specs = declarations.NODES[node]
     try:
-        p = validation.change(specs, schema.defaults(specs), new)
+        p = validation.change(specs, schema.defaults(specs), new).p
     except schema.ConfigError as err:
         assert names_one_of(str(err), new) and '\n' not in str(err), (new, str(err))
         event('refused')
@@ -508,7 +508,7 @@ def test_any_parameter_change_on_the_6dof_arm_is_refused_or_gives_finite_output(
                                 st.lists(element, max_size=7)
                                 if isinstance(given[p.name], list) else element)
     try:
-        p = validation.change(specs, base, new)
+        p = validation.change(specs, base, new).p
     except schema.ConfigError as err:
         assert names_one_of(str(err), new) and '\n' not in str(err), (new, str(err))
         event('refused')

@@ -18,9 +18,15 @@ from ..configure import arms, builders, validation
 from ..params import declarations
 
 
-def load_all(path, robot=None):
+NODES = ('plant', 'controller', 'reference')     # the nodes whose parameters a run reads
+
+
+def read_all(path, robot=None):
     """
-    Load the plant, controller and reference parameters of a params file, or the defaults.
+    Read the plant, controller and reference parameters of a params file, or the defaults.
+
+    Completed (`validation.read`), not validated: for a command that sets its options over
+    them before it validates them once (`validation.build`).
 
     Parameters
     ----------
@@ -33,6 +39,56 @@ def load_all(path, robot=None):
     Returns
     -------
     tuple of schema.Params
+        The parameters of the plant, the controller and the reference nodes.
+
+    Raises
+    ------
+    schema.ConfigError
+        A missing or unreadable file, or an unknown parameter, naming it.
+
+    """
+    given = {} if robot is None else {'robot': robot}
+    return tuple(validation.read(path, node, given) for node in NODES)
+
+
+def validate_all(*values):
+    """
+    Validate the parameters of the plant, the controller and the reference, once each.
+
+    Parameters
+    ----------
+    *values : schema.Params
+        The plant's, the controller's and the reference's (`read_all`, options set over them).
+
+    Returns
+    -------
+    tuple of schema.Params
+        The same, validated (`validation.validate`).
+
+    Raises
+    ------
+    schema.ConfigError
+        A bad value, naming it.
+
+    """
+    return tuple(validation.validate(declarations.NODES[node], p)
+                 for node, p in zip(NODES, values))
+
+
+def load_all(path, robot=None):
+    """
+    Load the plant, controller and reference parameters of a params file, or the defaults.
+
+    Parameters
+    ----------
+    path : str or None
+        The ROS 2 params file; None for the built-in values (those of config/arm.yaml).
+    robot : str, optional
+        The arm for every node, as `read_all` takes it.
+
+    Returns
+    -------
+    tuple of schema.Params
         The validated parameters of the plant, the controller and the reference nodes.
 
     Raises
@@ -41,12 +97,7 @@ def load_all(path, robot=None):
         A missing or unreadable file, an unknown parameter or a bad value, naming it.
 
     """
-    given = {} if robot is None else {'robot': robot}
-    specs = (declarations.PLANT, declarations.CONTROLLER, declarations.REFERENCE)
-    if path is None:
-        return tuple(validation.validate(s, validation.complete(s, given)) for s in specs)
-    return tuple(validation.load(path, node, given)
-                 for node in ('plant', 'controller', 'reference'))
+    return validate_all(*read_all(path, robot))
 
 
 def _given(options):
@@ -69,18 +120,13 @@ def mismatch(plant_p, args):
     Returns
     -------
     schema.Params
-        `plant_p` with those given and the effect's parameters replaced, validated.
-
-    Raises
-    ------
-    schema.ConfigError
-        A value the plant refuses, naming the parameter.
+        `plant_p` with those given and the effect's parameters replaced, not validated.
 
     """
     given = _given((('arm.payload', args.payload), ('arm.fc', args.coulomb),
                     ('arm.mass_scale', args.mass_scale)))
-    return validation.validate(declarations.PLANT, plant_p.replace(
-        {**scenarios.effect(args.effect or 'ideal', len(plant_p.joints)), **given}))
+    return plant_p.replace({**scenarios.effect(args.effect or 'ideal', len(plant_p.joints)),
+                            **given})
 
 
 def _print_metrics(results, as_json):
@@ -100,17 +146,17 @@ def simulate(args):
         The options of `arm-control simulate` (`command_line.parser`).
 
     """
-    plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
-    ctrl_p = ctrl_p.replace({'type': args.controller or ctrl_p.type})
-    plant_p = mismatch(plant_p.replace(_given((('initial_position', args.initial_position),
-                                               ('initial_velocity', args.initial_velocity)))),
-                       args)
-    validation.validate(declarations.CONTROLLER, ctrl_p)
-    ref_p = validation.validate(declarations.REFERENCE, ref_p.replace(
+    plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
+    plant = validation.build(declarations.PLANT, mismatch(plant_p.replace(_given((
+        ('initial_position', args.initial_position),
+        ('initial_velocity', args.initial_velocity)))), args))
+    ctrl = validation.build(declarations.CONTROLLER,
+                            ctrl_p.replace({'type': args.controller or ctrl_p.type}))
+    ref = validation.build(declarations.REFERENCE, ref_p.replace(
         {'kind': args.reference, **_given((('step.target', args.step_target),
                                            ('trajectory.file', args.trajectory)))}))
-    run = offline.run(plant_p, ctrl_p, ref_p, args.rate, args.duration)
-    name = f'{ctrl_p.type} {args.reference}'
+    run = offline.run(plant, ctrl, ref, args.rate, args.duration)
+    name = f'{ctrl.p.type} {args.reference}'
     _print_metrics({name: analysis.metrics(run, args.metrics_from)}, args.json)
     if args.csv:
         n = run.q.shape[1]

@@ -15,7 +15,7 @@ import numpy as np
 from ..studies import analysis, offline, plots, report, scenarios
 from ..configure import arms
 from .. import robots
-from .commands import load_all, mismatch
+from .commands import load_all, mismatch, read_all, validate_all
 
 
 def _over_ros():
@@ -93,13 +93,14 @@ def tune(args):
 
     """
     from ..studies.tune import sweep_ki, sweep_wn
-    plant_p, ctrl_p, ref_p = load_all(args.config, args.robot)
-    n = len(ctrl_p.joints)
+    plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
     if args.what == 'ki':
         if args.payload is None and args.coulomb is None and args.mass_scale is None and \
                 args.effect in (None, 'ideal'):
             args.payload = 0.05     # an integrator needs a model error to act on
         plant_p = mismatch(plant_p, args)
+    plant_p, ctrl_p, ref_p = validate_all(plant_p, ctrl_p, ref_p)
+    n = len(ctrl_p.joints)
     values = np.arange(args.start, args.stop + args.step / 2, args.step)
     batched = arms.arm_of(plant_p).closed_form and arms.arm_of(ctrl_p).closed_form
     how = 'in one batch' if batched else 'one after the other'

@@ -7,6 +7,7 @@ checks say whether it can run (a realtime step in time). The law's gains are des
 `kind` is step, sine, waypoints or trajectory (a file).
 """
 
+import functools
 import itertools
 import time
 
@@ -112,7 +113,7 @@ def build_motor(p):
     return Motor(*(getattr(p.motor, k) for k in ('Jm', 'Bm', 'Km', 'Ra', 'r', 'v_max')))
 
 
-def build_plant(p, q0=None, dq0=None):
+def build_plant(p, q0=None, dq0=None, model=None):
     """
     Build the simulated arm of the plant's parameters, each effect on only where it is set.
 
@@ -127,6 +128,8 @@ def build_plant(p, q0=None, dq0=None):
         Initial joint angles (rad); None: initial_position.
     dq0 : array_like, shape (n,), optional
         Initial joint rates (rad/s); None: initial_velocity.
+    model : model.ArmModel or urdf.UrdfModel, optional
+        The arm's model, `build_model(p)`; None: built here.
 
     Returns
     -------
@@ -141,7 +144,8 @@ def build_plant(p, q0=None, dq0=None):
     """
     gap, noise = p.backlash.gap, (p.sensor.resolution, p.sensor.position_noise,
                                   p.sensor.velocity_noise)
-    model, q0 = build_model(p), p.initial_position if q0 is None else q0
+    model = build_model(p) if model is None else model
+    q0 = p.initial_position if q0 is None else q0
     return arm_plant.Plant(
         model, q0, p.initial_velocity if dq0 is None else dq0, p.substeps,
         motor=build_motor(p), deadzone=np.array(p.deadzone) if any(p.deadzone) else None,
@@ -189,18 +193,20 @@ def joint_limits(model, q0):
 REALTIME_SHARE = 0.5
 
 
-def check_keeps_up(p, rounds=5):
+def check_keeps_up(built, rounds=5):
     """
     Check that a realtime plant's step takes at most REALTIME_SHARE of its period here.
 
-    The step is timed now: the median of `rounds` rounds of steps (each 2 ms or one step). A
-    late tick takes the steps of the periods it missed, so a plant slower than its rate falls
+    The step of the plant built (`Built.plant`) is timed now: the median of `rounds` rounds of
+    steps (each 2 ms or one step), after which the plant is reset to its initial state. A late
+    tick takes the steps of the periods it missed, so a plant slower than its rate falls
     further behind at every tick. A lockstep plant (mode other than 'realtime') passes untimed.
 
     Parameters
     ----------
-    p : schema.Params
-        The plant's parameters (mode, rate_hz, substeps and all build_plant reads).
+    built : Built
+        The plant's parameters (mode, rate_hz, substeps and all build_plant reads) and the
+        plant they build.
     rounds : int, optional
         Rounds of steps timed.
 
@@ -210,9 +216,10 @@ def check_keeps_up(p, rounds=5):
         A step too slow, naming substeps and rate_hz and the substeps that would fit.
 
     """
+    p = built.p
     if p.mode != 'realtime':
         return
-    plant, period, zero = build_plant(p), 1.0 / p.rate_hz, np.zeros(len(p.joints))
+    plant, period, zero = built.plant, 1.0 / p.rate_hz, np.zeros(len(p.joints))
     seconds, count = [], 1
     for _ in range(rounds):
         start = time.perf_counter()
@@ -220,6 +227,7 @@ def check_keeps_up(p, rounds=5):
             plant.step(zero, period)
         seconds.append((time.perf_counter() - start) / count)
         count = max(1, int(2e-3 / max(seconds[-1], 1e-9)))
+    plant.reset()
     step = float(np.median(seconds))
     if step > REALTIME_SHARE * period:
         fits = int(p.substeps * REALTIME_SHARE * period / step)
@@ -343,17 +351,18 @@ LINEAR_RANGE = 1e-3
 _GAINS = {'ctc': 'ctc.poles'}   # what sets each law's gains; eq. 38's pd.* for the others
 
 
-def check_controller(p):
+def check_controller(built):
     """
-    Check the controller's parameters as a whole.
+    Check the controller's parameters as a whole, on the model and the laws they build.
 
     Its torque limit (with effort commands) must be within the arm's, and every law (so a
-    later switch of type cannot fail) designed, stable, and linear over LINEAR_RANGE.
+    later switch of type cannot fail) designed, stable, and linear over LINEAR_RANGE. Each law
+    is reset after its check: `Built.law_of` gives it as it was built.
 
     Parameters
     ----------
-    p : schema.Params
-        The controller's parameters.
+    built : Built
+        The controller's parameters and what they build.
 
     Raises
     ------
@@ -362,16 +371,17 @@ def check_controller(p):
         (`design.UnstableDesign`), naming the parameters.
 
     """
-    model = build_model(p)
+    p, model = built.p, built.model
     over = np.asarray(p.torque_limit) > np.asarray(p.arm.tau_max)
     if p.command_interface == 'effort' and over.any():
         at = f' on {p.joints[int(np.argmax(over))]}' if over.ndim else ''
         raise ValueError(f'torque_limit: {efforts(p.torque_limit, model)} is above the arm\'s '
                          f'actuator limit arm.tau_max = {efforts(p.arm.tau_max, model)}{at}')
     for kind in TYPES:
-        law = build_law(p.replace({'type': kind}), model)
+        law = built.law_of(kind)
         _check_linear_range(law, command_limit(p), f'{kind.upper()} ('
                             f'{_GAINS.get(kind, "pd.wn, pd.zeta, pd.Jp, pd.B, pd.K")})')
+        law.reset()
 
 
 def _check_linear_range(law, limit, what):
@@ -507,7 +517,7 @@ def trajectory_points(p):
     return times, flat.reshape(-1, n), None, None, None
 
 
-def build_trajectory(p, t0=0.0, start=None):
+def build_trajectory(p):
     """
     Build the reference of `kind` as the controller samples it (joint_trajectory_controller rules).
 
@@ -515,15 +525,11 @@ def build_trajectory(p, t0=0.0, start=None):
     ----------
     p : schema.Params
         The reference node's parameters.
-    t0 : float, optional
-        Start time of the trajectory (s).
-    start : sample.Sample, optional
-        The state at t0, from which q_d goes to the first point (`trajectory.Trajectory`).
 
     Returns
     -------
     trajectory.Trajectory
-        The trajectory of `trajectory_points`.
+        The trajectory of `trajectory_points`, from t = 0.
 
     Raises
     ------
@@ -533,6 +539,73 @@ def build_trajectory(p, t0=0.0, start=None):
         Points that `trajectory.Trajectory` refuses.
 
     """
-    times, positions, velocities, accelerations, effort = trajectory_points(p)
-    return Trajectory(times, positions, velocities, accelerations, t0=t0, start=start,
-                      effort=effort)
+    return Built(p).trajectory
+
+
+class Built:
+    """
+    What a node's parameters describe, each part built the first time it is asked for, then kept.
+
+    The checks of `validation.build` run on these parts, and the node or the offline run uses
+    the same ones: the model, the plant on that model, the laws on it, the reference's points.
+    A part the parameters do not describe raises as its builder does when asked for.
+
+    Parameters
+    ----------
+    p : schema.Params
+        A node's parameters (validated or not: `validation.build` checks them).
+
+    Attributes
+    ----------
+    p : schema.Params
+        The parameters.
+
+    """
+
+    def __init__(self, p):
+        self.p, self._laws = p, {}
+
+    @functools.cached_property
+    def model(self):
+        """Give the arm's model, model.ArmModel or urdf.UrdfModel, of `build_model`."""
+        return build_model(self.p)
+
+    @functools.cached_property
+    def plant(self):
+        """Give the simulated arm on `model` (`build_plant`): an arm_plant.Plant at its start."""
+        return build_plant(self.p, model=self.model)
+
+    @property
+    def law(self):
+        """Give the law of `type`, `law_of(p.type)`."""
+        return self.law_of(self.p.type)
+
+    def law_of(self, kind):
+        """
+        Give the law of type `kind` on `model`, built at the first call (`build_law`).
+
+        Parameters
+        ----------
+        kind : {'pd', 'pid', 'pdg', 'ctc'}
+            The law.
+
+        Returns
+        -------
+        independent_joint.PD, independent_joint.PID, independent_joint.PDG or computed_torque.CTC
+            The law, the same object at every call.
+
+        """
+        if kind not in self._laws:
+            self._laws[kind] = build_law(self.p.replace({'type': kind}), self.model)
+        return self._laws[kind]
+
+    @functools.cached_property
+    def points(self):
+        """Give the reference's times and fields, as `trajectory_points` gives them."""
+        return trajectory_points(self.p)
+
+    @functools.cached_property
+    def trajectory(self):
+        """Give the reference of `points` as the controller samples it (trajectory.Trajectory)."""
+        times, positions, velocities, accelerations, effort = self.points
+        return Trajectory(times, positions, velocities, accelerations, effort=effort)

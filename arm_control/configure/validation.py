@@ -2,7 +2,9 @@
 Complete, validate, change and load a node's parameter values from the tables (`declarations`).
 
 A node's values are completed with the defaults of the arm they name, validated one by one and
-as a whole, changed at runtime, and read from ROS 2 params files the way rcl reads them.
+as a whole, changed at runtime, and read from ROS 2 params files the way rcl reads them. The
+checks of the set as a whole build what the values describe (`builders.Built`) and check what
+was built, which `build` gives to the node or the run that uses it.
 
 A params file is the ROS 2 format: node name (or `/**`) -> `ros__parameters` -> nested maps,
 which become dotted names (`pd.wn`).
@@ -47,13 +49,13 @@ def complete(specs, given):
     return Params(values)
 
 
-def validate(specs, values):
+def build(specs, values):
     """
-    Check every value on the arm the values name (`arm_of`), then the set as a whole.
+    Check every value on the arm the values name (`arm_of`), then build and check the set whole.
 
-    The checks of the whole set build the model, check the controller's design and stability,
-    the reference, and the plant's step at `rate_hz`, as far as the parameters present call for
-    them.
+    The checks of the whole set build the model, the controller's laws, the reference and the
+    plant, as far as the parameters present call for them, and check those: the controller's
+    design and stability, the plant's step at `rate_hz`.
 
     Parameters
     ----------
@@ -64,8 +66,8 @@ def validate(specs, values):
 
     Returns
     -------
-    schema.Params
-        The values, so `p = validate(specs, values)` reads as an assignment.
+    builders.Built
+        The values (its `p`) and what the checks built from them, to be used as it is.
 
     Raises
     ------
@@ -76,11 +78,11 @@ def validate(specs, values):
     Examples
     --------
     >>> from arm_control.params.declarations import NODES
-    >>> from arm_control.configure.validation import change, complete, validate
-    >>> p = validate(NODES['controller'], complete(NODES['controller'], {'type': 'pid'}))
-    >>> p.type, p.pd.wn
-    ('pid', [12.0, 12.0])
-    >>> change(NODES['controller'], p, {'pd.wn': [-1.0, 12.0]})
+    >>> from arm_control.configure.validation import build, change, complete
+    >>> built = build(NODES['controller'], complete(NODES['controller'], {'type': 'pid'}))
+    >>> built.p.type, built.p.pd.wn, type(built.law).__name__
+    ('pid', [12.0, 12.0], 'PID')
+    >>> change(NODES['controller'], built.p, {'pd.wn': [-1.0, 12.0]})
     Traceback (most recent call last):
         ...
     arm_control.params.schema.ConfigError: pd.wn: -1.0 is below its minimum 1e-09 (joint1)
@@ -112,17 +114,43 @@ def validate(specs, values):
         reason = known[name].check(value, arm, joints)
         if reason:
             raise ConfigError(reason)
-    for reads, check in _whole_checks(p):
+    built = builders.Built(p)
+    for reads, check in _whole_checks(built):
         try:
             check()
         except (ValueError, ArithmeticError) as err:
             raise ConfigError(_naming(str(err), reads, known)) from None
-    return p
+    return built
+
+
+def validate(specs, values):
+    """
+    Check the values as `build` does, for a caller that needs only the values.
+
+    Parameters
+    ----------
+    specs : iterable of schema.Param
+        The node's declarations (`declarations.NODES[node]`).
+    values : dict or schema.Params
+        {dotted name: value} to check.
+
+    Returns
+    -------
+    schema.Params
+        The values, so `p = validate(specs, values)` reads as an assignment.
+
+    Raises
+    ------
+    schema.ConfigError
+        As `build`.
+
+    """
+    return build(specs, values).p
 
 
 def change(specs, values, new):
     """
-    Set the parameters `new` in `values` and validate the result, as a runtime change is.
+    Set the parameters `new` in `values`, validate and build the result, as a runtime change is.
 
     Parameters
     ----------
@@ -135,18 +163,18 @@ def change(specs, values, new):
 
     Returns
     -------
-    schema.Params
-        `values` with `new` set, validated.
+    builders.Built
+        `values` with `new` set, validated (`build`), and what they build.
 
     Raises
     ------
     schema.ConfigError
-        As `validate`; a reason that names none of the parameters of `new` is prefixed with
+        As `build`; a reason that names none of the parameters of `new` is prefixed with
         their names.
 
     """
     try:
-        return validate(specs, values.replace(new))
+        return build(specs, values.replace(new))
     except ConfigError as err:
         raise ConfigError(_naming(str(err), ', '.join(new), new)) from None
 
@@ -157,25 +185,25 @@ def _naming(reason, names, params):
     return reason if named else f'{names}: {reason}'
 
 
-def _whole_checks(p):
+def _whole_checks(built):
     """
     Yield the checks of the set as a whole that the parameters present call for.
 
-    Each is (the parameters it reads, the check).
+    Each is (the parameters it reads, the check), on the parts of `built`.
     """
+    p = built.p
     if 'robot' in p:
-        yield 'arm.*', lambda: builders.build_model(p)
+        yield 'arm.*', lambda: built.model
     if 'type' in p:
         yield 'type, torque_limit, pd.*, pid.ki, ctc.*, motor.*', lambda: \
-            builders.check_controller(p)
+            builders.check_controller(built)
     if 'kind' in p:
-        yield 'kind, step.*, sine.*, waypoints.*, trajectory.file', lambda: \
-            builders.build_trajectory(p)
+        yield 'kind, step.*, sine.*, waypoints.*, trajectory.file', lambda: built.trajectory
     if getattr(p, 'publish_robot_description', False) and p.robot == 'topic':
         yield 'publish_robot_description', _no_echo
     if 'rate_hz' in p:
         yield 'rate_hz, substeps, arm.*, motor.*, backlash.*, sensor.*', lambda: \
-            step_check.check_step(builders.build_plant(p), 1.0 / p.rate_hz)
+            step_check.check_step(built.plant, 1.0 / p.rate_hz)
 
 
 def _no_echo():
@@ -183,9 +211,9 @@ def _no_echo():
                      'robot_description topic (robot: topic); it cannot publish it there too')
 
 
-def load(path, node, overrides=None):
+def read(path, node, overrides=None):
     """
-    Read a ROS 2 params file for node `node` the way rcl does, and validate the result.
+    Read a ROS 2 params file for node `node` the way rcl does, completed but not validated.
 
     The sections that match the node (`/**`, patterns, its own) are merged in rcl's order
     (`files.given`); then the values `overrides` (the command line's) over them. A value
@@ -193,8 +221,49 @@ def load(path, node, overrides=None):
 
     Parameters
     ----------
-    path : str or os.PathLike
-        The params file (YAML).
+    path : str or os.PathLike or None
+        The params file (YAML); None for none (the defaults).
+    node : str
+        The node's name: 'plant', 'controller', 'reference' or 'recorder'.
+    overrides : dict, optional
+        {dotted name: value} set over the file's.
+
+    Returns
+    -------
+    schema.Params
+        Every parameter of that node, its defaults on the arm the file names for those not
+        in the file (`complete`), to be validated (`build`, `validate`).
+
+    Raises
+    ------
+    schema.ConfigError
+        A missing or unreadable file, or a key the node does not declare.
+
+    """
+    specs = NODES[node]
+    known, given = {p.name for p in specs}, {}
+    try:
+        values = [] if path is None else files.given(
+            ['--ros-args', '--params-file', str(path)], '/' + node)
+    except files.ParamsFileError as err:
+        raise ConfigError(str(err)) from None
+    for v in values:
+        if v.name in ROS_OWN or theirs(v, known):
+            continue
+        if v.name not in known:
+            raise ConfigError(f'{path}: unknown parameter {v.name!r} for node {node!r}')
+        given[v.name] = v.value
+    return complete(specs, {**given, **(overrides or {})})
+
+
+def load(path, node, overrides=None):
+    """
+    Read a ROS 2 params file for node `node` the way rcl does (`read`), and validate the result.
+
+    Parameters
+    ----------
+    path : str or os.PathLike or None
+        The params file (YAML); None for none (the defaults).
     node : str
         The node's name: 'plant', 'controller', 'reference' or 'recorder'.
     overrides : dict, optional
@@ -212,19 +281,7 @@ def load(path, node, overrides=None):
         A missing or unreadable file, a key the node does not declare, or a bad value.
 
     """
-    specs = NODES[node]
-    known, given = {p.name for p in specs}, {}
-    try:
-        values = files.given(['--ros-args', '--params-file', str(path)], '/' + node)
-    except files.ParamsFileError as err:
-        raise ConfigError(str(err)) from None
-    for v in values:
-        if v.name in ROS_OWN or theirs(v, known):
-            continue
-        if v.name not in known:
-            raise ConfigError(f'{path}: unknown parameter {v.name!r} for node {node!r}')
-        given[v.name] = v.value
-    return validate(specs, complete(specs, {**given, **(overrides or {})}))
+    return validate(NODES[node], read(path, node, overrides))
 
 
 def theirs(value, known):

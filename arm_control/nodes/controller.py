@@ -67,13 +67,14 @@ class ControllerNode(Node):
 
         """
         law_type, message_info = self.law_type, self.message_info
-        self.p = ros_params.declare(self, declarations.CONTROLLER, self.configure,
-                                    start={'type': law_type} if law_type else None,
-                                    description=description)
+        built = ros_params.declare(self, declarations.CONTROLLER, self.configure,
+                                   start={'type': law_type} if law_type else None,
+                                   description=description)
+        self.p = built.p
         self.joints = self.p.joints
         self.tracker = tracking.Tracker(self.joints, report=logs.Throttled(self.get_logger()),
                                         mimic=arms.arm_of(self.p).mimic)
-        self.configure(self.p)
+        self.configure(built)
         self.command_pub = convert.publisher(self, Float64MultiArray, 'effort_controller/commands')
         self.reference_pub = convert.publisher(self, JointTrajectory, '~/reference')
         self.error_pub = convert.publisher(self, JointState, '~/error')
@@ -93,9 +94,9 @@ class ControllerNode(Node):
                                f'{arms.arm_of(self.p).name}, {self.p.command_interface} '
                                f'commands within +-{np.ravel(self.tracker.limit).tolist()}')
 
-    def configure(self, p):
+    def configure(self, built):
         """
-        Build the law of `type`: it takes over at the next state (`Tracker.switch`).
+        Take the law of `type` built: it takes over at the next state (`Tracker.switch`).
 
         A change of the diagnostics' thresholds alone leaves the law as it is. At runtime it is
         called in the parameter worker (`param_service`), beside the loop's callbacks: what
@@ -103,13 +104,14 @@ class ControllerNode(Node):
 
         Parameters
         ----------
-        p : schema.Params
-            Every parameter's value.
+        built : builders.Built
+            Every parameter's value and the laws they build (`ros_params.declare`).
 
         """
+        p = built.p
         changed = self.p.type != p.type
         new, old = p.to_dict(), self.p.to_dict()
-        law = builders.build_law(p, builders.build_model(p)) if self.tracker.law is None or any(
+        law = built.law if self.tracker.law is None or any(
             new[k] != old[k] for k in new if not k.startswith('diagnostics.')) else None
         self.p = p
         self.tracker.limit = builders.command_limit(p)

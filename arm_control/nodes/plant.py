@@ -56,13 +56,14 @@ class PlantNode(Node):
             The URDF text of the robot_description topic; None for the parameters' arm.
 
         """
-        self.p = ros_params.declare(self, declarations.PLANT, self.configure,
-                                    check=builders.check_keeps_up, description=description)
+        built = ros_params.declare(self, declarations.PLANT, self.configure,
+                                   check=builders.check_keeps_up, description=description)
+        self.p = built.p
         self.lockstep = self.p.mode == 'lockstep'
         self.log = logs.Throttled(self.get_logger())
         self.stepper = (stepping.Lockstep if self.lockstep else stepping.Realtime)(
             None, int(round(1e9 / self.p.rate_hz)), self.p.joints, None, self.log)
-        self.configure(self.p)
+        self.configure(built)
         self.state_pub = convert.publisher(self, JointState, 'joint_states')
         self.state_msg = None           # the joint_states message, filled in again at each step
         self.command_sub = self.create_subscription(
@@ -91,18 +92,19 @@ class PlantNode(Node):
             f'joints {self.p.joints}, q0 {self.p.initial_position}, '
             f'{builders.describe_plant(self.p)}')
 
-    def configure(self, p):
+    def configure(self, built):
         """
-        Build the arm again from the parameters, keeping its state.
+        Take the arm built from the parameters, keeping the state of the one before.
 
         Parameters
         ----------
-        p : schema.Params
-            Every parameter's value.
+        built : builders.Built
+            Every parameter's value and the plant they build (`ros_params.declare`).
 
         """
+        p = built.p
         old, self.p = self.plant, p
-        self.plant = self.stepper.plant = builders.build_plant(p)
+        self.plant = self.stepper.plant = built.plant
         self.stepper.timeout = p.lockstep_timeout if self.lockstep else p.command_timeout
         if self.lockstep:
             self.stepper.listeners = p.lockstep_listeners

@@ -47,7 +47,7 @@ class RecorderNode(Node):
     def __init__(self, message_info=True, **kwargs):
         super().__init__('recorder', **kwargs)
         self.message_info, self.duplicates, self.latched = message_info, {}, set()
-        self.p = ros_params.declare(self, declarations.RECORDER, lambda p: None)
+        self.p = ros_params.declare(self, declarations.RECORDER, lambda built: None).p
         name = self.p.bag_name or time.strftime('arm_control_%Y%m%d_%H%M%S')
         try:
             self.bag = bag_writer.BagWriter(Path(self.p.output_dir) / name)

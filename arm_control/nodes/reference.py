@@ -17,7 +17,6 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from trajectory_msgs.msg import JointTrajectory
 
 from . import convert, ros_params, spin
-from ..configure import builders
 from ..params import declarations
 from ..runtime import resend
 
@@ -56,17 +55,18 @@ class ReferenceNode(Node):
         self.create_timer(0.05, self.watch_subscribers,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
-    def publish(self, p):
+    def publish(self, built):
         """
-        Build the reference the parameters give and publish it.
+        Publish the reference the parameters give, its points as validation built them.
 
         Parameters
         ----------
-        p : schema.Params
-            Every parameter's value.
+        built : builders.Built
+            Every parameter's value and the reference's points (`ros_params.declare`).
 
         """
-        times, positions, velocities, accelerations, effort = builders.trajectory_points(p)
+        p = built.p
+        times, positions, velocities, accelerations, effort = built.points
         self.msg = convert.trajectory(p.joints, times, positions, velocities, accelerations,
                                       effort=effort)
         self.pub.publish(self.msg)

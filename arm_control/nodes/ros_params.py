@@ -97,11 +97,12 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
     (sys.argv, as rclpy.init reads it), in each params file and section, is checked too: rcl's
     merge would hide a later file's value of another type (`files`); a `-p` that the
     node does not take (a later section naming the node outranks it, or it is another node's)
-    is logged as a warning (`validation.unheeded`). Runtime changes are
-    refused with a reason unless `validation.change` accepts the whole new set (and `check`,
-    if given); accepted ones call `on_change`. A name the node has not declared is refused
-    with rclpy's ParameterNotDeclaredException, which names it ('' too, which rclpy's own
-    check lets through).
+    is logged as a warning (`validation.unheeded`). The values are validated once, and what
+    the checks built is the node's (`validation.build`). Runtime changes are refused with a
+    reason unless `validation.change` accepts the whole new set (and `check`, if given);
+    accepted ones call `on_change` with what that check built. A name the node has not
+    declared is refused with rclpy's ParameterNotDeclaredException, which names it ('' too,
+    which rclpy's own check lets through).
 
     Parameters
     ----------
@@ -110,20 +111,21 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
     specs : sequence of schema.Param
         The node's parameter table (`declarations`).
     on_change : callable
-        Called as on_change(values) after an accepted change, with every parameter's value
-        (`schema.Params`, as `declare` returns them).
+        Called as on_change(built) after an accepted change, with every parameter's value and
+        what they build (`builders.Built`, as `declare` returns them).
     start : dict, optional
         Values by name that take precedence over the files' (an executable's own controller
         type).
     check : callable, optional
-        A node's own check, check(values), that raises schema.ConfigError.
+        A node's own check, check(built) of a `builders.Built`, that raises
+        schema.ConfigError.
     description : str, optional
         The URDF text of the robot_description topic, for `robot: topic`.
 
     Returns
     -------
-    schema.Params
-        Every parameter's value.
+    builders.Built
+        Every parameter's value (its `p`) and what they build.
 
     Raises
     ------
@@ -141,9 +143,9 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
     values = validation.complete(specs, given).to_dict()   # by dotted name, as ROS has them
     arm = arms.arm_of(schema.Params(values))
     validation.check_given(specs, line, arm)
-    checked = validation.validate(specs, values)
+    built = validation.build(specs, values)
     if check:
-        check(checked)
+        check(built)
     node.declare_parameters('', [(p.name, values[p.name], _descriptor(p, arm.defaults[p.name]))
                                  for p in specs if p.name in values], ignore_override=True)
     for warning in validation.unheeded(specs, line):
@@ -160,25 +162,31 @@ def declare(node, specs, on_change, start=None, check=None, description=None):
             raise ParameterNotDeclaredException(unknown)
         return params
 
+    accepted = {}   # id(params) -> what on_set built for them, which apply hands on
+
     def on_set(params):
+        changed = ours(params)
+        if not changed:
+            return SetParametersResult(successful=True)
         try:
-            new = validation.change(specs, schema.Params(values), ours(params))
+            new = validation.change(specs, schema.Params(values), changed)
             if check:
                 check(new)
         except schema.ConfigError as err:
             return SetParametersResult(successful=False, reason=str(err))
+        accepted[id(params)] = new      # rclpy gives apply the same list, right after
         return SetParametersResult(successful=True)
 
     def apply(params):
         changed = ours(params)
         if changed:
             values.update(changed)
-            on_change(schema.Params(values))
+            on_change(accepted.pop(id(params)))
 
     node.add_pre_set_parameters_callback(declared)
     node.add_on_set_parameters_callback(on_set)
     node.add_post_set_parameters_callback(apply)
-    return schema.Params(values)
+    return built
 
 
 class Robot:

@@ -1,9 +1,9 @@
 """
 Simulate the closed loop offline from the three nodes' parameters.
 
-The parameters are as `validation.load` returns them: the plant, the controller and the
-reference they describe, simulated by `simulate.simulate`, the reference as the controller
-follows it.
+The parameters are as `validation.load` returns them, or what `validation.build` built from
+them: the plant, the controller and the reference they describe, simulated by
+`simulate.simulate`, the reference as the controller follows it.
 """
 
 import numpy as np
@@ -25,8 +25,8 @@ def reference_of(p):
 
     Parameters
     ----------
-    p : schema.Params
-        The reference node's parameters.
+    p : schema.Params or builders.Built
+        The reference node's parameters, or those and what they build.
 
     Returns
     -------
@@ -34,12 +34,19 @@ def reference_of(p):
         The reference.
 
     """
+    built = _built(p)
+    p = built.p
     if p.kind == 'step':
         return signals.Step(p.step.target)
     if p.kind == 'sine':
         return signals.Sine(p.sine.amplitude, p.sine.omega, p.sine.phase,
                             p.sine.offset)
-    return builders.build_trajectory(p)
+    return built.trajectory
+
+
+def _built(p):
+    """Give `p` if it is a builders.Built, else what the parameters `p` build."""
+    return p if isinstance(p, builders.Built) else builders.Built(p)
 
 
 def followed(msg, joints, q0, dq0):
@@ -83,15 +90,17 @@ def run(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None):
 
     Or with the reference `ref` instead of the reference node's; a trajectory file as the
     controller follows it (`followed`). The plant's and the controller's joints must be the
-    same (their arms may differ: a controller's model of another URDF).
+    same (their arms may differ: a controller's model of another URDF). Given what
+    `validation.build` built, the run steps that plant with that law (the plant from its
+    initial state: a plant is run once).
 
     Parameters
     ----------
-    plant_p : schema.Params
+    plant_p : schema.Params or builders.Built
         The plant node's parameters: the arm simulated, its effects, rate and initial state.
-    controller_p : schema.Params
+    controller_p : schema.Params or builders.Built
         The controller node's parameters: the law, its gains and its model of the arm.
-    reference_p : schema.Params
+    reference_p : schema.Params or builders.Built
         The reference node's parameters: what is followed when `ref` is None.
     rate : float, optional
         Control rate (Hz); None: the plant's rate_hz.
@@ -112,14 +121,14 @@ def run(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None):
         If the plant's and the controller's joints differ.
 
     """
+    plant, controller, reference = (_built(p) for p in (plant_p, controller_p, reference_p))
+    plant_p, controller_p, reference_p = plant.p, controller.p, reference.p
     if plant_p.joints != controller_p.joints:
         raise schema.ConfigError(f'joints: the controller\'s {controller_p.joints} are '
                                  f'not the plant\'s {plant_p.joints}')
     if ref is None and reference_p.kind == 'trajectory':
-        ref = followed(cdr.JointTrajectory(0, reference_p.joints, *builders.trajectory_points(
-            reference_p)), controller_p.joints, plant_p.initial_position,
-            plant_p.initial_velocity)
-    law = builders.build_law(controller_p, builders.build_model(controller_p))
-    return simulate.simulate(builders.build_plant(plant_p), law,
-                             reference_of(reference_p) if ref is None else ref,
+        ref = followed(cdr.JointTrajectory(0, reference_p.joints, *reference.points),
+                       controller_p.joints, plant_p.initial_position, plant_p.initial_velocity)
+    return simulate.simulate(plant.plant, controller.law,
+                             reference_of(reference) if ref is None else ref,
                              duration, plant_p.rate_hz if rate is None else rate)

@@ -52,7 +52,7 @@ def test_a_sine_of_too_many_points_is_refused_without_allocating_it(duration):
 def test_a_sine_of_max_points_is_taken():
     """A sine of exactly MAX_POINTS points is a valid reference; one more point is not."""
     last = (MAX_POINTS - 1) * 0.01
-    p = validation.change(declarations.REFERENCE, R, {'kind': 'sine', 'sine.duration': last})
+    p = validation.change(declarations.REFERENCE, R, {'kind': 'sine', 'sine.duration': last}).p
     assert len(builders.trajectory_points(p)[0]) == MAX_POINTS
     refusal(declarations.REFERENCE, R, **{'kind': 'sine', 'sine.duration': last + 0.01})
 
@@ -124,7 +124,7 @@ def test_a_torque_limit_above_the_arms_is_refused(value):
 def test_with_voltage_commands_the_limit_is_the_supply():
     """With voltage commands torque_limit is not the command's limit: motor.v_max is."""
     p = validation.change(declarations.CONTROLLER, C, {'command_interface': 'voltage',
-                                                       'torque_limit': 5.0})
+                                                       'torque_limit': 5.0}).p
     assert builders.command_limit(p) == p.motor.v_max
 
 
@@ -159,8 +159,8 @@ def test_a_realtime_plant_refuses_a_step_it_cannot_take_in_its_period():
     """
     p = P.replace({'mode': 'realtime', 'rate_hz': 500.0})
     with pytest.raises(ConfigError, match='^substeps: .*rate_hz 500') as err:
-        builders.check_keeps_up(p.replace({'substeps': 1000}))
+        builders.check_keeps_up(builders.Built(p.replace({'substeps': 1000})))
     fits = int(str(err.value).split('substeps ')[-1].split()[0])
     assert 1 <= fits < 1000
-    builders.check_keeps_up(p.replace({'substeps': 1}))
-    builders.check_keeps_up(p.replace({'mode': 'lockstep', 'substeps': 1000}))
+    builders.check_keeps_up(builders.Built(p.replace({'substeps': 1})))
+    builders.check_keeps_up(builders.Built(p.replace({'mode': 'lockstep', 'substeps': 1000})))

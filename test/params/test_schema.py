@@ -54,7 +54,7 @@ def test_replace_and_change_give_a_new_object_and_leave_the_old():
     q = p.replace({'pd.wn': [10.0, 10.0], 'type': 'pid'})
     assert (q.pd.wn, q.type, q.pd.zeta) == ([10.0, 10.0], 'pid', [1.0, 1.0])
     assert (p.pd.wn, p.type) == ([12.0, 12.0], 'pd')
-    changed = validation.change(specs, p, {'type': 'ctc'})
+    changed = validation.change(specs, p, {'type': 'ctc'}).p
     assert isinstance(changed, schema.Params) and changed.type == 'ctc'
     assert p.type == 'pd'
     assert changed != p and changed == p.replace({'type': 'ctc'})
