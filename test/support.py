@@ -1,5 +1,6 @@
 """What several test files use: messages, a URDF arm, helpers that run the command or a node."""
 
+import collections
 import subprocess
 import sys
 from pathlib import Path
@@ -12,7 +13,10 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from arm_control.cli import command_line
+from arm_control.configure import builders, validation
 from arm_control.model.closed_form import ArmModel
+from arm_control.params import declarations
+from arm_control.sim import arm_plant, step_check
 from conftest import subprocess_env
 
 
@@ -24,6 +28,33 @@ def run_main(argv, capsys):
         code = exc.code
     out, err = capsys.readouterr()
     return code, out, err
+
+
+def record_builds(monkeypatch):
+    """
+    Record from here on each validation and what is built, as lists by kind.
+
+    'validated': the node of each set of values validated (`validation.build`); 'model': each
+    model built; 'plant': each plant made; 'law': (type, law) of each law built; 'step checked':
+    each plant whose step was checked.
+    """
+    made = collections.defaultdict(list)
+
+    def record(owner, name, entry):
+        real = getattr(owner, name)
+
+        def recorded(*args, **kwargs):
+            out = real(*args, **kwargs)
+            made[entry[0]].append(entry[1](args, out))
+            return out
+        monkeypatch.setattr(owner, name, recorded)
+    node = {id(specs): name for name, specs in declarations.NODES.items()}
+    record(validation, 'build', ('validated', lambda args, out: node[id(args[0])]))
+    record(builders, 'build_model', ('model', lambda args, out: out))
+    record(builders, 'build_law', ('law', lambda args, out: (args[0].type, out)))
+    record(step_check, 'check_step', ('step checked', lambda args, out: args[0]))
+    record(arm_plant.Plant, '__init__', ('plant', lambda args, out: args[0]))
+    return made
 
 
 GRIPPER = '''<?xml version="1.0"?>

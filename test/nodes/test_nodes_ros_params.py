@@ -18,7 +18,9 @@ from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from arm_control.nodes.recorder import RecorderNode
 from arm_control.nodes.reference import ReferenceNode
+from arm_control.params.declarations import TYPES
 from conftest import CONFIG, new_domain_id, release_domain_id, subprocess_env
+from support import record_builds
 
 
 def call(ros, future):
@@ -95,6 +97,33 @@ def test_realtime_plant_refuses_substeps_it_cannot_keep_up_with(ros):
     with pytest.raises(ConfigError, match='substeps'):
         PlantNode(context=ros.context, parameter_overrides=realtime + [
             Parameter('substeps', value=1000)])
+
+
+def test_a_start_and_a_change_validate_once_and_the_node_runs_what_was_checked(
+        ros, monkeypatch):
+    """
+    A controller's start, and a change of its gains, validate once and build one model.
+
+    Each builds one law of each type, all checked, and the tracker takes the one of `type`. A
+    realtime plant's start builds one plant: the one whose step is checked and timed, and
+    stepped.
+    """
+    made = record_builds(monkeypatch)
+    robot = [Parameter('robot', value='ur5_like')]
+    ctl = ros.add(ControllerNode('ctc', context=ros.context, parameter_overrides=robot))
+    assert made['validated'] == ['controller'] and len(made['model']) == 1
+    assert sorted(kind for kind, _ in made['law']) == sorted(TYPES)
+    assert ctl.tracker.law is dict(made['law'])['ctc']
+    made.clear()
+    assert ctl.set_parameters([Parameter('pd.wn', value=[10.0] * 6)])[0].successful
+    assert made['validated'] == ['controller'] and len(made['model']) == 1
+    assert sorted(kind for kind, _ in made['law']) == sorted(TYPES)
+    assert ctl.tracker.law is dict(made['law'])['ctc']
+    made.clear()
+    plant = ros.add(PlantNode(context=ros.context, parameter_overrides=robot + [
+        Parameter('mode', value='realtime')]))
+    assert made['validated'] == ['plant'] and len(made['model']) == 1
+    assert made['plant'] == made['step checked'] == [plant.plant]
 
 
 def start_fails(name, *ros_args):
