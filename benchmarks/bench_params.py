@@ -6,8 +6,8 @@ Parameter changes against the control loop: how long the loop goes without a com
 
 1. place: `control.place`'s own time (median of 20 calls) on the 2-DOF arm's four poles and on
    ur5_like's twelve (distinct poles, which need it), and a whole runtime change of ctc.poles:
-   validated (`validation.change`, which designs every law, place included), then built
-   (`builders.build_law`, which finds the K the validation placed), in this process.
+   validated and built (`validation.change`, which designs every law, place included; the node
+   takes the law it built), in this process.
 2. import: `import control` in a fresh interpreter after the controller's own imports: its wall
    time and what it adds to the resident memory.
 3. loop: `plant` (realtime, 500 Hz) and `ctc_controller` as processes, this process taking the
@@ -79,7 +79,7 @@ def median_ms(call, repeats=20):
 
 def place_case(rows):
     import control
-    from arm_control.configure import builders, validation
+    from arm_control.configure import validation
     from arm_control.control import ctc_design
     from arm_control.params import declarations
     print(f'case 1: control.place and a whole change of ctc.poles; load {load()}', flush=True)
@@ -92,13 +92,9 @@ def place_case(rows):
         other = itertools.count(1)      # poles of their own each time: no K kept for them
         check = median_ms(lambda: validation.change(specs, p, {'ctc.poles': [
             x * (1 + 1e-9 * next(other)) for x in poles]}), 5)
-        new = validation.change(specs, p, {'ctc.poles': poles})
-        build = median_ms(lambda: builders.build_law(new, builders.build_model(new)), 5)
         rows += [(f'1 {robot}: control.place, {len(poles)} poles', f'{place:.1f} ms'),
                  (f'1 {robot}: a change validated (every law designed, place included)',
-                  f'{check:.1f} ms'),
-                 (f'1 {robot}: then its law built (K kept from the validation)',
-                  f'{build:.1f} ms')]
+                  f'{check:.1f} ms')]
 
 
 def import_case(rows):
