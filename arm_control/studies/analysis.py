@@ -76,7 +76,8 @@ def min_step(q, last=0.1):
 
     """
     tail = last_share(q, last)
-    noise = np.std(np.diff(tail, axis=0), axis=0) / np.sqrt(2) if len(tail) > 1 else 0.0
+    noise = np.std(np.diff(tail, axis=0), axis=0) / np.sqrt(2) if len(tail) > 1 else \
+        np.zeros(q.shape[1])     # too short to tell: no noise
     return np.maximum(COUNT, 4 * noise) / BAND
 
 
