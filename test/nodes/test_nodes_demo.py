@@ -6,6 +6,7 @@ import re
 
 import pytest
 
+from arm_control import robots
 from arm_control.studies import analysis, offline, scenarios
 from arm_control.bags import bag_reader
 from arm_control.cli import command_line, commands
@@ -15,23 +16,28 @@ from conftest import new_domain_id
 @pytest.mark.slow
 def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path, monkeypatch,
                                                                         capfd):
-    """Short versions of the four runs: a bag and a plot each, report.md, offline agreement."""
+    """Short versions of the six runs: a bag and a plot each, report.md, offline agreement."""
     short = tuple(dataclasses.replace(s, duration=1.0 if 'step' in s.name else 2.5,
                                       metrics_from=0.5) for s in scenarios.SECTION_7)
+    six = tuple(dataclasses.replace(s, duration=1.0, metrics_from=0.5)
+                for s in scenarios.SIX_DOF)
     monkeypatch.setattr(scenarios, 'SECTION_7', short)
+    monkeypatch.setattr(scenarios, 'SIX_DOF', six)
     monkeypatch.setenv('ARM_CONTROL_DEMO_DOMAIN', str(new_domain_id()))
     assert command_line.main(['demo', '--out', str(tmp_path)]) == 0
     out, err = capfd.readouterr()
     assert '100 %' in err                                    # progress was shown
     run_dir, = tmp_path.iterdir()
     report = (run_dir / 'report.md').read_text()
-    for s in short:
-        run = bag_reader.read_run(run_dir / s.name, 1.18)
+    bases = {robots.SOURCE: commands.load_all(None),
+             'ur5_like': commands.load_all(None, 'ur5_like')}
+    for s in short + six:
+        params = scenarios.parameters(s, *bases[s.robot])
+        run = bag_reader.read_run(run_dir / s.name, params[0].arm.tau_max, params[1].joints)
         assert len(run.t) >= s.duration * 1000 - 1
         assert (run_dir / f'{s.name}.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
         assert f'| {s.name} | q1 |' in report
-        same = offline.run(*scenarios.parameters(s, *commands.load_all(None)),
-                           duration=len(run.t) / 1000)
+        same = offline.run(*params, duration=len(run.t) / 1000)
         got, want = (analysis.metrics(r, s.metrics_from)['max_abs_error'] for r in (run, same))
         assert max(abs(a - b) for a, b in zip(got, want)) < 1e-9
     gap = float(re.search(r'scenarios: ([0-9.e+-]+) rad', report).group(1))
