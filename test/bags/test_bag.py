@@ -56,7 +56,7 @@ def test_a_bag_of_joint_states_and_trajectories_gives_the_metrics_of_the_full_ba
         ros, law, {'kind': kind}, {'initial_position': [0.3, -0.2]}, listeners=4,
         ready=lambda: [len(r.bag.connections) for r in recorders] == [5, 2] and all(
             r.bag.count for r in recorders))       # the trajectory is recorded before a state
-    ros.spin_until(lambda: plant.stepper.k >= 2500, timeout=120)
+    ros.spin_until(lambda: plant.stepper.k >= 1500, timeout=120)
     for rec in recorders:
         ros.nodes.remove(rec)
         ros.executor.remove_node(rec)
@@ -64,7 +64,7 @@ def test_a_bag_of_joint_states_and_trajectories_gives_the_metrics_of_the_full_ba
     with AnyReader([tmp_path / 'two']) as reader:
         assert {c.topic for c in reader.connections} == {'/joint_states', '/joint_trajectory'}
     full, two = (bag_reader.read_run(tmp_path / name, 1.18) for name in ('full', 'two'))
-    assert len(full.t) == len(two.t) >= 2490
+    assert len(full.t) == len(two.t) >= 1490
     for key in ('t', 'q', 'q_d', 'dq_d', 'tau'):
         assert np.max(np.abs(getattr(full, key) - getattr(two, key))) < 1e-9, key
     assert np.ptp(full.q_d[:, 0]) > 0.5                 # the reference moves

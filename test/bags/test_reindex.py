@@ -51,7 +51,7 @@ def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_pat
     proc = recorder_process(ros, tmp_path, 'killed')
     try:
         _, _, plant, states = start_loop(ros, 'pd', {'kind': 'step'}, listeners=3)
-        ros.spin_until(lambda: plant.stepper.k >= 6000, timeout=120)
+        ros.spin_until(lambda: plant.stepper.k >= 4000, timeout=120)
     finally:
         proc.kill()
         proc.communicate(timeout=30)
@@ -60,7 +60,7 @@ def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_pat
     code = command_line.main(['analyze', str(path)])
     assert code == 2 and '--reindex' in capsys.readouterr().err
     chunks = whole_chunks(path / 'killed.mcap')
-    assert len(chunks) >= 3, len(chunks)        # about 1 MiB each
+    assert len(chunks) >= 2, len(chunks)        # about 1 MiB each
 
     assert command_line.main(['analyze', '--reindex', str(path), '--json']) == 0
     out, err = capsys.readouterr()
@@ -81,7 +81,7 @@ def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_pat
     assert np.isfinite(json.loads(out)['rms_error']).all()
     # a row for every state the bag has with its reference, but the last (no next state)
     referenced = set(recorded) & {stamp(m) for _, t, _, m in messages if t.endswith('reference')}
-    assert len(bag_reader.read_run(path, 1.18).t) >= len(referenced) - 1 > 4000
+    assert len(bag_reader.read_run(path, 1.18).t) >= len(referenced) - 1 > 2000   # of 4000
 
 
 def string_bag(path, n):

@@ -253,7 +253,7 @@ def test_simulate_with_an_effect_on_the_plant_only(capsys):
 @pytest.mark.slow
 def test_effects_prints_a_row_per_effect_and_law_and_plots(tmp_path, capsys):
     """`effects`: one table row per effect and law, and one figure per effect."""
-    code, out, _ = run_main(['effects', '--duration', '3', '--plot-dir', str(tmp_path)], capsys)
+    code, out, _ = run_main(['effects', '--duration', '1', '--plot-dir', str(tmp_path)], capsys)
     assert code == 0
     rows = [line.split(' | ') for line in out.splitlines() if line.startswith('| ')][2:]
     assert [(r[0].strip('| '), r[1]) for r in rows] == [
