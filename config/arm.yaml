@@ -135,6 +135,17 @@
                                   # source 7.3: K = [[36, 0, 13, 0], [0, 36, 0, 13]]
       ki: [0.6, 0.6]              # outer-loop integral gains Ki, eq. 47, source 7.3
     antiwindup: conditional_integration  # integrator anti-windup of pid and ctc
+    action_monitor_rate: 20.0     # FollowJointTrajectory feedback rate, in the states' time (Hz)
+    constraints:
+      trajectory: [0.0, 0.0]      # path tolerance on each joint's position error while a goal runs
+                                  # (rad), as joint_trajectory_controller's
+                                  # constraints.<joint>.trajectory; 0: none
+      goal: [0.0, 0.0]            # goal tolerance on each joint's position error from the last
+                                  # point on (rad), as constraints.<joint>.goal; 0: none
+      stopped_velocity_tolerance: 0.01  # goal tolerance on every joint's velocity error from the
+                                  # last point on (rad/s); 0: none
+      goal_time: 0.0              # time after the last point for the goal tolerances to be met
+                                  # before the goal is aborted (s); 0: no limit
     # reference
     kind: step                    # reference: step, sine, waypoints or trajectory
                                   # (trajectory.file)

@@ -11,6 +11,10 @@ import numpy as np
 from . import cdr
 
 
+class JointNamesError(ValueError):
+    """A trajectory that does not name the controller's joints (the action's INVALID_JOINTS)."""
+
+
 def trajectory_arrays(msg, joints, mimic=()):
     """
     Give the fields of a `cdr.JointTrajectory` in the order of `joints`.
@@ -39,8 +43,9 @@ def trajectory_arrays(msg, joints, mimic=()):
     Raises
     ------
     ValueError
-        Unless the names are `joints` (in any order) and mimic joints, each once, and every
-        point has positions and one value per name in each field it gives.
+        Unless the names are `joints` (in any order) and mimic joints, each once
+        (JointNamesError), and every point has positions and one value per name in each field
+        it gives.
 
     """
     names = list(msg.joint_names)
@@ -48,13 +53,13 @@ def trajectory_arrays(msg, joints, mimic=()):
     unknown = [n for n in names if n not in joints and n not in followers]
     if unknown:
         also = f' nor its mimic joints {followers}' if followers else ''
-        raise ValueError(f'trajectory names {unknown}, not among the arm\'s joints '
-                         f'{list(joints)}{also}')
+        raise JointNamesError(f'trajectory names {unknown}, not among the arm\'s joints '
+                              f'{list(joints)}{also}')
     twice = sorted({n for n in names if names.count(n) > 1})
     missing = [j for j in joints if j not in names]
     if twice or missing:
-        raise ValueError(f'trajectory joints {names} do not name each of {list(joints)} once' +
-                         (f': {twice} twice' if twice else f': {missing} missing'))
+        raise JointNamesError(f'trajectory joints {names} do not name each of {list(joints)} '
+                              f'once' + (f': {twice} twice' if twice else f': {missing} missing'))
     if not msg.times.size:
         raise ValueError('trajectory has no points')
     order = [names.index(j) for j in joints]

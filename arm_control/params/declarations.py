@@ -189,6 +189,18 @@ CONTROLLER = SHARED + (
           high=1e6, per_joint=1),
     Param('antiwindup', 'conditional_integration', 'integrator anti-windup of pid and ctc',
           one_of=ANTIWINDUP),
+    Param('action_monitor_rate', 20.0, 'FollowJointTrajectory feedback rate, in the states\' '
+          'time (Hz)', low=1e-3, high=1e6),
+    Param('constraints.trajectory', [0.0, 0.0], 'path tolerance on each joint\'s position '
+          'error while a goal runs (rad), as joint_trajectory_controller\'s '
+          'constraints.<joint>.trajectory; 0: none', low=0.0, high=1e3, per_joint=1),
+    Param('constraints.goal', [0.0, 0.0], 'goal tolerance on each joint\'s position error '
+          'from the last point on (rad), as constraints.<joint>.goal; 0: none', low=0.0,
+          high=1e3, per_joint=1),
+    Param('constraints.stopped_velocity_tolerance', 0.01, 'goal tolerance on every joint\'s '
+          'velocity error from the last point on (rad/s); 0: none', low=0.0, high=1e3),
+    Param('constraints.goal_time', 0.0, 'time after the last point for the goal tolerances to '
+          'be met before the goal is aborted (s); 0: no limit', low=0.0, high=1e6),
 ) + CONTROLLER_DIAGNOSTICS
 REFERENCE = SHARED + (
     Param('kind', 'step', 'reference: step, sine, waypoints or trajectory (trajectory.file)',

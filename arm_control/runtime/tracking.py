@@ -16,6 +16,8 @@ position is held:
   the current one goes on;
 - a trajectory names each joint once and no other, but for a mimic joint of the URDF, whose
   values are left out: it follows its joint (a value that disagrees is warned of);
+- `hold` (a FollowJointTrajectory goal canceled or aborted: `goal`) drops them and holds a
+  measured position from the next state on;
 - each one accepted is reported at info (its joints, points and duration); a message identical
   to the trajectory in hand changes nothing and is only counted: it is a latched topic's
   repeat (the reference node sends its trajectory again to each subscriber that joins, while
@@ -52,6 +54,10 @@ from ..reference.trajectory import Trajectory
 from ..messages.joint_messages import all_finite, mimic_deviation, trajectory_arrays
 
 MIMIC_TOLERANCE = 1e-9      # a mimic joint's position this far from what it follows: no warning
+
+
+class LateError(ValueError):
+    """A trajectory that ends before the last state (the action's OLD_HEADER_TIMESTAMP)."""
 
 
 def _same(a, b):
@@ -323,30 +329,78 @@ class Tracker:
 
     def trajectory(self, msg):
         """
-        Take a trajectory; it starts at the next state.
+        Take a trajectory as `take` does, unless it is the one in hand again (a latched repeat).
 
         Parameters
         ----------
         msg : cdr.JointTrajectory
             The trajectory as read.
 
+        Returns
+        -------
+        bool
+            Whether it was taken: False for a message identical to the latest taken.
+
         Raises
         ------
         ValueError
-            Naming what is wrong; a refused trajectory leaves no trace.
+            Naming what is wrong (`check`); a refused trajectory leaves no trace.
 
         """
         latest = self.pending or self.current
         if latest is not None and self._identical(latest[0], msg):
             self.counts['repeated trajectory'] += 1     # the reference node's, to a new
-            return                                      # subscriber: nothing to log
+            return False                                # subscriber: nothing to log
+        self.take(msg)
+        return True
+
+    def check(self, msg):
+        """
+        Check a trajectory as `take` would take it, changing nothing.
+
+        Parameters
+        ----------
+        msg : cdr.JointTrajectory
+            The trajectory as read.
+
+        Returns
+        -------
+        tuple
+            Its fields in the order of `joints` (`joint_messages.trajectory_arrays`).
+
+        Raises
+        ------
+        ValueError
+            Naming what is wrong: JointNamesError for its joints, LateError for one that ends
+            before the last state.
+
+        """
         arrays = trajectory_arrays(msg, self.joints, self.mimic)
         times, positions, velocities, accelerations, effort = arrays
         Trajectory(times, positions, velocities, accelerations, effort=effort)
         if msg.stamp_ns and self.last_ns is not None:   # a zero stamp starts at the next state
             late = (self.last_ns - msg.stamp_ns) * 1e-9 - times[-1]
             if late > 0:
-                raise ValueError(f'it ends {late:.3f} s before the last state')
+                raise LateError(f'it ends {late:.3f} s before the last state')
+        return arrays
+
+    def take(self, msg):
+        """
+        Take a trajectory, even one identical to the latest; it starts at the next state.
+
+        Parameters
+        ----------
+        msg : cdr.JointTrajectory
+            The trajectory as read; `current` holds it (the object itself) once it started.
+
+        Raises
+        ------
+        ValueError
+            Naming what is wrong (`check`); a refused trajectory leaves no trace.
+
+        """
+        arrays = self.check(msg)
+        times = arrays[0]
         self.pending = (msg, arrays)
         self.note('info', 'accepted trajectory', f'trajectory accepted: {len(times)} point(s) '
                   f'for {self.joints}, ending {times[-1]:g} s after its start, ' + (
@@ -356,6 +410,21 @@ class Tracker:
             if deviation > MIMIC_TOLERANCE:
                 self.note('warning', 'mimic', f'{joint} follows {followed} (a mimic joint): '
                           f'its positions, up to {deviation:.3g} from that, are ignored')
+
+    def hold(self, q):
+        """
+        Hold the position q from the next state on, dropping the trajectories in hand.
+
+        What joint_trajectory_controller does when a goal is canceled or aborted.
+
+        Parameters
+        ----------
+        q : ndarray, shape (n,)
+            The position to hold (rad), in the order of `joints`.
+
+        """
+        self.pending = self.current = None
+        self.reference = signals.Step(np.array(q, float))
 
     @staticmethod
     def _identical(a, b):
