@@ -84,49 +84,57 @@ def _signal_handlers():
         signal.signal(sig, handler)
 
 
+class Ros:
+    """A fresh rclpy context and executor; nodes added to it are destroyed by `close`."""
+
+    def __init__(self):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        self.domain_id = new_domain_id()
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=self.domain_id)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.nodes = []
+
+    def add(self, node):
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def node(self, name):
+        import rclpy
+        return self.add(rclpy.create_node(name, context=self.context))
+
+    def spin_for(self, seconds):
+        """Spin for `seconds` of wall time."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def spin_until(self, done, timeout=10.0):
+        """Spin until done() is true; fail the test after `timeout` seconds of wall time."""
+        end = time.monotonic() + timeout
+        while not done():
+            if time.monotonic() > end:
+                raise TimeoutError(f'condition not met within {timeout} s')
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def close(self):
+        """Shut the executor down, destroy the nodes and the context, free the domain."""
+        import rclpy
+        self.executor.shutdown()
+        for n in self.nodes:
+            n.destroy_node()
+        rclpy.shutdown(context=self.context)
+        release_domain_id(self.domain_id)
+
+
 @pytest.fixture
 def ros():
     """Give a fresh rclpy context and executor; nodes added to it are destroyed afterwards."""
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
-    class Ros:
-        def __init__(self):
-            self.domain_id = new_domain_id()
-            self.context = rclpy.Context()
-            rclpy.init(context=self.context, domain_id=self.domain_id)
-            self.executor = SingleThreadedExecutor(context=self.context)
-            self.nodes = []
-
-        def add(self, node):
-            self.nodes.append(node)
-            self.executor.add_node(node)
-            return node
-
-        def node(self, name):
-            return self.add(rclpy.create_node(name, context=self.context))
-
-        def spin_for(self, seconds):
-            """Spin for `seconds` of wall time."""
-            end = time.monotonic() + seconds
-            while time.monotonic() < end:
-                self.executor.spin_once(timeout_sec=0.01)
-
-        def spin_until(self, done, timeout=10.0):
-            """Spin until done() is true; fail the test after `timeout` seconds of wall time."""
-            end = time.monotonic() + timeout
-            while not done():
-                if time.monotonic() > end:
-                    raise TimeoutError(f'condition not met within {timeout} s')
-                self.executor.spin_once(timeout_sec=0.01)
-
     r = Ros()
     yield r
-    r.executor.shutdown()
-    for n in r.nodes:
-        n.destroy_node()
-    rclpy.shutdown(context=r.context)
-    release_domain_id(r.domain_id)
+    r.close()
 
 
 CONFIG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config',

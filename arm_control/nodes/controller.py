@@ -1,9 +1,11 @@
 """
 Controller node: any law of `control`, chosen by the parameter `type`, swappable at runtime.
 
-Subscribes `joint_states` and `joint_trajectory` (joint_trajectory_controller semantics), publishes
+Subscribes `joint_states` and `joint_trajectory` (joint_trajectory_controller semantics), serves
+its FollowJointTrajectory action `~/follow_joint_trajectory` (`trajectory_action`), publishes
 `effort_controller/commands` and, for plotting and analysis, `~/reference` (the reference sampled
-at each state) and `~/error` (e, e' and the torque before saturation). Reports on `/diagnostics`
+at each state), `~/error` (e, e' and the torque before saturation) and `~/controller_state`
+(joint_trajectory_controller's JointTrajectoryControllerState). Reports on `/diagnostics`
 (`diagnostics.controller`). The arm is its parameters' (`robot`, `robot_description`) or, with
 `robot: topic`, the robot_description topic's (`ros_params.Robot`): it commands nothing before.
 Parameter changes are checked and designed in a worker thread while the loop goes on
@@ -14,6 +16,7 @@ import sys
 import time
 
 import numpy as np
+from control_msgs.msg import JointTrajectoryControllerState
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -21,12 +24,16 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
-from . import convert, logs, param_service, reporter, ros_params, spin
+from . import convert, logs, param_service, reporter, ros_params, spin, trajectory_action
 from ..configure import arms, builders
 from ..messages import cdr, joint_messages, stamps
 from ..runtime import diagnostics, tracking
 from ..params import declarations
 from ..runtime.diagnostic_windows import Durations
+
+
+# parameters that leave the law as it is: a change of them is not a new law
+GOAL_ONLY = ('diagnostics.', 'constraints.', 'action_monitor_rate')
 
 
 class ControllerNode(Node):
@@ -54,6 +61,7 @@ class ControllerNode(Node):
         self.parameter_service = None if events_executor else \
             param_service.ParameterService(self)
         self.law_type, self.message_info, self.tracker = law_type, not events_executor, None
+        self.action = None
         self.robot = ros_params.Robot(self, self.start)
 
     def start(self, description):
@@ -77,7 +85,11 @@ class ControllerNode(Node):
         self.command_pub = convert.publisher(self, Float64MultiArray, 'effort_controller/commands')
         self.reference_pub = convert.publisher(self, JointTrajectory, '~/reference')
         self.error_pub = convert.publisher(self, JointState, '~/error')
-        self.command_msg = self.error_msg = None    # messages filled in again at each state
+        self.state_pub = convert.publisher(self, JointTrajectoryControllerState,
+                                           '~/controller_state')
+        # messages filled in again at each state
+        self.command_msg = self.error_msg = self.state_msg = None
+        self.action = trajectory_action.TrajectoryAction(self)
         self.create_subscription(JointState, 'joint_states', (lambda msg, info: self.on_state(
             msg, info)) if message_info else self.on_state, QoSProfile(depth=10))
         # volatile, so that every publisher matches (a transient-local subscription refuses
@@ -110,7 +122,7 @@ class ControllerNode(Node):
         changed = self.p.type != p.type
         new, old = p.to_dict(), self.p.to_dict()
         law = builders.build_law(p, builders.build_model(p)) if self.tracker.law is None or any(
-            new[k] != old[k] for k in new if not k.startswith('diagnostics.')) else None
+            new[k] != old[k] for k in new if not k.startswith(GOAL_ONLY)) else None
         self.p = p
         self.tracker.limit = builders.command_limit(p)
         self.tracker.max_gap_ns = int(p.max_stamp_jump * 1e9)
@@ -125,6 +137,8 @@ class ControllerNode(Node):
         """
         Take a trajectory (`Tracker.trajectory`); a refused one is logged and counted.
 
+        One taken preempts the running goal of the action (`trajectory_action`).
+
         Parameters
         ----------
         data : bytes
@@ -132,17 +146,20 @@ class ControllerNode(Node):
 
         """
         try:
-            self.tracker.trajectory(cdr.read_joint_trajectory(data))
+            taken = self.tracker.trajectory(cdr.read_joint_trajectory(data))
         except ValueError as err:
             self.tracker.note('error', 'refused trajectory',
                               f'trajectory refused, keeping the current one: {err}')
+            return
+        if taken:
+            self.action.preempt()
 
     def on_state(self, msg, info=None):
         """
-        Answer a state with the law's command, and publish the reference and error.
+        Answer a state with the law's command, check the goal, publish reference and error.
 
-        ~/reference and ~/error are built only when something listens, and not again for a
-        state sent again (`Tracker.state`).
+        ~/reference, ~/error and ~/controller_state are built only when something listens,
+        and not again for a state sent again (`Tracker.state`), nor is the goal checked again.
 
         Parameters
         ----------
@@ -179,10 +196,18 @@ class ControllerNode(Node):
             self.error_msg = convert.joint_state(self.joints, t_ns, ref.q - q, ref.dq - dq,
                                                  step.tau, self.error_msg)
             self.error_pub.publish(self.error_msg)
+        if self.state_pub.get_subscription_count():
+            self.state_msg = convert.controller_state(self.joints, t_ns, ref, q, dq,
+                                                      step.command, self.state_msg)
+            self.state_pub.publish(self.state_msg)
+        if self.action.running is not None:
+            self.action.state(step, t_ns, q, dq)
 
     def destroy_node(self):
         """
         Destroy the node once a parameter change under way is done (`param_service`).
+
+        Its action server first: rclpy's destroy_node leaves waitables alone.
 
         Returns
         -------
@@ -192,6 +217,8 @@ class ControllerNode(Node):
         """
         if self.parameter_service is not None:
             self.parameter_service.shutdown()
+        if self.action is not None:
+            self.action.destroy()
         return super().destroy_node()
 
     def watch(self):

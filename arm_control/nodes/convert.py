@@ -2,6 +2,7 @@
 
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
+from control_msgs.msg import JointTrajectoryControllerState
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
@@ -246,4 +247,85 @@ def trajectory(names, times, positions, velocities=None, accelerations=None, t_n
             if values is not None:
                 setattr(point, field, values[k].tolist())
         msg.points.append(point)
+    return msg
+
+
+def fill_point(point, positions, velocities, accelerations=None, effort=None):
+    """
+    Fill a JointTrajectoryPoint in place (a feedback's or a controller state's).
+
+    Parameters
+    ----------
+    point : trajectory_msgs.msg.JointTrajectoryPoint
+        The point to fill.
+    positions, velocities : ndarray, shape (n,)
+        Its positions (rad) and velocities (rad/s).
+    accelerations, effort : ndarray, shape (n,), optional
+        Its accelerations (rad/s^2) and efforts (N m); None leaves them empty.
+
+    """
+    point.positions, point.velocities = positions.tolist(), velocities.tolist()
+    point.accelerations = [] if accelerations is None else accelerations.tolist()
+    point.effort = [] if effort is None else effort.tolist()
+
+
+def controller_state(names, t_ns, ref, q, dq, output, out=None):
+    """
+    Build a JointTrajectoryControllerState as joint_trajectory_controller publishes it.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The joint names.
+    t_ns : int
+        The state's stamp (ns).
+    ref : reference.Sample
+        The reference sampled there: q_d, q_d', q_d''.
+    q, dq : ndarray, shape (n,)
+        The measured positions (rad) and velocities (rad/s).
+    output : ndarray, shape (n,)
+        The torques commanded (N m, or V).
+    out : control_msgs.msg.JointTrajectoryControllerState, optional
+        A message made here before with the same names, to fill in.
+
+    Returns
+    -------
+    control_msgs.msg.JointTrajectoryControllerState
+        reference, feedback, error (reference - feedback) and output (effort); `out` if given.
+
+    """
+    msg = JointTrajectoryControllerState(joint_names=list(names)) if out is None else out
+    set_time(msg.header.stamp, t_ns)
+    fill_point(msg.reference, ref.q, ref.dq, ref.ddq)
+    fill_point(msg.feedback, q, dq)
+    fill_point(msg.error, ref.q - q, ref.dq - dq)
+    msg.output.effort = output.tolist()
+    return msg
+
+
+def feedback(msg, t_ns, ref, q, dq):
+    """
+    Fill a FollowJointTrajectory feedback in place: desired, actual and error at a state.
+
+    Parameters
+    ----------
+    msg : control_msgs.action.FollowJointTrajectory.Feedback
+        The feedback, its joint_names set.
+    t_ns : int
+        The state's stamp (ns).
+    ref : reference.Sample
+        The reference sampled there.
+    q, dq : ndarray, shape (n,)
+        The measured positions (rad) and velocities (rad/s).
+
+    Returns
+    -------
+    control_msgs.action.FollowJointTrajectory.Feedback
+        msg.
+
+    """
+    set_time(msg.header.stamp, t_ns)
+    fill_point(msg.desired, ref.q, ref.dq, ref.ddq)
+    fill_point(msg.actual, q, dq)
+    fill_point(msg.error, ref.q - q, ref.dq - dq)
     return msg

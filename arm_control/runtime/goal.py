@@ -39,6 +39,7 @@ SUCCESSFUL, INVALID_GOAL, INVALID_JOINTS, OLD_HEADER_TIMESTAMP = 0, -1, -2, -3
 PATH_TOLERANCE_VIOLATED, GOAL_TOLERANCE_VIOLATED = -4, -5
 PREEMPTED = 'Current goal preempted by new incoming action.'     # joint_trajectory_controller's
 COMPONENTS = ('position', 'velocity', 'acceleration')
+EPSILON = 1e-9      # s: a feedback due at a state stamped within a rounding error of its time
 
 
 class Goal:
@@ -58,6 +59,9 @@ class Goal:
         The goal's (name, position, velocity, acceleration) of each JointTolerance.
     goal_time : float, optional
         The goal's goal_time_tolerance (s).
+    multi_dof : bool, optional
+        The goal has a multi-DOF trajectory or component tolerances (refused: the arm has no
+        multi-DOF joint).
 
     Attributes
     ----------
@@ -78,7 +82,10 @@ class Goal:
     """
 
     def __init__(self, joints, trajectory, p, path_tolerance=(), goal_tolerance=(),
-                 goal_time=0.0):
+                 goal_time=0.0, multi_dof=False):
+        if multi_dof:
+            raise ValueError('a multi-DOF trajectory or component tolerance: the arm has no '
+                             'multi-DOF joint')
         self.joints, self.trajectory = list(joints), trajectory
         n = len(self.joints)
         c = p.constraints
@@ -171,7 +178,7 @@ class Goal:
         """
         if self.end is not None:
             return False
-        due = self._next is None or step.t >= self._next
+        due = self._next is None or step.t >= self._next - EPSILON
         if due:
             self._next = step.t + self.period
         if self._cancel:
