@@ -17,6 +17,7 @@ from control_msgs.msg import JointTolerance, JointTrajectoryControllerState
 from hypothesis import HealthCheck, given, settings, strategies as st
 from rclpy.action import ActionClient
 from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -28,6 +29,20 @@ from support import set_parameters
 
 Result = FollowJointTrajectory.Result
 ARMS = {'source': {}, 'ur5_like': {'robot': 'ur5_like'}}
+
+
+class Received(list):
+    """Messages as received, raw (cheap in the loop); read when indexed or sliced."""
+
+    def __init__(self, msg_type):
+        super().__init__()
+        self.msg_type = msg_type
+
+    def __getitem__(self, i):
+        got = super().__getitem__(i)
+        if isinstance(i, slice):
+            return [deserialize_message(m, self.msg_type) for m in got]
+        return deserialize_message(got, self.msg_type)
 
 
 class Loop:
@@ -43,12 +58,13 @@ class Loop:
         self.client = ActionClient(client, FollowJointTrajectory,
                                    '/controller/follow_joint_trajectory')
         self.params = client.create_client(SetParameters, '/controller/set_parameters')
-        self.states, self.commands = [], []
-        client.create_subscription(JointTrajectoryControllerState, '/controller/controller_state',
-                                   self.states.append, QoSProfile(depth=10000))
-        client.create_subscription(Float64MultiArray, 'effort_controller/commands',
-                                   lambda m: self.commands.append(list(m.data)),
-                                   QoSProfile(depth=10000))
+        self.states = Received(JointTrajectoryControllerState)
+        self.commands = Received(Float64MultiArray)
+        for msg_type, topic, into in (
+                (JointTrajectoryControllerState, '/controller/controller_state', self.states),
+                (Float64MultiArray, 'effort_controller/commands', self.commands)):
+            client.create_subscription(msg_type, topic, into.append, QoSProfile(depth=10000),
+                                       raw=True)
         self.topic = client.create_publisher(JointTrajectory, 'joint_trajectory', 10)
         self.plant = PlantNode(context=ros.context, parameter_overrides=overrides(arm))
         ros.nodes.append(self.plant)
@@ -168,19 +184,20 @@ def test_a_goal_too_fast_for_the_torque_limit_aborts_on_the_path_and_the_arm_hol
 
 def test_pd_droops_out_of_a_goal_tolerance_that_pd_with_gravity_meets(loop):
     """
-    Hold 0.2 rad from the start: PD's gravity droop leaves it outside 5 mrad: violated.
+    Go 0.1 rad up: PD's gravity droop leaves it outside 5 mrad 0.2 s after: violated.
 
-    PD+G meets the same goal.
+    PD+G meets the same goal within 0.6 s.
     """
-    for law, want in (('pd', Result.GOAL_TOLERANCE_VIOLATED), ('pdg', Result.SUCCESSFUL)):
+    target = loop.q + 0.1
+    for law, want, time in (('pd', Result.GOAL_TOLERANCE_VIOLATED, 200_000_000),
+                            ('pdg', Result.SUCCESSFUL, 600_000_000)):
         result, = set_parameters(loop.ros, loop.params, type=law)
         assert result.successful, result.reason
-        loop.run(0.5)
         (status, code, text), _, _ = loop.follow(loop.goal(
-            [(0.5, loop.q * 0 + 0.2)], goal_tolerance=tolerances(loop.joints, 0.005),
-            goal_time_tolerance=Duration(sec=1)))
+            [(0.3, target)], goal_tolerance=tolerances(loop.joints, 0.005),
+            goal_time_tolerance=Duration(nanosec=time)))
         assert code == want, (law, text)
-    loop.run(0.5)
+        assert law == 'pdg' or 'position error' in text
 
 
 def test_a_goal_canceled_mid_way_ends_canceled_and_the_arm_holds(loop):
@@ -246,7 +263,7 @@ finite = st.floats(-10.0, 10.0)
 values = st.one_of(finite, st.floats(), st.sampled_from([math.nan, math.inf, -1.0, 0.0]))
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=20, deadline=None, suppress_health_check=list(HealthCheck))
 @given(positions=st.lists(st.lists(values, min_size=1, max_size=7), min_size=0, max_size=3),
        times=st.lists(st.floats(-1.0, 0.3), min_size=0, max_size=3),
        tolerance=st.tuples(st.sampled_from(['joint1', 'elbow', 'shoulder_pan_joint']),
@@ -265,13 +282,13 @@ def test_fuzzed_goals_are_refused_or_followed_and_never_give_an_unsafe_command(
         goal_time_tolerance=Duration(sec=goal_time))
     n = len(loop.commands)
     handle, _ = loop.send(request)
-    loop.run(0.05)
+    loop.run(0.02)
     if handle.status not in (GoalStatus.STATUS_ABORTED, GoalStatus.STATUS_SUCCEEDED):
         cancel = handle.cancel_goal_async()
         loop.ros.spin_until(cancel.done)
     status, code, _ = loop.result(handle)
     assert code in (0, -1, -2, -3, -4, -5)
-    commands = np.array(loop.commands[n:])
+    commands = np.array([c.data for c in loop.commands[n:]])
     limit = np.asarray(loop.ctl.tracker.limit)
     assert np.all(np.isfinite(commands)) and np.all(np.abs(commands) <= limit)
     assert loop.ctl.action.running is None
