@@ -6,7 +6,11 @@ ping-pong of the same message types between two processes of this file (sensor_m
 one way, std_msgs/Float64MultiArray back, SingleThreadedExecutor via rclpy.spin as in the
 nodes). Measured with nothing subscribed to the controller's `~/reference` and `~/error`, and
 with a sink process subscribed to both (as a recorder would be). Target: 0.8 of the ping-pong
-without the sink (the bare loop has no third process; the sink case is shown, not judged).
+without the sink (the bare loop has no third process; the sink case is shown, not judged). With
+a FollowJointTrajectory goal active too (the probe's, a 1000 s trajectory holding q0 with path
+tolerances that every state checks, feedback at the default 20 Hz of the loop's time): steps
+per second against the case without a goal, and the controller's CPU per step more, the cost of
+the tolerance checks and the feedback (shown, not judged).
 
 Lockstep on the 6-DOF arm (case 5): the same with `robot:=ur5_like` (CTC by default: the law that
 calls the arm's Pinocchio model at every state, the plant integrating it by RK4), against the
@@ -52,6 +56,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
+from rclpy.action import ActionClient  # noqa: E402
 from rclpy.clock import Clock, ClockType  # noqa: E402
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
 from rclpy.experimental import EventsExecutor  # noqa: E402
@@ -287,6 +292,31 @@ def lockstep_rate(case, names, warmup, window):
     return rate, cpu_us
 
 
+def send_goal(case, joints=2):
+    """
+    Send the controller a 1000 s goal holding q0 (arm.yaml's zeros), path tolerances on.
+
+    Returns the list its feedback goes in, once the goal is accepted.
+    """
+    from control_msgs.action import FollowJointTrajectory
+    from control_msgs.msg import JointTolerance
+    from trajectory_msgs.msg import JointTrajectoryPoint
+    names = [f'joint{j + 1}' for j in range(joints)]
+    client = ActionClient(case.node, FollowJointTrajectory, 'controller/follow_joint_trajectory')
+    case.spin_until(client.server_is_ready, 30.0, 'the action server')
+    goal = FollowJointTrajectory.Goal(
+        trajectory=JointTrajectory(joint_names=names, points=[JointTrajectoryPoint(
+            positions=[0.0] * joints, velocities=[0.0] * joints)]),
+        path_tolerance=[JointTolerance(name=n, position=10.0, velocity=100.0) for n in names])
+    goal.trajectory.points[0].time_from_start.sec = 1000
+    feedback = []
+    sent = client.send_goal_async(goal, feedback.append)
+    case.spin_until(sent.done, 30.0, 'the goal accepted')
+    if not sent.result().accepted:
+        raise RuntimeError('the goal was rejected')
+    return feedback
+
+
 def realtime_latency(case, names, rate_hz, warmup, window):
     """Latency state stamp -> command received, periods missed, over a window after warm-up."""
     states, commands = [], []   # stamps; (answered stamp, receipt, DDS source timestamp or 0)
@@ -390,12 +420,17 @@ class Bench:
         finally:
             case.close()
 
-    def lockstep(self, commands, env=None):
+    def lockstep(self, commands, env=None, goal=False):
         names = [n for n, _ in commands]
-        print(f'  lockstep: {" + ".join(names)} (load {os.getloadavg()[0]:.2f}) ...',
-              file=sys.stderr, flush=True)
-        rate, cpu = self.run(commands, lambda c: lockstep_rate(c, names, self.args.warmup,
-                                                               self.args.window), env)
+        print(f'  lockstep: {" + ".join(names)}{", a goal" if goal else ""} (load '
+              f'{os.getloadavg()[0]:.2f}) ...', file=sys.stderr, flush=True)
+
+        def measure(case):
+            if goal:
+                sample_stamp(case, timeout=60.0)            # the loop runs: its states are late
+                send_goal(case)
+            return lockstep_rate(case, names, self.args.warmup, self.args.window)
+        rate, cpu = self.run(commands, measure, env)
         print(f'    {rate:7.0f} steps/s, CPU per step ' +
               ', '.join(f'{n} {us:.0f} us' for n, us in cpu.items()), file=sys.stderr)
         return rate, cpu
@@ -466,9 +501,16 @@ def main():
             # Interleaved, so that a change of the machine's load hits baseline and nodes alike.
             pp = [bench.lockstep(bench.bare())]
             ls = bench.lockstep(bench.nodes())
+            ls_goal = bench.lockstep(bench.nodes(), goal=True)
             ls_sink = bench.lockstep(bench.nodes(sink=True))
             pp.append(bench.lockstep(bench.bare()))
             base = float(np.mean([r for r, _ in pp]))
+            row('3 lockstep, a FollowJointTrajectory goal active', f'{ls_goal[0]:.0f} steps/s',
+                f'{ls[0]:.0f} steps/s (no goal)', f'{ls_goal[0] / ls[0]:.2f}', '-', None)
+            notes.append(f'lockstep with a goal: controller CPU per step '
+                         f'{ls_goal[1]["controller"]:.0f} us against {ls[1]["controller"]:.0f} '
+                         f'us without ({ls_goal[1]["controller"] - ls[1]["controller"]:+.0f} us: '
+                         f'tolerance checks, feedback, the execute task resumed at each wake).')
             for label, (rate, _), judged in (
                     ('3 lockstep, nothing on ~/reference, ~/error', ls, True),
                     ('3 lockstep, a sink on ~/reference, ~/error', ls_sink, False)):

@@ -85,15 +85,22 @@ def _signal_handlers():
 
 
 class Ros:
-    """A fresh rclpy context and executor; nodes added to it are destroyed by `close`."""
+    """
+    A fresh rclpy context and executor; nodes added to it are destroyed by `close`.
 
-    def __init__(self):
+    The executor is a SingleThreadedExecutor, or with `events` rclpy's EventsExecutor (the
+    demo's).
+    """
+
+    def __init__(self, events=False):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
+        from rclpy.experimental import EventsExecutor
         self.domain_id = new_domain_id()
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=self.domain_id)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = (EventsExecutor if events else SingleThreadedExecutor)(
+            context=self.context)
         self.nodes = []
 
     def add(self, node):

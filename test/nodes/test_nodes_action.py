@@ -48,11 +48,12 @@ class Received(list):
 class Loop:
     """Plant and controller in lockstep, an action client, what the controller publishes."""
 
-    def __init__(self, arm):
+    def __init__(self, arm, events=False):
         from rcl_interfaces.srv import SetParameters
-        self.ros = ros = Ros()
-        self.ctl = ros.add(ControllerNode('pdg', context=ros.context, parameter_overrides=overrides(
-            {**arm, 'state_timeout': 3600.0})))
+        self.ros = ros = Ros(events)
+        self.ctl = ros.add(ControllerNode('pdg', events_executor=events, context=ros.context,
+                                          parameter_overrides=overrides(
+                                              {**arm, 'state_timeout': 3600.0})))
         self.joints = self.ctl.joints
         client = ros.node('client')
         self.client = ActionClient(client, FollowJointTrajectory,
@@ -139,6 +140,18 @@ def loop(request):
     yield loop
     loop.client.destroy()
     loop.ros.close()
+
+
+def test_the_action_is_served_under_the_demos_events_executor():
+    """rclpy's EventsExecutor (the demo's) runs the goal: it succeeds, with its feedback."""
+    loop = Loop({}, events=True)
+    try:
+        (status, code, _), feedback, _ = loop.follow(loop.goal([(0.2, loop.q + 0.05)]))
+        assert (status, code) == (GoalStatus.STATUS_SUCCEEDED, Result.SUCCESSFUL)
+        assert len(feedback) >= 4
+    finally:
+        loop.client.destroy()
+        loop.ros.close()
 
 
 def tolerances(joints, position=0.0, velocity=0.0):
