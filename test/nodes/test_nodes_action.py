@@ -143,7 +143,7 @@ def loop(request):
 
 
 def test_the_action_is_served_under_the_demos_events_executor():
-    """rclpy's EventsExecutor (the demo's) runs the goal: it succeeds, with its feedback."""
+    """Serve a goal under the demo's EventsExecutor: it succeeds, with its feedback."""
     loop = Loop({}, events=True)
     try:
         (status, code, _), feedback, _ = loop.follow(loop.goal([(0.2, loop.q + 0.05)]))
