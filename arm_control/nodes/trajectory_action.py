@@ -3,7 +3,8 @@ The controller's `~/follow_joint_trajectory` action server (control_msgs FollowJ
 
 Message conversion only: the trajectory is read by `cdr` and checked by the controller's
 Tracker (`Tracker.check`, the topic's code), the tolerances and the end of a goal are
-`goal.Goal`'s. Nothing here waits: a goal is checked in the goal callback, and a refused one
+`goal.Goal`'s. Nothing here waits: a goal is checked in the goal callback (rclpy calls the
+accepted callback right after it, in the same task, with nothing in between), and a refused one
 (wrong joints, malformed, too old, a malformed tolerance) is accepted only to be aborted at
 once with its error code and reason, so that a client learns why (joint_trajectory_controller
 rejects it, and its client learns nothing); it never touches the goal that runs. A goal
@@ -77,7 +78,7 @@ class TrajectoryAction:
         except ValueError as err:
             checked = goal.Goal.refusal(err)
             node.tracker.note('error', 'refused goal', f'goal refused: {err}')
-        self._checked = request, checked
+        self._checked = checked
         return GoalResponse.ACCEPT
 
     def on_accepted(self, handle):
@@ -90,13 +91,11 @@ class TrajectoryAction:
             The goal's handle.
 
         """
-        request, checked = self._checked
-        self._checked = None
+        checked, self._checked = self._checked, None     # on_goal's, just before
         future = self._results[bytes(handle.goal_id.uuid)] = Future()
         handle.execute()
-        if request is not handle.request or isinstance(checked, tuple):
-            self._finish(handle, future, checked if isinstance(checked, tuple) else
-                         ('aborted', goal.INVALID_GOAL, 'the goal was not checked'))
+        if isinstance(checked, tuple):
+            self._finish(handle, future, checked)
             return
         self.preempt()
         self.node.tracker.take(checked.trajectory)
