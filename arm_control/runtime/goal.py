@@ -24,7 +24,9 @@ are joint_trajectory_controller's (Jazzy):
 - a trajectory refused when it was to start (it ended before that state) ends the goal with
   OLD_HEADER_TIMESTAMP; a goal refused at once has the code of its fault (`refusal`);
 - feedback is due at the goal's first state and then every `1 / action_monitor_rate` of the
-  states' time, so that a lockstep run gives the same feedback whatever the wall clock does.
+  states' time, so that a lockstep run gives the same feedback whatever the wall clock does;
+- a state the Tracker takes provisionally (a stamp off the stream: `Tracker.state`) is not
+  checked: a stray stamp ends no goal.
 """
 
 import math
@@ -176,7 +178,7 @@ class Goal:
             Whether feedback is due at this state.
 
         """
-        if self.end is not None:
+        if self.end is not None or tracker.provisional:     # the next state decides on it
             return False
         due = self._next is None or step.t >= self._next - EPSILON
         if due:

@@ -280,6 +280,11 @@ class Tracker:
         self._last = q, dq, Step(t, ref, tau, command)
         return self._last[2]
 
+    @property
+    def provisional(self):
+        """bool: The last state was taken provisionally (a stamp off the stream: `state`)."""
+        return self._saved is not None
+
     def _follows(self, last_ns, t_ns):
         return last_ns < t_ns <= last_ns + self.max_gap_ns
 

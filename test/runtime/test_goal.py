@@ -195,7 +195,15 @@ def test_a_trajectory_refused_at_its_start_ends_the_goal_with_old_header_timesta
     msg = traj([0.5], [[1.0, 1.0]], stamp_ns=1)
     tracker.take(msg)
     g = goal.Goal(JOINTS, msg, params())
-    assert follow(tracker, g, [2 * 10**9])[0][:2] == ('aborted', goal.OLD_HEADER_TIMESTAMP)
+    assert follow(tracker, g, [900 * MS])[0][:2] == ('aborted', goal.OLD_HEADER_TIMESTAMP)
+
+
+def test_a_stray_stamp_ends_no_goal():
+    """A state stamped 50 s on (an outlier the next state undoes) is not checked."""
+    tracker, g = started(traj([1.0], [[0.5, 0.5]]))
+    assert follow(tracker, g, [*range(0, 100 * MS, MS), 50 * 10**9, 100 * MS])[0] is None
+    assert tracker.counts['outlier'] == 1
+    assert follow(tracker, g, range(101 * MS, 1100 * MS, MS))[0][0] == 'succeeded'
 
 
 def test_feedback_is_due_at_the_first_state_and_every_period_of_the_states_time():
