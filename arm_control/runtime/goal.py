@@ -98,6 +98,10 @@ class Goal:
         self.path = self._merge(path, path_tolerance, 'path_tolerance')
         self.goal = self._merge(goal, goal_tolerance, 'goal_tolerance')
         self.goal_time = self._resolve(c.goal_time, goal_time, 'goal_time_tolerance')
+        # position and velocity columns as lists, checked at every state: faster than numpy on
+        # a joint vector; a column without a tolerance is not checked at all
+        self._checks = [[(k, column.tolist()) for k, column in enumerate(t.T[:2]) if column.any()]
+                        for t in (self.path, self.goal)]
         self.period = 1.0 / p.action_monitor_rate
         self.end, self._next, self._cancel, self._checked = None, None, False, False
 
@@ -193,16 +197,16 @@ class Goal:
                 'the trajectory ended before the state it was to start at'
             return due
         end_time = tracker.reference.end_time
-        e, de = step.ref.q - q, step.ref.dq - dq
+        errors = (step.ref.q - q).tolist(), (step.ref.dq - dq).tolist()
         first, self._checked = not self._checked, True
         if step.t < end_time or first:
-            fault = self._violation(self.path, e, de)
+            fault = self._violation(self._checks[0], errors)
             if fault:
                 return self._hold(tracker, q, 'aborted', PATH_TOLERANCE_VIOLATED,
                                   f'Aborted due to path tolerance violation: {fault}', due)
         if step.t < end_time:
             return due
-        fault = self._violation(self.goal, e, de)
+        fault = self._violation(self._checks[1], errors)
         if not fault:
             self.end = 'succeeded', SUCCESSFUL, 'Goal successfully reached!'
         elif self.goal_time and step.t - end_time > self.goal_time:
@@ -216,13 +220,11 @@ class Goal:
         tracker.hold(q)
         return due
 
-    def _violation(self, tolerances, e, de):
+    def _violation(self, checks, errors):
         """Say the first error beyond its tolerance ('' if none); the acceleration's is 0."""
-        for k, error in enumerate((e, de)):
-            limit = tolerances[:, k]
-            bad = (limit > 0) & (np.abs(error) > limit)
-            if bad.any():
-                i = int(np.argmax(bad))
-                return (f'{self.joints[i]} {COMPONENTS[k]} error {error[i]:.6g} beyond '
-                        f'{limit[i]:g}')
+        for k, limits in checks:
+            for i, (limit, error) in enumerate(zip(limits, errors[k])):
+                if limit > 0 and abs(error) > limit:
+                    return (f'{self.joints[i]} {COMPONENTS[k]} error {error:.6g} beyond '
+                            f'{limit:g}')
         return ''
