@@ -284,7 +284,11 @@ values = st.one_of(finite, st.floats(), st.sampled_from([math.nan, math.inf, -1.
        goal_time=st.integers(-3, 3))
 def test_fuzzed_goals_are_refused_or_followed_and_never_give_an_unsafe_command(
         loop, positions, times, tolerance, goal_time):
-    """Malformed goals: refused with a code, or followed; every command finite and in limits."""
+    """
+    Refuse a malformed goal with a code, or follow it: every command finite and in limits.
+
+    The controller states meanwhile are finite too.
+    """
     request = FollowJointTrajectory.Goal(
         trajectory=JointTrajectory(joint_names=loop.joints, points=[
             JointTrajectoryPoint(positions=p, time_from_start=Duration(
@@ -304,4 +308,7 @@ def test_fuzzed_goals_are_refused_or_followed_and_never_give_an_unsafe_command(
     commands = np.array([c.data for c in loop.commands[n:]])
     limit = np.asarray(loop.ctl.tracker.limit)
     assert np.all(np.isfinite(commands)) and np.all(np.abs(commands) <= limit)
+    for state in loop.states[-3:]:
+        for point in (state.reference, state.feedback, state.error):
+            assert np.all(np.isfinite(point.positions + point.velocities))
     assert loop.ctl.action.running is None
