@@ -26,6 +26,7 @@ from std_srvs.srv import Trigger
 
 from . import convert, logs, reporter, ros_params, spin
 from ..configure import arms, builders
+from ..messages import stamps
 from ..runtime import diagnostics, stepping
 from ..params import declarations
 
@@ -120,6 +121,11 @@ class PlantNode(Node):
                 self.clock_pub.publish(self.clock_msg)
         else:
             t_ns = self.get_clock().now().nanoseconds
+            if self.state_msg is not None and t_ns <= stamps.ns(self.state_msg.header.stamp):
+                self.log('warning', 'time stands still', f'joint_states stamped {t_ns * 1e-9:.9f}'
+                         f' s again: the ROS time stands still (use_sim_time '
+                         f'{self.get_clock().ros_time_is_active}, and /clock does not advance '
+                         f'it); a controller skips a state stamped as the one before')
         self.state_msg = convert.joint_state(self.p.joints, t_ns, *self.plant.measure(),
                                              self.plant.tau, self.state_msg)
         self.state_pub.publish(self.state_msg)

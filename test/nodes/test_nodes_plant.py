@@ -105,3 +105,37 @@ def test_plant_names_the_failed_check_of_a_refused_command(ros):
         assert reason in said[-1], (reason, said[-1])
     assert plant.stepper.k == 1 and plant.stepper.command.tolist() == [0.1, 0.2]
     assert plant.refused == 5
+
+
+def test_a_realtime_plant_whose_ros_time_stands_still_says_so(ros, monkeypatch):
+    """use_sim_time with no /clock: the stamps stand still, and a warning names the cause."""
+    from rclpy.parameter import Parameter
+    clock = SimpleNamespace(ns=10**12)
+    monkeypatch.setattr(plant_node, 'time', SimpleNamespace(monotonic_ns=lambda: clock.ns))
+    plant = ros.add(PlantNode(context=ros.context, parameter_overrides=overrides(
+        {'mode': 'realtime'}) + [Parameter('use_sim_time', value=True)]))
+    lines = []
+    plant.log.logger = SimpleNamespace(warning=lines.append, error=lines.append,
+                                       info=lines.append)
+    for _ in range(3):
+        clock.ns += plant.stepper.dt_ns
+        plant.tick()
+    assert plant.state_msg.header.stamp.sec == plant.state_msg.header.stamp.nanosec == 0
+    assert len(lines) == 1 and 'use_sim_time True' in lines[0], lines
+
+
+def test_a_realtime_plant_on_the_system_clock_stamps_each_state_later(ros, monkeypatch):
+    """Without sim time the stamps advance at every tick, and no such warning comes."""
+    clock = SimpleNamespace(ns=10**12)
+    monkeypatch.setattr(plant_node, 'time', SimpleNamespace(monotonic_ns=lambda: clock.ns))
+    plant = ros.add(PlantNode(context=ros.context,
+                              parameter_overrides=overrides({'mode': 'realtime'})))
+    lines = []
+    plant.log.logger = SimpleNamespace(warning=lines.append, error=lines.append,
+                                       info=lines.append)
+    stamps = []
+    for _ in range(3):
+        clock.ns += plant.stepper.dt_ns
+        plant.tick()
+        stamps.append((plant.state_msg.header.stamp.sec, plant.state_msg.header.stamp.nanosec))
+    assert stamps == sorted(set(stamps)) and not lines, lines
