@@ -167,8 +167,9 @@ def main(argv=None):
     -------
     int
         The exit code: 0, or 2 after one line on stderr naming the problem when the config or
-        an option is bad (`schema.ConfigError` or ValueError), 1 without a word when
-        the reader of stdout has gone. A usage error exits with 2 in the parser.
+        an option is bad (`schema.ConfigError` or ValueError) or asks for more memory than
+        there is, 1 without a word when the reader of stdout has gone. A usage error exits
+        with 2 in the parser.
 
     """
     args = parser().parse_args(argv)
@@ -179,6 +180,10 @@ def main(argv=None):
         args.func(args)
     except (schema.ConfigError, ValueError) as err:
         print(f'arm-control: error: {err}', file=sys.stderr)
+        return 2
+    except MemoryError as err:      # numpy's, naming the array: e.g. --duration 1e9
+        print(f'arm-control: error: out of memory: {err} (a shorter --duration or a lower '
+              f'rate needs less)', file=sys.stderr)
         return 2
     except BrokenPipeError:     # the reader of stdout has gone (`| head`): end as cat does
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -417,3 +417,14 @@ def test_ctrl_c_ends_the_command_with_130_and_one_line(colcon_install):
                 p.kill()
     for case, (p, _), (out, err) in zip(cases, procs, outputs):
         assert (p.returncode, out, err) == (130, '', 'arm-control: interrupted\n'), case
+
+
+def test_a_run_too_long_for_the_memory_is_refused_in_one_line(capsys):
+    """
+    `simulate --duration 1e12`: exit 2 naming the memory, no traceback.
+
+    Its 10^15 steps need 16 PB an array, beyond any address space: no overcommit lets it by.
+    """
+    code, out, err = run_main(['simulate', '--duration', '1e12'], capsys)
+    assert code == 2 and out == ''
+    assert err.startswith('arm-control: error: out of memory: ') and len(err.splitlines()) == 1
