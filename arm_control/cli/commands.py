@@ -149,13 +149,13 @@ def simulate(args):
     plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
     plant = validation.build(declarations.PLANT, mismatch(plant_p.replace(_given((
         ('initial_position', args.initial_position),
-        ('initial_velocity', args.initial_velocity)))), args))
+        ('initial_velocity', args.initial_velocity), ('rate_hz', args.rate)))), args))
     ctrl = validation.build(declarations.CONTROLLER,
                             ctrl_p.replace({'type': args.controller or ctrl_p.type}))
     ref = validation.build(declarations.REFERENCE, ref_p.replace(
         {'kind': args.reference, **_given((('step.target', args.step_target),
                                            ('trajectory.file', args.trajectory)))}))
-    run = offline.run(plant, ctrl, ref, args.rate, args.duration)
+    run = offline.run(plant, ctrl, ref, duration=args.duration)
     name = f'{ctrl.p.type} {args.reference}'
     _print_metrics({name: analysis.metrics(run, args.metrics_from)}, args.json)
     if args.csv:

@@ -428,3 +428,16 @@ def test_a_run_too_long_for_the_memory_is_refused_in_one_line(capsys):
     code, out, err = run_main(['simulate', '--duration', '1e12'], capsys)
     assert code == 2 and out == ''
     assert err.startswith('arm-control: error: out of memory: ') and len(err.splitlines()) == 1
+
+
+@pytest.mark.parametrize('argv, says', [
+    (['simulate', '--rate', '1e9', '--duration', '1'], 'rate_hz: 1000000000.0 is above'),
+    (['simulate', '--rate', '0.5'], 'rate_hz: 0.5 is below'),
+    (['tune', 'wn', '--step', '0'], '--step 0.0'),
+    (['tune', 'wn', '--step', '-1'], '--step -1.0'),
+    (['tune', 'wn', '--from', '5', '--to', '1'], '--from 5.0 --to 1.0'),
+    (['tune', 'ki', '--step', 'nan'], '--step nan')])
+def test_a_rate_or_sweep_out_of_range_is_refused_in_one_line(capsys, argv, says):
+    """--rate within rate_hz's range (it ran 10^9 steps), a sweep with steps forward."""
+    code, out, err = run_main(argv, capsys)
+    assert code == 2 and says in err and len(err.splitlines()) == 1, err
