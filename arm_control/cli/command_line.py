@@ -58,9 +58,10 @@ def parser():
 
     s = sub.add_parser('simulate', help='offline closed loop, prints metrics')
     s.add_argument('--controller', choices=declarations.TYPES)
-    s.add_argument('--reference', choices=('step', 'sine', 'trajectory'), default='step',
+    s.add_argument('--reference', choices=('step', 'sine', 'trajectory'),
                    help='step or sine (the reference parameters), or trajectory '
-                        '(trajectory.file, --trajectory)')
+                        '(trajectory.file, --trajectory); default: trajectory with '
+                        '--trajectory, else step')
     s.add_argument('--trajectory', metavar='FILE.yaml',
                    help='a JointTrajectory as `ros2 topic pub` takes it, followed as the '
                         'controller follows one that arrives before its first state')
@@ -175,7 +176,8 @@ def main(argv=None):
     args = parser().parse_args(argv)
     if args.command == 'tune':
         args.stop = args.stop if args.stop is not None else (30.0 if args.what == 'wn' else 3.0)
-        args.duration = args.duration or (5.0 if args.what == 'wn' else 30.0)
+        args.duration = args.duration if args.duration is not None else (
+            5.0 if args.what == 'wn' else 30.0)
     try:
         args.func(args)
     except (schema.ConfigError, ValueError) as err:

@@ -146,6 +146,9 @@ def simulate(args):
         The options of `arm-control simulate` (`command_line.parser`).
 
     """
+    kind = args.reference or ('trajectory' if args.trajectory else 'step')
+    if args.trajectory and kind != 'trajectory':
+        raise ValueError(f'--trajectory is followed with --reference trajectory, not {kind}')
     plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
     plant = validation.build(declarations.PLANT, mismatch(plant_p.replace(_given((
         ('initial_position', args.initial_position),
@@ -153,10 +156,10 @@ def simulate(args):
     ctrl = validation.build(declarations.CONTROLLER,
                             ctrl_p.replace({'type': args.controller or ctrl_p.type}))
     ref = validation.build(declarations.REFERENCE, ref_p.replace(
-        {'kind': args.reference, **_given((('step.target', args.step_target),
-                                           ('trajectory.file', args.trajectory)))}))
+        {'kind': kind, **_given((('step.target', args.step_target),
+                                 ('trajectory.file', args.trajectory)))}))
     run = offline.run(plant, ctrl, ref, duration=args.duration)
-    name = f'{ctrl.p.type} {args.reference}'
+    name = f'{ctrl.p.type} {kind}'
     _print_metrics({name: analysis.metrics(run, args.metrics_from)}, args.json)
     if args.csv:
         n = run.q.shape[1]

@@ -441,3 +441,19 @@ def test_a_rate_or_sweep_out_of_range_is_refused_in_one_line(capsys, argv, says)
     """--rate within rate_hz's range (it ran 10^9 steps), a sweep with steps forward."""
     code, out, err = run_main(argv, capsys)
     assert code == 2 and says in err and len(err.splitlines()) == 1, err
+
+
+def test_a_trajectory_file_is_followed_without_naming_the_reference(capsys):
+    """--trajectory alone follows the file (it was ignored for the default step); with sine: 2."""
+    path = str(Path(__file__).parents[2] / 'arm_control' / 'robots' / 'ur5_like_poses.yaml')
+    code, out, _ = run_main(['simulate', '--robot', 'ur5_like', '--trajectory', path,
+                             '--duration', '0.5'], capsys)
+    assert code == 0 and 'pd trajectory q6' in out
+    code, _, err = run_main(['simulate', '--trajectory', path, '--reference', 'sine'], capsys)
+    assert code == 2 and '--reference trajectory, not sine' in err
+
+
+def test_tune_runs_of_zero_seconds_are_refused_not_taken_for_the_default(capsys):
+    """`tune ki --duration 0` ran the default 30 s runs."""
+    code, _, err = run_main(['tune', 'ki', '--duration', '0'], capsys)
+    assert code == 2 and 'duration=0.0' in err
