@@ -118,8 +118,13 @@ class Ros:
         while time.monotonic() < end:
             self.executor.spin_once(timeout_sec=0.01)
 
-    def spin_until(self, done, timeout=10.0):
-        """Spin until done() is true; fail the test after `timeout` seconds of wall time."""
+    def spin_until(self, done, timeout=30.0):
+        """
+        Spin until done() is true; fail the test after `timeout` seconds of wall time.
+
+        A guard against a hang, not a bound on speed: a loaded machine takes longer (the tests
+        that wait for lockstep steps give it 240 s, within pytest-timeout's 300 s a test).
+        """
         end = time.monotonic() + timeout
         while not done():
             if time.monotonic() > end:

@@ -31,7 +31,7 @@ def recorded(ros, tmp_path):
         {'output_dir': str(tmp_path), 'bag_name': 'run'})))
     _, _, plant, states = start_loop(ros, 'pdg', {'kind': 'step'}, listeners=3,
                                      ready=lambda: len(rec.bag.connections) == 5)
-    ros.spin_until(lambda: plant.stepper.k >= 1500, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 1500, timeout=240)
     ros.nodes.remove(rec)
     ros.executor.remove_node(rec)
     rec.destroy_node()                      # closes the bag
@@ -56,7 +56,7 @@ def test_a_bag_of_joint_states_and_trajectories_gives_the_metrics_of_the_full_ba
         ros, law, {'kind': kind}, {'initial_position': [0.3, -0.2]}, listeners=4,
         ready=lambda: [len(r.bag.connections) for r in recorders] == [5, 2] and all(
             r.bag.count for r in recorders))       # the trajectory is recorded before a state
-    ros.spin_until(lambda: plant.stepper.k >= 1500, timeout=120)
+    ros.spin_until(lambda: plant.stepper.k >= 1500, timeout=240)
     for rec in recorders:
         ros.nodes.remove(rec)
         ros.executor.remove_node(rec)
@@ -213,7 +213,7 @@ def test_recorder_stopped_by_a_signal_leaves_a_complete_bag(ros, tmp_path, sig):
     proc = recorder_process(ros, tmp_path, 'signalled')
     try:
         _, _, plant, states = start_loop(ros, 'pd', {'kind': 'step'}, listeners=3)
-        ros.spin_until(lambda: plant.stepper.k >= 1000, timeout=60)
+        ros.spin_until(lambda: plant.stepper.k >= 1000, timeout=240)
         proc.send_signal(sig)
         ros.spin_until(lambda: proc.poll() is not None, timeout=30)
     finally:

@@ -51,7 +51,7 @@ def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_pat
     proc = recorder_process(ros, tmp_path, 'killed')
     try:
         _, _, plant, states = start_loop(ros, 'pd', {'kind': 'step'}, listeners=3)
-        ros.spin_until(lambda: plant.stepper.k >= 4000, timeout=120)
+        ros.spin_until(lambda: plant.stepper.k >= 4000, timeout=240)
     finally:
         proc.kill()
         proc.communicate(timeout=30)

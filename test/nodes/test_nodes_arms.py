@@ -167,7 +167,7 @@ def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
     _, ctl, plant, states = start_loop(ros, 'pdg', POSES, UR5, controller_p=UR5)
     client = ros.node('param_client').create_client(SetParameters, '/controller/set_parameters')
     assert client.wait_for_service(timeout_sec=5.0)
-    ros.spin_until(lambda: plant.stepper.k >= 2500, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 2500, timeout=240)
     result, = set_parameters(ros, client, **{'ctc.poles': [-4.0, -4.0, -9.0, -9.0]})
     assert not result.successful and '4 values, needs 12' in result.reason
     assert isinstance(ctl.tracker.law, independent_joint.PDG)
@@ -175,7 +175,7 @@ def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
     assert result.successful, result.reason
     ros.spin_until(lambda: isinstance(ctl.tracker.law, computed_torque.CTC))
     switched = plant.stepper.k
-    ros.spin_until(lambda: plant.stepper.k >= switched + 3000, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= switched + 3000, timeout=240)
     assert plant.stepper.misses == 0
     trajectory = ctl.tracker.reference
     after = [s for s in states if switched + 1000 <= stamp_ns(s) // 10**6 <= switched + 3000]

@@ -58,7 +58,7 @@ def test_a_clean_run_is_ok_and_a_silent_plant_an_error(ros):
     """
     got = listen(ros)
     _, _, plant, _ = start_loop(ros, 'pdg', {'kind': 'sine'}, FAST, controller_p=STEADY)
-    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=240)
     last = latest(ros, got)
     assert (last['plant'].level, last['plant'].message) == (OK, 'OK'), last['plant']
     assert (last['controller'].level, last['controller'].message) == (OK, 'OK')
@@ -105,7 +105,7 @@ def test_refused_commands_and_states_raise_the_levels(ros, error, level):
     _, _, plant, _ = start_loop(
         ros, 'pdg', {'kind': 'sine'}, {**FAST, 'diagnostics.refused_commands.error': error},
         listeners=3, controller_p={**STEADY, 'diagnostics.refused_states.error': error})
-    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=240)
     last = latest(ros, got)
     assert last['plant'].level == level and 'refused commands' in last['plant'].message
     assert last['controller'].level == level
@@ -123,7 +123,7 @@ def test_saturated_commands_and_frozen_integrators(ros):
     got = listen(ros)
     _, ctl, plant, _ = start_loop(ros, 'pid', {'kind': 'step'}, FAST, controller_p={
         **STEADY, 'torque_limit': 0.05, 'diagnostics.saturation.error': 1.0})
-    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=240)
     status = latest(ros, got)['controller']
     assert status.level == ERROR
     said = status.message.split('; ')
@@ -174,7 +174,7 @@ def test_a_lockstep_plant_whose_controller_is_gone_waits_and_says_so(ros):
     from arm_control.nodes.controller import ControllerNode
     got = listen(ros)
     _, ctl, plant, _ = start_loop(ros, 'pdg', {'kind': 'step'}, FAST, controller_p=STEADY)
-    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 200, timeout=240)
     ros.executor.remove_node(ctl)
     ros.nodes.remove(ctl)
     ctl.destroy_node()
@@ -185,5 +185,5 @@ def test_a_lockstep_plant_whose_controller_is_gone_waits_and_says_so(ros):
     latest(ros, got, 2, ['plant'])
     assert plant.stepper.k == k and plant.stepper.misses == 0
     ros.add(ControllerNode('pdg', context=ros.context))
-    ros.spin_until(lambda: plant.stepper.k >= k + 200, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= k + 200, timeout=240)
     assert plant.stepper.counts['states sent again'] >= 1 and plant.stepper.misses == 0

@@ -69,20 +69,20 @@ def test_effects_set_while_the_plant_runs(ros):
         ros.spin_until(future.done)
         return future.result().results[0]
 
-    ros.spin_until(lambda: plant.stepper.k >= 3000, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 3000, timeout=240)
     assert np.max(np.abs(1.0 - np.array(states[-1].position))) < 1e-6   # PD+G: no error
     assert not set_plant(deadzone=[-0.1, 0.1]).successful                # refused, kept
     before = np.array(states[-1].position)
     assert set_plant(deadzone=[0.1, 0.1]).successful
     assert plant.plant.deadzone is not None
     k = plant.stepper.k
-    ros.spin_until(lambda: plant.stepper.k >= k + 3000, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= k + 3000, timeout=240)
     first = np.array(states[k + 1].position)
     assert np.max(np.abs(first - before)) < 1e-3                         # no jump at the change
     error = np.abs(1.0 - np.array(states[-1].position))
     assert np.all(error > 0.01) and np.all(error < 0.05)                 # ~ 0.1 / Kp
     k = plant.stepper.k
     assert set_plant(**{'backlash.gap': [0.05, 0.05]}).successful
-    ros.spin_until(lambda: plant.stepper.k >= k + 500, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= k + 500, timeout=240)
     moved = np.abs(np.array([s.position for s in states[k:k + 500]]) - states[k].position)
     assert plant.stepper.misses == 0 and np.max(moved) < 0.01    # the actuator started at the link

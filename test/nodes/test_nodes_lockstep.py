@@ -53,7 +53,7 @@ def test_switch_pd_to_ctc_while_running_and_refuse_bad_values(ros):
     _, ctl, plant, states = start_loop(ros, 'pd', {'kind': 'step'})
     client = ros.node('param_client').create_client(SetParameters, '/controller/set_parameters')
     assert client.wait_for_service(timeout_sec=5.0)
-    ros.spin_until(lambda: plant.stepper.k >= 3000, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 3000, timeout=240)
     e_pd = np.abs(1.0 - np.array(states[-1].position))
     assert e_pd[0] > 0.01                                  # PD leaves a steady-state error
 
@@ -73,7 +73,7 @@ def test_switch_pd_to_ctc_while_running_and_refuse_bad_values(ros):
     assert result.successful, result.reason
     ros.spin_until(lambda: isinstance(ctl.tracker.law, computed_torque.CTC))   # at the next state
     k = plant.stepper.k
-    ros.spin_until(lambda: plant.stepper.k >= k + 3000, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= k + 3000, timeout=240)
     assert plant.stepper.misses == 0
     assert np.max(np.abs(1.0 - np.array(states[-1].position))) < 1e-3
 
@@ -154,7 +154,7 @@ def test_gains_reset_service_and_hold_before_any_trajectory(ros):
                                           QoSProfile(depth=10000))
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=overrides(
         {'initial_position': [0.3, -0.2]})))
-    ros.spin_until(lambda: plant.stepper.k >= 2000, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 2000, timeout=240)
     assert ctl.tracker.pending is None
     assert np.allclose(ctl.tracker.reference.sample(1.0).q, [0.3, -0.2])
     q = np.array(states[-1].position)            # at rest, PD's Kp e balances gravity

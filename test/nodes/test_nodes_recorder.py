@@ -87,7 +87,7 @@ def test_a_trajectory_sent_by_hand_mid_run_is_recorded_and_analysed(ros, tmp_pat
     pub = ros.node('cli').create_publisher(JointTrajectory, 'joint_trajectory', 10)
     with contextlib.suppress(TimeoutError):     # the controller and the two recorders
         ros.spin_until(lambda: pub.get_subscription_count() >= 3, timeout=10)
-    ros.spin_until(lambda: plant.stepper.k >= 1000, timeout=60)
+    ros.spin_until(lambda: plant.stepper.k >= 1000, timeout=240)
     ros.executor.remove_node(plant)             # no state until every node has it
     counts = [r.bag.count for r in recorders]
     pub.publish(trajectory(0.45, 0.45))
@@ -97,7 +97,7 @@ def test_a_trajectory_sent_by_hand_mid_run_is_recorded_and_analysed(ros, tmp_pat
         ros.spin_until(lambda: all(r.bag.count > c for r, c in zip(recorders, counts)),
                        timeout=5)
     ros.executor.add_node(plant)
-    ros.spin_until(lambda: plant.stepper.k >= 2500, timeout=120)
+    ros.spin_until(lambda: plant.stepper.k >= 2500, timeout=240)
     for rec in recorders:
         close(ros, rec)
     full, two = (bag_reader.read_run(tmp_path / name, 1.18) for name in ('full', 'two'))
