@@ -149,11 +149,20 @@ def test_realtime_loop_as_separate_processes(ros, colcon_install, tmp_path):
     run = offline.run(*scenarios.parameters(scenario, *base), rate=500.0, duration=8.0)
     simulated = max(analysis.metrics(run, start=2.0)['max_abs_error'])
     assert realtime < 2 * simulated, (realtime, simulated)
+
     # realtime: the plant's time keeps up with the wall clock (a late tick takes the steps it
-    # missed), whatever the ticks a loaded machine delays
-    (m0, w0), (m1, w1) = states[first], states[-1]
-    simulated_s = (m1.header.stamp.sec - m0.header.stamp.sec
-                   + (m1.header.stamp.nanosec - m0.header.stamp.nanosec) * 1e-9)
+    # missed), whatever the ticks a loaded machine delays. Each end of the window is the state
+    # of its first or last 500 that the probe received soonest after its stamp: the probe's
+    # own backlog (its queue filled while it waited for the first error) delays the others
+    def stamp_s(msg):
+        return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+    def soonest(part):
+        return min(part, key=lambda s: s[1] - stamp_s(s[0]))
+
+    window = states[first:]
+    (m0, w0), (m1, w1) = soonest(window[:500]), soonest(window[-500:])
+    simulated_s = stamp_s(m1) - stamp_s(m0)
     assert abs(simulated_s / (w1 - w0) - 1.0) < 0.05, (simulated_s, w1 - w0)
 
 
