@@ -147,8 +147,6 @@ def simulate(args):
 
     """
     kind = args.reference or ('trajectory' if args.trajectory else 'step')
-    if args.trajectory and kind != 'trajectory':
-        raise ValueError(f'--trajectory is followed with --reference trajectory, not {kind}')
     plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
     plant = validation.build(declarations.PLANT, mismatch(plant_p.replace(_given((
         ('initial_position', args.initial_position),

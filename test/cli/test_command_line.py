@@ -444,13 +444,14 @@ def test_a_rate_or_sweep_out_of_range_is_refused_in_one_line(capsys, argv, says)
 
 
 def test_a_trajectory_file_is_followed_without_naming_the_reference(capsys):
-    """--trajectory alone follows the file (it was ignored for the default step); with sine: 2."""
+    """--trajectory alone follows the file (it was ignored for the default step)."""
     path = str(Path(__file__).parents[2] / 'arm_control' / 'robots' / 'ur5_like_poses.yaml')
     code, out, _ = run_main(['simulate', '--robot', 'ur5_like', '--trajectory', path,
                              '--duration', '0.5'], capsys)
     assert code == 0 and 'pd trajectory q6' in out
-    code, _, err = run_main(['simulate', '--trajectory', path, '--reference', 'sine'], capsys)
-    assert code == 2 and '--reference trajectory, not sine' in err
+    code, out, _ = run_main(['simulate', '--robot', 'ur5_like', '--trajectory', path,
+                             '--reference', 'sine', '--duration', '0.5'], capsys)
+    assert code == 0 and 'pd sine q6' in out       # named: the file is only trajectory.file
 
 
 def test_tune_runs_of_zero_seconds_are_refused_not_taken_for_the_default(capsys):
