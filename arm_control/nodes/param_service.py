@@ -9,7 +9,12 @@ executor, which goes on with the node's other callbacks (and answers the request
 is done). The calls run one at a time, in the order they came. What they call
 (`ros_params.declare`'s checks, the node's on_change) runs in the worker thread, beside the
 node's callbacks: the node takes the result over where its callbacks are safe from that
-(`tracking.Tracker.switch`).
+(`tracking.Tracker.switch`). A request that sets use_sim_time is the exception: rclpy's
+TimeSource creates or destroys the node's /clock subscription on it, which only the executor's
+thread may do (destroyed from the worker, it was found gone while the executor added it to
+its wait set), so it is set in the executor's thread as rclpy would set it: alone if sent
+with others to set_parameters (`ros2 param load`), with them (and their design) if sent to
+set_parameters_atomically.
 
 The worker shares the GIL with the executor: Python hands it from one thread to the other every
 `SWITCH_INTERVAL` seconds (5 ms by default), which is set here so that a callback waits at most
@@ -19,6 +24,7 @@ about that long for it while a change is under way.
 import concurrent.futures
 import sys
 
+from rcl_interfaces.srv import SetParameters
 from rclpy import parameter_service
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.qos import qos_profile_parameters
@@ -57,20 +63,37 @@ class ParameterService(parameter_service.ParameterService):
                                     qos_profile=qos_profile_parameters, callback_group=group)
 
     async def _set_parameters_callback(self, request, response):
-        return await self._off_executor(super()._set_parameters_callback, request, response)
+        """Set each parameter on its own, as rclpy does: use_sim_time apart from the others."""
+        for parameter in request.parameters:
+            one = await self._serve(super()._set_parameters_callback,
+                                    SetParameters.Request(parameters=[parameter]),
+                                    SetParameters.Response())
+            response.results.extend(one.results)
+        return response
 
     async def _set_parameters_atomically_callback(self, request, response):
-        return await self._off_executor(super()._set_parameters_atomically_callback, request,
-                                        response)
+        return await self._serve(super()._set_parameters_atomically_callback, request,
+                                 response)
 
-    def _off_executor(self, call, *args):
-        """Run call(*args) in the worker; a Future of its result that wakes the executor."""
+    async def _serve(self, call, request, response):
+        """
+        Give call(request, response), made in the worker.
+
+        A request setting use_sim_time is served in the executor's thread (module docstring);
+        no change is under way in the worker then, the requests being served one at a time.
+        """
+        if any(p.name == 'use_sim_time' for p in request.parameters):
+            return call(request, response)
+        return await self._off_executor(call, request, response)
+
+    def _off_executor(self, call, request, response):
+        """Run call(request, response) in the worker; a Future of its result that wakes it."""
         done = Future(executor=self._get_node().executor)
         done.add_done_callback(lambda _: None)     # scheduled on the executor: it wakes up
 
         def run():
             try:
-                done.set_result(call(*args))
+                done.set_result(call(request, response))
             except Exception as err:    # raised where the request is awaited, as rclpy would
                 done.set_exception(err)
         self._worker.submit(run)
@@ -79,3 +102,4 @@ class ParameterService(parameter_service.ParameterService):
     def shutdown(self):
         """Let a change under way finish; take no more."""
         self._worker.shutdown(wait=True)
+

@@ -57,7 +57,8 @@ def test_a_dump_loads_back_and_use_sim_time_can_be_set(ros, tmp_path, name):
     """
     A node's own dump loads back as `ros2 param load` does, but for its read-only parameters.
 
-    `ros2 param load` calls set_parameters from the YAML file; use_sim_time is set both ways.
+    `ros2 param load` calls set_parameters from the YAML file; use_sim_time is set both ways,
+    over and over.
     """
     node = ros.add(NODES[name](ros.context, tmp_path))
     client = AsyncParameterClient(ros.node('param_client'), f'/{name}')
@@ -74,7 +75,9 @@ def test_a_dump_loads_back_and_use_sim_time_can_be_set(ros, tmp_path, name):
     refused = {n: r.reason for n, r in zip(names, results) if not r.successful}
     assert set(refused) == read_only, refused
 
-    for value in (True, False):
+    # Toggled 100 times: each creates or destroys the /clock subscription, which, done in the
+    # parameter worker, was found destroyed by the executor within a few dozen toggles.
+    for value in (True, False) * 50:
         result, = call(ros, client.set_parameters([Parameter('use_sim_time', value=value)])
                        ).results
         assert result.successful, result.reason
