@@ -177,11 +177,13 @@ def test_gains_reset_service_and_hold_before_any_trajectory(ros):
     assert np.max(np.abs(q - [0.3, -0.2])) > 0.1
 
 
-# In two of three CI rehearsals on 2026-12-20 the second (sine) trajectory did not reach the
-# listener within 30 s, though the change was accepted; not understood yet: retried meanwhile
-@pytest.mark.flaky(reruns=2)
 def test_reference_republishes_when_its_parameters_change(ros):
-    """Setting kind on the reference node publishes the new trajectory (transient local)."""
+    """
+    Setting kind on the reference node publishes the new trajectory (transient local).
+
+    The step may come more than once before it: latched, then sent again to the listener that
+    joined (`resend`).
+    """
     from rclpy.qos import DurabilityPolicy
     from trajectory_msgs.msg import JointTrajectory
     from arm_control.nodes.reference import ReferenceNode
@@ -195,7 +197,9 @@ def test_reference_republishes_when_its_parameters_change(ros):
     client = ros.node('client').create_client(SetParameters, '/reference/set_parameters')
     result, = set_parameters(ros, client, kind='sine')
     assert result.successful
-    ros.spin_until(lambda: len(got) == 2)
-    assert len(got[1].points) == 6001 and len(got[1].points[10].accelerations) == 2
+    ros.spin_until(lambda: len(got[-1].points) > 1)
+    *steps, sine = got
+    assert all(len(m.points) == 1 for m in steps), [len(m.points) for m in steps]
+    assert len(sine.points) == 6001 and len(sine.points[10].accelerations) == 2
     result, = set_parameters(ros, client, kind='ramp')
     assert not result.successful and 'ramp' in result.reason
