@@ -6,6 +6,7 @@ ends with one line naming the problem and exit code 2.
 """
 
 import argparse
+import math
 import os
 import sys
 
@@ -20,17 +21,30 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f'{self.prog}: error: {message}\n')
 
 
+def number(text):
+    """
+    Read a finite float: the type of every number on the command line.
+
+    argparse names the option in its error; nan and inf are refused here, before they reach a
+    run (`switch --at nan` ended in numpy's "cannot convert float NaN to integer").
+    """
+    value = float(text)
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f'not a finite number: {text!r}')
+    return value
+
+
 def _per_joint(name):
     """Give an option's keywords: one value per joint (its length is checked with the arm's)."""
-    return dict(nargs='+', type=float, metavar=name)
+    return dict(nargs='+', type=number, metavar=name)
 
 
 def _mismatch_options(p):
-    p.add_argument('--payload', type=float, metavar='KG',
+    p.add_argument('--payload', type=number, metavar='KG',
                    help="point mass at the last link's tip, on the plant only (a model error)")
     p.add_argument('--coulomb', **_per_joint('FC'),
                    help='Coulomb friction (N m) of the plant only, one per joint')
-    p.add_argument('--mass-scale', type=float, metavar='F',
+    p.add_argument('--mass-scale', type=number, metavar='F',
                    help="the plant's link masses and inertias times F (the controller's model "
                         "keeps the arm's)")
     p.add_argument('--effect', choices=list(scenarios.EFFECTS),
@@ -67,12 +81,12 @@ def parser():
                         'controller follows one that arrives before its first state')
     s.add_argument('--config', **conf)
     s.add_argument('--robot', **robot)
-    s.add_argument('--duration', type=float, default=10.0, help='seconds (default 10)')
-    s.add_argument('--rate', type=float, help='control rate in Hz (default: plant rate_hz)')
+    s.add_argument('--duration', type=number, default=10.0, help='seconds (default 10)')
+    s.add_argument('--rate', type=number, help='control rate in Hz (default: plant rate_hz)')
     s.add_argument('--step-target', **_per_joint('Q'))
     s.add_argument('--initial-position', **_per_joint('Q'))
     s.add_argument('--initial-velocity', **_per_joint('V'))
-    s.add_argument('--metrics-from', type=float, default=0.0, metavar='S',
+    s.add_argument('--metrics-from', type=number, default=0.0, metavar='S',
                    help='take metrics over t >= S (default 0)')
     s.add_argument('--csv', metavar='FILE')
     s.add_argument('--json', action='store_true', help='print the metrics as JSON only')
@@ -97,8 +111,8 @@ def parser():
     a.add_argument('--config', **conf)
     a.add_argument('--robot', **robot)
     a.add_argument('--plot-dir', metavar='DIR')
-    a.add_argument('--metrics-from', type=float, default=0.0, metavar='S')
-    a.add_argument('--min-step', type=float, metavar='RAD',
+    a.add_argument('--metrics-from', type=number, default=0.0, metavar='S')
+    a.add_argument('--min-step', type=number, metavar='RAD',
                    help='the smallest step given a settling time and overshoot (default: '
                         '50 counts of a 16-bit encoder, 4.8e-3 rad, or 200 times the noise of '
                         'q if larger)')
@@ -112,13 +126,13 @@ def parser():
     t.add_argument('what', choices=('wn', 'ki'))
     t.add_argument('--config', **conf)
     t.add_argument('--robot', **robot)
-    t.add_argument('--from', dest='start', type=float, default=0.1, help='first value (0.1)')
-    t.add_argument('--to', dest='stop', type=float, help='last value (wn: 30, ki: 3)')
-    t.add_argument('--step', type=float, default=0.1, help='increment (0.1)')
-    t.add_argument('--duration', type=float, help='seconds per run (wn: 5, ki: 30)')
-    t.add_argument('--settle', type=float, default=1.0,
+    t.add_argument('--from', dest='start', type=number, default=0.1, help='first value (0.1)')
+    t.add_argument('--to', dest='stop', type=number, help='last value (wn: 30, ki: 3)')
+    t.add_argument('--step', type=number, default=0.1, help='increment (0.1)')
+    t.add_argument('--duration', type=number, help='seconds per run (wn: 5, ki: 30)')
+    t.add_argument('--settle', type=number, default=1.0,
                    help='wn: settle within this many seconds, 2 %% of its final value (1.0)')
-    t.add_argument('--max-saturation', type=float, default=0.1,
+    t.add_argument('--max-saturation', type=number, default=0.1,
                    help='wn: the largest share of the run a torque may saturate (0.1)')
     t.add_argument('--controller', choices=('pd', 'pdg'), default='pd', help='wn: the law (pd)')
     t.add_argument('--reference', choices=('step', 'sine'), default='step',
@@ -130,7 +144,7 @@ def parser():
 
     e = sub.add_parser('effects', help='dead-zone, backlash, stiction under PD+G, PID, CTC')
     e.add_argument('--config', **conf)
-    e.add_argument('--duration', type=float, default=40.0, help='seconds per run (40)')
+    e.add_argument('--duration', type=number, default=40.0, help='seconds per run (40)')
     e.add_argument('--ros', action='store_true',
                    help='run each over ROS in lockstep too, recorded under --out')
     e.add_argument('--out', default='runs', metavar='DIR', help='where the bags go (runs)')
@@ -143,8 +157,8 @@ def parser():
                        'bumpless transfer costs after it')
     w.add_argument('--config', **conf)
     w.add_argument('--robot', **robot)
-    w.add_argument('--at', type=float, default=10.0, help='switch at this time (10 s)')
-    w.add_argument('--after', type=float, default=20.0, help='seconds run after it (20)')
+    w.add_argument('--at', type=number, default=10.0, help='switch at this time (10 s)')
+    w.add_argument('--after', type=number, default=20.0, help='seconds run after it (20)')
     w.add_argument('--json', action='store_true', help='the rows as JSON')
     w.set_defaults(func=study_commands.switch)
 

@@ -101,9 +101,8 @@ def tune(args):
         plant_p = mismatch(plant_p, args)
     plant_p, ctrl_p, ref_p = validate_all(plant_p, ctrl_p, ref_p)
     n = len(ctrl_p.joints)
-    if not (np.isfinite([args.start, args.stop, args.step]).all() and args.step > 0 and
-            args.start <= args.stop):
-        raise ValueError(f'need finite --from <= --to and --step > 0, got --from {args.start} '
+    if not (args.step > 0 and args.start <= args.stop):
+        raise ValueError(f'need --from <= --to and --step > 0, got --from {args.start} '
                          f'--to {args.stop} --step {args.step}')
     values = np.arange(args.start, args.stop + args.step / 2, args.step)
     batched = arms.arm_of(plant_p).closed_form and arms.arm_of(ctrl_p).closed_form

@@ -1,3 +1,4 @@
+import argparse
 import csv
 import json
 import math
@@ -435,12 +436,40 @@ def test_a_run_too_long_for_the_memory_is_refused_in_one_line(capsys):
     (['simulate', '--rate', '0.5'], 'rate_hz: 0.5 is below'),
     (['tune', 'wn', '--step', '0'], '--step 0.0'),
     (['tune', 'wn', '--step', '-1'], '--step -1.0'),
-    (['tune', 'wn', '--from', '5', '--to', '1'], '--from 5.0 --to 1.0'),
-    (['tune', 'ki', '--step', 'nan'], '--step nan')])
+    (['tune', 'wn', '--from', '5', '--to', '1'], '--from 5.0 --to 1.0')])
 def test_a_rate_or_sweep_out_of_range_is_refused_in_one_line(capsys, argv, says):
     """--rate within rate_hz's range (it ran 10^9 steps), a sweep with steps forward."""
     code, out, err = run_main(argv, capsys)
     assert code == 2 and says in err and len(err.splitlines()) == 1, err
+
+
+def number_options():
+    """Every (subcommand, option) of the parser that takes numbers."""
+    from arm_control.cli.command_line import parser
+    subparsers, = [a for a in parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    return [(name, action.option_strings[0]) for name, sub in subparsers.choices.items()
+            for action in sub._actions if action.option_strings and action.type is not None
+            and action.type not in (str,)]
+
+
+def test_the_walk_of_the_parser_finds_its_number_options():
+    """The options of the test below: one per joint, or one number, of each subcommand."""
+    found = number_options()
+    for option in [('switch', '--at'), ('simulate', '--initial-velocity'), ('tune', '--from'),
+                   ('effects', '--duration'), ('analyze', '--min-step')]:
+        assert option in found, found
+
+
+@pytest.mark.parametrize('command, option', number_options())
+@pytest.mark.parametrize('value', ['nan', '-inf', '1e999'])
+def test_a_number_that_is_not_finite_is_refused_naming_its_option(capsys, command, option,
+                                                                  value):
+    """`switch --at nan` ended in numpy's "cannot convert float NaN to integer"; any option."""
+    argv = [command, 'wn'] if command == 'tune' else [command]
+    code, out, err = run_main(argv + [f'{option}={value}'], capsys)
+    assert code == 2 and out == ''
+    assert err == (f"arm-control {command}: error: argument {option}: not a finite number: "
+                   f"'{value}'\n"), err
 
 
 def test_a_trajectory_file_is_followed_without_naming_the_reference(capsys):
