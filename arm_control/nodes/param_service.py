@@ -102,4 +102,3 @@ class ParameterService(parameter_service.ParameterService):
     def shutdown(self):
         """Let a change under way finish; take no more."""
         self._worker.shutdown(wait=True)
-

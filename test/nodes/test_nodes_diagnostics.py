@@ -34,14 +34,22 @@ def listen(ros):
     return got
 
 
-def latest(ros, got, more=2, nodes=('plant', 'controller')):
+def latest(ros, got, more=2, nodes=('plant', 'controller'), counted=0):
     """
     Give each node's last status once it has sent `more` of them from now.
 
-    The last one's window lies wholly after this call.
+    The last one's window lies wholly after this call, and it counted at least `counted`
+    steps (plant) or states answered (controller): a window is wall time, which a loaded
+    machine fills with fewer lockstep steps.
     """
     seen = {name: len(got[name]) for name in nodes}
-    ros.spin_until(lambda: all(len(got[n]) >= seen[n] + more for n in nodes), timeout=30)
+
+    def full(name):
+        status = got[name][-1]
+        key = 'steps' if name == 'plant' else 'states answered'
+        return int(values(status)[key].split()[0]) >= counted
+    ros.spin_until(lambda: all(len(got[n]) >= seen[n] + more and full(n) for n in nodes),
+                   timeout=60)
     return {name: got[name][-1] for name in nodes}
 
 
@@ -103,10 +111,12 @@ def test_refused_commands_and_states_raise_the_levels(ros, error, level):
     bad.create_subscription(JointState, 'joint_states', inject, QoSProfile(depth=100))
     got = listen(ros)
     _, _, plant, _ = start_loop(
-        ros, 'pdg', {'kind': 'sine'}, {**FAST, 'diagnostics.refused_commands.error': error},
-        listeners=3, controller_p={**STEADY, 'diagnostics.refused_states.error': error})
+        ros, 'pdg', {'kind': 'sine'}, {**FAST, 'diagnostics.refused_commands.error': error,
+                                       'diagnostics.period': 1.0},
+        listeners=3, controller_p={**STEADY, 'diagnostics.refused_states.error': error,
+                                   'diagnostics.period': 1.0})
     ros.spin_until(lambda: plant.stepper.k >= 200, timeout=240)
-    last = latest(ros, got)
+    last = latest(ros, got, counted=30)      # at least 3 bad ones (fewer, under load, gave 0)
     assert last['plant'].level == level and 'refused commands' in last['plant'].message
     assert last['controller'].level == level
     assert 'refused joint_states' in last['controller'].message
