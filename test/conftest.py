@@ -88,15 +88,16 @@ class Ros:
     """
     A fresh rclpy context and executor; nodes added to it are destroyed by `close`.
 
-    The executor is a SingleThreadedExecutor, or with `events` rclpy's EventsExecutor (the
-    demo's).
+    The executor is a SingleThreadedExecutor (the executables'), or with `events` rclpy's
+    EventsExecutor (the demo's), which runs a lockstep loop 3 to 5 times faster: `start_loop`
+    then makes the controller as the demo does (`ControllerNode`'s events_executor).
     """
 
     def __init__(self, events=False):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.experimental import EventsExecutor
-        self.domain_id = new_domain_id()
+        self.events, self.domain_id = events, new_domain_id()
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=self.domain_id)
         self.executor = (EventsExecutor if events else SingleThreadedExecutor)(
@@ -142,9 +143,15 @@ class Ros:
 
 
 @pytest.fixture
-def ros():
-    """Give a fresh rclpy context and executor; nodes added to it are destroyed afterwards."""
-    r = Ros()
+def ros(request):
+    """
+    Give a fresh rclpy context and executor; nodes added to it are destroyed afterwards.
+
+    A test marked `events` gets the EventsExecutor: a test of a loop's numbers, not of what
+    only the executables' SingleThreadedExecutor gives (the controller's parameter worker, the
+    states' age).
+    """
+    r = Ros(events=request.node.get_closest_marker('events') is not None)
     yield r
     r.close()
 
@@ -203,7 +210,7 @@ def start_loop(ros, law_type, reference_p, plant_p=None, listeners=2, ready=lamb
     from arm_control.nodes.plant import PlantNode
     from arm_control.nodes.reference import ReferenceNode
     ref = ros.add(ReferenceNode(context=ros.context, parameter_overrides=overrides(reference_p)))
-    ctl = ros.add(ControllerNode(law_type, context=ros.context,
+    ctl = ros.add(ControllerNode(law_type, events_executor=ros.events, context=ros.context,
                                  parameter_overrides=overrides(controller_p or {})))
     ros.spin_until(lambda: ctl.tracker.pending is not None)
     states = []

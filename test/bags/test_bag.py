@@ -38,6 +38,7 @@ def recorded(ros, tmp_path):
     return tmp_path / 'run', list(states)
 
 
+@pytest.mark.events
 @pytest.mark.slow
 @pytest.mark.parametrize('law, kind', [('pdg', 'waypoints'), ('ctc', 'sine')])
 def test_a_bag_of_joint_states_and_trajectories_gives_the_metrics_of_the_full_bag(
@@ -49,8 +50,10 @@ def test_a_bag_of_joint_states_and_trajectories_gives_the_metrics_of_the_full_ba
     from the measured state at (0.3, -0.2); sine: quintic) equals the controller's own
     ~/reference of the same run, and so do the metrics.
     """
-    recorders = [ros.add(RecorderNode(context=ros.context, parameter_overrides=overrides(
-        {'output_dir': str(tmp_path), 'bag_name': name, **topics}))) for name, topics in (
+    recorders = [ros.add(RecorderNode(
+        message_info=not ros.events, context=ros.context, parameter_overrides=overrides(
+            {'output_dir': str(tmp_path), 'bag_name': name, **topics})))
+        for name, topics in (
         ('full', {}), ('two', {'topics': ['joint_states', 'joint_trajectory']}))]
     _, _, plant, _ = start_loop(
         ros, law, {'kind': kind}, {'initial_position': [0.3, -0.2]}, listeners=4,

@@ -3,7 +3,9 @@ The controller's FollowJointTrajectory action and controller_state, with an rclp
 
 Plant and controller in lockstep in the test's executor, on the source's arm and on the 6-DOF
 arm, one loop per arm for every test of this file (goals one after another, as a user sends
-them). The rules themselves: runtime/test_goal.
+them). The loops are spun by the EventsExecutor (the demo's), 3 to 5 times faster; one test
+serves a goal under the executables' SingleThreadedExecutor. The rules themselves:
+runtime/test_goal.
 """
 
 import math
@@ -136,15 +138,15 @@ class Loop:
 @pytest.fixture(scope='module', params=sorted(ARMS))
 def loop(request):
     """One loop per arm for the whole file: tests send their goals one after another."""
-    loop = Loop(ARMS[request.param])
+    loop = Loop(ARMS[request.param], events=True)
     yield loop
     loop.client.destroy()
     loop.ros.close()
 
 
-def test_the_action_is_served_under_the_demos_events_executor():
-    """Serve a goal under the demo's EventsExecutor: it succeeds, with its feedback."""
-    loop = Loop({}, events=True)
+def test_the_action_is_served_under_the_executables_single_threaded_executor():
+    """Serve a goal as `ros2 run` spins the controller: it succeeds, with its feedback."""
+    loop = Loop({})
     try:
         (status, code, _), feedback, _ = loop.follow(loop.goal([(0.2, loop.q + 0.05)]))
         assert (status, code) == (GoalStatus.STATUS_SUCCEEDED, Result.SUCCESSFUL)

@@ -37,6 +37,7 @@ def stamp_ns(msg):
     return msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
 
 
+@pytest.mark.events
 def test_lockstep_on_the_6dof_arm_equals_the_offline_simulation(ros):
     """
     Run CTC on ur5_like through the demo's poses over ROS in lockstep, as offline.
@@ -155,6 +156,7 @@ def test_wrong_length_lists_and_an_arm_of_other_joints_are_refused(ros):
     assert plant.stepper.misses == plant.stepper.k
 
 
+@pytest.mark.events
 @pytest.mark.slow
 def test_switch_pdg_to_ctc_mid_run_on_the_6dof_arm(ros):
     """

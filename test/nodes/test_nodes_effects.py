@@ -22,6 +22,7 @@ CASES = {   # name: (law, plant's parameters, controller's)
 }
 
 
+@pytest.mark.events
 @pytest.mark.slow
 @pytest.mark.parametrize('name', list(CASES))
 def test_effects_over_ros_reproduce_offline(ros, name):
@@ -50,6 +51,7 @@ def test_effects_over_ros_reproduce_offline(ros, name):
     assert np.max(np.abs(run.q[-1] - run.q[0])) > 0.5     # the arm did move
 
 
+@pytest.mark.events
 @pytest.mark.slow
 def test_effects_set_while_the_plant_runs(ros):
     """

@@ -18,6 +18,7 @@ from conftest import start_loop
 from support import set_parameters
 
 
+@pytest.mark.events
 @pytest.mark.parametrize('name', ['pd_step', 'pdg_step', 'ctc_sine'])
 def test_lockstep_reproduces_offline_simulation(ros, name):
     """Every step of a lockstep run over ROS equals the offline simulation to 1e-9 rad."""
