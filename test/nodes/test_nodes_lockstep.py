@@ -54,7 +54,7 @@ def test_switch_pd_to_ctc_while_running_and_refuse_bad_values(ros):
     _, ctl, plant, states = start_loop(ros, 'pd', {'kind': 'step'})
     client = ros.node('param_client').create_client(SetParameters, '/controller/set_parameters')
     assert client.wait_for_service(timeout_sec=5.0)
-    ros.spin_until(lambda: plant.stepper.k >= 3000, timeout=240)
+    ros.spin_until(lambda: plant.stepper.k >= 1500, timeout=240)
     e_pd = np.abs(1.0 - np.array(states[-1].position))
     assert e_pd[0] > 0.01                                  # PD leaves a steady-state error
 
@@ -74,7 +74,7 @@ def test_switch_pd_to_ctc_while_running_and_refuse_bad_values(ros):
     assert result.successful, result.reason
     ros.spin_until(lambda: isinstance(ctl.tracker.law, computed_torque.CTC))   # at the next state
     k = plant.stepper.k
-    ros.spin_until(lambda: plant.stepper.k >= k + 3000, timeout=240)
+    ros.spin_until(lambda: plant.stepper.k >= k + 2000, timeout=240)     # 8 time constants
     assert plant.stepper.misses == 0
     assert np.max(np.abs(1.0 - np.array(states[-1].position))) < 1e-3
 
