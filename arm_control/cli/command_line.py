@@ -27,6 +27,22 @@ def number(text):
 
     argparse names the option in its error; nan and inf are refused here, before they reach a
     run (`switch --at nan` ended in numpy's "cannot convert float NaN to integer").
+
+    Parameters
+    ----------
+    text : str
+        The option's value as typed.
+
+    Returns
+    -------
+    float
+        The value.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        For nan, inf or -inf (ValueError, which argparse also reports, for what is no float).
+
     """
     value = float(text)
     if not math.isfinite(value):
