@@ -216,6 +216,11 @@ class UrdfModel:
         return new
 
     @property
+    def pinocchio(self):
+        """Give the Pinocchio model (its tree, for `tree_batch.TreeBatch`), not to be changed."""
+        return self._model
+
+    @property
     def torque_limit(self):
         """Bound on torques of shape (n,): tau_max, one per joint (N m, or N)."""
         return self.tau_max

@@ -155,8 +155,8 @@ class JointLimits:
         ----------
         model : model.ArmModel or urdf.UrdfModel
             The arm, with its `position_limits`.
-        q : array_like, shape (n,)
-            The pose the inertias are taken at (rad).
+        q : array_like, shape (n,) or (B, n)
+            The pose the inertias are taken at (rad); of B arms for a batched model.
         frequency : float, optional
             The stops' natural frequency (rad/s).
         zeta : float, optional
@@ -168,7 +168,7 @@ class JointLimits:
             The stops.
 
         """
-        inertia = 1.0 / np.diagonal(np.linalg.inv(model.D(np.asarray(q, float))))
+        inertia = 1.0 / np.diagonal(np.linalg.inv(model.D(np.asarray(q, float))), 0, -2, -1)
         return cls(*model.position_limits, inertia * frequency ** 2,
                    2 * zeta * inertia * frequency)
 
@@ -274,3 +274,81 @@ class Sensor:
         if not (np.isfinite(q_read).all() and np.isfinite(dq_read).all()):
             return q, dq
         return q_read, dq_read
+
+
+class Sensors:
+    """
+    The encoders of B scenarios, each a `Sensor` of its own figures and seed, read together.
+
+    Scenario i reads as `Sensor(resolution[i], position_noise[i], velocity_noise[i], seed[i])`
+    would, to the last bit: its generator draws the same normals in the same order (its q
+    noise, then its q' noise, at each reading), drawn here for `block` readings at a time.
+
+    Parameters
+    ----------
+    resolution, position_noise, velocity_noise : array_like, shape (B,)
+        Each scenario's, as `Sensor` takes them (rad, rad, rad/s), >= 0.
+    seed : array_like of int, shape (B,)
+        Each scenario's generator seed.
+    n : int
+        Joint count.
+    block : int, optional
+        Readings drawn per refill of the noise.
+
+    """
+
+    def __init__(self, resolution, position_noise, velocity_noise, seed, n, block=256):
+        self.resolution, self.position_noise, self.velocity_noise = (
+            np.asarray(x, float)[:, None] for x in (resolution, position_noise, velocity_noise))
+        if not (np.all(self.resolution >= 0) and np.all(self.position_noise >= 0)
+                and np.all(self.velocity_noise >= 0)):
+            raise ValueError('sensors: resolution and noise must be >= 0')
+        self.seed, self.n, self.block = [int(s) for s in seed], n, block
+        self._draws = ((self.position_noise[:, 0] > 0).astype(int)
+                       + (self.velocity_noise[:, 0] > 0)) * n
+        self._rounded = self.resolution[:, 0] > 0
+        self._step = np.where(self.resolution > 0, self.resolution, 1.0)
+        self.reset()
+
+    def reset(self):
+        """Start every scenario's noise again from its seed."""
+        self.rngs = [np.random.default_rng(s) for s in self.seed]
+        self._noise, self._next = None, self.block
+
+    def _refill(self):
+        """Draw the next `block` readings' normals of each scenario: (block, B, 2 n)."""
+        noise = np.zeros((self.block, len(self.rngs), 2 * self.n))
+        for i, (rng, k) in enumerate(zip(self.rngs, self._draws)):
+            if k:
+                z = rng.standard_normal((self.block, k))
+                if self.position_noise[i, 0] > 0:
+                    noise[:, i, :self.n] = z[:, :self.n] * self.position_noise[i, 0]
+                    z = z[:, self.n:]
+                if self.velocity_noise[i, 0] > 0:
+                    noise[:, i, self.n:] = z * self.velocity_noise[i, 0]
+        self._noise, self._next = noise, 0
+
+    def measure(self, q, dq):
+        """
+        Read the B states, each as its `Sensor` would (a reading not finite gives the state).
+
+        Parameters
+        ----------
+        q : ndarray, shape (B, n)
+            Joint positions (rad).
+        dq : ndarray, shape (B, n)
+            Joint velocities (rad/s).
+
+        Returns
+        -------
+        q, dq : ndarray, shape (B, n)
+            The readings (rad, rad/s).
+
+        """
+        if self._next == self.block:
+            self._refill()
+        noise, self._next = self._noise[self._next], self._next + 1
+        q_read = np.where(self._rounded[:, None], np.round(q / self._step) * self._step, q)
+        q_read, dq_read = q_read + noise[:, :self.n], dq + noise[:, self.n:]
+        bad = ~(np.isfinite(q_read).all(-1) & np.isfinite(dq_read).all(-1))[:, None]
+        return np.where(bad, q, q_read), np.where(bad, dq, dq_read)
