@@ -13,7 +13,7 @@ import sys
 from . import commands, study_commands
 from ..params import declarations, schema
 from .. import robots
-from ..studies import scenarios
+from ..studies import scenarios, uncertainty
 
 
 class _Parser(argparse.ArgumentParser):
@@ -27,11 +27,43 @@ def number(text):
 
     argparse names the option in its error; nan and inf are refused here, before they reach a
     run (`switch --at nan` ended in numpy's "cannot convert float NaN to integer").
+
+    Parameters
+    ----------
+    text : str
+        The option's value.
+
+    Returns
+    -------
+    float
+        The number.
+
     """
     value = float(text)
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f'not a finite number: {text!r}')
     return value
+
+
+def whole(text):
+    """
+    Read a whole number (a count, a seed) as `number` reads a float.
+
+    Parameters
+    ----------
+    text : str
+        The option's value.
+
+    Returns
+    -------
+    int
+        The number.
+
+    """
+    value = number(text)
+    if not value.is_integer():
+        raise argparse.ArgumentTypeError(f'not a whole number: {text!r}')
+    return int(value)
 
 
 def _per_joint(name):
@@ -92,7 +124,30 @@ def parser():
     s.add_argument('--json', action='store_true', help='print the metrics as JSON only')
     s.add_argument('--plot', metavar='FILE.png')
     _mismatch_options(s)
+    s.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',
+                   help="set a plant parameter (its dotted name, a YAML value: --set "
+                        "'arm.b=[0.2,0.1]'), after the options above; repeatable")
     s.set_defaults(func=commands.simulate)
+
+    r = sub.add_parser('robustness', help='Monte-Carlo: the controller on N plants drawn '
+                       'around the arm, scored with the action\'s tolerances')
+    r.add_argument('--controller', choices=declarations.TYPES, required=True)
+    r.add_argument('--reference', choices=('step', 'sine', 'trajectory'),
+                   help='as for simulate (default: trajectory with --trajectory, else step)')
+    r.add_argument('--trajectory', metavar='FILE.yaml', help='as for simulate')
+    r.add_argument('--config', **conf)
+    r.add_argument('--robot', **robot)
+    r.add_argument('--distributions', metavar='FILE.yaml',
+                   help='the uncertain parameters and tolerances (docs/robustness-study.md); '
+                        'default: none, the nominal plant N times')
+    r.add_argument('--samples', type=whole, default=100,
+                   help=f'scenarios, at most {uncertainty.MAX_SAMPLES} (100)')
+    r.add_argument('--seed', type=whole, default=0, help='seed of the draws (0)')
+    r.add_argument('--duration', type=number, default=5.0, help='seconds per run (5)')
+    r.add_argument('--chunk', type=whole, default=64, help='scenarios per batch (64)')
+    r.add_argument('--json', action='store_true', help='print the result as JSON only')
+    r.add_argument('--report', metavar='DIR', help='write report.md, report.json and figures')
+    r.set_defaults(func=study_commands.robustness)
 
     c = sub.add_parser('compare', help="the source's section 7 runs, offline")
     c.add_argument('--config', **conf)

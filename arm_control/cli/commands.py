@@ -15,7 +15,7 @@ import numpy as np
 
 from ..studies import analysis, offline, plots, scenarios
 from ..configure import arms, builders, validation
-from ..params import declarations
+from ..params import declarations, files
 
 
 NODES = ('plant', 'controller', 'reference')     # the nodes whose parameters a run reads
@@ -129,6 +129,37 @@ def mismatch(plant_p, args):
                             **given})
 
 
+def plant_settings(settings):
+    """
+    Read --set NAME=VALUE options: plant parameters by dotted name, values as `-p` reads them.
+
+    Parameters
+    ----------
+    settings : list of str
+        The options' values.
+
+    Returns
+    -------
+    dict
+        {dotted name: value}, to be validated with the plant's other parameters.
+
+    Raises
+    ------
+    ValueError
+        A setting without '=' or a name that is not the plant's, naming it (a bad value is
+        refused when the plant's parameters are validated, naming it).
+
+    """
+    known, out = {p.name for p in declarations.PLANT}, {}
+    for setting in settings:
+        name, equals, text = setting.partition('=')
+        if not equals or name not in known:
+            raise ValueError(f'--set {setting}: need NAME=VALUE with NAME a plant parameter '
+                             f'(docs/parameters.md)')
+        out[name] = files.value_of(text)
+    return out
+
+
 def _print_metrics(results, as_json):
     if as_json:
         print(json.dumps(results if len(results) > 1 else next(iter(results.values()))))
@@ -150,7 +181,8 @@ def simulate(args):
     plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
     plant = validation.build(declarations.PLANT, mismatch(plant_p.replace(_given((
         ('initial_position', args.initial_position),
-        ('initial_velocity', args.initial_velocity), ('rate_hz', args.rate)))), args))
+        ('initial_velocity', args.initial_velocity), ('rate_hz', args.rate)))), args).replace(
+            plant_settings(args.set)))
     ctrl = validation.build(declarations.CONTROLLER,
                             ctrl_p.replace({'type': args.controller or ctrl_p.type}))
     ref = validation.build(declarations.REFERENCE, ref_p.replace(

@@ -12,8 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..studies import analysis, offline, plots, report, scenarios
-from ..configure import arms
+from ..studies import (analysis, offline, plots, report, robustness as study, robustness_report,
+                       scenarios, uncertainty)
+from ..params import declarations
+from ..configure import arms, validation
 from .. import robots
 from .commands import load_all, mismatch, read_all, validate_all
 
@@ -181,3 +183,65 @@ def effects(args):
             tail = {law: runs[f'{effect}_{law}'].last(seconds) for law in scenarios.EFFECT_LAWS}
             plots.plot(tail, Path(args.plot_dir) / f'effect_{effect}.png',
                        title=f'{effect}: the last {seconds:g} s of a step to the upright')
+
+
+def robustness(args):
+    """
+    Run a Monte-Carlo robustness study and print (or write) its report.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control robustness` (`command_line.parser`).
+
+    """
+    kind = args.reference or ('trajectory' if args.trajectory else 'step')
+    if args.chunk < 1:
+        raise ValueError(f'--chunk: need at least 1 scenario per batch, got {args.chunk}')
+    plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
+    plant = validation.build(declarations.PLANT, plant_p).p
+    n = len(plant.joints)
+    distributions = uncertainty.Study.read(args.distributions, n)
+    draws = distributions.sample(plant, args.samples, args.seed)
+    controller = validation.build(declarations.CONTROLLER, ctrl_p.replace(
+        {'type': args.controller, **distributions.controller_changes(n)}))
+    reference = validation.build(declarations.REFERENCE, ref_p.replace(
+        {'kind': kind, **({'trajectory.file': args.trajectory} if args.trajectory else {})}))
+    options = ['--controller', args.controller, '--reference', kind,
+               '--duration', repr(args.duration)]
+    for name in ('robot', 'config', 'trajectory'):
+        if getattr(args, name):
+            options += [f'--{name}', getattr(args, name)]
+    plants = [plant.replace(draws.of(i)) for i in range(draws.count)]
+    scores = study.run_chunks(plants, controller, reference, args.duration, args.chunk,
+                              study.stderr_progress())
+    c = controller.p.constraints
+    header = {'robot': plant.robot, 'controller': args.controller, 'reference': kind,
+              'samples': draws.count, 'seed': args.seed, 'duration': args.duration,
+              'rate_hz': plant.rate_hz, 'distributions': args.distributions,
+              'tolerances': {'trajectory': c.trajectory, 'goal': c.goal,
+                             'stopped_velocity_tolerance': c.stopped_velocity_tolerance,
+                             'goal_time': c.goal_time}}
+    result = study.summary(scores, draws, options, header)
+    if args.report:
+        robustness_report.write(result, scores, args.report)
+    if args.json:
+        print(json.dumps(result))
+        return
+    low, high = result['pass_rate_ci95']
+    print(f"pass rate {result['pass_rate']:.1%} ({result['passed']}/{draws.count}, 95 % "
+          f"interval {low:.1%} to {high:.1%}); failures: " + ', '.join(
+              f'{k} {v}' for k, v in result['failures'].items()))
+    m = result['metrics']['max_abs_error']
+    if m:
+        print(f"max |e| (rad): p50 {m['p50']:.4g}, p95 {m['p95']:.4g}, max {m['max']:.4g}")
+    top = [s for s in result['sensitivity'] if s['ks_distance'] is not None][:3]
+    if top:
+        print('failures depend most on: ' + ', '.join(
+            f"{s['component']} (KS {s['ks_distance']:.2f}, at {s['failures_lean']} values)"
+            for s in top))
+    worst = result['worst'][0]
+    print(f"worst scenario {worst['index']} ({worst['failure'] or 'passed'}):\n  "
+          f"{worst['command']}")
+    if args.report:
+        print(f'report: {Path(args.report) / "report.md"}')

@@ -46,7 +46,7 @@ def _joint_axis(joint):
                      f'prismatic joints')
 
 
-_NEXT, _AFTER = [1, 2, 0], [2, 0, 1]
+_NEXT, _AFTER = np.array([1, 2, 0]), np.array([2, 0, 1])
 
 
 def _cross(a, b):
@@ -69,11 +69,10 @@ def _point_inertia(m, c):
         ..., None, None, :] * np.eye(3)[..., None] - cc)
 
 
-def _momentum(m, h, Io, v):
-    """Give Io v of spatial inertias (m, h, I_O) and motions v = [linear; angular] (6, B)."""
-    lin, ang = v[..., :3, :], v[..., 3:, :]
-    return np.concatenate([m[..., None, :] * lin + _cross(ang, h),
-                           _cross(h, lin) + np.einsum('...ijb,...jb->...ib', Io, ang)], -2)
+def _momentum(m, h, Io, lin, ang):
+    """Give I v, (linear, angular), of inertias (m, h, I_O) and motions v = (linear, angular)."""
+    return (m[:, None] * lin + _cross(ang, h),
+            _cross(h, lin) + np.einsum('kijb,kjb->kib', Io, ang))
 
 
 def _cholesky_solve(D, y):
@@ -180,9 +179,14 @@ class TreeBatch:
         self._axis = np.array([a for a, _ in axes])
         self._prismatic = np.array([p for _, p in axes])
         K = _skew(self._axis) * ~self._prismatic[:, None, None]
-        self._K, self._K2 = K, K @ K
-        self._Rp = np.array([model.jointPlacements[j].rotation for j in joints])
-        self._pp = np.array([model.jointPlacements[j].translation for j in joints])
+        Rp = np.array([model.jointPlacements[j].rotation for j in joints])
+        # a joint's placement times its motion, Rp (1 + sin q K + (1 - cos q) K^2) (Rodrigues)
+        self._Rp, self._RpK, self._RpK2 = Rp[..., None], (Rp @ K)[..., None], (Rp @ K @ K)[
+            ..., None]
+        self._pp = np.array([model.jointPlacements[j].translation for j in joints])[..., None]
+        self._Rpa = (Rp @ self._axis[..., None])[..., 0][..., None] if self._prismatic.any() \
+            else None
+        self._chain = self._parents == list(range(-1, n - 1))
         # the ancestor mask: A[i, j] when body i is body j or one of its ancestors
         self._A = np.eye(n, dtype=bool)
         for j in range(n):
@@ -203,8 +207,10 @@ class TreeBatch:
         m[body] = m[body] + payload
         h[body] = h[body] + payload * at
         Io[body] = Io[body] + _point_inertia(payload, at)
-        self._m, self._h, self._I = m, h, Io
-        self._a0 = np.concatenate([-np.array(model.gravity.linear), np.zeros(3)])[:, None]
+        # kept as mass, centre of mass and inertia about it, each in its joint's frame
+        c = h / np.where(m > 0, m, 1.0)[:, None]
+        self._m, self._c, self._Ic = m, c, Io - _point_inertia(m, c)
+        self._g = -np.array(model.gravity.linear)[:, None]
 
     def _states(self, *x):
         """Give the arrays as (n, B), the batch last, and whether they were one state."""
@@ -213,55 +219,72 @@ class TreeBatch:
         width = x[0].shape[:-1] or self.batch_shape or (1,)
         return [np.ascontiguousarray(np.broadcast_to(v, width + (self.n,)).T) for v in x], single
 
+    def _down(self, x):
+        """Sum x over each body's ancestors and itself (a body's velocity from its joints')."""
+        if not self._chain:
+            return np.einsum('jk,j...->k...', self._Af, x)
+        x = x.copy()
+        for k in range(1, self.n):      # faster than cumsum over the first axis
+            x[k] += x[k - 1]
+        return x
+
+    def _up(self, x):
+        """Sum x over each body's subtree (the force a joint transmits, a composite inertia)."""
+        if not self._chain:
+            return np.einsum('kj,j...->k...', self._Af, x)
+        x = x.copy()
+        for k in range(self.n - 2, -1, -1):
+            x[k] += x[k + 1]
+        return x
+
     def _kinematics(self, q):
-        """Give the joints' axes S (n, 6, B) and the bodies' inertias in the world frame."""
+        """Give the joints' axes S (linear, angular), each (n, 3, B), and the world inertias."""
         B = q.shape[-1]
         c, s = np.cos(q)[:, None, None], np.sin(q)[:, None, None]
-        R_J = np.eye(3)[..., None] + s * self._K[..., None] + (1 - c) * self._K2[..., None]
-        t_J = (q * self._prismatic[:, None])[:, None] * self._axis[..., None]
-        R_local = np.einsum('kij,kjlb->kilb', self._Rp, R_J)
-        p_local = self._pp[..., None] + np.einsum('kij,kjb->kib', self._Rp, t_J)
+        R_local = self._Rp + s * self._RpK + (1 - c) * self._RpK2
+        p_local = self._pp if self._Rpa is None else (
+            self._pp + self._Rpa * (q * self._prismatic[:, None])[:, None])
         R, p = [None] * self.n, [None] * self.n
         for k, parent in enumerate(self._parents):
+            p_k = np.broadcast_to(p_local[k], (3, B))
             if parent < 0:
-                R[k], p[k] = R_local[k], p_local[k]
+                R[k], p[k] = R_local[k], p_k
             else:
                 R[k] = np.einsum('ijb,jlb->ilb', R[parent], R_local[k])
-                p[k] = p[parent] + np.einsum('ijb,jb->ib', R[parent], p_local[k])
+                p[k] = p[parent] + np.einsum('ijb,jb->ib', R[parent], p_k)
         R, p = np.stack(R), np.stack(p)
         w = np.einsum('kijb,kj->kib', R, self._axis)
-        revolute = ~self._prismatic[:, None, None]
-        S = np.concatenate([np.where(revolute, _cross(p, w), w), w * revolute], 1)
+        if self._Rpa is None:
+            S = _cross(p, w), w
+        else:
+            revolute = ~self._prismatic[:, None, None]
+            S = np.where(revolute, _cross(p, w), w), w * revolute
         m = np.broadcast_to(self._m, (self.n, B))
-        hR = np.einsum('kijb,kjb->kib', R, np.broadcast_to(self._h, (self.n, 3, B)))
-        RI = np.einsum('kijb,kjlb->kilb', R, np.broadcast_to(self._I, (self.n, 3, 3, B)))
-        p_h = p[:, :, None] * hR[:, None, :]
-        Io = (np.einsum('kilb,kmlb->kimb', RI, R) + _point_inertia(m, p)
-              + 2 * (p * hR).sum(1)[:, None, None] * np.eye(3)[..., None]
-              - p_h - np.swapaxes(p_h, 1, 2))
-        return S, (m, m[:, None] * p + hR, Io)
+        com = p + np.einsum('kijb,kjb->kib', R, np.broadcast_to(self._c, (self.n, 3, B)))
+        RI = np.einsum('kijb,kjlb->kilb', R, np.broadcast_to(self._Ic, (self.n, 3, 3, B)))
+        Io = np.einsum('kilb,kmlb->kimb', RI, R) + _point_inertia(m, com)
+        return S, (m, m[:, None] * com, Io)
 
     def _rnea(self, S, inertia, dq, ddq, gravity=True):
         """Give RNEA's torques (n, B) at the kinematics' state, without friction."""
-        vJ = S * dq[:, None]
-        v = np.einsum('jk,jxb->kxb', self._Af, vJ)
-        ang = v[:, 3:]
-        bias = np.concatenate([_cross(ang, vJ[:, :3]) + _cross(v[:, :3], vJ[:, 3:]),
-                               _cross(ang, vJ[:, 3:])], 1)
-        a = np.einsum('jk,jxb->kxb', self._Af, S * ddq[:, None] + bias)
+        (Sl, Sa), dq, ddq = S, dq[:, None], ddq[:, None]
+        ul, ua = Sl * dq, Sa * dq
+        vl, va = self._down(ul), self._down(ua)
+        al = self._down(Sl * ddq + _cross(va, ul) + _cross(vl, ua))
+        aa = self._down(Sa * ddq + _cross(va, ua))
         if gravity:
-            a = a + self._a0
-        mv = _momentum(*inertia, v)
-        f = _momentum(*inertia, a) + np.concatenate(
-            [_cross(ang, mv[:, :3]), _cross(ang, mv[:, 3:]) + _cross(v[:, :3], mv[:, :3])], 1)
-        return np.einsum('kxb,kj,jxb->kb', S, self._Af, f)
+            al = al + self._g
+        ml, ma = _momentum(*inertia, vl, va)
+        fl, fa = _momentum(*inertia, al, aa)
+        fl, fa = fl + _cross(va, ml), fa + _cross(va, ma) + _cross(vl, ml)
+        return (Sl * self._up(fl)).sum(1) + (Sa * self._up(fa)).sum(1)
 
     def _crba(self, S, inertia):
         """Give D (n, n, B) by CRBA at the kinematics' state."""
-        m, h, Io = inertia
-        Ic = (self._Af @ m, np.einsum('kj,jxb->kxb', self._Af, h),
-              np.einsum('kj,jxyb->kxyb', self._Af, Io))
-        U = np.einsum('ixb,jxb->ijb', S, _momentum(*Ic, S)) * self._Af[..., None]
+        (Sl, Sa), (m, h, Io) = S, inertia
+        Fl, Fa = _momentum(self._up(m), self._up(h), self._up(Io), Sl, Sa)
+        U = (np.einsum('ixb,jxb->ijb', Sl, Fl) + np.einsum('ixb,jxb->ijb', Sa, Fa)) \
+            * self._Af[..., None]
         return U + np.swapaxes(U, 0, 1) - U * np.eye(self.n)[..., None]
 
     def _friction(self, dq):

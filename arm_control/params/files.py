@@ -176,6 +176,32 @@ def sections(tree, path, fqn):
         yield key, entry['ros__parameters'] or {}
 
 
+def value_of(text):
+    """
+    Read one value as rcl reads `-p NAME:=VALUE`: YAML, 1e-3 a float; text that is not YAML.
+
+    Parameters
+    ----------
+    text : str
+        The value as written.
+
+    Returns
+    -------
+    object
+        The value (float, int, bool, str or a list of them).
+
+    Examples
+    --------
+    >>> value_of('1e-3'), value_of('[0.2,0.1]'), value_of('true')
+    (0.001, [0.2, 0.1], True)
+
+    """
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError:
+        return text
+
+
 def given(argv, fqn):
     """
     List every value the ROS arguments of a command line give a node, in rcl's precedence.
@@ -218,9 +244,6 @@ def given(argv, fqn):
         elif ros and arg in ('-p', '--param'):
             arg = next(args, '')
             name, _, text = arg.partition(':=')
-            try:
-                value = yaml.load(text, Loader=_Loader)
-            except yaml.YAMLError:
-                value = text
+            value = value_of(text)
             entries.setdefault(WILDCARD, []).append(Value(f'-p {arg}', None, name, value))
     return [value for values in entries.values() for value in values]
