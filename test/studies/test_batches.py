@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from arm_control import robots
 from arm_control.cli import commands
 from arm_control.configure import validation
 from arm_control.params import declarations
@@ -17,7 +18,7 @@ SCENARIOS = (   # mass scale, payload, viscous friction factor, Coulomb, dead-zo
 )
 
 
-def _cases(robot, laws, sensor=False):
+def _cases(robot, laws, sensor=False, reference=None):
     """Give each scenario's plant parameters, the controllers' and the reference's."""
     plant_p, ctrl_p, ref_p = commands.read_all(None, robot)
     n = len(plant_p.joints)
@@ -31,7 +32,7 @@ def _cases(robot, laws, sensor=False):
             changes.update({'sensor.resolution': 1e-4 * i, 'sensor.position_noise': 1e-4 * i,
                             'sensor.velocity_noise': 1e-3 * (i % 2), 'sensor.seed': 7 + i})
         plants.append(validation.build(declarations.PLANT, plant_p.replace(changes)).p)
-    ref_p = ref_p.replace({'kind': 'step', 'step.target': [0.3] * n})
+    ref_p = ref_p.replace(reference or {'kind': 'step', 'step.target': [0.3] * n})
     controllers = [validation.build(declarations.CONTROLLER, ctrl_p.replace({'type': law}))
                    for law in laws]
     return plants, controllers, validation.build(declarations.REFERENCE, ref_p)
@@ -52,8 +53,12 @@ def _check(plants, controllers, reference, duration):
             assert np.ptp(single.q[-1]) > 0 or i == 0    # the scenarios moved apart
 
 
-def test_batch_equals_single_runs_on_the_6dof_arm():
-    _check(*_cases('ur5_like', ('ctc',)), duration=0.15)
+def test_batch_equals_single_runs_on_the_6dof_arm_each_following_a_trajectory_from_its_start():
+    trajectory = {'kind': 'trajectory', 'trajectory.file': robots.path('ur5_like_poses.yaml')}
+    plants, controllers, reference = _cases('ur5_like', ('ctc',), reference=trajectory)
+    assert isinstance(batches.batch_reference(plants, controllers[0].p, reference),
+                      batches.Stacked)          # the scenarios start apart
+    _check(plants, controllers, reference, duration=0.15)
 
 
 def test_batch_equals_single_runs_on_a_tree_with_a_sensor(tmp_path):
