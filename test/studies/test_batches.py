@@ -28,8 +28,9 @@ def _cases(robot, laws, sensor=False, reference=None):
                    'arm.b': [b * x for x in plant_p.arm.b],
                    'arm.fc': [fc * (0.1 + 0.02 * j) * (j < 3) for j in range(n)],
                    'deadzone': [deadzone] * n, 'initial_velocity': [dq0] * n}
-        if sensor:
-            changes.update({'sensor.resolution': 1e-4 * i, 'sensor.position_noise': 1e-4 * i,
+        if sensor:      # and the stops at the joints' limits
+            changes.update({'joint_limits': True, 'sensor.resolution': 1e-4 * i,
+                            'sensor.position_noise': 1e-4 * i,
                             'sensor.velocity_noise': 1e-3 * (i % 2), 'sensor.seed': 7 + i})
         plants.append(validation.build(declarations.PLANT, plant_p.replace(changes)).p)
     ref_p = ref_p.replace(reference or {'kind': 'step', 'step.target': [0.3] * n})
@@ -61,7 +62,7 @@ def test_batch_equals_single_runs_on_the_6dof_arm_each_following_a_trajectory_fr
     _check(plants, controllers, reference, duration=0.15)
 
 
-def test_batch_equals_single_runs_on_a_tree_with_a_sensor(tmp_path):
+def test_batch_equals_single_runs_on_a_tree_with_a_sensor_and_stops(tmp_path):
     path = tmp_path / 'gripper.urdf'
     path.write_text(GRIPPER.replace('MIMIC', ''))
     _check(*_cases(str(path), ('pdg',), sensor=True), duration=0.15)
