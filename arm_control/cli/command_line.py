@@ -144,7 +144,9 @@ def parser():
                    help=f'scenarios, at most {uncertainty.MAX_SAMPLES} (100)')
     r.add_argument('--seed', type=whole, default=0, help='seed of the draws (0)')
     r.add_argument('--duration', type=number, default=5.0, help='seconds per run (5)')
-    r.add_argument('--chunk', type=whole, default=64, help='scenarios per batch (64)')
+    r.add_argument('--chunk', type=whole,
+                   help='scenarios per batch (default: 256, fewer if their run needs more '
+                        'than 256 MB)')
     r.add_argument('--json', action='store_true', help='print the result as JSON only')
     r.add_argument('--report', metavar='DIR', help='write report.md, report.json and figures')
     r.set_defaults(func=study_commands.robustness)

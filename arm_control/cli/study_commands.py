@@ -196,7 +196,7 @@ def robustness(args):
 
     """
     kind = args.reference or ('trajectory' if args.trajectory else 'step')
-    if args.chunk < 1:
+    if args.chunk is not None and args.chunk < 1:
         raise ValueError(f'--chunk: need at least 1 scenario per batch, got {args.chunk}')
     plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
     plant = validation.build(declarations.PLANT, plant_p).p
@@ -213,7 +213,8 @@ def robustness(args):
         if getattr(args, name):
             options += [f'--{name}', getattr(args, name)]
     plants = [plant.replace(draws.of(i)) for i in range(draws.count)]
-    scores = study.run_chunks(plants, controller, reference, args.duration, args.chunk,
+    chunk = args.chunk or study.default_chunk(round(args.duration * plant.rate_hz), n)
+    scores = study.run_chunks(plants, controller, reference, args.duration, chunk,
                               study.stderr_progress())
     c = controller.p.constraints
     header = {'robot': plant.robot, 'controller': args.controller, 'reference': kind,

@@ -29,6 +29,7 @@ from ..sim import simulate
 Z95 = 1.959963984540054     # the normal quantile of a two-sided 95 % interval
 WORST = 5                   # scenarios the report lists
 QUANTILES = (0.05, 0.5, 0.95)
+CHUNK_MAX, CHUNK_BYTES = 256, 256 * 2 ** 20     # a batch's scenarios, and its run's memory
 
 
 def wilson(passed, count, z=Z95):
@@ -167,6 +168,34 @@ def reference_end(reference, duration):
     if kind in ('trajectory', 'waypoints'):
         return float(reference.points[0][-1])
     return float(duration)
+
+
+def default_chunk(steps, n):
+    """
+    Give the scenarios of a batch: CHUNK_MAX, or fewer when their run exceeds CHUNK_BYTES.
+
+    Numpy's per-call cost is shared by the batch, so larger is faster up to a few hundred
+    scenarios; a run holds six series of (steps, B, n) floats.
+
+    Parameters
+    ----------
+    steps : int
+        Control steps per run.
+    n : int
+        Joint count.
+
+    Returns
+    -------
+    int
+        The chunk, >= 1.
+
+    Examples
+    --------
+    >>> default_chunk(5000, 6), default_chunk(100000, 6)
+    (186, 9)
+
+    """
+    return max(1, min(CHUNK_MAX, CHUNK_BYTES // (6 * 8 * steps * n)))
 
 
 def run_chunks(plants, controller, reference, duration, chunk=64, progress=None):
