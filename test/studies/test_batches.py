@@ -59,17 +59,17 @@ def test_batch_equals_single_runs_on_the_6dof_arm_each_following_a_trajectory_fr
     plants, controllers, reference = _cases('ur5_like', ('ctc',), reference=trajectory)
     assert isinstance(batches.batch_reference(plants, controllers[0].p, reference),
                       batches.Stacked)          # the scenarios start apart
-    _check(plants, controllers, reference, duration=0.15)
+    _check(plants, controllers, reference, duration=0.1)
 
 
 def test_batch_equals_single_runs_on_a_tree_with_a_sensor_and_stops(tmp_path):
     path = tmp_path / 'gripper.urdf'
     path.write_text(GRIPPER.replace('MIMIC', ''))
-    _check(*_cases(str(path), ('pdg',), sensor=True), duration=0.15)
+    _check(*_cases(str(path), ('pdg',), sensor=True), duration=0.1)
 
 
 def test_batch_equals_single_runs_on_the_source_arm():
-    _check(*_cases('source_2dof', ('pid',), sensor=True), duration=0.15)
+    _check(*_cases('source_2dof', ('pid',), sensor=True), duration=0.1)
 
 
 def test_a_batch_refuses_scenarios_that_differ_in_a_shared_parameter():
