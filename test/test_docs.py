@@ -222,3 +222,10 @@ def test_links_and_anchors_are_read_as_written(tmp_path):
     broken = [b.split(':')[0] for b in broken_links(str(tmp_path / 'docs' / 'a.md'),
                                                     str(tmp_path))]
     assert broken == ['missing.md', 'b.md#eq-3', '#nothing', '../../outside.md', 'missing2.md']
+
+
+def test_the_readme_stays_a_users_page():
+    """At most 15,000 characters: what the README does not need goes to docs/."""
+    with open(os.path.join(ROOT, 'README.md'), encoding='utf-8') as f:
+        text = f.read()
+    assert len(text) <= 15_000, len(text)
