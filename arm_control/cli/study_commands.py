@@ -202,6 +202,9 @@ def robustness(args):
     plant = validation.build(declarations.PLANT, plant_p).p
     n = len(plant.joints)
     distributions = uncertainty.Study.read(args.distributions, n)
+    if args.distributions is None:
+        print('robustness: no --distributions: every scenario is the nominal plant (see '
+              'config/robustness.yaml for a file)', file=sys.stderr)
     draws = distributions.sample(plant, args.samples, args.seed)
     controller = validation.build(declarations.CONTROLLER, ctrl_p.replace(
         {'type': args.controller, **distributions.controller_changes(n)}))

@@ -96,3 +96,12 @@ def test_simulate_sets_a_plant_parameter_as_ros_reads_it_and_refuses_an_unknown_
     assert json.loads(out)['max_abs_error'] != json.loads(plain)['max_abs_error']
     code, out, err = run_main(['simulate', '--set', 'arm.bogus=1.0'], capsys)
     assert code == 2 and err.startswith('arm-control: error: --set arm.bogus=1.0')
+
+
+def test_a_study_without_distributions_says_its_scenarios_are_all_the_nominal_plant(capsys):
+    """Without --distributions nothing is drawn: it says so rather than pass N copies quietly."""
+    code, out, err = run_main(['robustness', '--controller', 'pd', '--duration', '0.1',
+                               '--samples', '2', '--json'], capsys)
+    assert code == 0, err
+    assert 'no --distributions: every scenario is the nominal plant' in err
+    assert json.loads(out)['passed'] in (0, 2)
