@@ -28,6 +28,7 @@ LEVELS = {
     'runtime': 5,
     'bags': 6,
     'studies': 7,
+    'identify': 7,
     'nodes': 8,
     'cli': 9,
     'executables': 10,

@@ -442,6 +442,65 @@ class UrdfModel:
         return (pin.rnea(self._model, self._data, self._configuration(self._vector(q, 'q')), dq,
                          self._vector(ddq, 'ddq')) + self._friction(dq))
 
+    @property
+    def link_names(self):
+        """Give the link each joint moves (its child, fixed links merged in), in joint order."""
+        model = self._model
+        ids = [j for j in range(1, model.njoints) if model.joints[j].nv]
+        return tuple(next(f.name for f in model.frames
+                          if f.type == pin.FrameType.BODY and f.parentJoint == j) for j in ids)
+
+    def inertial_parameters(self):
+        """
+        Give the links' standard inertial parameters, ten per link, as the regressor takes them.
+
+        Per link in joint order (`link_names`): m, m c_x, m c_y, m c_z, Ixx, Ixy, Iyy, Ixz,
+        Iyz, Izz, the inertia about the origin of its joint's frame (Pinocchio's
+        toDynamicParameters); fixed links are merged into the link they hang on.
+
+        Returns
+        -------
+        ndarray, shape (10 n,)
+            The parameters (kg, kg m, kg m^2).
+
+        """
+        model = self._model
+        return np.concatenate([model.inertias[j].toDynamicParameters()
+                               for j in range(1, model.njoints) if model.joints[j].nv])
+
+    def torque_regressor(self, q, dq, ddq):
+        """
+        Pinocchio's joint-torque regressor: D q'' + C q' + G = Y @ `inertial_parameters()`.
+
+        Friction and rotor inertia (armature) are not in it. Not for an arm with mimic joints.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : array_like, shape (n,)
+            Joint velocities (rad/s, or m/s).
+        ddq : array_like, shape (n,)
+            Joint accelerations (rad/s^2, or m/s^2).
+
+        Returns
+        -------
+        ndarray, shape (n, 10 n)
+            Y (m, m/s^2, ...: torque per unit of each parameter).
+
+        Raises
+        ------
+        UrdfError
+            On an arm with mimic joints (their joints are not the model's).
+
+        """
+        if self.mimic:
+            raise UrdfError(f'{self._source}: the torque regressor does not take mimic joints '
+                            f'({", ".join(m[0] for m in self.mimic)})')
+        return pin.computeJointTorqueRegressor(
+            self._model, self._data, self._configuration(self._vector(q, 'q')),
+            self._vector(dq, 'dq'), self._vector(ddq, 'ddq')).copy()
+
     def kinetic_energy(self, q, dq):
         """
         Kinetic energy q'^T D(q) q' / 2.

@@ -1,0 +1,127 @@
+"""
+q' and q'' from recorded positions by a zero-phase filter, and the torque centred on the samples.
+
+The positions are low-passed forward and backward (scipy.signal.filtfilt, a Butterworth filter
+of order ORDER: no phase lag, the magnitude squared), then differentiated by five-point
+central differences (fourth order, also without lag). The cut-off is CUTOFF_FACTOR times the
+positions' bandwidth (`bandwidth`: below it lies all but SHARE of their power), so the
+filter leaves the excitation alone and takes out what lies above it (sensor noise, the
+zero-order hold's steps). A filter that lags (a causal one) would pair each torque with the
+state of an earlier instant.
+"""
+
+import numpy as np
+from scipy import signal
+
+ORDER = 4
+CUTOFF_FACTOR = 20.0
+SHARE = 1e-3        # the share of power above the bandwidth
+
+
+def bandwidth(t, q):
+    """
+    Give the positions' bandwidth: the frequency below which all but SHARE of their power lies.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Sample times, evenly spaced (s).
+    q : ndarray, shape (N, n)
+        Joint positions (rad).
+
+    Returns
+    -------
+    float
+        The largest over the joints that move (Hz); 0 if none does.
+
+    """
+    x = q - q.mean(axis=0)
+    power = np.abs(np.fft.rfft(x, axis=0)) ** 2
+    f = np.fft.rfftfreq(len(t), t[1] - t[0])
+    cumulative = np.cumsum(power, axis=0)
+    moving = [j for j in range(q.shape[1]) if cumulative[-1, j] > 0]
+    above = [np.searchsorted(cumulative[:, j], (1 - SHARE) * cumulative[-1, j]) for j in moving]
+    return float(max((f[min(len(f) - 1, k)] for k in above), default=0.0))
+
+
+def _central(x, h):
+    """Five-point central difference along axis 0; the two samples at each end copied in."""
+    y = np.empty_like(x)
+    y[2:-2] = (x[:-4] - 8 * x[1:-3] + 8 * x[3:-1] - x[4:]) / (12 * h)
+    y[:2], y[-2:] = y[2], y[-3]
+    return y
+
+
+def differentiate(t, q, cutoff):
+    """
+    Low-pass q without lag and differentiate it twice.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Sample times, evenly spaced (s).
+    q : ndarray, shape (N, n)
+        Joint positions (rad).
+    cutoff : float
+        The filter's cut-off (Hz), below the Nyquist frequency.
+
+    Returns
+    -------
+    q, dq, ddq : ndarray, shape (N, n)
+        Filtered positions (rad), velocities (rad/s) and accelerations (rad/s^2).
+
+    """
+    h = t[1] - t[0]
+    smooth = lowpass(t, q, cutoff)
+    dq = _central(smooth, h)
+    return smooth, dq, _central(dq, h)
+
+
+def lowpass(t, x, cutoff):
+    """
+    Filter x forward and backward: ORDER's Butterworth squared, without phase lag.
+
+    The torque goes through it too, so that both sides of tau = W theta see the same filter.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Sample times, evenly spaced (s).
+    x : ndarray, shape (N, n)
+        The signal.
+    cutoff : float
+        The cut-off (Hz), below the Nyquist frequency.
+
+    Returns
+    -------
+    ndarray, shape (N, n)
+        The filtered signal.
+
+    """
+    b, a = signal.butter(ORDER, cutoff, fs=1.0 / (t[1] - t[0]))
+    return signal.filtfilt(b, a, x, axis=0)
+
+
+def centred(effort):
+    """
+    Give the torque at each sample from joint_states' efforts.
+
+    A state's effort is the torque applied (held) over the step before it, so the torque
+    about sample k lies half a step after it: it is interpolated there by the cubic through
+    four efforts, (-e[k-1] + 9 e[k] + 9 e[k+1] - e[k+2]) / 16 (the mean of two at each end).
+
+    Parameters
+    ----------
+    effort : ndarray, shape (N, n)
+        The effort of each state (N m).
+
+    Returns
+    -------
+    ndarray, shape (N, n)
+        The torque at each sample (the last sample's own effort).
+
+    """
+    out = effort.copy()
+    out[:-1] = 0.5 * (effort[:-1] + effort[1:])
+    out[1:-2] = (9 * (effort[1:-2] + effort[2:-1]) - effort[:-3] - effort[3:]) / 16
+    return out

@@ -1,0 +1,226 @@
+"""
+The base parameters estimated by least squares from recorded runs, and checked on another.
+
+Each run is joint_states as the plant publishes them: times, positions and the effort, the
+torque applied over the step before each state. q' and q'' come from the positions
+(`derivatives`), never from the recorded velocities. The regressor W of each state and the
+torque, centred on the samples, are then filtered alike (parallel filtering: the filter is
+linear, so W theta = tau holds filtered too, Coulomb friction's jumps and the held torque's
+steps included), and the ends, where the filter starts, are left out. W_i beta = tau is
+solved by least squares; the
+covariance sigma^2 (W_i^T W_i)^-1, sigma^2 the residual's variance, gives each base parameter's
+relative standard deviation.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg
+
+from . import derivatives
+from .base import BaseParameters, independent_columns
+from .regressor import regressor
+
+SLOW = 0.05
+WINDOW = 2.0
+PREFILTER = 0.2         # q' and q'' from q low-passed at this share of the sampling rate
+DATA_TOLERANCE = 1e-6   # a pivot of the data's base regressor below this share: not identified
+MIN_SAMPLES = 50        # samples per base parameter a run needs at least
+
+
+class IdentifyError(ValueError):
+    """Data that cannot identify the arm; the message is one line naming what is missing."""
+
+
+@dataclass
+class Samples:
+    """
+    The samples of a run ready for least squares: W theta = tau, both filtered alike.
+
+    Parameters
+    ----------
+    W : ndarray, shape (N n, p)
+        The regressor of every standard parameter, filtered (`regressor.regressor`).
+    tau : ndarray, shape (N, n)
+        The torque at each sample, filtered as W (N m).
+    cutoff : float
+        The filter's cut-off (Hz).
+    bandwidth : float
+        The positions' bandwidth (Hz, `derivatives.bandwidth`).
+
+    """
+
+    W: np.ndarray
+    tau: np.ndarray
+    cutoff: float
+    bandwidth: float
+
+
+def samples(model, t, q, effort, cutoff=None, name='run'):
+    """
+    Prepare a run: check it, differentiate, build W and filter it and the torque alike.
+
+    q' and q'' come from q low-passed at PREFILTER of the sampling rate (`derivatives`); W of
+    every state and the centred torque are then low-passed at the cut-off, the same filter on
+    both sides of W theta = tau (what lies above it, the sensor's noise and the steps of the
+    held torque, is taken out of both), and the samples near the ends are left out.
+
+    Parameters
+    ----------
+    model : urdf.UrdfModel
+        The arm (no mimic joints).
+    t : array_like, shape (N,)
+        Times of the states (s), evenly spaced.
+    q : array_like, shape (N, n)
+        Recorded joint positions (rad).
+    effort : array_like, shape (N, n)
+        Recorded efforts, each the torque over the step before its state (N m).
+    cutoff : float, optional
+        The filter's cut-off (Hz); default CUTOFF_FACTOR times the positions' bandwidth.
+    name : str, optional
+        How errors name the run.
+
+    Returns
+    -------
+    Samples
+        The samples kept.
+
+    Raises
+    ------
+    IdentifyError
+        No effort (or not finite), times not evenly spaced, a cut-off at or above the
+        Nyquist frequency, or too few samples.
+
+    """
+    t, q, effort = (np.asarray(x, float) for x in (t, q, effort))
+    if effort.shape != q.shape or not np.isfinite(effort).all():
+        raise IdentifyError(f'{name}: its joint_states carry no effort (the applied torque) '
+                            f'for every joint and state')
+    if len(t) < 4 * MIN_SAMPLES:
+        raise IdentifyError(f'{name}: {len(t)} states, too short (at least {4 * MIN_SAMPLES})')
+    h = np.diff(t)
+    if not np.allclose(h, h[0], rtol=1e-3, atol=0):
+        raise IdentifyError(f'{name}: the states are not evenly spaced in time (steps from '
+                            f'{h.min():.3g} to {h.max():.3g} s): record the plant in lockstep')
+    band = derivatives.bandwidth(t, q)
+    cutoff = derivatives.CUTOFF_FACTOR * band if cutoff is None else float(cutoff)
+    nyquist = 0.5 / h[0]
+    if not 0 < cutoff < nyquist:
+        raise IdentifyError(f'{name}: cut-off {cutoff:.3g} Hz is not between 0 and the '
+                            f'Nyquist frequency {nyquist:.3g} Hz (bandwidth {band:.3g} Hz)')
+    states = derivatives.differentiate(t, q, PREFILTER * 2 * nyquist)
+    count, n = q.shape
+    W = derivatives.lowpass(t, regressor(model, *states).reshape(count, n, -1), cutoff)
+    tau = derivatives.lowpass(t, derivatives.centred(effort), cutoff)
+    edge = int(np.ceil(2.0 / (cutoff * h[0])))
+    if count <= 2 * edge + MIN_SAMPLES:
+        raise IdentifyError(f'{name}: {len(t)} states, too short for a cut-off of '
+                            f'{cutoff:.3g} Hz (the filter settles over {edge} at each end)')
+    drop = np.zeros(count, bool)
+    drop[:edge], drop[-edge:] = True, True
+    window = int(np.ceil(WINDOW / (cutoff * h[0])))
+    slow = (np.abs(states[1]) < SLOW * np.abs(states[1]).max(axis=0)).any(axis=1)
+    for k in np.flatnonzero(slow):
+        drop[max(0, k - window):k + window + 1] = True
+    keep = ~drop
+    return Samples(W[keep].reshape(-1, W.shape[-1]), tau[keep], cutoff, band)
+
+
+@dataclass
+class Estimate:
+    """
+    The base parameters estimated from runs.
+
+    Parameters
+    ----------
+    base : base.BaseParameters
+        Which combinations they are.
+    beta : ndarray, shape (r,)
+        Their estimate.
+    std : ndarray, shape (r,)
+        Their standard deviations.
+    rms : ndarray, shape (n,)
+        The fit's residual torque, root mean square per joint (N m).
+    count : int
+        The samples used.
+    cutoff : float
+        The filter's cut-off (Hz), the largest over the runs.
+    bandwidth : float
+        The positions' bandwidth (Hz), the largest over the runs.
+
+    """
+
+    base: BaseParameters
+    beta: np.ndarray
+    std: np.ndarray
+    rms: np.ndarray
+    count: int
+    cutoff: float
+    bandwidth: float
+
+    @property
+    def relative_std(self):
+        """Give each base parameter's standard deviation over its magnitude (inf for 0)."""
+        with np.errstate(divide='ignore'):
+            return self.std / np.abs(self.beta)
+
+    def predict(self, s):
+        """
+        Predict the torque of prepared samples.
+
+        Parameters
+        ----------
+        s : Samples
+            The samples (`samples`).
+
+        Returns
+        -------
+        ndarray, shape (N, n)
+            W_i beta (N m).
+
+        """
+        return (self.base.columns(s.W) @ self.beta).reshape(s.tau.shape)
+
+
+def identify(model, runs, base):
+    """
+    Estimate the base parameters from prepared runs by least squares.
+
+    Parameters
+    ----------
+    model : urdf.UrdfModel
+        The arm (no mimic joints).
+    runs : sequence of Samples
+        The runs (`samples`).
+    base : base.BaseParameters
+        The arm's base parameters (`base.base_parameters`).
+
+    Returns
+    -------
+    Estimate
+        The estimate.
+
+    Raises
+    ------
+    IdentifyError
+        Too few samples, or runs that do not excite every base parameter (naming those).
+
+    """
+    count = sum(len(s.tau) for s in runs)
+    if count < MIN_SAMPLES * base.count // model.n:
+        raise IdentifyError(f'{count} samples (away from the ends): too short for '
+                            f'{base.count} base parameters')
+    W = np.vstack([base.columns(s.W) for s in runs])
+    tau = np.concatenate([s.tau.ravel() for s in runs])
+    independent, _ = independent_columns(W, DATA_TOLERANCE)
+    if independent.size < base.count:
+        missing = sorted(set(range(base.count)) - set(independent.tolist()))
+        labels = base.labels()
+        raise IdentifyError('the runs do not excite the arm enough (rank-deficient regressor): '
+                            'cannot identify ' + '; '.join(labels[i] for i in missing))
+    beta, *_ = linalg.lstsq(W, tau)
+    residual = tau - W @ beta
+    sigma2 = residual @ residual / max(1, len(tau) - base.count)
+    std = np.sqrt(sigma2 * np.diag(linalg.inv(W.T @ W)))
+    return Estimate(base, beta, std, np.sqrt((residual.reshape(-1, model.n) ** 2).mean(0)),
+                    count, max(s.cutoff for s in runs), max(s.bandwidth for s in runs))
