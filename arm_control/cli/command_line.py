@@ -1,5 +1,5 @@
 """
-The `arm-control` command: simulate, compare, demo, analyze, tune, effects, switch, urdf.
+The `arm-control` command: simulate, compare, demo, analyze, tune, effects, switch, identify.
 
 Its options, and the function of `commands` each subcommand calls. Bad input (config, options)
 ends with one line naming the problem and exit code 2.
@@ -10,7 +10,7 @@ import math
 import os
 import sys
 
-from . import commands, study_commands
+from . import commands, identify_commands, study_commands
 from ..params import declarations, schema
 from .. import robots
 from ..studies import scenarios
@@ -32,6 +32,32 @@ def number(text):
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f'not a finite number: {text!r}')
     return value
+
+
+def integer(text):
+    """
+    Read a whole number: the type of the count options, finite as `number` reads it.
+
+    Parameters
+    ----------
+    text : str
+        The option's value.
+
+    Returns
+    -------
+    int
+        The number.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        A value that is not finite or not whole.
+
+    """
+    value = number(text)
+    if not value.is_integer():
+        raise argparse.ArgumentTypeError(f'not a whole number: {text!r}')
+    return int(value)
 
 
 def _per_joint(name):
@@ -161,6 +187,20 @@ def parser():
     w.add_argument('--after', type=number, default=20.0, help='seconds run after it (20)')
     w.add_argument('--json', action='store_true', help='the rows as JSON')
     w.set_defaults(func=study_commands.switch)
+
+    x = sub.add_parser('excite', help='an excitation trajectory for identifying the arm, '
+                       'written as a trajectory file')
+    x.add_argument('--config', **conf)
+    x.add_argument('--robot', **robot)
+    x.add_argument('--out', default='excitation.yaml', metavar='FILE.yaml',
+                   help='the trajectory file (excitation.yaml)')
+    x.add_argument('--period', type=number, default=10.0, help="the series' period (10 s)")
+    x.add_argument('--periods', type=integer, default=1, help='periods in the file (1)')
+    x.add_argument('--harmonics', type=integer, default=5, help='harmonics per joint (5)')
+    x.add_argument('--seed', type=integer, default=0, help="the optimiser's start (0)")
+    x.add_argument('--iterations', type=integer, default=20,
+                   help="the optimiser's iterations at most (20)")
+    x.set_defaults(func=identify_commands.excite)
 
     u = sub.add_parser('urdf', help='print the arm as URDF')
     u.add_argument('--config', **conf)

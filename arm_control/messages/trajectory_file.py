@@ -62,3 +62,39 @@ def trajectory_file(path):
                          .splitlines()[0]) from None
     except (ValueError, TypeError, AttributeError, OverflowError) as err:
         raise ValueError(f'trajectory {path}: {err}'.splitlines()[0]) from None
+
+
+def write_trajectory_file(path, joint_names, times, positions, velocities, accelerations,
+                          comment=''):
+    """
+    Write a JointTrajectory as YAML, the form `trajectory_file` and `ros2 topic pub` take.
+
+    Every value is written with all its digits (repr), so the file reads back as it was.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file, replaced if it exists.
+    joint_names : sequence of str
+        The joints.
+    times : array_like, shape (m,)
+        Each point's time from start (s), increasing.
+    positions, velocities, accelerations : array_like, shape (m, n)
+        Each point's q (rad), q' (rad/s) and q'' (rad/s^2).
+    comment : str, optional
+        Lines written first, each as a YAML comment.
+
+    """
+    def row(x):
+        return '[' + ', '.join(repr(float(v)) for v in x) + ']'
+
+    lines = [f'# {line}'.rstrip() for line in comment.splitlines()]
+    lines.append('joint_names: [' + ', '.join(str(j) for j in joint_names) + ']')
+    lines.append('points:')
+    for t, q, dq, ddq in zip(times, positions, velocities, accelerations):
+        ns = int(round(float(t) * 1e9))
+        lines += [f'- positions: {row(q)}', f'  velocities: {row(dq)}',
+                  f'  accelerations: {row(ddq)}',
+                  f'  time_from_start: {{sec: {ns // 10**9}, nanosec: {ns % 10**9}}}']
+    with open(path, 'w', encoding='utf-8') as f:
+        f.write('\n'.join(lines) + '\n')
