@@ -1,6 +1,7 @@
 """What several test files use: messages, a URDF arm, helpers that run the command or a node."""
 
 import collections
+import functools
 import subprocess
 import sys
 from pathlib import Path
@@ -12,11 +13,16 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
-from arm_control.cli import command_line
+from arm_control.cli import command_line, commands
 from arm_control.configure import builders, validation
+from arm_control.identify import regressor
+from arm_control.identify.fourier import Fourier
 from arm_control.model.closed_form import ArmModel
+from arm_control.model.urdf import UrdfModel
 from arm_control.params import declarations
+from arm_control.reference.signals import Trajectory
 from arm_control.sim import arm_plant, step_check
+from arm_control.studies import offline
 from conftest import subprocess_env
 
 
@@ -132,3 +138,47 @@ TYPES = {'/joint_states': 'sensor_msgs/msg/JointState',
          '/joint_trajectory': 'trajectory_msgs/msg/JointTrajectory',
          '/controller/reference': 'trajectory_msgs/msg/JointTrajectory',
          '/controller/error': 'sensor_msgs/msg/JointState'}
+
+
+RATE, PERIOD, HARMONICS = 1000.0, 3.0, 3   # of identification_runs
+
+
+def _series(q0, seed, amplitude):
+    """Two series of random coefficients (the second held out), rest to rest at q0."""
+    rng = np.random.default_rng(seed)
+    return [Fourier.from_free(q0, rng.uniform(-amplitude, amplitude,
+                                              2 * (HARMONICS - 1) * len(q0)), HARMONICS,
+                              PERIOD) for _ in range(2)]
+
+
+@functools.lru_cache(maxsize=None)
+def identification_runs(robot, amplitude):
+    """
+    Simulate the arm through two Fourier series: (model of its URDF, theta, the two runs).
+
+    Each series (random coefficients, from rest to rest) is tracked by CTC with a model
+    without Coulomb friction (a command that flips with the sign of q' would chatter); the
+    plant has viscous and Coulomb friction on every joint. A run is (t, q, effort) as
+    joint_states carry them, at 1 kHz.
+    """
+    plant_p, ctrl_p, _ = commands.read_all(None, robot)
+    n = len(plant_p.joints)
+    b, fc = [0.05 + 0.02 * i for i in range(n)], [0.02 / (i + 1) for i in range(n)]
+    plant_p = plant_p.replace({'arm.b': b, 'arm.fc': fc, 'rate_hz': RATE})
+    ctrl_p = ctrl_p.replace({'type': 'ctc', 'arm.b': b, 'arm.fc': [0.0] * n})
+    model = UrdfModel(builders.robot_urdf(plant_p)).with_friction(b, fc)
+    q0 = np.array(plant_p.initial_position)
+    t = np.arange(0.0, 2 * PERIOD + 1e-9, 0.01)
+    first, second = _series(q0, 7, amplitude)
+    points = [f.sample(t[t <= PERIOD]) for f in (first, second)]
+    q, dq, ddq = (np.vstack([points[0][i], points[1][i][1:]]) for i in range(3))
+    run = offline.run(validation.build(declarations.PLANT, plant_p),
+                      validation.build(declarations.CONTROLLER, ctrl_p),
+                      validation.build(declarations.REFERENCE, commands.read_all(None, robot)[2]),
+                      duration=2 * PERIOD, ref=Trajectory(t, q, dq, ddq))
+    # joint_states' effort: the torque over the step before each state (the first: none yet)
+    effort = np.vstack([np.zeros(n), run.tau[:-1]])
+    half = int(round(PERIOD * RATE))
+    runs = [(run.t[:half + 1], run.q[:half + 1], effort[:half + 1]),
+            (run.t[half:], run.q[half:], effort[half:])]
+    return model, regressor.standard_parameters(model), runs

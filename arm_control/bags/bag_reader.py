@@ -109,6 +109,62 @@ def read_run(path, tau_max, joints=('joint1', 'joint2'), max_gap=1.0, mimic=()):
     return _join(path, rows, ref_rows, cmd_rows, tau_max)
 
 
+def read_joint_states(path, joints):
+    """
+    Read the joint_states of a bag alone: times, positions, velocities and efforts.
+
+    For identification, which needs no reference: states in the joints' order (by name, as the
+    controller takes them), one per stamp; an effort not given is NaN.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The bag (a directory with metadata.yaml, MCAP or sqlite3).
+    joints : sequence of str
+        The joints, the order of the arrays.
+
+    Returns
+    -------
+    t : ndarray, shape (N,)
+        Times of the states from the first (s).
+    q, dq, effort : ndarray, shape (N, n)
+        Positions (rad), velocities (rad/s) and efforts (N m) as recorded.
+
+    Raises
+    ------
+    BagError
+        A missing, unfinished or unreadable bag, or one without joint_states of these joints.
+
+    """
+    path = Path(path)
+    if not path.exists():
+        raise BagError(f'no bag at {path}')
+    if path.is_dir() and not (path / 'metadata.yaml').exists():
+        raise BagError(f'{path} has no metadata.yaml: the bag was not closed (recorder killed '
+                       f'with SIGKILL?); `arm-control analyze --reindex` rebuilds it')
+    order, rows = joint_messages.JointOrder(joints), {}
+    try:
+        with AnyReader([path], default_typestore=TYPESTORE) as reader:
+            states = [c for c in reader.connections if c.topic == '/joint_states']
+            if not states:
+                raise BagError(f'{path} lacks topic /joint_states; it has '
+                               f'{sorted(c.topic for c in reader.connections)}')
+            for conn, _, raw in reader.messages(connections=states):
+                msg = reader.deserialize(raw, conn.msgtype)
+                row = _joint_arrays(msg, order)
+                if row is not None:
+                    rows[stamps.ns(msg.header.stamp)] = row
+    except BagError:
+        raise
+    except Exception as err:    # rosbags raises several types for damaged bags
+        raise BagError(f'cannot read bag {path}: {err}') from None
+    if not rows:
+        raise BagError(f'{path}: no joint_states message names the joints {list(joints)}')
+    times = sorted(rows)
+    return ((np.array(times) - times[0]) * 1e-9,
+            *(np.array([rows[k][i] for k in times]) for i in range(3)))
+
+
 def _joint_arrays(msg, order):
     """
     Give q, q' and the effort of a JointState in the joints' order (`joint_messages.JointOrder`).

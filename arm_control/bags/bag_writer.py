@@ -10,6 +10,7 @@ import contextlib
 import signal
 from pathlib import Path
 
+import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from ..messages.typestore import TYPESTORE
@@ -124,3 +125,36 @@ def _sigint_held():
         if _sigint['pending']:
             _sigint['pending'] = False
             raise KeyboardInterrupt
+
+
+def write_run(path, run, joints):
+    """
+    Write an offline run as the plant publishes it: a bag of joint_states.
+
+    State k has the run's q, q' at t_k and, as effort, the torque applied over the step before
+    it (none before the first: 0), as the plant node publishes them.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The bag's directory, new.
+    run : simulate.Run
+        A single run.
+    joints : sequence of str
+        The joints' names.
+
+    """
+    types = TYPESTORE.types
+    writer, topic, msgtype = BagWriter(path), '/joint_states', 'sensor_msgs/msg/JointState'
+    writer.add_topic(topic, msgtype)
+    effort = np.vstack([np.zeros(run.tau.shape[1:]), run.tau[:-1]])
+    try:
+        for t, q, dq, tau in zip(run.t, run.q, run.dq, effort):
+            ns = int(round(t * 1e9))
+            header = types['std_msgs/msg/Header'](stamp=types['builtin_interfaces/msg/Time'](
+                sec=ns // 10**9, nanosec=ns % 10**9), frame_id='')
+            msg = types[msgtype](header=header, name=list(joints), position=q, velocity=dq,
+                                 effort=tau)
+            writer.write(topic, ns, TYPESTORE.serialize_cdr(msg, msgtype))
+    finally:
+        writer.close()

@@ -115,6 +115,8 @@ def parser():
     s.add_argument('--metrics-from', type=number, default=0.0, metavar='S',
                    help='take metrics over t >= S (default 0)')
     s.add_argument('--csv', metavar='FILE')
+    s.add_argument('--bag', metavar='DIR', help="write the run's joint_states as a bag, as the "
+                   "plant publishes them (for `arm-control identify`)")
     s.add_argument('--json', action='store_true', help='print the metrics as JSON only')
     s.add_argument('--plot', metavar='FILE.png')
     _mismatch_options(s)
@@ -201,6 +203,20 @@ def parser():
     x.add_argument('--iterations', type=integer, default=20,
                    help="the optimiser's iterations at most (20)")
     x.set_defaults(func=identify_commands.excite)
+
+    i = sub.add_parser('identify', help="the arm's base parameters from recorded bags")
+    i.add_argument('bags', nargs='+', metavar='BAG',
+                   help='bags of joint_states with position and effort (the plant\'s)')
+    i.add_argument('--config', **conf)
+    i.add_argument('--robot', **robot)
+    i.add_argument('--validate', metavar='BAG', help='a held-out bag: the torque predicted '
+                   'against the recorded one')
+    i.add_argument('--cutoff', type=number, metavar='HZ',
+                   help="the zero-phase filter's cut-off (default 20 times the positions' "
+                        "bandwidth)")
+    i.add_argument('--json', action='store_true', help='the report as JSON only')
+    i.add_argument('--plot-dir', metavar='DIR', help='measured against predicted torque')
+    i.set_defaults(func=identify_commands.identify)
 
     u = sub.add_parser('urdf', help='print the arm as URDF')
     u.add_argument('--config', **conf)

@@ -167,6 +167,9 @@ def simulate(args):
                    delimiter=',', header=head, comments='', fmt='%.17g')
     if args.plot:
         plots.plot({name: run}, args.plot, title=name)
+    if args.bag:
+        from ..bags import bag_writer
+        bag_writer.write_run(args.bag, run, plant.p.joints)
 
 
 def compare(args):

@@ -39,6 +39,8 @@ class Samples:
 
     Parameters
     ----------
+    t : ndarray, shape (N,)
+        The samples' times (s).
     W : ndarray, shape (N n, p)
         The regressor of every standard parameter, filtered (`regressor.regressor`).
     tau : ndarray, shape (N, n)
@@ -50,6 +52,7 @@ class Samples:
 
     """
 
+    t: np.ndarray
     W: np.ndarray
     tau: np.ndarray
     cutoff: float
@@ -123,7 +126,7 @@ def samples(model, t, q, effort, cutoff=None, name='run'):
     for k in np.flatnonzero(slow):
         drop[max(0, k - window):k + window + 1] = True
     keep = ~drop
-    return Samples(W[keep].reshape(-1, W.shape[-1]), tau[keep], cutoff, band)
+    return Samples(t[keep], W[keep].reshape(-1, W.shape[-1]), tau[keep], cutoff, band)
 
 
 @dataclass

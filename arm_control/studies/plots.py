@@ -111,3 +111,38 @@ def figure(path, rows, columns, size, title=None):
         fig.savefig(path, dpi=100)
     finally:
         plt.close(fig)
+
+
+def plot_torques(t, measured, predicted, joints, path, title=None):
+    """
+    Write a figure of measured against predicted torque, a row per joint.
+
+    The curves break where samples were left out (a gap in t).
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Times (s).
+    measured, predicted : ndarray, shape (N, n)
+        The torques (N m).
+    joints : sequence of str
+        The joints' names.
+    path : str or path-like
+        The PNG file written.
+    title : str, optional
+        The figure's title.
+
+    """
+    n = measured.shape[1]
+    gaps = np.flatnonzero(np.diff(t) > 1.5 * np.min(np.diff(t))) + 1
+    t, measured, predicted = (np.insert(np.asarray(x, float), gaps, np.nan, axis=0)
+                              for x in (t, measured, predicted))
+    with figure(path, n, 1, (10, 1.8 * n + 1), title) as axes:
+        for j in range(n):
+            a = axes[j, 0]
+            a.plot(t, measured[:, j], label='measured', lw=1.2)
+            a.plot(t, predicted[:, j], '--', label='predicted', lw=1.0)
+            a.plot(t, measured[:, j] - predicted[:, j], label='difference', lw=0.8)
+            a.set_ylabel(f'{joints[j]} (N m)')
+        axes[0, 0].legend(loc='upper right', fontsize='small')
+        axes[-1, 0].set_xlabel('t (s)')

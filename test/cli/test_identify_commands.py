@@ -1,0 +1,51 @@
+"""arm-control identify on bags of noise-free runs, and its refusals."""
+
+import json
+
+import numpy as np
+
+from conftest import bag_joint_state, write_bag
+from support import identification_runs, run_main
+
+NAMES = ['joint1', 'joint2']
+
+
+def bag(path, t, q, effort):
+    """Write (t, q, effort) as the plant's joint_states (velocity: zeros, never used)."""
+    ns = (np.asarray(t) * 1e9).round().astype(int)
+    write_bag(path, [('/joint_states', 'sensor_msgs/msg/JointState', int(k),
+                      bag_joint_state(int(k), NAMES, qk, np.zeros(len(qk)), ek))
+                     for k, qk, ek in zip(ns, q, effort)])
+    return str(path)
+
+
+def test_identify_reports_the_base_parameters_and_the_held_out_torque(tmp_path, capsys):
+    """Two bags of the source's arm: the fit, the held-out RMS, the cut-off, the plot."""
+    _, _, (fit, held_out) = identification_runs('source_2dof', 1.0)
+    fit_bag, check_bag = bag(tmp_path / 'fit', *fit), bag(tmp_path / 'check', *held_out)
+    code, out, err = run_main(['identify', fit_bag, '--validate', check_bag, '--json',
+                               '--plot-dir', str(tmp_path / 'plots'), '--config',
+                               str(tmp_path / 'arm.yaml')], capsys)
+    assert code == 2 and 'arm.yaml' in err        # a missing params file named, then none
+    (tmp_path / 'arm.yaml').write_text('/**:\n  ros__parameters:\n    arm.b: [0.05, 0.07]\n'
+                                       '    arm.fc: [0.02, 0.01]\n')
+    code, out, err = run_main(['identify', fit_bag, '--validate', check_bag, '--json',
+                               '--plot-dir', str(tmp_path / 'plots'), '--config',
+                               str(tmp_path / 'arm.yaml')], capsys)
+    assert code == 0, err
+    report = json.loads(out)
+    assert len(report['base_parameters']) == 10 and report['cutoff_hz'] > 0
+    assert max(report['validation']['rms']) < 3e-6
+    assert (tmp_path / 'plots' / 'torque.png').stat().st_size > 0
+    code, out, _ = run_main(['identify', fit_bag], capsys)
+    assert code == 0 and 'zero-phase filter cut-off' in out and 'joint2.fc' in out
+
+
+def test_identify_refuses_a_bag_without_effort_or_too_short_in_one_line(tmp_path, capsys):
+    _, _, (fit, _) = identification_runs('source_2dof', 1.0)
+    t, q, effort = fit
+    cases = [(bag(tmp_path / 'no_effort', t, q, np.zeros((len(t), 0))), 'no effort'),
+             (bag(tmp_path / 'short', t[:100], q[:100], effort[:100]), 'too short')]
+    for path, says in cases:
+        code, out, err = run_main(['identify', path], capsys)
+        assert code == 2 and out == '' and says in err and len(err.splitlines()) == 1, err
