@@ -214,6 +214,8 @@ def parser():
     i.add_argument('--cutoff', type=number, metavar='HZ',
                    help="the zero-phase filter's cut-off (default 20 times the positions' "
                         "bandwidth)")
+    i.add_argument('--write-urdf', metavar='FILE', help='the URDF with the physically '
+                   'consistent parameters closest to the estimate (for --robot FILE)')
     i.add_argument('--json', action='store_true', help='the report as JSON only')
     i.add_argument('--plot-dir', metavar='DIR', help='measured against predicted torque')
     i.set_defaults(func=identify_commands.identify)

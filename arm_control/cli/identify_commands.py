@@ -123,6 +123,8 @@ def identify(args):
         report['validation'] = {'bag': args.validate,
                                 'rms': np.sqrt((error ** 2).mean(axis=0)).tolist(),
                                 'torque_rms': np.sqrt((check.tau ** 2).mean(axis=0)).tolist()}
+    if args.write_urdf:
+        report['consistent'] = _write_urdf(args.write_urdf, plant_p, model, result)
     if args.json:
         print(json.dumps(report))
     else:
@@ -135,6 +137,26 @@ def identify(args):
                            title=f'measured and predicted torque, '
                                  f'{Path(args.validate or args.bags[0]).name}')
         print(f'wrote {path}', file=sys.stderr)
+
+
+def _write_urdf(path, plant_p, model, result):
+    """
+    Write the URDF of the consistent standard parameters closest to the estimate.
+
+    Returns what `identify` reports of it: the file, and the RMS of the torque between its
+    prediction and the estimate's over the fit's samples, relative to the torque's.
+    """
+    from ..identify import consistent, regressor, urdf_out
+    theta = consistent.consistent(result, regressor.standard_parameters(model), model.n)
+    broken = consistent.conditions(theta, model.link_names)
+    if broken:      # the parametrisation cannot leave the set: a bug if it ever does
+        raise ValueError(f'the consistent set is not: {"; ".join(broken)}')
+    Path(path).write_text(urdf_out.identified_urdf(builders.robot_urdf(plant_p), model, theta),
+                          encoding='utf-8')
+    beta = result.base.of(theta)
+    difference = np.sqrt((result.information @ (beta - result.beta)) @ (beta - result.beta)) \
+        / np.sqrt((result.information @ result.beta) @ result.beta)
+    return {'urdf': str(path), 'relative_rms_to_estimate': float(difference)}
 
 
 def _print_report(report, joints):
@@ -154,3 +176,8 @@ def _print_report(report, joints):
         v = report['validation']
         print(f"held-out {v['bag']}: torque RMS error (N m) " + ', '.join(
             f'{j} {e:.3g} of {s:.3g}' for j, e, s in zip(joints, v['rms'], v['torque_rms'])))
+    if 'consistent' in report:
+        c = report['consistent']
+        print(f"wrote {c['urdf']}: the physically consistent parameters closest to the "
+              f"estimate, their torque within {c['relative_rms_to_estimate']:.2g} of its "
+              f"(RMS, relative)")

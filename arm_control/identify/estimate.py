@@ -150,6 +150,8 @@ class Estimate:
         The filter's cut-off (Hz), the largest over the runs.
     bandwidth : float
         The positions' bandwidth (Hz), the largest over the runs.
+    information : ndarray, shape (r, r)
+        W_i^T W_i over the samples' rows, divided by their number.
 
     """
 
@@ -160,6 +162,7 @@ class Estimate:
     count: int
     cutoff: float
     bandwidth: float
+    information: np.ndarray
 
     @property
     def relative_std(self):
@@ -224,6 +227,8 @@ def identify(model, runs, base):
     beta, *_ = linalg.lstsq(W, tau)
     residual = tau - W @ beta
     sigma2 = residual @ residual / max(1, len(tau) - base.count)
-    std = np.sqrt(sigma2 * np.diag(linalg.inv(W.T @ W)))
+    normal = W.T @ W
+    std = np.sqrt(sigma2 * np.diag(linalg.inv(normal)))
     return Estimate(base, beta, std, np.sqrt((residual.reshape(-1, model.n) ** 2).mean(0)),
-                    count, max(s.cutoff for s in runs), max(s.bandwidth for s in runs))
+                    count, max(s.cutoff for s in runs), max(s.bandwidth for s in runs),
+                    normal / len(tau))

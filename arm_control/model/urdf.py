@@ -445,10 +445,15 @@ class UrdfModel:
     @property
     def link_names(self):
         """Give the link each joint moves (its child, fixed links merged in), in joint order."""
+        return tuple(links[0] for links in self.moved_links)
+
+    @property
+    def moved_links(self):
+        """Give per joint the links it moves: its child, then those fixed to it (merged)."""
         model = self._model
         ids = [j for j in range(1, model.njoints) if model.joints[j].nv]
-        return tuple(next(f.name for f in model.frames
-                          if f.type == pin.FrameType.BODY and f.parentJoint == j) for j in ids)
+        return tuple(tuple(f.name for f in model.frames
+                           if f.type == pin.FrameType.BODY and f.parentJoint == j) for j in ids)
 
     def inertial_parameters(self):
         """

@@ -29,14 +29,18 @@ def test_identify_reports_the_base_parameters_and_the_held_out_torque(tmp_path, 
     assert code == 2 and 'arm.yaml' in err        # a missing params file named, then none
     (tmp_path / 'arm.yaml').write_text('/**:\n  ros__parameters:\n    arm.b: [0.05, 0.07]\n'
                                        '    arm.fc: [0.02, 0.01]\n')
+    urdf = tmp_path / 'identified.urdf'
     code, out, err = run_main(['identify', fit_bag, '--validate', check_bag, '--json',
                                '--plot-dir', str(tmp_path / 'plots'), '--config',
-                               str(tmp_path / 'arm.yaml')], capsys)
+                               str(tmp_path / 'arm.yaml'), '--write-urdf', str(urdf)], capsys)
     assert code == 0, err
     report = json.loads(out)
     assert len(report['base_parameters']) == 10 and report['cutoff_hz'] > 0
     assert max(report['validation']['rms']) < 3e-6
     assert (tmp_path / 'plots' / 'torque.png').stat().st_size > 0
+    assert report['consistent']['relative_rms_to_estimate'] < 1e-4
+    code, out, err = run_main(['urdf', '--robot', str(urdf)], capsys)   # --robot FILE takes it
+    assert code == 0 and 'damping="0.05' in out, err
     code, out, _ = run_main(['identify', fit_bag], capsys)
     assert code == 0 and 'zero-phase filter cut-off' in out and 'joint2.fc' in out
 

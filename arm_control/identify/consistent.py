@@ -1,0 +1,148 @@
+"""
+A physically consistent set of standard parameters closest to the estimated base parameters.
+
+Each link's ten parameters are written in log-Cholesky form (Rucker and Wensing, 2022,
+Pinocchio's `LogCholeskyParameters`): the link's pseudo-inertia J = U U^T, U upper triangular
+with exp(alpha) exp(d_i) on its diagonal, is positive definite for any values, and a positive
+definite pseudo-inertia is a positive mass, an inertia about the centre of mass positive
+definite and its principal moments within the triangle inequality. Friction is kept >= 0 by
+bounds. scipy.optimize.least_squares then minimises, over those parameters,
+
+    | R (beta(theta) - beta_hat) |^2 + WEIGHT^2 | (theta - theta_0) / scale |^2
+
+R^T R the data's information matrix (W_i^T W_i over the samples, so the first term is the mean
+squared torque between the two sets' predictions), scaled by the torque's mean square, and
+theta_0 the URDF's own parameters, which
+fix what the data leave free (the combinations outside the base parameters). It starts from
+the linear least squares of the same terms, each link's pseudo-inertia moved into the set.
+"""
+
+import numpy as np
+import pinocchio as pin
+from scipy import optimize
+
+WEIGHT = 1e-5
+
+
+def log_cholesky(theta):
+    """
+    Give the log-Cholesky parameters of a link's ten standard parameters.
+
+    Parameters
+    ----------
+    theta : array_like, shape (10,)
+        m, m c, the inertia about the joint's frame (Pinocchio's order), physically consistent.
+
+    Returns
+    -------
+    ndarray, shape (10,)
+        alpha, d1, d2, d3, s12, s23, s13, t1, t2, t3.
+
+    """
+    J = pin.PseudoInertia.FromDynamicParameters(np.asarray(theta, float)).toMatrix()
+    flip = np.eye(4)[::-1]
+    U = flip @ np.linalg.cholesky(flip @ J @ flip) @ flip     # J = U U^T, U upper triangular
+    V = U / U[3, 3]
+    return np.array([np.log(U[3, 3]), *np.log(np.diag(V)[:3]), V[0, 1], V[1, 2], V[0, 2],
+                     *V[:3, 3]])
+
+
+def _nearest(theta):
+    """Give a link's parameters, its pseudo-inertia's eigenvalues raised to 1e-9 of the top."""
+    J = pin.PseudoInertia.FromDynamicParameters(np.asarray(theta, float)).toMatrix()
+    values, vectors = np.linalg.eigh(J)
+    values = np.maximum(values, 1e-9 * values.max())
+    return pin.PseudoInertia.FromMatrix(vectors @ np.diag(values) @ vectors.T) \
+        .toDynamicParameters()
+
+
+def conditions(theta, links):
+    """
+    Check each link's physical conditions.
+
+    Parameters
+    ----------
+    theta : array_like, shape (12 n,)
+        Standard parameters (`regressor.standard_parameters`' order).
+    links : sequence of str
+        The links' names.
+
+    Returns
+    -------
+    list of str
+        One line per condition a link breaks (mass > 0, inertia about the centre of mass
+        positive definite, its principal moments within the triangle inequality); empty if
+        none.
+
+    """
+    broken = []
+    for i, link in enumerate(links):
+        inertia = pin.Inertia.FromDynamicParameters(np.asarray(theta[10 * i:10 * i + 10]))
+        moments = np.linalg.eigvalsh(inertia.inertia) if inertia.mass > 0 else np.zeros(3)
+        if not inertia.mass > 0:
+            broken.append(f'{link}: mass {inertia.mass:g} kg')
+        elif not np.all(moments > 0):
+            broken.append(f'{link}: principal moments {moments.tolist()} (kg m^2)')
+        elif 2 * moments.max() > moments.sum() * (1 + 1e-9):
+            broken.append(f'{link}: principal moments {moments.tolist()} break the triangle '
+                          f'inequality')
+    return broken
+
+
+def consistent(estimate, nominal, n):
+    """
+    Find the consistent standard parameters whose base parameters are closest to the estimate.
+
+    Parameters
+    ----------
+    estimate : estimate.Estimate
+        The base parameters and the data's information matrix.
+    nominal : array_like, shape (12 n,)
+        The URDF's standard parameters (consistent), the start and the prior.
+    n : int
+        The joints (and links).
+
+    Returns
+    -------
+    ndarray, shape (12 n,)
+        theta, consistent.
+
+    """
+    nominal = np.asarray(nominal, float)
+    links = nominal[:10 * n].reshape(n, 10)
+    floor = np.r_[1e-3 * np.abs(links).max(axis=1).repeat(10), np.full(2 * n, 1e-3)]
+    scale = np.maximum(np.abs(nominal), floor)
+    R = np.linalg.cholesky(estimate.information).T
+    R = R / np.linalg.norm(R @ estimate.beta)       # the torque's RMS: a relative difference
+    base = estimate.base
+
+    B = np.zeros((base.count, nominal.size))        # beta = B theta
+    B[:, base.independent] = np.eye(base.count)
+    B[:, base.dependent] = base.K
+    M = np.vstack([R @ B, WEIGHT * np.diag(1 / scale)])
+
+    def theta_of(x):
+        inertial = [pin.LogCholeskyParameters(x[10 * i:10 * i + 10]).toDynamicParameters()
+                    for i in range(n)]
+        return np.concatenate(inertial + [x[10 * n:]])
+
+    def residual(x):
+        return M @ theta_of(x) - target
+
+    def jacobian(x):
+        dtheta = np.eye(x.size)
+        for i in range(n):
+            dtheta[10 * i:10 * i + 10, 10 * i:10 * i + 10] = pin.LogCholeskyParameters(
+                x[10 * i:10 * i + 10]).calculateJacobian()
+        return M @ dtheta
+
+    target = np.concatenate([R @ estimate.beta, WEIGHT * nominal / scale])
+    start = np.linalg.lstsq(M, target, rcond=None)[0]      # the least squares without the set
+    x0 = np.concatenate([log_cholesky(_nearest(link)) for link in start[:10 * n].reshape(n, 10)]
+                        + [np.maximum(start[10 * n:], 1e-9)])
+    lower = np.r_[np.full(10 * n, -np.inf), np.zeros(2 * n)]
+    with np.errstate(over='ignore', invalid='ignore'):     # a trial step too far: refused
+        found = optimize.least_squares(residual, x0, jac=jacobian, bounds=(lower, np.inf),
+                                       x_scale='jac', xtol=1e-14, ftol=1e-14, gtol=1e-14,
+                                       max_nfev=100 * x0.size)
+    return theta_of(found.x)

@@ -1,0 +1,55 @@
+"""The consistent set: every physical condition, the estimate's torque, and a URDF of it."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from arm_control.configure import arms
+from arm_control.identify import base as bases
+from arm_control.identify import consistent, estimate, regressor, urdf_out
+from arm_control.model.urdf import UrdfModel
+from arm_control.params.schema import Params
+from support import identification_runs
+
+LINK = np.array([1.0, 0.1, 0.0, 0.0, 0.02, 0.0, 0.03, 0.0, 0.0, 0.04])   # consistent
+
+
+@pytest.mark.parametrize('robot, amplitude', [('source_2dof', 1.0), ('planar_3dof', 0.8)])
+def test_from_a_wrong_urdf_the_consistent_set_predicts_the_estimates_torque(robot, amplitude):
+    """Masses and inertias of the URDF 30 % off: the set is consistent, within 1e-4."""
+    model, theta, (fit, held_out) = identification_runs(robot, amplitude)
+    base = bases.base_parameters(model)
+    result = estimate.identify(model, [estimate.samples(model, *fit)], base)
+    wrong = theta.copy()
+    wrong[:10 * model.n] *= 1.3
+    found = consistent.consistent(result, wrong, model.n)
+    assert consistent.conditions(found, model.link_names) == []
+    check = estimate.samples(model, *held_out)
+    unconstrained = result.predict(check)
+    difference = (base.columns(check.W) @ base.of(found)).reshape(unconstrained.shape) \
+        - unconstrained
+    assert np.sqrt((difference ** 2).mean()) < 1e-4 * np.sqrt((unconstrained ** 2).mean())
+
+
+def test_the_conditions_name_what_a_link_breaks():
+    """A negative mass, the triangle inequality broken; log-Cholesky is Pinocchio's."""
+    heavy_inside = LINK.copy()
+    heavy_inside[4] = 0.1                       # Ixx > Iyy + Izz about the centre of mass
+    negative = LINK * -1
+    assert consistent.conditions(np.r_[LINK, LINK], ['a', 'b']) == []
+    broken = consistent.conditions(np.r_[negative, heavy_inside], ['a', 'b'])
+    assert broken[0].startswith('a: mass -1') and 'b:' in broken[1] and \
+        'triangle' in broken[1]
+    back = pin.LogCholeskyParameters(consistent.log_cholesky(LINK)).toDynamicParameters()
+    assert np.allclose(back, LINK, rtol=1e-12, atol=1e-15)
+
+
+def test_the_identified_urdf_is_the_arm_of_its_parameters(tmp_path):
+    """--robot FILE takes the written URDF; its theta is the one written."""
+    model, theta, _ = identification_runs('planar_3dof', 0.8)
+    text = arms.arm_of(Params({'robot': 'planar_3dof'})).urdf
+    theta = theta * np.r_[np.full(10 * model.n, 1.1), np.full(2 * model.n, 2.0)]
+    path = tmp_path / 'identified.urdf'
+    path.write_text(urdf_out.identified_urdf(text, UrdfModel(text), theta))
+    arm = arms.arm_of(Params({'robot': str(path)}))
+    assert np.allclose(regressor.standard_parameters(arm.model), theta, rtol=1e-12, atol=1e-15)
