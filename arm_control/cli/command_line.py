@@ -200,8 +200,8 @@ def parser():
     x.add_argument('--periods', type=integer, default=1, help='periods in the file (1)')
     x.add_argument('--harmonics', type=integer, default=5, help='harmonics per joint (5)')
     x.add_argument('--seed', type=integer, default=0, help="the optimiser's start (0)")
-    x.add_argument('--iterations', type=integer, default=20,
-                   help="the optimiser's iterations at most (20)")
+    x.add_argument('--iterations', type=integer, default=10,
+                   help="the optimiser's iterations at most (10)")
     x.set_defaults(func=identify_commands.excite)
 
     i = sub.add_parser('identify', help="the arm's base parameters from recorded bags")

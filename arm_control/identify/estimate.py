@@ -122,7 +122,8 @@ def samples(model, t, q, effort, cutoff=None, name='run'):
     drop = np.zeros(count, bool)
     drop[:edge], drop[-edge:] = True, True
     window = int(np.ceil(WINDOW / (cutoff * h[0])))
-    slow = (np.abs(states[1]) < SLOW * np.abs(states[1]).max(axis=0)).any(axis=1)
+    speed = np.abs(derivatives.differentiate(t, q, cutoff)[1])
+    slow = (speed < SLOW * speed.max(axis=0)).any(axis=1)
     for k in np.flatnonzero(slow):
         drop[max(0, k - window):k + window + 1] = True
     keep = ~drop
@@ -225,10 +226,16 @@ def identify(model, runs, base):
         raise IdentifyError('the runs do not excite the arm enough (rank-deficient regressor): '
                             'cannot identify ' + '; '.join(labels[i] for i in missing))
     beta, *_ = linalg.lstsq(W, tau)
+    # weighted by each joint's residual: a light wrist's torque is not drowned by the shoulder's
+    sigma = np.sqrt(((tau - W @ beta).reshape(-1, model.n) ** 2).mean(axis=0))
+    weight = np.tile(1.0 / np.maximum(sigma, 1e-12 * sigma.max(initial=0.0) + 1e-300),
+                     len(tau) // model.n)
+    beta, *_ = linalg.lstsq(W * weight[:, None], tau * weight)
     residual = tau - W @ beta
-    sigma2 = residual @ residual / max(1, len(tau) - base.count)
+    weighted = residual * weight
+    sigma2 = weighted @ weighted / max(1, len(tau) - base.count)
     normal = W.T @ W
-    std = np.sqrt(sigma2 * np.diag(linalg.inv(normal)))
+    std = np.sqrt(sigma2 * np.diag(linalg.inv((W * weight[:, None]).T @ (W * weight[:, None]))))
     return Estimate(base, beta, std, np.sqrt((residual.reshape(-1, model.n) ** 2).mean(0)),
                     count, max(s.cutoff for s in runs), max(s.bandwidth for s in runs),
                     normal / len(tau))

@@ -85,7 +85,7 @@ def measure(model, base, fourier, times, bounds):
     return float(np.linalg.cond(base.columns(W))), max(0.0, *over)
 
 
-def design(model, base, q0, lower, upper, period=10.0, harmonics=5, seed=0, iterations=20):
+def design(model, base, q0, lower, upper, period=10.0, harmonics=5, seed=0, iterations=10):
     """
     Choose the series' coefficients for a well-conditioned regressor within the limits.
 

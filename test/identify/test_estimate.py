@@ -9,6 +9,7 @@ import pytest
 
 from arm_control.identify import base as bases
 from arm_control.identify import estimate
+from arm_control.sim.effects import Sensor
 from support import identification_runs as recorded
 
 ARMS = [('source_2dof', 1.0), ('planar_3dof', 0.8)]
@@ -42,3 +43,20 @@ def test_a_run_without_effort_too_short_or_with_a_joint_held_is_refused():
     base = bases.base_parameters(model)
     with pytest.raises(estimate.IdentifyError, match='cannot identify joint2.b; joint2.fc$'):
         estimate.identify(model, [estimate.samples(model, t, still, effort)], base)
+
+
+def test_with_sensor_noise_the_held_out_torque_is_within_1_2_of_the_true_parameters():
+    """A 16-bit encoder and 1e-4 rad of noise on q, as the plant's sensor.* publish it."""
+    model, theta, runs = recorded(*ARMS[0])
+
+    def measured(run, seed):
+        t, q, effort = run
+        sensor = Sensor(resolution=2 * np.pi / 2 ** 16, position_noise=1e-4, seed=seed)
+        return t, np.array([sensor.measure(x, x)[0] for x in q]), effort
+
+    base = bases.base_parameters(model)
+    result = estimate.identify(model, [estimate.samples(model, *measured(runs[0], 1))], base)
+    check = estimate.samples(model, *measured(runs[1], 2))
+    floor = (base.columns(check.W) @ base.of(theta)).reshape(check.tau.shape) - check.tau
+    error = result.predict(check) - check.tau
+    assert np.all(np.sqrt((error ** 2).mean(0)) <= 1.2 * np.sqrt((floor ** 2).mean(0)))
