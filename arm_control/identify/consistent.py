@@ -8,20 +8,22 @@ definite pseudo-inertia is a positive mass, an inertia about the centre of mass 
 definite and its principal moments within the triangle inequality. Friction is kept >= 0 by
 bounds. scipy.optimize.least_squares then minimises, over those parameters,
 
-    | R (beta(theta) - beta_hat) |^2 + WEIGHT^2 | (theta - theta_0) / scale |^2
+    | R (beta(theta) - beta_hat) |^2 + w^2 | (theta - theta_0) / scale |^2
 
 R^T R the data's information matrix (W_i^T W_i over the samples, so the first term is the mean
 squared torque between the two sets' predictions), scaled by the torque's mean square, and
 theta_0 the URDF's own parameters, which
 fix what the data leave free (the combinations outside the base parameters). It starts from
-the linear least squares of the same terms, each link's pseudo-inertia moved into the set.
+the linear least squares of the same terms, each link's pseudo-inertia moved into the set,
+once with w = 1e-5 and once with w = 0.1 lowered tenfold at each step down to 1e-5
+(CONTINUATION): the problem is not convex, and the better of the two is kept.
 """
 
 import numpy as np
 import pinocchio as pin
 from scipy import optimize
 
-WEIGHT = 1e-5
+CONTINUATION = (1e-1, 1e-2, 1e-3, 1e-4, 1e-5)   # the prior's weights, the last kept
 
 
 def log_cholesky(theta):
@@ -119,30 +121,41 @@ def consistent(estimate, nominal, n):
     B = np.zeros((base.count, nominal.size))        # beta = B theta
     B[:, base.independent] = np.eye(base.count)
     B[:, base.dependent] = base.K
-    M = np.vstack([R @ B, WEIGHT * np.diag(1 / scale)])
 
     def theta_of(x):
         inertial = [pin.LogCholeskyParameters(x[10 * i:10 * i + 10]).toDynamicParameters()
                     for i in range(n)]
         return np.concatenate(inertial + [x[10 * n:]])
 
-    def residual(x):
-        return M @ theta_of(x) - target
-
-    def jacobian(x):
+    def jacobian_of(x):
         dtheta = np.eye(x.size)
         for i in range(n):
             dtheta[10 * i:10 * i + 10, 10 * i:10 * i + 10] = pin.LogCholeskyParameters(
                 x[10 * i:10 * i + 10]).calculateJacobian()
-        return M @ dtheta
+        return dtheta
 
-    target = np.concatenate([R @ estimate.beta, WEIGHT * nominal / scale])
-    start = np.linalg.lstsq(M, target, rcond=None)[0]      # the least squares without the set
-    x0 = np.concatenate([log_cholesky(_nearest(link)) for link in start[:10 * n].reshape(n, 10)]
-                        + [np.maximum(start[10 * n:], 1e-9)])
     lower = np.r_[np.full(10 * n, -np.inf), np.zeros(2 * n)]
-    with np.errstate(over='ignore', invalid='ignore'):     # a trial step too far: refused
-        found = optimize.least_squares(residual, x0, jac=jacobian, bounds=(lower, np.inf),
-                                       x_scale='jac', xtol=1e-14, ftol=1e-14, gtol=1e-14,
-                                       max_nfev=100 * x0.size)
-    return theta_of(found.x)
+
+    def terms(weight):
+        return (np.vstack([R @ B, weight * np.diag(1 / scale)]),
+                np.concatenate([R @ estimate.beta, weight * nominal / scale]))
+
+    def solve(weight, x):
+        M, target = terms(weight)
+        if x is None:       # the linear least squares of the same terms, moved into the set
+            start = np.linalg.lstsq(M, target, rcond=None)[0]
+            x = np.concatenate([log_cholesky(_nearest(link))
+                                for link in start[:10 * n].reshape(n, 10)]
+                               + [np.maximum(start[10 * n:], 1e-9)])
+        with np.errstate(over='ignore', invalid='ignore'):     # a trial step too far: refused
+            found = optimize.least_squares(
+                lambda x: M @ theta_of(x) - target, x, jac=lambda x: M @ jacobian_of(x),
+                bounds=(lower, np.inf), x_scale='jac', xtol=1e-14, ftol=1e-14, gtol=1e-14,
+                max_nfev=100 * x.size)
+        return found.x, found.cost
+
+    direct = solve(CONTINUATION[-1], None)
+    x = None
+    for weight in CONTINUATION:     # the prior's weight lowered step by step
+        x, cost = solve(weight, x)
+    return theta_of(min(direct, (x, cost), key=lambda found: found[1])[0])
