@@ -8,6 +8,7 @@ from arm_control.identify import base as bases
 from arm_control.identify import regressor
 from arm_control.model.closed_form import ArmModel
 from arm_control.model.urdf import UrdfModel
+from arm_control.model.urdf_xml import UrdfError
 from support import GRIPPER
 
 ARMS = {'source_2dof': ArmModel(b=(0.24, 0.16), fc=(0.05, 0.02)).urdf(),
@@ -31,3 +32,9 @@ def test_the_regressor_gives_the_inverse_dynamics_and_the_base_parameters_all_of
                        atol=1e-9 * np.abs(W @ other).max())
     assert base.count < theta.size and len(base.labels()) == base.count
     assert np.linalg.matrix_rank(base.columns(W)) == base.count
+
+
+def test_an_arm_with_a_mimic_joint_is_refused_naming_it():
+    model = UrdfModel(GRIPPER.replace('MIMIC', '<mimic joint="left" multiplier="1"/>'))
+    with pytest.raises(UrdfError, match="mimic joints \\(right\\)"):
+        bases.base_parameters(model)
