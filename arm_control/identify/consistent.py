@@ -16,7 +16,8 @@ theta_0 the URDF's own parameters, which
 fix what the data leave free (the combinations outside the base parameters). It starts from
 the linear least squares of the same terms, each link's pseudo-inertia moved into the set,
 once with w = 1e-5 and once with w = 0.1 lowered tenfold at each step down to 1e-5
-(CONTINUATION): the problem is not convex, and the better of the two is kept.
+(CONTINUATION): the problem is not convex, and the better of the two is kept (the second is
+not tried when the first predicts the estimate's torque within CLOSE of its RMS).
 """
 
 import numpy as np
@@ -24,6 +25,7 @@ import pinocchio as pin
 from scipy import optimize
 
 CONTINUATION = (1e-1, 1e-2, 1e-3, 1e-4, 1e-5)   # the prior's weights, the last kept
+CLOSE = 1e-6        # the direct start's torque within this share of the estimate's: kept
 
 
 def log_cholesky(theta):
@@ -155,6 +157,8 @@ def consistent(estimate, nominal, n):
         return found.x, found.cost
 
     direct = solve(CONTINUATION[-1], None)
+    if np.linalg.norm(R @ (B @ theta_of(direct[0]) - estimate.beta)) <= CLOSE:
+        return theta_of(direct[0])      # the estimate's torque to CLOSE: no other start needed
     x = None
     for weight in CONTINUATION:     # the prior's weight lowered step by step
         x, cost = solve(weight, x)
