@@ -53,3 +53,16 @@ def test_identify_refuses_a_bag_without_effort_or_too_short_in_one_line(tmp_path
     for path, says in cases:
         code, out, err = run_main(['identify', path], capsys)
         assert code == 2 and out == '' and says in err and len(err.splitlines()) == 1, err
+
+
+def test_simulate_writes_the_run_as_the_plant_publishes_its_joint_states(tmp_path, capsys):
+    """--bag: q and q' of each step, the effort of the step before it (none before the first)."""
+    from arm_control.bags import bag_reader
+    code, _, err = run_main(['simulate', '--duration', '0.2', '--csv', str(tmp_path / 'run.csv'),
+                             '--bag', str(tmp_path / 'run')], capsys)
+    assert code == 0, err
+    run = np.loadtxt(tmp_path / 'run.csv', delimiter=',', skiprows=1)
+    t, q, dq, effort = bag_reader.read_joint_states(tmp_path / 'run', NAMES)
+    assert np.allclose(t, run[:, 0], atol=1e-9) and np.array_equal(q, run[:, 1:3])
+    assert np.array_equal(dq, run[:, 3:5]) and np.array_equal(effort[1:], run[:-1, 7:9])
+    assert np.array_equal(effort[0], [0.0, 0.0])
