@@ -1,5 +1,5 @@
 """
-The `arm-control` command: simulate, compare, demo, analyze, tune, effects, switch, urdf.
+The `arm-control` command: simulate, compare, demo, analyze, tune, effects, switch, identify.
 
 Its options, and the function of `commands` each subcommand calls. Bad input (config, options)
 ends with one line naming the problem and exit code 2.
@@ -10,7 +10,7 @@ import math
 import os
 import sys
 
-from . import commands, study_commands
+from . import commands, identify_commands, study_commands
 from ..params import declarations, schema
 from .. import robots
 from ..studies import scenarios, uncertainty
@@ -63,6 +63,11 @@ def whole(text):
     -------
     int
         The number.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        A value that is not finite or not whole.
 
     """
     value = number(text)
@@ -126,6 +131,8 @@ def parser():
     s.add_argument('--metrics-from', type=number, default=0.0, metavar='S',
                    help='take metrics over t >= S (default 0)')
     s.add_argument('--csv', metavar='FILE')
+    s.add_argument('--bag', metavar='DIR', help="write the run's joint_states as a bag, as the "
+                   "plant publishes them (for `arm-control identify`)")
     s.add_argument('--json', action='store_true', help='print the metrics as JSON only')
     s.add_argument('--plot', metavar='FILE.png')
     _mismatch_options(s)
@@ -223,6 +230,36 @@ def parser():
     w.add_argument('--after', type=number, default=20.0, help='seconds run after it (20)')
     w.add_argument('--json', action='store_true', help='the rows as JSON')
     w.set_defaults(func=study_commands.switch)
+
+    x = sub.add_parser('excite', help='an excitation trajectory for identifying the arm, '
+                       'written as a trajectory file')
+    x.add_argument('--config', **conf)
+    x.add_argument('--robot', **robot)
+    x.add_argument('--out', default='excitation.yaml', metavar='FILE.yaml',
+                   help='the trajectory file (excitation.yaml)')
+    x.add_argument('--period', type=number, default=10.0, help="the series' period (10 s)")
+    x.add_argument('--periods', type=whole, default=1, help='periods in the file (1)')
+    x.add_argument('--harmonics', type=whole, default=5, help='harmonics per joint (5)')
+    x.add_argument('--seed', type=whole, default=0, help="the optimiser's start (0)")
+    x.add_argument('--iterations', type=whole, default=10,
+                   help="the optimiser's iterations at most (10)")
+    x.set_defaults(func=identify_commands.excite)
+
+    i = sub.add_parser('identify', help="the arm's base parameters from recorded bags")
+    i.add_argument('bags', nargs='+', metavar='BAG',
+                   help='bags of joint_states with position and effort (the plant\'s)')
+    i.add_argument('--config', **conf)
+    i.add_argument('--robot', **robot)
+    i.add_argument('--validate', metavar='BAG', help='a held-out bag: the torque predicted '
+                   'against the recorded one')
+    i.add_argument('--cutoff', type=number, metavar='HZ',
+                   help="the zero-phase filter's cut-off (default 20 times the positions' "
+                        "bandwidth)")
+    i.add_argument('--write-urdf', metavar='FILE', help='the URDF with the physically '
+                   'consistent parameters closest to the estimate (for --robot FILE)')
+    i.add_argument('--json', action='store_true', help='the report as JSON only')
+    i.add_argument('--plot-dir', metavar='DIR', help='measured against predicted torque')
+    i.set_defaults(func=identify_commands.identify)
 
     u = sub.add_parser('urdf', help='print the arm as URDF')
     u.add_argument('--config', **conf)

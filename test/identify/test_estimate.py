@@ -1,0 +1,62 @@
+"""
+Identification on noise-free runs of the offline simulation (`support.identification_runs`).
+
+The first series identifies, the second is held out.
+"""
+
+import numpy as np
+import pytest
+
+from arm_control.identify import base as bases
+from arm_control.identify import estimate
+from arm_control.sim.effects import Sensor
+from support import identification_runs as recorded
+
+ARMS = [('source_2dof', 1.0), ('planar_3dof', 0.8)]
+
+
+@pytest.mark.parametrize('robot, amplitude', ARMS)
+def test_noise_free_runs_give_the_base_parameters_and_the_held_out_torque(robot, amplitude):
+    """Base parameters within 1e-5 of the truth, held-out torque within 3e-6 N m RMS."""
+    model, theta, (fit, held_out) = recorded(robot, amplitude)
+    base = bases.base_parameters(model)
+    result = estimate.identify(model, [estimate.samples(model, *fit)], base)
+    truth = base.of(theta)
+    assert np.linalg.norm(result.beta - truth) <= 1e-5 * np.linalg.norm(truth)
+    assert np.all(np.abs(result.beta - truth) <= 1e-5 * np.abs(truth).max())
+    check = estimate.samples(model, *held_out)
+    rms = np.sqrt(((result.predict(check) - check.tau) ** 2).mean(axis=0))
+    assert np.all(rms < 3e-6), rms
+    assert np.all(result.relative_std[np.abs(truth) > 1e-3] < 1e-3)
+
+
+def test_a_run_without_effort_too_short_or_with_a_joint_held_is_refused():
+    """Each refusal names what is missing: the effort, states, the parameters not excited."""
+    model, _, (fit, _) = recorded(*ARMS[0])
+    t, q, effort = fit
+    with pytest.raises(estimate.IdentifyError, match='no effort'):
+        estimate.samples(model, t, q, np.full_like(effort, np.nan))
+    with pytest.raises(estimate.IdentifyError, match='too short'):
+        estimate.samples(model, t[:150], q[:150], effort[:150])
+    still = q.copy()
+    still[:, 1] = q[0, 1]       # joint2 never moves: its friction stays unknown
+    base = bases.base_parameters(model)
+    with pytest.raises(estimate.IdentifyError, match='cannot identify joint2.b; joint2.fc$'):
+        estimate.identify(model, [estimate.samples(model, t, still, effort)], base)
+
+
+def test_with_sensor_noise_the_held_out_torque_is_within_1_2_of_the_true_parameters():
+    """A 16-bit encoder and 1e-4 rad of noise on q, as the plant's sensor.* publish it."""
+    model, theta, runs = recorded(*ARMS[0])
+
+    def measured(run, seed):
+        t, q, effort = run
+        sensor = Sensor(resolution=2 * np.pi / 2 ** 16, position_noise=1e-4, seed=seed)
+        return t, np.array([sensor.measure(x, x)[0] for x in q]), effort
+
+    base = bases.base_parameters(model)
+    result = estimate.identify(model, [estimate.samples(model, *measured(runs[0], 1))], base)
+    check = estimate.samples(model, *measured(runs[1], 2))
+    floor = (base.columns(check.W) @ base.of(theta)).reshape(check.tau.shape) - check.tau
+    error = result.predict(check) - check.tau
+    assert np.all(np.sqrt((error ** 2).mean(0)) <= 1.2 * np.sqrt((floor ** 2).mean(0)))
