@@ -77,8 +77,8 @@ def generic_design(model):
 
     That of the shipped n-joint arms on each of its joints, from its home pose: the URDF's zero
     pose (q = 0) on each joint where that lies within the joint's limits less their margin
-    (`inner_limits`), else the middle of its range. A starting point to tune, not a design
-    checked on that arm.
+    (`inner_limits`), else the middle of its range (its limit, if unbounded on the other side).
+    A starting point to tune, not a design checked on that arm.
 
     Parameters
     ----------
@@ -93,7 +93,9 @@ def generic_design(model):
 
     """
     n, (lower, upper) = model.n, inner_limits(model)
-    home = np.where((lower <= 0.0) & (0.0 <= upper), 0.0, (lower + upper) / 2)
+    home = np.clip(0.0, lower, upper)             # 0, or the limit nearest it
+    outside = (home != 0.0) & np.isfinite(lower) & np.isfinite(upper)
+    home[outside] = (lower[outside] + upper[outside]) / 2     # (inf - inf gave a NaN warning)
     return dict(home=tuple(home.tolist()), zeta=(1.0,) * n,
                 wn=(15.0,) * n, Jp=None, pid_ki=None, ctc_poles=(-8.0, -16.0),
                 ctc_ki=(100.0,) * n)

@@ -376,3 +376,16 @@ def test_inner_limits_keep_a_tenth_inside_and_leave_a_continuous_joint_free():
         warnings.simplefilter('error')
         lower, upper = robots.inner_limits(model)
     assert lower.tolist() == [-0.8, -np.inf, 0.2] and upper.tolist() == [0.8, np.inf, 1.8]
+
+
+def test_the_generic_home_is_zero_inside_the_limits_else_their_middle_without_a_warning():
+    """Continuous joints: home 0, where inf - inf gave a NaN and numpy's RuntimeWarning."""
+    import warnings
+    from types import SimpleNamespace
+    inf = np.inf
+    model = SimpleNamespace(n=4, position_limits=(np.array([-inf, 0.5, 0.5, -1.0]),
+                                                  np.array([inf, 1.5, inf, 1.0])))
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        home = robots.generic_design(model)['home']
+    assert home == (0.0, 1.0, 0.5, 0.0), home     # a one-sided range: its (margin-less) limit
