@@ -152,6 +152,9 @@ def parser():
     r.add_argument('--chunk', type=whole,
                    help='scenarios per batch (default: 256, fewer if their run needs more '
                         'than 256 MB)')
+    r.add_argument('--scheduler', metavar='ADDRESS',
+                   help='run the chunks on the Dask cluster of this scheduler '
+                        '(tcp://HOST:8786; default: in this process)')
     r.add_argument('--json', action='store_true', help='print the result as JSON only')
     r.add_argument('--report', metavar='DIR', help='write report.md, report.json and figures')
     r.set_defaults(func=study_commands.robustness)

@@ -6,14 +6,15 @@ parameters load as `commands` loads them.
 """
 
 import json
+import math
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from ..studies import (analysis, offline, plots, report, robustness as study, robustness_report,
-                       scenarios, uncertainty)
+from ..studies import (analysis, cluster, offline, plots, report, robustness as study,
+                       robustness_report, scenarios, uncertainty)
 from ..params import declarations
 from ..configure import arms, validation
 from .. import robots
@@ -217,8 +218,14 @@ def robustness(args):
             options += [f'--{name}', getattr(args, name)]
     plants = [plant.replace(draws.of(i)) for i in range(draws.count)]
     chunk = args.chunk or study.default_chunk(round(args.duration * plant.rate_hz), n)
-    scores = study.run_chunks(plants, controller, reference, args.duration, chunk,
-                              study.stderr_progress())
+    if args.scheduler:
+        scores, again = cluster.run_chunks(args.scheduler, plants, controller, reference,
+                                           args.duration, chunk, study.stderr_progress())
+        print(f'robustness: {math.ceil(len(plants) / chunk)} chunks on {args.scheduler}, '
+              f'{again} run again (a worker lost, or a chunk that raised)', file=sys.stderr)
+    else:
+        scores = study.run_chunks(plants, controller, reference, args.duration, chunk,
+                                  study.stderr_progress())
     c = controller.p.constraints
     header = {'robot': plant.robot, 'controller': args.controller, 'reference': kind,
               'samples': draws.count, 'seed': args.seed, 'duration': args.duration,

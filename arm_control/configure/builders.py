@@ -565,6 +565,11 @@ class Built:
     def __init__(self, p):
         self.p, self._laws = p, {}
 
+    def __reduce__(self):
+        # pickled as its parameters, what it builds rebuilt where it is unpickled (a Pinocchio
+        # model does not pickle, and a cluster's worker builds its own)
+        return Built, (self.p,)
+
     @functools.cached_property
     def model(self):
         """Give the arm's model, model.ArmModel or urdf.UrdfModel, of `build_model`."""

@@ -198,9 +198,60 @@ def default_chunk(steps, n):
     return max(1, min(CHUNK_MAX, CHUNK_BYTES // (6 * 8 * steps * n)))
 
 
+def run_chunk(plants, controller, reference, duration):
+    """
+    Run one chunk of scenarios as one batch and score it.
+
+    A plain function of picklable arguments (`builders.Built` pickles as its parameters), so
+    that a worker of a cluster runs it as this process does (`cluster`): what it gives
+    depends on its arguments only, each scenario's noise on its own `sensor.seed`.
+
+    Parameters
+    ----------
+    plants : list of schema.Params
+        The chunk's scenarios' plant parameters.
+    controller : builders.Built
+        The controller (validated).
+    reference : builders.Built
+        The reference (validated).
+    duration : float
+        Each run's length (s).
+
+    Returns
+    -------
+    dict
+        `score`'s arrays over the chunk's scenarios.
+
+    """
+    plant = batches.batch_plant(plants)
+    with np.errstate(all='ignore'):      # a diverging plant is scored, not reported
+        run = simulate.simulate(plant, batches.batch_law(controller),
+                                batches.batch_reference(plants, controller.p, reference),
+                                duration, plants[0].rate_hz)
+    return score(run, reference_end(reference, duration), controller.p, plant.limit)
+
+
+def joined(parts):
+    """
+    Give the scores of the chunks, in order, as the scores of every scenario.
+
+    Parameters
+    ----------
+    parts : list of dict
+        `run_chunk`'s results, in the scenarios' order.
+
+    Returns
+    -------
+    dict
+        Each array concatenated.
+
+    """
+    return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+
+
 def run_chunks(plants, controller, reference, duration, chunk=64, progress=None):
     """
-    Run the scenarios in chunks of one batch each and score them.
+    Run the scenarios in chunks of one batch each (`run_chunk`), in this process.
 
     Parameters
     ----------
@@ -223,18 +274,12 @@ def run_chunks(plants, controller, reference, duration, chunk=64, progress=None)
         `score`'s arrays over every scenario, in order.
 
     """
-    end, parts = reference_end(reference, duration), []
+    parts = []
     for start in range(0, len(plants), chunk):
-        part = plants[start:start + chunk]
-        plant = batches.batch_plant(part)
-        with np.errstate(all='ignore'):      # a diverging plant is scored, not reported
-            run = simulate.simulate(plant, batches.batch_law(controller),
-                                    batches.batch_reference(part, controller.p, reference),
-                                    duration, part[0].rate_hz)
-        parts.append(score(run, end, controller.p, plant.limit))
+        parts.append(run_chunk(plants[start:start + chunk], controller, reference, duration))
         if progress:
             progress(min(start + chunk, len(plants)), len(plants))
-    return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    return joined(parts)
 
 
 def stderr_progress():
