@@ -92,8 +92,8 @@ def run_chunks(address, plants, controller, reference, duration, chunk=64, progr
     Raises
     ------
     ValueError
-        A bad address, a scheduler not reached within `timeout`, no worker, or a worker
-        without PACKAGE or with another version of it, in one line.
+        A bad address, a scheduler not reached within `timeout` or without PACKAGE, no
+        worker, or a worker without PACKAGE or with another version of it, in one line.
 
     """
     from distributed import Client, as_completed
@@ -113,7 +113,11 @@ def run_chunks(address, plants, controller, reference, duration, chunk=64, progr
         for future in as_completed(futures, loop=client.loop):
             i = futures.pop(future)
             parts[i] = future.result()
-            again += client.run_on_scheduler(_again, key=future.key)
+            try:
+                again += client.run_on_scheduler(_again, key=future.key)
+            except ImportError as err:      # `_again` is pickled by reference
+                raise _refused(address, f'the scheduler has no {PACKAGE} ({err}): install it '
+                                        'there too') from None
             future.release()        # its result leaves the worker: a loss now costs nothing
             done += len(parts[i]['passed'])
             if progress:

@@ -1,7 +1,6 @@
 """A robustness study on a local Dask cluster: the in-process report, through a lost worker."""
 
 import functools
-import json
 import os
 import re
 import signal
@@ -29,7 +28,7 @@ def scheduler():
 
 @pytest.fixture
 def study(tmp_path, capsys):
-    """Run the study (--json) with more options: exit code, stdout, stderr."""
+    """Give a runner of the --json study with more options: exit code, stdout, stderr."""
     (tmp_path / 'masses.yaml').write_text(MASSES)
 
     def run(*more):
@@ -81,8 +80,7 @@ def test_a_bad_or_unreachable_scheduler_is_refused_in_one_line(study):
         cluster.run_chunks('tcp://127.0.0.1:9', [], None, None, 0.1, timeout=0.5)
 
 
-def test_a_cluster_whose_workers_lack_the_package_is_refused_in_one_line(study, scheduler,
-                                                                       monkeypatch):
+def test_workers_without_the_package_are_refused_in_one_line(study, scheduler, monkeypatch):
     monkeypatch.setattr(cluster, 'PACKAGE', 'no-such-distribution')
     code, out, err = study('--scheduler', scheduler)
     assert code == 2 and out == '' and err.count('\n') == 1, err
