@@ -89,7 +89,7 @@ class ControllerNode(Node):
         self.state_pub = convert.publisher(self, JointTrajectoryControllerState,
                                            '~/controller_state')
         # messages filled in again at each state
-        self.command_msg = self.error_msg = self.state_msg = None
+        self.command_msg = self.reference_msg = self.error_msg = self.state_msg = None
         self.action = trajectory_action.TrajectoryAction(self)
         self.create_subscription(JointState, 'joint_states', (lambda msg, info: self.on_state(
             msg, info)) if message_info else self.on_state, QoSProfile(depth=10))
@@ -191,9 +191,8 @@ class ControllerNode(Node):
             return
         ref = step.ref
         if self.reference_pub.get_subscription_count():     # built only for a listener
-            self.reference_pub.publish(convert.trajectory(
-                self.joints, [0.0], [ref.q], [ref.dq], [ref.ddq], t_ns,
-                None if ref.effort is None else [ref.effort]))
+            self.reference_msg = convert.reference(self.joints, t_ns, ref, self.reference_msg)
+            self.reference_pub.publish(self.reference_msg)
         if self.error_pub.get_subscription_count():
             self.error_msg = convert.joint_state(self.joints, t_ns, ref.q - q, ref.dq - dq,
                                                  step.tau, self.error_msg)

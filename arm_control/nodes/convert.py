@@ -250,6 +250,34 @@ def trajectory(names, times, positions, velocities=None, accelerations=None, t_n
     return msg
 
 
+def reference(names, t_ns, ref, out=None):
+    """
+    Build the controller's ~/reference: one point at 0 s holding the reference at a state.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The joint names.
+    t_ns : int
+        The state's stamp (ns), the header's.
+    ref : reference.Sample
+        The reference sampled there: q_d, q_d', q_d'' and its feed-forward torque, if any.
+    out : trajectory_msgs.msg.JointTrajectory, optional
+        A message made here before with the same names, to fill in.
+
+    Returns
+    -------
+    trajectory_msgs.msg.JointTrajectory
+        The message; `out` if given.
+
+    """
+    msg = JointTrajectory(joint_names=list(names), points=[JointTrajectoryPoint()]) \
+        if out is None else out
+    set_time(msg.header.stamp, t_ns)
+    fill_point(msg.points[0], ref.q, ref.dq, ref.ddq, ref.effort)
+    return msg
+
+
 def fill_point(point, positions, velocities, accelerations=None, effort=None):
     """
     Fill a JointTrajectoryPoint in place (a feedback's or a controller state's).

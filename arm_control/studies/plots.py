@@ -4,6 +4,9 @@ import contextlib
 
 import numpy as np
 
+# Runs of samples a curve is thinned to (`envelope`): a few per pixel of the widest axis.
+ENVELOPE_BINS = 1000
+
 
 def plot(runs, path, title=None):
     """
@@ -40,11 +43,12 @@ def _plot_runs(runs, axes, n, by_column):
     for name, run in runs.items():
         label = f'{name} ' if len(runs) > 1 else ''
         for j in range(n):
-            line, = ax(0, j).plot(run.t, run.q[:, j], label=f'{label}q{j + 1}')
-            ax(0, j).plot(run.t, run.q_d[:, j], '--', color=line.get_color(), alpha=0.6,
-                          label=f'{label}q_d{j + 1}')
-            ax(1, j).plot(run.t, run.e[:, j], color=line.get_color(), label=f'{label}e{j + 1}')
-            ax(2, j).plot(run.t, run.tau[:, j], color=line.get_color(),
+            line, = ax(0, j).plot(*envelope(run.t, run.q[:, j]), label=f'{label}q{j + 1}')
+            ax(0, j).plot(*envelope(run.t, run.q_d[:, j]), '--', color=line.get_color(),
+                          alpha=0.6, label=f'{label}q_d{j + 1}')
+            ax(1, j).plot(*envelope(run.t, run.e[:, j]), color=line.get_color(),
+                          label=f'{label}e{j + 1}')
+            ax(2, j).plot(*envelope(run.t, run.tau[:, j]), color=line.get_color(),
                           label=f'{label}tau{j + 1}')
     tau_max = np.max([np.broadcast_to(run.tau_max, (n,)) for run in runs.values()], axis=0)
     units = ('position (rad)', 'error q_d - q (rad)', 'torque (N m)')
@@ -68,6 +72,43 @@ def _plot_runs(runs, axes, n, by_column):
             ax(kind, n - 1).set_xlabel('t (s)')
     for a in axes.ravel():
         a.legend(fontsize=7, loc='best')
+
+
+def envelope(t, y, bins=ENVELOPE_BINS):
+    """
+    Thin a curve to what a plot of it shows: the first minimum and maximum of each bin.
+
+    A run of 600 s at 1 kHz has 600,000 samples for an axis a few hundred pixels wide; its
+    drawing, and the legend's search for the emptiest corner, take seconds per figure. The
+    curve is cut into `bins` runs of consecutive samples and each keeps its extremes in time
+    order, so every peak and the curve's outline stay where they were drawn.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Times (s).
+    y : ndarray, shape (N,)
+        The values.
+    bins : int, optional
+        The number of runs the curve is cut into; a curve of at most 2 bins samples is kept
+        whole.
+
+    Returns
+    -------
+    tuple of ndarray
+        The samples kept: their times and values.
+
+    """
+    t, y = np.asarray(t), np.asarray(y)
+    if len(y) <= 2 * bins:
+        return t, y
+    m = -(-len(y) // bins)                      # samples per run; the last one padded
+    runs = np.pad(y, (0, bins * m - len(y)), mode='edge').reshape(bins, m)
+    start = np.arange(bins) * m
+    keep = np.unique(np.concatenate([start + np.argmin(runs, axis=1),
+                                     start + np.argmax(runs, axis=1), [0, len(y) - 1]]))
+    keep = keep[keep < len(y)]
+    return t[keep], y[keep]
 
 
 @contextlib.contextmanager

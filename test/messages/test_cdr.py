@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from builtin_interfaces.msg import Duration
 from hypothesis import given, settings, strategies as st
+from hypothesis.extra.numpy import arrays
 from rclpy.serialization import deserialize_message, serialize_message
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -23,12 +24,13 @@ def uniform_trajectories(draw):
     m = draw(st.integers(0, 40))
     given_fields = {f: draw(st.booleans()) for f in cdr.FIELDS}
     names = draw(st.lists(st.text(max_size=12), min_size=n, max_size=n))
-    points = []
-    for _ in range(m):
-        values = {f: draw(st.lists(finite, min_size=n, max_size=n)) if given_fields[f] else []
-                  for f in cdr.FIELDS}
-        points.append(JointTrajectoryPoint(**values, time_from_start=Duration(
-            sec=draw(st.integers(-2**31, 2**31 - 1)), nanosec=draw(st.integers(0, 2**32 - 1)))))
+    # each field's values for all points at once: drawn whole, a few of them element by element
+    values = {f: draw(arrays(np.float64, (m, n), elements=finite)) if given_fields[f] else None
+              for f in cdr.FIELDS}
+    points = [JointTrajectoryPoint(
+        **{f: [] if v is None else v[k].tolist() for f, v in values.items()},
+        time_from_start=Duration(sec=draw(st.integers(-2**31, 2**31 - 1)),
+                                 nanosec=draw(st.integers(0, 2**32 - 1)))) for k in range(m)]
     msg = JointTrajectory(joint_names=names, points=points)
     msg.header.frame_id = draw(st.text(max_size=9))
     msg.header.stamp.sec = draw(st.integers(-2**31, 2**31 - 1))
