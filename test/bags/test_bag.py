@@ -26,9 +26,14 @@ from support import TYPES, mcap_messages, recorder_process
 
 @pytest.fixture
 def recorded(ros, tmp_path):
-    """Record a 1.5 s PD+G step in lockstep, in-process; give (bag path, states seen)."""
-    rec = ros.add(RecorderNode(context=ros.context, parameter_overrides=overrides(
-        {'output_dir': str(tmp_path), 'bag_name': 'run'})))
+    """
+    Record a 1.5 s PD+G step in lockstep, in-process; give (bag path, states seen).
+
+    Its tests are marked `events`: the bag, not the executables' executor, is what they judge.
+    """
+    rec = ros.add(RecorderNode(message_info=not ros.events, context=ros.context,
+                               parameter_overrides=overrides({'output_dir': str(tmp_path),
+                                                              'bag_name': 'run'})))
     _, _, plant, states = start_loop(ros, 'pdg', {'kind': 'step'}, listeners=3,
                                      ready=lambda: len(rec.bag.connections) == 5)
     ros.spin_until(lambda: plant.stepper.k >= 1500, timeout=240)
@@ -124,6 +129,7 @@ def test_recorded_trajectories_are_replayed_in_recorded_order(tmp_path, capsys):
     assert command_line.main(['analyze', str(tmp_path / 'replay')]) == 0   # the command too
 
 
+@pytest.mark.events
 def test_bag_holds_every_message_in_order_with_types_and_stamps(recorded):
     """An independent reader (mcap) finds each published state, in order, with its stamp."""
     path, states = recorded
@@ -145,6 +151,7 @@ def test_bag_holds_every_message_in_order_with_types_and_stamps(recorded):
     assert len(commands) >= len(stamps) - 1                        # one answer per state
 
 
+@pytest.mark.events
 def test_metrics_from_bag_equal_the_offline_run(recorded):
     """Metrics of the recorded run equal those of the offline simulation of the same run."""
     path, _ = recorded
@@ -161,6 +168,7 @@ def test_metrics_from_bag_equal_the_offline_run(recorded):
                            equal_nan=True), key
 
 
+@pytest.mark.events
 def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path, capsys):
     """
     Analyse a sqlite3 copy (as `ros2 bag record -s sqlite3` writes) the same.
@@ -202,6 +210,7 @@ def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path
     assert err.count('\n') == 1 and '<controller>/reference' in err
 
 
+@pytest.mark.events
 def test_recorder_refuses_to_overwrite(ros, recorded):
     """A bag that exists is never overwritten: the recorder stops with a ConfigError."""
     path, _ = recorded
