@@ -44,7 +44,8 @@ def run_scenario(scenario, plant_p, ctrl_p, ref_p, out_dir, realtime=False, time
     realtime : bool, optional
         Run the plant on the wall clock instead of in lockstep.
     timeout : float, optional
-        The longest wait for the nodes to connect, and for the run (s, wall time).
+        The longest wait for the nodes to connect, and between two steps of the run (s, wall
+        time): a loaded machine takes longer over the run, and only a loop that stops fails.
 
     Returns
     -------
@@ -54,7 +55,7 @@ def run_scenario(scenario, plant_p, ctrl_p, ref_p, out_dir, realtime=False, time
     Raises
     ------
     TimeoutError
-        When the nodes do not connect or the run does not finish within `timeout`.
+        When the nodes do not connect, or the run takes no step, within `timeout`.
 
     """
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'   # in-process: no traffic out
@@ -92,16 +93,20 @@ def run_scenario(scenario, plant_p, ctrl_p, ref_p, out_dir, realtime=False, time
                    plant.state_pub.get_subscription_count() >= 2, 'nodes not connected')
         executor.add_node(plant)
         steps, shown = int(round(scenario.duration * plant_p.rate_hz)), -1
-        start = time.monotonic()
+        start = stepped = time.monotonic()
+        k = plant.stepper.k
         while plant.stepper.k < steps:
             executor.spin_once(timeout_sec=0.01)
-            done = 10 * plant.stepper.k // steps
+            now = time.monotonic()
+            if plant.stepper.k != k:
+                k, stepped = plant.stepper.k, now
+            elif now - stepped > timeout:
+                raise TimeoutError(f'{scenario.name}: no step for {timeout} s, at step {k}')
+            done = 10 * k // steps
             if done != shown:
                 shown = done
                 print(f'\r  {scenario.name}: {10 * done:3d} % of {scenario.duration:g} s '
-                      f'({time.monotonic() - start:.1f} s wall)', end='', file=sys.stderr)
-            if time.monotonic() - start > timeout:
-                raise TimeoutError(f'{scenario.name}: not finished within {timeout} s')
+                      f'({now - start:.1f} s wall)', end='', file=sys.stderr)
         print(file=sys.stderr)
         return rec.bag.path
     finally:

@@ -3,6 +3,7 @@
 import dataclasses
 import os
 import re
+import time
 
 import pytest
 
@@ -50,3 +51,28 @@ def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path
                               '--plot-dir', str(plots)]) == 0
     assert sorted(os.listdir(plots)) == ['ctc_sine.png', 'pdg_sine.png', 'runs.png']
     assert 'pdg_sine q1' in capfd.readouterr().out
+
+
+def test_a_run_slower_than_its_timeout_in_all_finishes_while_it_steps(tmp_path, monkeypatch):
+    """
+    A loaded machine makes a lockstep run longer, never a failure: only a stalled loop times out.
+
+    The plant is slowed to 4 ms of wall time a step, so that 1 s of the run takes over 4 s of
+    wall time against a timeout of 3 s; it fails only if no step comes for 3 s.
+    """
+    from arm_control.nodes import demo, plant as plant_node
+    step = plant_node.PlantNode.on_command
+
+    def slow(self, msg):
+        time.sleep(0.004)
+        return step(self, msg)
+    monkeypatch.setattr(plant_node.PlantNode, 'on_command', slow)
+    monkeypatch.setenv('ARM_CONTROL_DEMO_DOMAIN', str(new_domain_id()))
+    s = dataclasses.replace(next(s for s in scenarios.SECTION_7 if s.name == 'pd_step'),
+                            duration=1.0)
+    params = scenarios.parameters(s, *commands.load_all(None))
+    start = time.monotonic()
+    path = demo.run_scenario(s, *params, tmp_path, timeout=3.0)
+    assert time.monotonic() - start > 4.0                   # longer than the timeout in all
+    run = bag_reader.read_run(path, params[0].arm.tau_max, params[1].joints)
+    assert len(run.t) >= 999
