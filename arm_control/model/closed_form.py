@@ -482,6 +482,8 @@ class ArmModel:
         return join_joints(*self.accelerations(*split_joints(q), *split_joints(dq),
                                                *split_joints(tau)))
 
+    checked_forward_dynamics = forward_dynamics   # the URDF model's skips its checks
+
     def accelerations(self, q1, q2, dq1, dq2, tau1, tau2):
         """
         Compute `forward_dynamics` on joint components (floats, or arrays of a batch).

@@ -396,7 +396,31 @@ class UrdfModel:
             q'' (rad/s^2, or m/s^2); NaN for a non-finite state.
 
         """
-        q, dq, tau = self._vector(q, 'q'), self._vector(dq, 'dq'), self._vector(tau, 'tau')
+        return self.checked_forward_dynamics(self._vector(q, 'q'), self._vector(dq, 'dq'),
+                                             self._vector(tau, 'tau'))
+
+    def checked_forward_dynamics(self, q, dq, tau):
+        """
+        Compute `forward_dynamics` of arguments already checked, as an integrator steps them.
+
+        The plant checks its state and its torque once (`arm_plant.Plant`), not at each of the
+        four RK4 stages of every step.
+
+        Parameters
+        ----------
+        q : ndarray of float, shape (n,)
+            Joint positions (rad, or m for a prismatic joint).
+        dq : ndarray of float, shape (n,)
+            Joint velocities (rad/s, or m/s).
+        tau : ndarray of float, shape (n,)
+            Joint torques (N m, or N).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            q'' (rad/s^2, or m/s^2); NaN for a non-finite state.
+
+        """
         if self.mimic:
             try:
                 return np.linalg.solve(self.D(q), tau - self.V(q, dq))

@@ -86,8 +86,10 @@ class Plant:
         self.q0, self.dq0 = np.broadcast_to(q0, shape).copy(), np.broadcast_to(dq0, shape).copy()
         self.batch_shape = shape[:-1]
         self._per_component = n == 2 and limits is None   # see the module's docstring
-        self._acceleration = self.model.forward_dynamics if limits is None else self._stopped
+        # the states and torques are checked here, once: the steps call the model unchecked
         self.model.forward_dynamics(self.q0, self.dq0, np.zeros(shape))  # takes these states?
+        self._acceleration = (self.model.checked_forward_dynamics if limits is None else
+                              self._stopped)
         self.reset()
 
     def reset(self):
@@ -105,7 +107,7 @@ class Plant:
 
     def _stopped(self, q, dq, tau):
         """Give the forward dynamics with the joint limits' stop torques added to tau."""
-        return self.model.forward_dynamics(q, dq, tau + self.limits.torque(q, dq))
+        return self.model.checked_forward_dynamics(q, dq, tau + self.limits.torque(q, dq))
 
     def take_state(self, other):
         """
@@ -174,6 +176,8 @@ class Plant:
     def _step_arrays(self, u, dt):
         """Take `step` on n joints (or with joint limits): RK4 on arrays."""
         h, drive = dt / self.substeps, u if self.motor is None else self.motor.gain * u
+        if drive.shape != self.q.shape:     # a command shared by a batch, or not of the arm
+            drive = np.broadcast_to(drive, self.q.shape)
         self.tau = u if self.motor is None else self.motor.torque(u, self.dq)
         q, dq = self.q, self.dq
         for _ in range(self.substeps):
