@@ -76,9 +76,10 @@ class CTC:
         e = reference.q - q
         x = np.concatenate([e, reference.dq - dq], -1)
         Kx = (self.K @ x[..., np.newaxis])[..., 0]    # K x for each scenario of a batch
+        ddq_Kx = reference.ddq + Kx                     # once, for the integral's one or two
 
         def torque(eps):
-            tau = self.model.inverse_dynamics(q, dq, reference.ddq + Kx + self.Ki * eps)
+            tau = self.model.inverse_dynamics(q, dq, ddq_Kx + self.Ki * eps)
             if not self._unit_gain:     # x / 1.0 is x: skipped when it is (PDG too)
                 tau = tau / self.gain
             return tau if reference.effort is None else tau + reference.effort

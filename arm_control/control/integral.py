@@ -14,12 +14,13 @@ def _limit(tau_max, batch_shape, n):
     """
     Shape tau_max as a bound on torques of shape (n,) or (B, n).
 
-    A float, (n,) (one per joint of a single law), (B, 1) (one per scenario of a batched law) or
-    (B, n); ValueError otherwise.
+    A 0-d array (numpy compares an array with it faster than with a float, which it converts
+    at every call), (n,) (one per joint of a single law), (B, 1) (one per scenario of a batched
+    law) or (B, n); ValueError otherwise.
     """
-    tau_max = np.asarray(tau_max, float)
+    tau_max = np.array(tau_max, float)
     if tau_max.ndim == 0:
-        return float(tau_max)
+        return tau_max
     if tau_max.ndim == 1 and batch_shape:
         tau_max = tau_max[:, np.newaxis]
     torques = batch_shape + (n,)

@@ -132,7 +132,7 @@ class Trajectory:
         self._q_first = q[0]
         c = self._coefficients(self.degree, np.diff(knots)[:, np.newaxis], q, v, a)
         k = np.arange(self.degree + 1)[:, np.newaxis]
-        self._powers = k.ravel()
+        self._powers = k.ravel().astype(float)    # float exponents: the same powers, sooner
         self._c = c
         self._c1 = (k * c)[:, 1:]
         self._c2 = (k * (k - 1) * c)[:, 2:]

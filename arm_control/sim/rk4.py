@@ -7,7 +7,25 @@ components are Python floats for one arm and arrays of shape (B,) for a batch, s
 gives the single run's numbers to the last bit.
 """
 
+from functools import lru_cache
+
+import numpy as np
+
 from ..model.arrays import join_joints, split_joints
+
+
+@lru_cache(maxsize=16)
+def _array_constants(dt):
+    """
+    Give dt / 2, dt, dt / 6 and 2 as read-only 0-d arrays, for `rk4_arrays`.
+
+    numpy multiplies an array by a 0-d array faster than by a Python number (which it converts
+    at every call), with the same products.
+    """
+    constants = tuple(np.array(x) for x in (0.5 * dt, dt, dt / 6, 2.0))
+    for x in constants:
+        x.flags.writeable = False
+    return constants
 
 
 def rk4_step(model, q, dq, tau, dt):
@@ -64,7 +82,7 @@ def rk4_arrays(acceleration, q, dq, tau, dt):
         Joint positions (rad) and velocities (rad/s) after dt.
 
     """
-    h = 0.5 * dt
+    h, dt, s, two = _array_constants(dt)
     a1 = acceleration(q, dq, tau)
     v2 = dq + h * a1
     a2 = acceleration(q + h * dq, v2, tau)
@@ -72,8 +90,7 @@ def rk4_arrays(acceleration, q, dq, tau, dt):
     a3 = acceleration(q + h * v2, v3, tau)
     v4 = dq + dt * a3
     a4 = acceleration(q + dt * v3, v4, tau)
-    s = dt / 6
-    return q + s * (dq + 2 * (v2 + v3) + v4), dq + s * (a1 + 2 * (a2 + a3) + a4)
+    return q + s * (dq + two * (v2 + v3) + v4), dq + s * (a1 + two * (a2 + a3) + a4)
 
 
 def rk4_components(model, x, tau, dt):
