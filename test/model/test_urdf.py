@@ -321,3 +321,6 @@ def test_states_of_the_wrong_shape_are_refused():
         model.G(np.zeros(2))
     with pytest.raises(ValueError, match=r'shape \(3,\)'):
         arm_plant.Plant(model, np.zeros((4, 3)))
+    plant = arm_plant.Plant(model)      # checked once: its steps call the model unchecked
+    with pytest.raises(ValueError):     # a batch of commands, not a Pinocchio ArgumentError
+        plant.step(np.zeros((4, 3)), 1e-3)
