@@ -7,8 +7,10 @@ them, one at a time, `batch` builds for the B of them at once, to be stepped tog
 `simulate.simulate`. Its numbers are those of the single runs (the tests check 1e-9).
 
 The arm's model of the batch: on the source's arm the closed form stacked (`ArmModel.stack`,
-the batch `tune` runs); on a URDF arm `tree_batch.TreeBatch`, numpy's RNEA and CRBA over the
-batch. The controller's law is the one of its parameters, its model taking the B states.
+the batch `tune` runs); on a URDF arm `tree_batch.TreeBatch`, RNEA and CRBA compiled by numba
+over the batch (imported in the functions that build one: numba takes a second to import, and
+`arm-control simulate`, which imports this module, never runs a batch). The controller's law is
+the one of its parameters, its model taking the B states.
 What differs between the scenarios may only be what a plant's model and effects take per
 scenario: the rest (rate, substeps, gravity, torque limits, backlash contact, commands in
 torque) is the same for all, and a batch that varies it is refused naming the parameter.
@@ -19,7 +21,6 @@ import numpy as np
 from ..configure import builders
 from ..messages import cdr
 from ..model.closed_form import ArmModel
-from ..model.tree_batch import TreeBatch
 from ..reference.sample import Sample
 from ..sim import arm_plant, effects
 from . import offline
@@ -98,6 +99,7 @@ def batch_model(plants):
     first = builders.build_model(plants[0])
     if isinstance(first, ArmModel):
         return ArmModel.stack([first] + [builders.build_model(p) for p in plants[1:]])
+    from ..model.tree_batch import TreeBatch
     nominal = builders.build_model(plants[0].replace({'arm.mass_scale': 1.0,
                                                       'arm.payload': 0.0}))
     return TreeBatch(nominal, [p.arm.mass_scale for p in plants],
@@ -167,6 +169,7 @@ def batch_law(controller):
     """
     if isinstance(controller.model, ArmModel):
         return controller.law
+    from ..model.tree_batch import TreeBatch
     return builders.build_law(controller.p, TreeBatch(controller.model))
 
 

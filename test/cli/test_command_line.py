@@ -32,7 +32,8 @@ def executable():
     return str(here) if here.exists() else shutil.which('arm-control')
 
 
-SLOW_IMPORTS = ('control', 'scipy', 'matplotlib', 'rosbags', 'mcap', 'pinocchio', 'rclpy')
+SLOW_IMPORTS = ('control', 'scipy', 'matplotlib', 'rosbags', 'mcap', 'pinocchio', 'rclpy',
+                'numba')
 
 
 @pytest.mark.parametrize('argv', [['simulate', '--duration', '0.1', '--json'],
@@ -42,8 +43,8 @@ def test_simulate_imports_only_what_it_needs(argv):
     """
     Import none of the slow packages in a simulation, unless it plots or reads a bag.
 
-    The slow packages: python-control, scipy, matplotlib, rosbags, pinocchio, rclpy, together
-    over a second.
+    The slow packages: python-control, scipy, matplotlib, rosbags, pinocchio, rclpy, numba,
+    together over a second.
     """
     code = (f'import sys; from arm_control.cli import command_line; command_line.main({argv!r}); '
             f'print(*sorted({{m.split(".")[0] for m in sys.modules}} & {set(SLOW_IMPORTS)!r}))')

@@ -2,8 +2,10 @@
 
 import numpy as np
 import pytest
+from numba import njit
 
 from arm_control import robots
+from arm_control.model import tree_batch
 from arm_control.model.tree_batch import TreeBatch
 from arm_control.model.urdf import UrdfModel
 from support import GRIPPER
@@ -55,3 +57,12 @@ def test_bad_figures_and_mimic_joints_are_refused_naming_them():
     mimic = UrdfModel(GRIPPER.replace('MIMIC', '<mimic joint="left"/>'))
     with pytest.raises(ValueError, match='mimic joints.*right'):
         TreeBatch(mimic)
+
+
+def test_a_kernel_compiles_where_numba_has_no_place_for_its_cache():
+    """numba refuses to decorate a cached function it finds no cache for; the kernel compiles."""
+    namespace = {}
+    exec(compile('def twice(x):\n    return 2.0 * x\n', '<no file>', 'exec'), namespace)
+    with pytest.raises(RuntimeError, match='no locator'):
+        njit(cache=True)(namespace['twice'])
+    assert tree_batch._cached(namespace['twice'])(1.5) == 3.0
