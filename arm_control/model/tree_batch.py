@@ -17,10 +17,10 @@ f_k = I_k a_k + v_k x* I_k v_k, tau_k = S_k . sum of f over k's subtree) and of 
 body by body, arm by arm. The loops are compiled by numba (`njit`, machine code over the batch
 axis): in numpy the same passes took some 250 calls per forward dynamics, whose per-call cost,
 not the arithmetic, was the time; Pinocchio in a loop pays B calls per RK4 stage, each with its
-Python around it. The compiled code is cached beside this file (numba's `cache=True`, in
-__pycache__; where that is not writable, in numba's user cache or NUMBA_CACHE_DIR), so only a
-first run compiles. numba is imported with this module: `studies.batches` imports it where a
-batch is built, not on the single run's path.
+Python around it. The compiled code is cached (numba's `cache=True`: in NUMBA_CACHE_DIR when
+set, else in the __pycache__ beside this file, else in the user's cache), so only a first run
+compiles; where none is writable, every process compiles (`_cached`). numba is imported with
+this module: `studies.batches` imports it where a batch is built, not on the single run's path.
 
 A body's inertia is kept as (m, h = m c, I_O): mass, first moment and rotational inertia about
 the origin, which add linearly, so a payload or a subtree is a sum. The forward dynamics solves

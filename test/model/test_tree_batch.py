@@ -60,7 +60,7 @@ def test_bad_figures_and_mimic_joints_are_refused_naming_them():
 
 
 def test_a_kernel_compiles_where_numba_has_no_place_for_its_cache():
-    """numba refuses to decorate a cached function it finds no cache for; the kernel compiles."""
+    """A kernel compiles where numba, finding no place for its cache, refuses cache=True."""
     namespace = {}
     exec(compile('def twice(x):\n    return 2.0 * x\n', '<no file>', 'exec'), namespace)
     with pytest.raises(RuntimeError, match='no locator'):
