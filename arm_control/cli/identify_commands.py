@@ -121,8 +121,8 @@ def identify(args):
     if check is not None:
         error = result.predict(check) - check.tau
         report['validation'] = {'bag': args.validate,
-                                'rms': np.sqrt((error ** 2).mean(axis=0)).tolist(),
-                                'torque_rms': np.sqrt((check.tau ** 2).mean(axis=0)).tolist()}
+                                'rms': check.rms(error).tolist(),
+                                'torque_rms': check.rms(check.tau).tolist()}
     if args.write_urdf:
         report['consistent'] = _write_urdf(args.write_urdf, plant_p, model, result)
     if args.json:
@@ -162,7 +162,7 @@ def _write_urdf(path, plant_p, model, result):
 def _print_report(report, joints):
     """Print `identify`'s report as text."""
     print(f"{report['arm']}: {len(report['base_parameters'])} base parameters from "
-          f"{report['samples']} samples of {', '.join(report['bags'])}\n"
+          f"{report['samples']} torque samples of {', '.join(report['bags'])}\n"
           f"positions' bandwidth {report['bandwidth_hz']:.3g} Hz, zero-phase filter cut-off "
           f"{report['cutoff_hz']:.3g} Hz\n")
     width = max(len(p['combination']) for p in report['base_parameters'])

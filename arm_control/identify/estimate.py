@@ -6,10 +6,12 @@ torque applied over the step before each state. q' and q'' come from the positio
 (`derivatives`), never from the recorded velocities. The regressor W of each state and the
 torque, centred on the samples, are then filtered alike (parallel filtering: the filter is
 linear, so W theta = tau holds filtered too, Coulomb friction's jumps and the held torque's
-steps included), and the ends, where the filter starts, are left out. W_i beta = tau is
-solved by least squares; the
-covariance sigma^2 (W_i^T W_i)^-1, sigma^2 the residual's variance, gives each base parameter's
-relative standard deviation.
+steps included), and the ends, where the filter starts, are left out, and each joint's
+torque where that joint is near a stop (its Coulomb friction switches or sticks between
+samples: its row alone holds that friction, so the other joints' rows of the sample stay).
+W_i beta = tau is solved by least squares, then again with each joint's rows weighted by the
+inverse of its residual's RMS; the covariance sigma^2 (W_i^T S W_i)^-1, sigma^2 the weighted
+residual's variance, gives each base parameter's relative standard deviation.
 """
 
 from dataclasses import dataclass
@@ -45,6 +47,10 @@ class Samples:
         The regressor of every standard parameter, filtered (`regressor.regressor`).
     tau : ndarray, shape (N, n)
         The torque at each sample, filtered as W (N m).
+    rows : ndarray of bool, shape (N, n)
+        Which joints' torques the fit takes at each sample: not those of a joint near a stop
+        (within WINDOW periods of the cut-off of its speed below SLOW of its top speed),
+        where Coulomb friction switches or sticks between samples.
     cutoff : float
         The filter's cut-off (Hz).
     bandwidth : float
@@ -55,8 +61,27 @@ class Samples:
     t: np.ndarray
     W: np.ndarray
     tau: np.ndarray
+    rows: np.ndarray
     cutoff: float
     bandwidth: float
+
+    def rms(self, x):
+        """
+        Give the root mean square per joint of x over the rows kept.
+
+        Parameters
+        ----------
+        x : ndarray, shape (N, n)
+            A torque at each sample, e.g. a prediction's error (N m).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Its RMS over each joint's kept rows (N m; NaN for a joint with none).
+
+        """
+        with np.errstate(invalid='ignore'):
+            return np.sqrt((np.where(self.rows, x, 0.0) ** 2).sum(0) / self.rows.sum(0))
 
 
 def samples(model, t, q, effort, cutoff=None, name='run'):
@@ -66,12 +91,13 @@ def samples(model, t, q, effort, cutoff=None, name='run'):
     q' and q'' come from q low-passed at PREFILTER of the sampling rate (`derivatives`); W of
     every state and the centred torque are then low-passed at the cut-off, the same filter on
     both sides of W theta = tau (what lies above it, the sensor's noise and the steps of the
-    held torque, is taken out of both), and the samples near the ends are left out.
+    held torque, is taken out of both), and the samples near the ends are left out, and the
+    rows of a joint near a stop (`Samples.rows`).
 
     Parameters
     ----------
     model : urdf.UrdfModel
-        The arm (no mimic joints).
+        The arm.
     t : array_like, shape (N,)
         Times of the states (s), evenly spaced.
     q : array_like, shape (N, n)
@@ -119,15 +145,16 @@ def samples(model, t, q, effort, cutoff=None, name='run'):
     if count <= 2 * edge + MIN_SAMPLES:
         raise IdentifyError(f'{name}: {len(t)} states, too short for a cut-off of '
                             f'{cutoff:.3g} Hz (the filter settles over {edge} at each end)')
-    drop = np.zeros(count, bool)
-    drop[:edge], drop[-edge:] = True, True
-    window = int(np.ceil(WINDOW / (cutoff * h[0])))
+    # a joint near a stop: its own torque is left out, the others' (its friction is in its
+    # row alone, its motion right in the others' as in its own) kept
+    window = np.ones(2 * int(np.ceil(WINDOW / (cutoff * h[0]))) + 1)
     speed = np.abs(derivatives.differentiate(t, q, cutoff)[1])
-    slow = (speed < SLOW * speed.max(axis=0)).any(axis=1)
-    for k in np.flatnonzero(slow):
-        drop[max(0, k - window):k + window + 1] = True
-    keep = ~drop
-    return Samples(t[keep], W[keep].reshape(-1, W.shape[-1]), tau[keep], cutoff, band)
+    slow = speed < SLOW * speed.max(axis=0)
+    rows = np.stack([np.convolve(slow[:, i], window, 'same') == 0 for i in range(n)], axis=1)
+    rows[:edge], rows[-edge:] = False, False
+    keep = rows.any(axis=1)
+    return Samples(t[keep], W[keep].reshape(-1, W.shape[-1]), tau[keep], rows[keep], cutoff,
+                   band)
 
 
 @dataclass
@@ -146,13 +173,13 @@ class Estimate:
     rms : ndarray, shape (n,)
         The fit's residual torque, root mean square per joint (N m).
     count : int
-        The samples used.
+        The torque samples used (rows: one joint at one state).
     cutoff : float
         The filter's cut-off (Hz), the largest over the runs.
     bandwidth : float
         The positions' bandwidth (Hz), the largest over the runs.
     information : ndarray, shape (r, r)
-        W_i^T W_i over the samples' rows, divided by their number.
+        W_i^T W_i over the rows used, divided by their number.
 
     """
 
@@ -196,7 +223,7 @@ def identify(model, runs, base):
     Parameters
     ----------
     model : urdf.UrdfModel
-        The arm (no mimic joints).
+        The arm.
     runs : sequence of Samples
         The runs (`samples`).
     base : base.BaseParameters
@@ -213,29 +240,34 @@ def identify(model, runs, base):
         Too few samples, or runs that do not excite every base parameter (naming those).
 
     """
-    count = sum(len(s.tau) for s in runs)
-    if count < MIN_SAMPLES * base.count // model.n:
-        raise IdentifyError(f'{count} samples (away from the ends): too short for '
-                            f'{base.count} base parameters')
-    W = np.vstack([base.columns(s.W) for s in runs])
-    tau = np.concatenate([s.tau.ravel() for s in runs])
+    n = model.n
+    rows = np.concatenate([s.rows.ravel() for s in runs])
+    count = int(rows.sum())
+    if count < MIN_SAMPLES * base.count:
+        raise IdentifyError(f'{count} torque samples (away from the ends and from stops): too '
+                            f'short for {base.count} base parameters')
+    W = np.vstack([base.columns(s.W) for s in runs])[rows]
+    tau = np.concatenate([s.tau.ravel() for s in runs])[rows]
+    joint = np.tile(np.arange(n), rows.size // n)[rows]
     independent, _ = independent_columns(W, DATA_TOLERANCE)
     if independent.size < base.count:
         missing = sorted(set(range(base.count)) - set(independent.tolist()))
         labels = base.labels()
         raise IdentifyError('the runs do not excite the arm enough (rank-deficient regressor): '
                             'cannot identify ' + '; '.join(labels[i] for i in missing))
+
+    def rms(residual):
+        return np.sqrt(np.bincount(joint, residual ** 2, n) / np.bincount(joint, minlength=n))
+
     beta, *_ = linalg.lstsq(W, tau)
     # weighted by each joint's residual: a light wrist's torque is not drowned by the shoulder's
-    sigma = np.sqrt(((tau - W @ beta).reshape(-1, model.n) ** 2).mean(axis=0))
-    weight = np.tile(1.0 / np.maximum(sigma, 1e-12 * sigma.max(initial=0.0) + 1e-300),
-                     len(tau) // model.n)
-    beta, *_ = linalg.lstsq(W * weight[:, None], tau * weight)
+    sigma = rms(tau - W @ beta)
+    weight = 1.0 / np.maximum(sigma, 1e-12 * sigma.max(initial=0.0) + 1e-300)[joint]
+    Ws = W * weight[:, None]
+    beta, *_ = linalg.lstsq(Ws, tau * weight)
     residual = tau - W @ beta
     weighted = residual * weight
     sigma2 = weighted @ weighted / max(1, len(tau) - base.count)
-    normal = W.T @ W
-    std = np.sqrt(sigma2 * np.diag(linalg.inv((W * weight[:, None]).T @ (W * weight[:, None]))))
-    return Estimate(base, beta, std, np.sqrt((residual.reshape(-1, model.n) ** 2).mean(0)),
-                    count, max(s.cutoff for s in runs), max(s.bandwidth for s in runs),
-                    normal / len(tau))
+    std = np.sqrt(sigma2 * np.diag(linalg.inv(Ws.T @ Ws)))
+    return Estimate(base, beta, std, rms(residual), count, max(s.cutoff for s in runs),
+                    max(s.bandwidth for s in runs), W.T @ W / len(tau))

@@ -25,7 +25,7 @@ def test_noise_free_runs_give_the_base_parameters_and_the_held_out_torque(robot,
     assert np.linalg.norm(result.beta - truth) <= 1e-5 * np.linalg.norm(truth)
     assert np.all(np.abs(result.beta - truth) <= 1e-5 * np.abs(truth).max())
     check = estimate.samples(model, *held_out)
-    rms = np.sqrt(((result.predict(check) - check.tau) ** 2).mean(axis=0))
+    rms = check.rms(result.predict(check) - check.tau)
     assert np.all(rms < 3e-6), rms
     assert np.all(result.relative_std[np.abs(truth) > 1e-3] < 1e-3)
 
@@ -45,9 +45,16 @@ def test_a_run_without_effort_too_short_or_with_a_joint_held_is_refused():
         estimate.identify(model, [estimate.samples(model, t, still, effort)], base)
 
 
-def test_with_sensor_noise_the_held_out_torque_is_within_1_2_of_the_true_parameters():
-    """A 16-bit encoder and 1e-4 rad of noise on q, as the plant's sensor.* publish it."""
-    model, theta, runs = recorded(*ARMS[0])
+@pytest.mark.parametrize('robot, amplitude', ARMS)
+def test_with_sensor_noise_the_held_out_torque_is_within_1_2_of_the_true_parameters(robot,
+                                                                                     amplitude):
+    """
+    A 16-bit encoder and 1e-4 rad of noise on q, as the plant's sensor.* publish it.
+
+    planar_3dof's light third joint needs the rows of the other joints kept while it is slow
+    (a fit on the samples where no joint is slow had a fifth of them, and 3.5 times).
+    """
+    model, theta, runs = recorded(robot, amplitude)
 
     def measured(run, seed):
         t, q, effort = run
@@ -58,5 +65,4 @@ def test_with_sensor_noise_the_held_out_torque_is_within_1_2_of_the_true_paramet
     result = estimate.identify(model, [estimate.samples(model, *measured(runs[0], 1))], base)
     check = estimate.samples(model, *measured(runs[1], 2))
     floor = (base.columns(check.W) @ base.of(theta)).reshape(check.tau.shape) - check.tau
-    error = result.predict(check) - check.tau
-    assert np.all(np.sqrt((error ** 2).mean(0)) <= 1.2 * np.sqrt((floor ** 2).mean(0)))
+    assert np.all(check.rms(result.predict(check) - check.tau) <= 1.2 * check.rms(floor))
