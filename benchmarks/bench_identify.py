@@ -63,8 +63,9 @@ def main():
     samples = estimate.samples(model, run.t, run.q, effort)
     result = estimate.identify(model, [samples], base)
     wall = time.perf_counter() - start
-    print(f'identify: {wall:.2f} s for {len(run.t)} states ({result.count} kept, cut-off '
-          f'{result.cutoff:.3g} Hz), target < 10 s: {"met" if wall < 10 else "MISSED"}')
+    print(f'identify: {wall:.2f} s for {len(run.t)} states ({result.count} torque samples '
+          f'kept, cut-off {result.cutoff:.3g} Hz), target < 10 s: '
+          f'{"met" if wall < 10 else "MISSED"}')
 
     q, dq, ddq = bases.random_states(model, 5000, seed=4)
     start = time.perf_counter()
@@ -76,7 +77,8 @@ def main():
     rnea = time.perf_counter() - start
     print(f'regressor: {len(q) / build:.0f} states/s; inverse dynamics {len(q) / rnea:.0f} '
           f'states/s; ratio {rnea / build:.2f}')
-    b = [result.beta[list(base.independent).index(10 * n + j)] for j in range(n)]
+    friction = 10 * len(model.link_names)       # theta: the links', then b per joint
+    b = [result.beta[list(base.independent).index(friction + j)] for j in range(n)]
     print('viscous friction identified:', ', '.join(f'{v:.6g}' for v in b), '(URDF:',
           ', '.join(f'{v:g}' for v in model.b) + ')')
     print('fit residual RMS (N m):', ', '.join(f'{v:.2g}' for v in result.rms))

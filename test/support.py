@@ -85,6 +85,13 @@ GRIPPER = '''<?xml version="1.0"?>
     <dynamics damping="0.2" friction="0.05"/>MIMIC</joint>
 </robot>
 '''
+# a link fixed to the gripper's arm (its inertial merged into the arm's body): GRIPPER with it is
+# GRIPPER.replace('</robot>', PALM)
+PALM = '''  <link name="palm"><inertial><origin xyz="0.01 0 0"/><mass value="0.2"/>
+    <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
+  <joint name="wrist" type="fixed"><parent link="arm"/><child link="palm"/>
+    <origin xyz="0.3 0 0"/></joint>
+</robot>'''
 
 
 def random_model(seed, **override):

@@ -171,7 +171,7 @@ def base_parameters(model, count=None, seed=0):
     Parameters
     ----------
     model : urdf.UrdfModel
-        The arm (no mimic joints).
+        The arm.
     count : int, optional
         The number of random states; default 4 p / n + 20 (p the standard parameters).
     seed : int, optional

@@ -66,7 +66,7 @@ def conditions(theta, links):
 
     Parameters
     ----------
-    theta : array_like, shape (12 n,)
+    theta : array_like, shape (10 links + 2 n,)
         Standard parameters (`regressor.standard_parameters`' order).
     links : sequence of str
         The links' names.
@@ -101,19 +101,20 @@ def consistent(estimate, nominal, n):
     ----------
     estimate : estimate.Estimate
         The base parameters and the data's information matrix.
-    nominal : array_like, shape (12 n,)
+    nominal : array_like, shape (10 links + 2 n,)
         The URDF's standard parameters (consistent), the start and the prior.
     n : int
-        The joints (and links).
+        The joints (each with two friction parameters; the rest of theta is the links').
 
     Returns
     -------
-    ndarray, shape (12 n,)
+    ndarray, shape (10 links + 2 n,)
         theta, consistent.
 
     """
     nominal = np.asarray(nominal, float)
-    links = nominal[:10 * n].reshape(n, 10)
+    bodies = (nominal.size - 2 * n) // 10
+    links = nominal[:10 * bodies].reshape(bodies, 10)
     floor = np.r_[1e-3 * np.abs(links).max(axis=1).repeat(10), np.full(2 * n, 1e-3)]
     scale = np.maximum(np.abs(nominal), floor)
     R = np.linalg.cholesky(estimate.information).T
@@ -126,17 +127,17 @@ def consistent(estimate, nominal, n):
 
     def theta_of(x):
         inertial = [pin.LogCholeskyParameters(x[10 * i:10 * i + 10]).toDynamicParameters()
-                    for i in range(n)]
-        return np.concatenate(inertial + [x[10 * n:]])
+                    for i in range(bodies)]
+        return np.concatenate(inertial + [x[10 * bodies:]])
 
     def jacobian_of(x):
         dtheta = np.eye(x.size)
-        for i in range(n):
+        for i in range(bodies):
             dtheta[10 * i:10 * i + 10, 10 * i:10 * i + 10] = pin.LogCholeskyParameters(
                 x[10 * i:10 * i + 10]).calculateJacobian()
         return dtheta
 
-    lower = np.r_[np.full(10 * n, -np.inf), np.zeros(2 * n)]
+    lower = np.r_[np.full(10 * bodies, -np.inf), np.zeros(2 * n)]
 
     def terms(weight):
         return (np.vstack([R @ B, weight * np.diag(1 / scale)]),
@@ -147,8 +148,8 @@ def consistent(estimate, nominal, n):
         if x is None:       # the linear least squares of the same terms, moved into the set
             start = np.linalg.lstsq(M, target, rcond=None)[0]
             x = np.concatenate([log_cholesky(_nearest(link))
-                                for link in start[:10 * n].reshape(n, 10)]
-                               + [np.maximum(start[10 * n:], 1e-9)])
+                                for link in start[:10 * bodies].reshape(bodies, 10)]
+                               + [np.maximum(start[10 * bodies:], 1e-9)])
         with np.errstate(over='ignore', invalid='ignore'):     # a trial step too far: refused
             found = optimize.least_squares(
                 lambda x: M @ theta_of(x) - target, x, jac=lambda x: M @ jacobian_of(x),

@@ -92,7 +92,7 @@ def design(model, base, q0, lower, upper, period=10.0, harmonics=5, seed=0, iter
     Parameters
     ----------
     model : urdf.UrdfModel
-        The arm (no mimic joints).
+        The arm.
     base : base.BaseParameters
         Its base parameters.
     q0 : array_like, shape (n,)

@@ -4,8 +4,10 @@ The arm's torque as a linear function of its parameters: tau = W(q, q', q'') the
 theta is ten inertial parameters per link (`urdf.UrdfModel.inertial_parameters`: m, the first
 moments m c, the inertia about the joint's frame), then a viscous b and a Coulomb fc per joint:
 tau_i = (Pinocchio's joint-torque regressor) theta_inertial + b_i q_i' + fc_i sign(q_i'), the
-friction `urdf.UrdfModel.F` adds. Any URDF arm without mimic joints, the source's arm through the
-URDF its closed form prints: no per-robot code.
+friction `urdf.UrdfModel.F` adds. Any URDF arm, the source's arm through the URDF its closed
+form prints: no per-robot code. A mimic joint's link has its ten parameters (its columns folded
+into the joint it follows, `urdf.UrdfModel.torque_regressor`) and no friction of its own: the
+model's b and fc of the joint it follows hold its share.
 """
 
 import numpy as np
@@ -25,7 +27,8 @@ def parameter_names(model):
     Returns
     -------
     list of str
-        '<link>.<m, mx, ..., Izz>' per link, then '<joint>.b' and '<joint>.fc' per joint.
+        '<link>.<m, mx, ..., Izz>' per link (`link_names`), then '<joint>.b' and
+        '<joint>.fc' per joint.
 
     """
     return ([f'{link}.{p}' for link in model.link_names for p in INERTIAL]
@@ -44,7 +47,7 @@ def standard_parameters(model):
 
     Returns
     -------
-    ndarray, shape (12 n,)
+    ndarray, shape (10 links + 2 n,)
         theta (kg, kg m, kg m^2, N m s/rad, N m).
 
     """
@@ -58,22 +61,23 @@ def regressor(model, q, dq, ddq):
     Parameters
     ----------
     model : urdf.UrdfModel
-        The arm (no mimic joints).
+        The arm.
     q, dq, ddq : array_like, shape (N, n)
         Joint positions, velocities and accelerations (rad, rad/s, rad/s^2).
 
     Returns
     -------
-    ndarray, shape (N n, 12 n)
+    ndarray, shape (N n, 10 links + 2 n)
         W; row k n + i is joint i's torque at state k.
 
     """
     q, dq, ddq = (np.atleast_2d(np.asarray(x, float)) for x in (q, dq, ddq))
     count, n = q.shape
-    W = np.zeros((count, n, 12 * n))
+    inertial = 10 * len(model.link_names)
+    W = np.zeros((count, n, inertial + 2 * n))
     for k in range(count):
-        W[k, :, :10 * n] = model.torque_regressor(q[k], dq[k], ddq[k])
+        W[k, :, :inertial] = model.torque_regressor(q[k], dq[k], ddq[k])
     joint = np.arange(n)
-    W[:, joint, 10 * n + joint] = dq
-    W[:, joint, 11 * n + joint] = np.sign(dq)
-    return W.reshape(count * n, 12 * n)
+    W[:, joint, inertial + joint] = dq
+    W[:, joint, inertial + n + joint] = np.sign(dq)
+    return W.reshape(count * n, -1)

@@ -20,8 +20,9 @@ def identified_urdf(text, model, theta):
 
     Each moving link gets the inertial of its body (the links fixed to it, which Pinocchio
     merges into it, lose theirs: the body's inertial holds them), its centre of mass as the
-    origin (rpy 0) and the inertia about it; each joint `<dynamics damping friction>`. The
-    rest of the URDF (visuals, limits, mimic joints, comments aside) stays as it was.
+    origin (rpy 0) and the inertia about it; each joint `<dynamics damping friction>`, and
+    each mimic joint none (0: the friction identified on the joint it follows holds its
+    share). The rest of the URDF (visuals, limits, comments aside) stays as it was.
 
     Parameters
     ----------
@@ -29,7 +30,7 @@ def identified_urdf(text, model, theta):
         The URDF the model was built from.
     model : urdf.UrdfModel
         Its model.
-    theta : array_like, shape (12 n,)
+    theta : array_like, shape (10 links + 2 n,)
         Standard parameters (`regressor.standard_parameters`' order), physically consistent.
 
     Returns
@@ -38,7 +39,7 @@ def identified_urdf(text, model, theta):
         The URDF.
 
     """
-    theta, n = np.asarray(theta, float), model.n
+    theta, n, bodies = np.asarray(theta, float), model.n, len(model.link_names)
     root = ET.fromstring(text)
     links = {c.get('name'): c for c in root if local_tag(c.tag) == 'link'}
     joints = {c.get('name'): c for c in root if local_tag(c.tag) == 'joint'}
@@ -60,6 +61,10 @@ def identified_urdf(text, model, theta):
                 ('iyz', (1, 2)), ('izz', (2, 2)))})
     for i, name in enumerate(model.joint_names):
         dynamics = _child(joints[name], 'dynamics')
-        dynamics.set('damping', repr(float(theta[10 * n + i])))
-        dynamics.set('friction', repr(float(theta[11 * n + i])))
+        dynamics.set('damping', repr(float(theta[10 * bodies + i])))
+        dynamics.set('friction', repr(float(theta[10 * bodies + n + i])))
+    for name, *_ in model.mimic:
+        dynamics = _child(joints[name], 'dynamics')
+        dynamics.set('damping', '0.0')
+        dynamics.set('friction', '0.0')
     return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding='unicode') + '\n'

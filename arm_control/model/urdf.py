@@ -126,6 +126,7 @@ class UrdfModel:
                 lower[i] = model.lowerPositionLimit[model.joints[j].idx_q]
                 upper[i] = model.upperPositionLimit[model.joints[j].idx_q]
         self.mimic = self._follow_mimics(xml_joints, ids, lower, upper)
+        self._tree = self._free_tree(text) if self.mimic else None
         self.position_limits = (lower, upper)
         for i, name in enumerate(self.joint_names):
             if not self.tau_max[i] > 0:
@@ -158,6 +159,33 @@ class UrdfModel:
                 lower[i], upper[i] = max(lower[i], bounds[0]), min(upper[i], bounds[1])
             found.append((model.names[mimicking], model.names[mimicked], k, offset))
         return tuple(found)
+
+    def _free_tree(self, text):
+        """
+        Build the free tree of an arm with mimic joints, for the regressor.
+
+        Pinocchio's regressor does not take mimic joints: the same URDF without them (each
+        mimic joint a joint of its own) and the map from the model's joints to the tree's,
+        q_tree = J q + offset (J's row of a mimic joint: its multiplier in the column of the
+        joint it follows). Returns (tree, its Data, J, offset, the angles' indices into the
+        tree's configuration: plain, and the cos of continuous joints).
+        """
+        with stderr_captured():
+            tree = pin.buildModelFromXML(text, False)
+        tree.gravity.linear = self._model.gravity.linear.copy()
+        J, offset = np.zeros((tree.nv, self.n)), np.zeros(tree.nv)
+        follows = {m[0]: m[1:] for m in self.mimic}
+        for j in range(1, tree.njoints):
+            name, v = tree.names[j], tree.joints[j].idx_v
+            if name in follows:
+                followed, k, offset[v] = follows[name]
+                J[v, self.joint_names.index(followed)] = k
+            else:
+                J[v, self.joint_names.index(name)] = 1.0
+        joints = [tree.joints[j] for j in range(1, tree.njoints)]
+        plain = np.array([[x.idx_q, x.idx_v] for x in joints if x.nq == 1], int).reshape(-1, 2)
+        circle = np.array([[x.idx_q, x.idx_v] for x in joints if x.nq == 2], int).reshape(-1, 2)
+        return tree, tree.createData(), J, offset, plain, circle
 
     @classmethod
     def from_file(cls, path, g=9.81):
@@ -211,6 +239,10 @@ class UrdfModel:
         new.__dict__.update(self.__dict__, **attributes)
         if model is not None:
             new._model = model
+            if new._tree is not None:       # the tree's regressor depends on gravity alone
+                tree = new._tree[0].copy()
+                tree.gravity.linear = model.gravity.linear.copy()
+                new._tree = (tree, tree.createData(), *new._tree[2:])
         new._data = new._model.createData()
         new._friction_changed()
         return new
@@ -449,40 +481,48 @@ class UrdfModel:
 
     @property
     def link_names(self):
-        """Give the link each joint moves (its child, fixed links merged in), in joint order."""
+        """
+        Give the link each joint moves (its child, fixed links merged in), in Pinocchio's order.
+
+        Mimic joints included: their links are bodies of the arm, moved through the joint they
+        follow.
+        """
         return tuple(links[0] for links in self.moved_links)
 
     @property
     def moved_links(self):
-        """Give per joint the links it moves: its child, then those fixed to it (merged)."""
+        """Give per joint (mimic joints included) its child, then the links fixed to it."""
         model = self._model
-        ids = [j for j in range(1, model.njoints) if model.joints[j].nv]
         return tuple(tuple(f.name for f in model.frames
-                           if f.type == pin.FrameType.BODY and f.parentJoint == j) for j in ids)
+                           if f.type == pin.FrameType.BODY and f.parentJoint == j)
+                     for j in range(1, model.njoints))
 
     def inertial_parameters(self):
         """
         Give the links' standard inertial parameters, ten per link, as the regressor takes them.
 
-        Per link in joint order (`link_names`): m, m c_x, m c_y, m c_z, Ixx, Ixy, Iyy, Ixz,
-        Iyz, Izz, the inertia about the origin of its joint's frame (Pinocchio's
-        toDynamicParameters); fixed links are merged into the link they hang on.
+        Per link in joint order (`link_names`, mimic joints' links included): m, m c_x, m c_y,
+        m c_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz, the inertia about the origin of its joint's frame
+        (Pinocchio's toDynamicParameters); fixed links are merged into the link they hang on.
 
         Returns
         -------
-        ndarray, shape (10 n,)
+        ndarray, shape (10 links,)
             The parameters (kg, kg m, kg m^2).
 
         """
         model = self._model
         return np.concatenate([model.inertias[j].toDynamicParameters()
-                               for j in range(1, model.njoints) if model.joints[j].nv])
+                               for j in range(1, model.njoints)])
 
     def torque_regressor(self, q, dq, ddq):
         """
         Pinocchio's joint-torque regressor: D q'' + C q' + G = Y @ `inertial_parameters()`.
 
-        Friction and rotor inertia (armature) are not in it. Not for an arm with mimic joints.
+        Friction and rotor inertia (armature) are not in it. On an arm with mimic joints, that
+        of the free tree (`_free_tree`) at q_tree = J q + offset, q_tree' = J q',
+        q_tree'' = J q'' (J constant), projected as the dynamics are: Y = J^T Y_tree, the
+        mimic links' columns folded into the joints they follow.
 
         Parameters
         ----------
@@ -495,21 +535,20 @@ class UrdfModel:
 
         Returns
         -------
-        ndarray, shape (n, 10 n)
+        ndarray, shape (n, 10 links)
             Y (m, m/s^2, ...: torque per unit of each parameter).
 
-        Raises
-        ------
-        UrdfError
-            On an arm with mimic joints (their joints are not the model's).
-
         """
-        if self.mimic:
-            raise UrdfError(f'{self._source}: the torque regressor does not take mimic joints '
-                            f'({", ".join(m[0] for m in self.mimic)})')
-        return pin.computeJointTorqueRegressor(
-            self._model, self._data, self._configuration(self._vector(q, 'q')),
-            self._vector(dq, 'dq'), self._vector(ddq, 'ddq')).copy()
+        q, dq, ddq = self._vector(q, 'q'), self._vector(dq, 'dq'), self._vector(ddq, 'ddq')
+        if self._tree is None:
+            return pin.computeJointTorqueRegressor(self._model, self._data,
+                                                   self._configuration(q), dq, ddq).copy()
+        tree, data, J, offset, plain, circle = self._tree
+        angles, x = J @ q + offset, np.empty(tree.nq)
+        x[plain[:, 0]] = angles[plain[:, 1]]
+        x[circle[:, 0]], x[circle[:, 0] + 1] = np.cos(angles[circle[:, 1]]), \
+            np.sin(angles[circle[:, 1]])
+        return J.T @ pin.computeJointTorqueRegressor(tree, data, x, J @ dq, J @ ddq)
 
     def kinetic_energy(self, q, dq):
         """

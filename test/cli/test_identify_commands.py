@@ -3,9 +3,13 @@
 import json
 
 import numpy as np
+import pytest
 
+from arm_control.identify import base as bases
+from arm_control.identify import consistent, regressor
+from arm_control.model.urdf import UrdfModel
 from conftest import bag_joint_state, write_bag
-from support import identification_runs, run_main
+from support import GRIPPER, PALM, identification_runs, run_main
 
 NAMES = ['joint1', 'joint2']
 
@@ -43,6 +47,66 @@ def test_identify_reports_the_base_parameters_and_the_held_out_torque(tmp_path, 
     assert code == 0 and 'damping="0.05' in out, err
     code, out, _ = run_main(['identify', fit_bag], capsys)
     assert code == 0 and 'zero-phase filter cut-off' in out and 'joint2.fc' in out
+
+
+@pytest.mark.parametrize('mimic', ['', '<mimic joint="left" multiplier="-0.5" offset="0.03"/>'],
+                         ids=['tree', 'mimic'])
+def test_the_workflow_identifies_a_gripper_with_a_fixed_link_and_a_mimic_finger(
+        tmp_path, capsys, mimic):
+    """
+    Run excite, simulate --bag, identify --validate --write-urdf, simulate --robot FILE.
+
+    No code of the gripper's own.
+
+    A tree (two fingers on the arm), a fixed link (the palm, merged into the arm's body), and
+    with its right finger following the left: the base parameters to 1e-4 of their norm, the
+    held-out torque to 1e-5 N m (and 1e-4 of each joint's), the written URDF physically
+    consistent, and the arm again. Not the arms' 1e-5 and 3e-6: a finger's Coulomb friction is
+    the size of its torque, and what it leaves in the filtered torque after the rest a run
+    starts from outlasts the window left out after a stop (measured 5e-5 and 3.5e-6).
+    """
+    urdf = tmp_path / 'gripper.urdf'
+    urdf.write_text(GRIPPER.replace('MIMIC', mimic).replace('</robot>', PALM))
+    model = UrdfModel(urdf.read_text())
+    n = model.n
+    b, fc = [0.05 + 0.02 * i for i in range(n)], [0.02 / (i + 1) for i in range(n)]
+    config = tmp_path / 'arm.yaml'      # friction as the other arms' tests have it
+    config.write_text(f'/**:\n  ros__parameters:\n    arm.b: {b}\n    arm.fc: {fc}\n')
+    arm = ['--robot', str(urdf), '--config', str(config)]
+    for k in (1, 2):
+        code, _, err = run_main(['excite', *arm, '--out', str(tmp_path / f'e{k}.yaml'),
+                                 '--period', '3', '--harmonics', '3', '--iterations', '3',
+                                 '--seed', str(k)], capsys)
+        assert code == 0, err
+        code, _, err = run_main(['simulate', *arm, '--trajectory', str(tmp_path / f'e{k}.yaml'),
+                                 '--controller', 'ctc', '--duration', '3', '--bag',
+                                 str(tmp_path / f'm{k}')], capsys)
+        assert code == 0, err
+    identified = tmp_path / 'identified.urdf'
+    code, out, err = run_main(['identify', str(tmp_path / 'm1'), '--validate',
+                               str(tmp_path / 'm2'), *arm, '--json', '--write-urdf',
+                               str(identified)], capsys)
+    assert code == 0, err
+    report = json.loads(out)
+    model = model.with_friction(b, fc)
+    base = bases.base_parameters(model)
+    truth = base.of(regressor.standard_parameters(model))
+    beta = np.array([p['estimate'] for p in report['base_parameters']])
+    assert [p['combination'] for p in report['base_parameters']] == base.labels()
+    assert np.linalg.norm(beta - truth) <= 1e-4 * np.linalg.norm(truth), beta - truth
+    held_out = report['validation']
+    assert max(held_out['rms']) < 1e-5, held_out
+    assert np.all(np.array(held_out['rms']) < 1e-4 * np.array(held_out['torque_rms']))
+    assert report['consistent']['relative_rms_to_estimate'] < 1e-4
+    written = UrdfModel(identified.read_text())
+    assert written.mimic == model.mimic and written.link_names == model.link_names
+    assert consistent.conditions(regressor.standard_parameters(written),
+                                 written.link_names) == []
+    np.testing.assert_allclose(written.b, b, rtol=1e-3)     # the mimic's share not counted twice
+    code, out, err = run_main(['simulate', '--robot', str(identified), '--trajectory',
+                               str(tmp_path / 'e2.yaml'), '--controller', 'ctc', '--duration',
+                               '1'], capsys)
+    assert code == 0 and 'ctc trajectory' in out, err
 
 
 def test_identify_refuses_a_bag_without_effort_or_too_short_in_one_line(tmp_path, capsys):

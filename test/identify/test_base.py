@@ -8,12 +8,14 @@ from arm_control.identify import base as bases
 from arm_control.identify import regressor
 from arm_control.model.closed_form import ArmModel
 from arm_control.model.urdf import UrdfModel
-from arm_control.model.urdf_xml import UrdfError
-from support import GRIPPER
+from support import GRIPPER, PALM
 
 ARMS = {'source_2dof': ArmModel(b=(0.24, 0.16), fc=(0.05, 0.02)).urdf(),
         'planar_3dof': robots.urdf('planar_3dof'), 'ur5_like': robots.urdf('ur5_like'),
-        'gripper': GRIPPER.replace('MIMIC', '')}
+        'gripper': GRIPPER.replace('MIMIC', '').replace('</robot>', PALM),
+        # the right finger follows the left: its columns folded into the left's, J^T Y
+        'gripper_mimic': GRIPPER.replace('MIMIC', '<mimic joint="left" multiplier="-0.5" '
+                                                  'offset="0.03"/>').replace('</robot>', PALM)}
 
 
 @pytest.mark.parametrize('name', ARMS)
@@ -32,9 +34,3 @@ def test_the_regressor_gives_the_inverse_dynamics_and_the_base_parameters_all_of
                        atol=1e-9 * np.abs(W @ other).max())
     assert base.count < theta.size and len(base.labels()) == base.count
     assert np.linalg.matrix_rank(base.columns(W)) == base.count
-
-
-def test_an_arm_with_a_mimic_joint_is_refused_naming_it():
-    model = UrdfModel(GRIPPER.replace('MIMIC', '<mimic joint="left" multiplier="1"/>'))
-    with pytest.raises(UrdfError, match="mimic joints \\(right\\)"):
-        bases.base_parameters(model)

@@ -46,8 +46,8 @@ def test_a_run_without_effort_too_short_or_with_a_joint_held_is_refused():
 
 
 @pytest.mark.parametrize('robot, amplitude', ARMS)
-def test_with_sensor_noise_the_held_out_torque_is_within_1_2_of_the_true_parameters(robot,
-                                                                                     amplitude):
+def test_with_sensor_noise_the_held_out_torque_is_within_1_2_of_the_true_parameters(
+        robot, amplitude):
     """
     A 16-bit encoder and 1e-4 rad of noise on q, as the plant's sensor.* publish it.
 
