@@ -139,7 +139,10 @@ def samples(model, t, q, effort, cutoff=None, name='run'):
                             f'Nyquist frequency {nyquist:.3g} Hz (bandwidth {band:.3g} Hz)')
     states = derivatives.differentiate(t, q, PREFILTER * 2 * nyquist)
     count, n = q.shape
-    W = derivatives.lowpass(t, regressor(model, *states).reshape(count, n, -1), cutoff)
+    W = regressor(model, *states).reshape(count, -1)
+    live = np.flatnonzero(W.any(axis=0))    # a column 0 throughout stays so: not filtered
+    W[:, live] = derivatives.lowpass(t, W[:, live], cutoff)
+    W = W.reshape(count, n, -1)
     tau = derivatives.lowpass(t, derivatives.centred(effort), cutoff)
     edge = int(np.ceil(2.0 / (cutoff * h[0])))
     if count <= 2 * edge + MIN_SAMPLES:
@@ -241,33 +244,44 @@ def identify(model, runs, base):
 
     """
     n = model.n
-    rows = np.concatenate([s.rows.ravel() for s in runs])
-    count = int(rows.sum())
+    count = int(sum(s.rows.sum() for s in runs))
     if count < MIN_SAMPLES * base.count:
         raise IdentifyError(f'{count} torque samples (away from the ends and from stops): too '
                             f'short for {base.count} base parameters')
-    W = np.vstack([base.columns(s.W) for s in runs])[rows]
-    tau = np.concatenate([s.tau.ravel() for s in runs])[rows]
-    joint = np.tile(np.arange(n), rows.size // n)[rows]
-    independent, _ = independent_columns(W, DATA_TOLERANCE)
+    # per joint: its rows' W_i and torque, and their products (the weights are per joint, so
+    # both solutions come from these n small matrices, not from the tall W_i twice)
+    columns = [base.columns(s.W).reshape(len(s.t), n, -1) for s in runs]
+    W = [np.vstack([c[s.rows[:, j], j] for c, s in zip(columns, runs)]) for j in range(n)]
+    tau = [np.concatenate([s.tau[s.rows[:, j], j] for s in runs]) for j in range(n)]
+    # einsum, not BLAS: OpenBLAS's threads on a tall, narrow product took 300 times longer
+    # on two busy cores than one thread
+    gram = np.array([np.einsum('ki,kj->ij', w, w) for w in W])
+    moment = np.array([np.einsum('ki,k->i', w, x) for w, x in zip(W, tau)])
+    values, vectors = linalg.eigh(gram.sum(axis=0))     # W_i^T W_i = R^T R: R's pivots W_i's
+    independent, _ = independent_columns(np.sqrt(np.maximum(values, 0.0))[:, None] * vectors.T,
+                                         DATA_TOLERANCE)
     if independent.size < base.count:
         missing = sorted(set(range(base.count)) - set(independent.tolist()))
         labels = base.labels()
         raise IdentifyError('the runs do not excite the arm enough (rank-deficient regressor): '
                             'cannot identify ' + '; '.join(labels[i] for i in missing))
 
-    def rms(residual):
-        return np.sqrt(np.bincount(joint, residual ** 2, n) / np.bincount(joint, minlength=n))
+    def solve(weight):
+        """Solve the normal equations with each joint's rows weighted, columns scaled."""
+        normal = np.tensordot(weight ** 2, gram, 1)
+        scale = 1.0 / np.sqrt(np.diag(normal))
+        beta = scale * linalg.solve(scale[:, None] * normal * scale,
+                                    scale * (weight ** 2 @ moment), assume_a='pos')
+        residual = [x - w @ beta for w, x in zip(W, tau)]
+        return beta, residual, normal
 
-    beta, *_ = linalg.lstsq(W, tau)
+    beta, residual, _ = solve(np.ones(n))
     # weighted by each joint's residual: a light wrist's torque is not drowned by the shoulder's
-    sigma = rms(tau - W @ beta)
-    weight = 1.0 / np.maximum(sigma, 1e-12 * sigma.max(initial=0.0) + 1e-300)[joint]
-    Ws = W * weight[:, None]
-    beta, *_ = linalg.lstsq(Ws, tau * weight)
-    residual = tau - W @ beta
-    weighted = residual * weight
-    sigma2 = weighted @ weighted / max(1, len(tau) - base.count)
-    std = np.sqrt(sigma2 * np.diag(linalg.inv(Ws.T @ Ws)))
-    return Estimate(base, beta, std, rms(residual), count, max(s.cutoff for s in runs),
-                    max(s.bandwidth for s in runs), W.T @ W / len(tau))
+    sigma = np.array([np.sqrt(np.mean(r ** 2)) for r in residual])
+    weight = 1.0 / np.maximum(sigma, 1e-12 * sigma.max(initial=0.0) + 1e-300)
+    beta, residual, normal = solve(weight)
+    rms = np.array([np.sqrt(np.mean(r ** 2)) for r in residual])
+    sigma2 = np.sum(weight ** 2 * rms ** 2 * [len(x) for x in tau]) / max(1, count - base.count)
+    std = np.sqrt(sigma2 * np.diag(linalg.inv(normal)))
+    return Estimate(base, beta, std, rms, count, max(s.cutoff for s in runs),
+                    max(s.bandwidth for s in runs), gram.sum(axis=0) / count)
