@@ -239,7 +239,7 @@ class UrdfModel:
         new.__dict__.update(self.__dict__, **attributes)
         if model is not None:
             new._model = model
-            if new._tree is not None:       # the tree's regressor depends on gravity alone
+            if new._tree is not None:       # the tree's regressor depends on its gravity alone
                 tree = new._tree[0].copy()
                 tree.gravity.linear = model.gravity.linear.copy()
                 new._tree = (tree, tree.createData(), *new._tree[2:])

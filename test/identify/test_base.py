@@ -34,3 +34,13 @@ def test_the_regressor_gives_the_inverse_dynamics_and_the_base_parameters_all_of
                        atol=1e-9 * np.abs(W @ other).max())
     assert base.count < theta.size and len(base.labels()) == base.count
     assert np.linalg.matrix_rank(base.columns(W)) == base.count
+
+
+def test_a_variant_of_an_arm_with_a_mimic_joint_has_its_own_regressor():
+    """Another gravity and masses: the free tree the regressor runs on follows the variant."""
+    model = UrdfModel(ARMS['gripper_mimic']).with_gravity(3.0).with_mass_scale(1.3)
+    q, dq, ddq = bases.random_states(model, 10, seed=2)
+    tau = np.array([model.inverse_dynamics(*s) for s in zip(q, dq, ddq)]).ravel()
+    W = regressor.regressor(model, q, dq, ddq)
+    assert np.allclose(W @ regressor.standard_parameters(model), tau, rtol=0,
+                       atol=1e-10 * np.abs(tau).max())
