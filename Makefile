@@ -1,6 +1,6 @@
 # make demo: set up .venv and run the demo; make test: set up .venv and run the tests;
 # make docs: write the parameter reference (docs/parameters.md and config/arm.yaml)
-# from arm_control/params/declarations.py.
+# from arm_control/params/declarations.py. make bench-mujoco: the batch against MuJoCo.
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
@@ -17,7 +17,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= 57
 export MPLBACKEND := Agg
 
-.PHONY: demo test docs soak setup clean
+.PHONY: demo test docs soak setup clean bench-mujoco
 SOAK_SECONDS ?= 1800
 
 setup: $(SETUP)
@@ -50,6 +50,18 @@ docs: $(STAMP)
 
 soak: $(SETUP)
 	tools/own_shm.sh $(PY) benchmarks/soak.py --seconds $(SOAK_SECONDS)
+
+# MuJoCo is the benchmark's alone (benchmarks/requirements.txt), installed into .venv here and
+# never by setup, the tests or CI. BENCH_MUJOCO_ARGS: its options, e.g. --scenarios 8 --seconds 0.1
+BENCH_MUJOCO_ARGS ?=
+MUJOCO_STAMP := $(VENV)/.mujoco
+
+$(MUJOCO_STAMP): benchmarks/requirements.txt requirements.txt | $(STAMP)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r benchmarks/requirements.txt
+	touch $(MUJOCO_STAMP)
+
+bench-mujoco: $(STAMP) $(MUJOCO_STAMP)
+	$(PY) benchmarks/bench_mujoco.py $(BENCH_MUJOCO_ARGS)
 
 clean:
 	rm -rf $(VENV) build install log runs *.egg-info
