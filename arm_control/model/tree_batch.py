@@ -541,3 +541,5 @@ class TreeBatch:
         (q, dq, tau), single = self._states(q, dq, tau)
         ddq = _dynamics(self._tree, self._arm, q, dq, tau, True, True, ABA, _NO_D)
         return ddq[0] if single else ddq
+
+    checked_forward_dynamics = forward_dynamics   # the plant's steps call it: its checks stay
