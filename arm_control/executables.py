@@ -15,6 +15,7 @@ console scripts of bin/ started directly are not covered before this module runs
 """
 
 import importlib
+import os
 import signal
 import sys
 
@@ -70,12 +71,31 @@ def recorder():
     _node('recorder')
 
 
+# the environment variables that set how many threads numpy's OpenBLAS runs
+BLAS_THREADS = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS')
+
+
+def one_blas_thread():
+    """
+    Run numpy's BLAS on one thread, unless the environment says how many (BLAS_THREADS).
+
+    Called before numpy is imported. The products of `arm-control` are small (a regressor of
+    tens of columns, a batch of 6 x 6 matrices), and OpenBLAS's threads, one per core, wait on
+    each other when the cores are busy: identifying ur5_like from 60 s took 12.9 s with them
+    and 6.1 s on one thread at a load of 8 on 2 cores.
+    """
+    if not any(name in os.environ for name in BLAS_THREADS):
+        os.environ['OPENBLAS_NUM_THREADS'] = '1'
+
+
 def cli():
     """
     Run `arm-control` (`command_line.main`); Ctrl-C ends it with exit code 130 and one line.
 
+    numpy's BLAS runs on one thread unless the environment says otherwise (`one_blas_thread`).
     SIGTERM keeps its default action.
     """
+    one_blas_thread()
     try:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, stop.SIGNALS)   # held by its ros2 wrapper
         from .cli.command_line import main
