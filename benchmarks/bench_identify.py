@@ -27,7 +27,7 @@ from arm_control.identify import estimate, excitation, regressor
 from arm_control.params import declarations
 from arm_control.reference.signals import Trajectory
 from arm_control.studies import offline
-from arm_control.cli.identify_commands import identification_model
+from arm_control.studies.identification import identification_model
 from bench_simulation import machine
 
 

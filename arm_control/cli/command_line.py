@@ -264,6 +264,26 @@ def parser():
     i.add_argument('--plot-dir', metavar='DIR', help='measured against predicted torque')
     i.set_defaults(func=identify_commands.identify)
 
+    lp = sub.add_parser('identify-loop', help='CTC with the nominal, the identified and the '
+                        'true model of an arm carrying a load its URDF lacks (offline)')
+    lp.add_argument('--config', **conf)
+    lp.add_argument('--robot', **robot)
+    lp.add_argument('--payload', type=number, default=0.5, metavar='KG',
+                    help="the plant's payload at its last link, unknown to the URDF (0.5)")
+    lp.add_argument('--mass-scale', type=number, default=1.0, metavar='F',
+                    help="the plant's link masses and inertias times F (1)")
+    lp.add_argument('--duration', type=number, default=10.0,
+                    help='seconds of each excitation series (10)')
+    lp.add_argument('--seed', type=whole, default=1, help='the first series\' seed; the '
+                    'held-out and the tracked series take the next two (1)')
+    lp.add_argument('--iterations', type=whole, default=10,
+                    help="the excitation design's iterations at most (10)")
+    lp.add_argument('--out', default='identify_loop', metavar='DIR',
+                    help='a new directory for the series, bags, identified URDF and plot '
+                         '(identify_loop)')
+    lp.add_argument('--json', action='store_true', help='the figures as JSON only')
+    lp.set_defaults(func=identify_commands.identify_loop)
+
     u = sub.add_parser('urdf', help='print the arm as URDF')
     u.add_argument('--config', **conf)
     u.add_argument('--robot', **robot)

@@ -1,5 +1,5 @@
 """
-Run the subcommands of `arm-control` that identify the arm: excite, identify.
+Run the subcommands of `arm-control` that identify the arm: excite, identify, identify-loop.
 
 `command_line` parses the command line and calls one of these functions with the options; the
 parameters load as `commands` loads them. The arm's model is Pinocchio's of its URDF (the
@@ -12,34 +12,8 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from .. import robots
-from ..configure import builders
-from .commands import load_all
-
-POINT_STEP = 0.01       # s between the trajectory file's points (quintic between them)
-
-
-def identification_model(plant_p):
-    """
-    Build the Pinocchio model of the arm the plant's parameters name, friction and limits theirs.
-
-    Parameters
-    ----------
-    plant_p : schema.Params
-        The plant's parameters.
-
-    Returns
-    -------
-    urdf.UrdfModel
-        The arm, with arm.b, arm.fc, arm.tau_max and arm.g of the parameters.
-
-    """
-    from ..model.urdf import UrdfModel
-    model = UrdfModel(builders.robot_urdf(plant_p), g=plant_p.arm.g)
-    return model.with_friction(plant_p.arm.b, plant_p.arm.fc).with_torque_limits(
-        plant_p.arm.tau_max)
+from ..studies import identification
+from .commands import load_all, read_all
 
 
 def excite(args):
@@ -52,34 +26,13 @@ def excite(args):
         The options of `arm-control excite` (`command_line.parser`).
 
     """
-    from ..identify import base as bases
-    from ..identify import excitation
-    from ..messages.trajectory_file import write_trajectory_file
     plant_p = load_all(args.config, args.robot)[0]
-    model = identification_model(plant_p)
-    if args.harmonics < 2 or not args.period > 0 or args.periods < 1:
-        raise ValueError(f'need --harmonics >= 2, --period > 0 and --periods >= 1, got '
-                         f'{args.harmonics}, {args.period:g}, {args.periods}')
-    base = bases.base_parameters(model)
-    q0 = np.array(plant_p.initial_position, float)
-    series, cond = excitation.design(model, base, q0, *robots.inner_limits(model),
-                                     period=args.period, harmonics=args.harmonics,
-                                     seed=args.seed, iterations=args.iterations)
-    duration = args.period * args.periods
-    times = np.arange(1, int(round(duration / POINT_STEP)) + 1) * POINT_STEP
-    q, dq, ddq = series.sample(times)
-    robot = args.robot or plant_p.robot
-    comment = (f'arm-control excite --robot {robot} --seed {args.seed}: a Fourier series of\n'
-               f'{args.harmonics} harmonics, period {args.period:g} s, {args.periods} '
-               f'period(s), from and back to rest at\n{q0.tolist()}; condition number of the '
-               f'base regressor {cond:.4g}, top frequency {series.top_frequency:.3g} Hz.\n'
-               f'Follow it with arm-control simulate --trajectory FILE, or\n'
-               f'ros2 topic pub --once /joint_trajectory trajectory_msgs/msg/JointTrajectory '
-               f'"$(cat FILE)"')
-    write_trajectory_file(args.out, plant_p.joints, times, q, dq, ddq, comment)
-    print(f'wrote {args.out}: {len(times)} points over {duration:g} s, {base.count} base '
-          f'parameters, condition number {cond:.4g}, top frequency '
-          f'{series.top_frequency:.3g} Hz')
+    done = identification.write_excitation(
+        plant_p, args.out, args.robot or plant_p.robot, seed=args.seed, period=args.period,
+        periods=args.periods, harmonics=args.harmonics, iterations=args.iterations)
+    print(f'wrote {args.out}: {done.points} points over {done.duration:g} s, '
+          f'{done.base_count} base parameters, condition number {done.condition:.4g}, top '
+          f'frequency {done.top_frequency:.3g} Hz')
 
 
 def identify(args):
@@ -97,20 +50,10 @@ def identify(args):
         A bag without effort, too short, or runs that do not excite every base parameter.
 
     """
-    from ..bags import bag_reader
-    from ..identify import base as bases
-    from ..identify import estimate
     from ..studies import plots
     plant_p = load_all(args.config, args.robot)[0]
-    model = identification_model(plant_p)
-    base = bases.base_parameters(model)
-
-    def prepared(path):
-        t, q, _, effort = bag_reader.read_joint_states(path, plant_p.joints)
-        return estimate.samples(model, t, q, effort, args.cutoff, name=str(path))
-
-    result = estimate.identify(model, [prepared(b) for b in args.bags], base)
-    check = prepared(args.validate) if args.validate else None
+    found = identification.identify(plant_p, args.bags, args.validate, args.cutoff)
+    result, base = found.estimate, found.estimate.base
     report = {'arm': plant_p.robot, 'bags': list(args.bags), 'samples': result.count,
               'bandwidth_hz': result.bandwidth, 'cutoff_hz': result.cutoff,
               'base_parameters': [
@@ -118,19 +61,19 @@ def identify(args):
                    float(rel)} for label, value, rel in zip(
                       base.labels(), result.beta, result.relative_std)],
               'fit_rms': result.rms.tolist()}
-    if check is not None:
-        error = result.predict(check) - check.tau
-        report['validation'] = {'bag': args.validate,
-                                'rms': np.sqrt((error ** 2).mean(axis=0)).tolist(),
-                                'torque_rms': np.sqrt((check.tau ** 2).mean(axis=0)).tolist()}
+    if found.check is not None:
+        report['validation'] = {'bag': args.validate, 'rms': found.validation.tolist(),
+                                'torque_rms': found.torque_rms.tolist()}
     if args.write_urdf:
-        report['consistent'] = _write_urdf(args.write_urdf, plant_p, model, result)
+        report['consistent'] = {'urdf': str(args.write_urdf), 'relative_rms_to_estimate':
+                                identification.write_urdf(args.write_urdf, plant_p, found)}
     if args.json:
         print(json.dumps(report))
     else:
         _print_report(report, plant_p.joints)
     if args.plot_dir:
-        shown = check if check is not None else prepared(args.bags[0])
+        shown = found.check if found.check is not None else identification.samples_of(
+            found.model, plant_p, args.bags[0], args.cutoff)
         Path(args.plot_dir).mkdir(parents=True, exist_ok=True)
         path = Path(args.plot_dir) / 'torque.png'
         plots.plot_torques(shown.t, shown.tau, result.predict(shown), plant_p.joints, path,
@@ -139,24 +82,45 @@ def identify(args):
         print(f'wrote {path}', file=sys.stderr)
 
 
-def _write_urdf(path, plant_p, model, result):
+def identify_loop(args):
     """
-    Write the URDF of the consistent standard parameters closest to the estimate.
+    Close the loop offline: CTC with the nominal, the identified and the true model of the arm.
 
-    Returns what `identify` reports of it: the file, and the RMS of the torque between its
-    prediction and the estimate's over the fit's samples, relative to the torque's.
+    Prints the three RMS tracking errors per joint and the two ratios against their targets
+    (`identify_loop.Loop.text`, or JSON); writes the series, the bags, the identified URDF,
+    loop.json and tracking.png in args.out; progress on stderr.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of `arm-control identify-loop` (`command_line.parser`).
+
+    Raises
+    ------
+    ValueError
+        A payload below 0, a mass scale or a duration not above 0, or an --out that holds
+        files; estimate.IdentifyError from the bags.
+
     """
-    from ..identify import consistent, regressor, urdf_out
-    theta = consistent.consistent(result, regressor.standard_parameters(model), model.n)
-    broken = consistent.conditions(theta, model.link_names)
-    if broken:      # the parametrisation cannot leave the set: a bug if it ever does
-        raise ValueError(f'the consistent set is not: {"; ".join(broken)}')
-    Path(path).write_text(urdf_out.identified_urdf(builders.robot_urdf(plant_p), model, theta),
-                          encoding='utf-8')
-    beta = result.base.of(theta)
-    difference = np.sqrt((result.information @ (beta - result.beta)) @ (beta - result.beta)) \
-        / np.sqrt((result.information @ result.beta) @ result.beta)
-    return {'urdf': str(path), 'relative_rms_to_estimate': float(difference)}
+    from ..studies import identify_loop as loop_study
+    for option, value, good, need in (
+            ('--payload', args.payload, args.payload >= 0, '>= 0 kg'),
+            ('--mass-scale', args.mass_scale, args.mass_scale > 0, '> 0'),
+            ('--duration', args.duration, args.duration > 0, '> 0 s')):
+        if not good:
+            raise ValueError(f'{option} {value:g}: need {need}')
+    out = Path(args.out)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise ValueError(f'--out {out}: not an empty directory (a study of before?); give a '
+                         f'new one')
+    base = read_all(args.config, args.robot)
+    case = loop_study.Case(args.robot or base[0].robot, args.payload, args.mass_scale,
+                           args.duration, args.seed, iterations=args.iterations)
+    loop = loop_study.study(case, base, out, loop_study.offline_recorder(out),
+                            progress=lambda text: print(text, file=sys.stderr))
+    loop_study.write(loop, out)
+    print(json.dumps(loop.to_dict()) if args.json else loop.text())
+    print(f'wrote {loop.urdf}, {out / "tracking.png"} and {out / "loop.json"}', file=sys.stderr)
 
 
 def _print_report(report, joints):

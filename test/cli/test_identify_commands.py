@@ -66,3 +66,17 @@ def test_simulate_writes_the_run_as_the_plant_publishes_its_joint_states(tmp_pat
     assert np.allclose(t, run[:, 0], atol=1e-9) and np.array_equal(q, run[:, 1:3])
     assert np.array_equal(dq, run[:, 3:5]) and np.array_equal(effort[1:], run[:-1, 7:9])
     assert np.array_equal(effort[0], [0.0, 0.0])
+
+
+def test_identify_loop_refuses_bad_input_in_one_line_before_any_run(tmp_path, capsys):
+    """An unknown arm, a negative payload, a zero scale or duration, an --out in use: exit 2."""
+    (tmp_path / 'used').mkdir()
+    (tmp_path / 'used' / 'loop.json').write_text('{}')
+    cases = [(['--robot', 'no_such_arm'], 'no_such_arm'), (['--payload', '-0.1'], '--payload'),
+             (['--mass-scale', '0'], '--mass-scale'), (['--duration', '0'], '--duration'),
+             (['--payload', 'nan'], '--payload'), (['--out', str(tmp_path / 'used')], 'empty')]
+    for options, says in cases:
+        out = ['--out', str(tmp_path / 'new')] if '--out' not in options else []
+        code, stdout, err = run_main(['identify-loop', *options, *out], capsys)
+        assert code == 2 and stdout == '' and says in err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / 'new').exists()
