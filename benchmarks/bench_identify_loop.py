@@ -2,50 +2,26 @@
 The loop closed on an identified arm: CTC with the nominal URDF, the identified one, the true one.
 
     python benchmarks/bench_identify_loop.py [--robot planar_3dof] [--payload 0.5]
+        [--mass-scale 1] [--duration 10]
 
-The plant carries a payload at its tip that the nominal URDF does not know (`--payload`, the
-plant's only). As docs/identification.md does it by hand, through the `arm-control` commands
-in this process: two excitation series (seeds 1, 2) run under CTC with the nominal model and
-recorded offline (`simulate --bag`), `identify` of the first checked on the second and its
-consistent URDF written, then a third series (seed 3) tracked by CTC with each model. It
-prints the RMS tracking error per joint of each and the issue's two ratios: nominal over
-identified (target at least 5) and identified over true (target at most 1.5). rclpy is not
-imported.
+`arm-control identify-loop`'s study (`identify_loop.study`, offline) on a case too long for
+a test: the plant carries a payload at its tip that the nominal URDF does not know
+(`--payload`, the plant's only). Two excitation series (seeds 1, 2) run under CTC with the
+nominal model, recorded; the arm is identified from the first, checked on the second, its
+consistent URDF written, then a third series (seed 3) is tracked by CTC with each model. It
+prints the RMS tracking error per joint of each, the issue's two ratios against their
+targets (nominal over identified at least 5, identified over true at most 1.5) and the wall
+time of each step. rclpy is not imported.
 """
 
 import argparse
-import contextlib
-import io
-import json
-import os
 import sys
 import tempfile
+import time
 
-from arm_control.cli import command_line
+from arm_control.cli import commands
+from arm_control.studies import identify_loop
 from bench_simulation import machine
-
-
-def arm_control(*argv):
-    """Run `arm-control argv` in this process; give its stdout, fail on a non-zero exit."""
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        code = command_line.main([str(a) for a in argv])
-    if code:
-        sys.exit(f'arm-control {" ".join(map(str, argv))}: exit {code}')
-    return out.getvalue()
-
-
-def tracking(d, robot, payload, controller_robot, controller_payload, series):
-    """RMS error per joint of CTC on `series`, the plant and the controller each as given."""
-    config = os.path.join(d, 'loop.yaml')
-    with open(config, 'w', encoding='utf-8') as f:
-        f.write(f'/**:\n  ros__parameters:\n    robot: {robot}\n'
-                f'plant:\n  ros__parameters:\n    arm:\n      payload: {payload}\n'
-                f'controller:\n  ros__parameters:\n    robot: {controller_robot}\n'
-                f'    arm:\n      payload: {controller_payload}\n')
-    out = arm_control('simulate', '--config', config, '--trajectory', series, '--controller',
-                      'ctc', '--duration', 10, '--json')
-    return json.loads(out)['rms_error']
 
 
 def main():
@@ -53,32 +29,25 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     ap.add_argument('--robot', default='planar_3dof')
     ap.add_argument('--payload', type=float, default=0.5)
+    ap.add_argument('--mass-scale', type=float, default=1.0)
+    ap.add_argument('--duration', type=float, default=10.0)
     args = ap.parse_args()
     print(machine())
+    case = identify_loop.Case(args.robot, args.payload, args.mass_scale, args.duration)
+    start = time.monotonic()
+
+    def progress(text):
+        print(f'{time.monotonic() - start:6.1f} s  {text}', file=sys.stderr)
+
     with tempfile.TemporaryDirectory() as d:
-        series = [os.path.join(d, f'e{seed}.yaml') for seed in (1, 2, 3)]
-        for seed, path in zip((1, 2, 3), series):
-            arm_control('excite', '--robot', args.robot, '--out', path, '--seed', seed)
-        for name, path in zip(('m1', 'm2'), series):
-            arm_control('simulate', '--robot', args.robot, '--payload', args.payload,
-                        '--trajectory', path, '--controller', 'ctc', '--duration', 10,
-                        '--bag', os.path.join(d, name))
-        urdf = os.path.join(d, 'identified.urdf')
-        report = arm_control('identify', os.path.join(d, 'm1'), '--validate',
-                             os.path.join(d, 'm2'), '--robot', args.robot, '--write-urdf', urdf)
-        print(report.strip().splitlines()[-1])
-        rows = {'nominal URDF': tracking(d, args.robot, args.payload, args.robot, 0.0,
-                                         series[2]),
-                'identified URDF': tracking(d, args.robot, args.payload, urdf, 0.0, series[2]),
-                'true model': tracking(d, args.robot, args.payload, args.robot, args.payload,
-                                       series[2])}
-    print(f'\nRMS tracking error (rad) of CTC on a third series, {args.robot} carrying '
-          f'{args.payload:g} kg its nominal URDF lacks:')
-    for name, rms in rows.items():
-        print(f'  {name:16s} ' + '  '.join(f'{x:.3g}' for x in rms))
-    nominal, identified, true = (max(r) for r in rows.values())
-    print(f'nominal / identified (worst joint): {nominal / identified:.3g} (target >= 5)')
-    print(f'identified / true (worst joint): {identified / true:.3g} (target <= 1.5)')
+        loop = identify_loop.study(case, commands.read_all(None, args.robot), d,
+                                   identify_loop.offline_recorder(d), progress)
+        found = loop.identified
+    print(f'held-out torque RMS error (N m): {found.validation.tolist()} (of '
+          f'{found.torque_rms.tolist()}); consistent set within {loop.consistent:.2g} of the '
+          f'estimate; cut-off {found.estimate.cutoff:.3g} Hz')
+    print(loop.text())
+    print(f'wall time {time.monotonic() - start:.1f} s')
 
 
 if __name__ == '__main__':

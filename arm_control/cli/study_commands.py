@@ -43,10 +43,12 @@ def _over_ros():
 
 def demo(args):
     """
-    Run the source's section 7 over ROS, then PD+G against CTC on the 6-DOF arm.
+    Run the source's section 7 over ROS, PD+G against CTC on the 6-DOF arm, the identified loop.
 
     Each run is recorded under args.out/<timestamp>, its bag analysed against the same run
-    offline, and a report written there (`report.demo`).
+    offline, and a report written there (`report.demo`). Last, the loop closed on an identified
+    arm (`identify_loop.DEMO`), its runs over ROS in lockstep whatever args.realtime says
+    (identification wants evenly spaced states).
 
     Parameters
     ----------
@@ -73,13 +75,37 @@ def demo(args):
     six = [s.name for s in scenarios.SIX_DOF]
     plots.plot({k: runs[k] for k in six}, out / 'ur5_like_pdg_vs_ctc.png',
                title='PD+G against CTC on ur5_like, through three poses and back')
+    loop = _identified_loop(over_ros, args.config, out)
     (out / 'report.md').write_text(report.demo(
         out.name, args.realtime, results, report.largest_gap(results, offline_results),
-        params[1].joints))
+        params[1].joints, loop))
     print(analysis.table({k: v for k, v in results.items() if k not in six}))
     print()
     print(analysis.table({k: results[k] for k in six}))
+    print()
+    print(loop.text())
     print(f'\nreport: {out / "report.md"}')
+
+
+def _identified_loop(over_ros, config, out):
+    """
+    Run the demo's identified loop (`identify_loop.DEMO`) over ROS in lockstep, into `out`.
+
+    Its figure is out/loop_tracking.png.
+    """
+    from ..studies import identify_loop
+    case = identify_loop.DEMO
+
+    def record(name, params, duration):
+        scenario = scenarios.Scenario(name, 'ctc', 'trajectory', duration, robot=case.robot)
+        return over_ros(scenario, params, out), out / name
+
+    print(f'the loop on an identified arm: {case.robot} carrying {case.payload:g} kg',
+          file=sys.stderr)
+    loop = identify_loop.study(case, read_all(config, case.robot), out, record,
+                               progress=lambda text: print(f'  {text}', file=sys.stderr))
+    loop.plot(out / 'loop_tracking.png')
+    return loop
 
 
 def tune(args):

@@ -80,12 +80,12 @@ def largest_gap(results, offline):
                for a, b in zip(results[name][key], offline[name][key]))
 
 
-def demo(name, realtime, results, gap, joints):
+def demo(name, realtime, results, gap, joints, loop):
     """
-    Write the demo's report.md: the source's section 7 over ROS and the 6-DOF arm's runs.
+    Write the demo's report.md: the source's section 7 over ROS, the 6-DOF arm's, the loop.
 
-    It holds their metrics, the gap from the offline runs and the plots the demo writes beside
-    it.
+    It holds their metrics, the gap from the offline runs, the identified loop's errors and
+    ratios, and the plots the demo writes beside it.
 
     Parameters
     ----------
@@ -99,6 +99,8 @@ def demo(name, realtime, results, gap, joints):
         The largest difference from the offline runs (`largest_gap`, rad).
     joints : sequence of str
         The 6-DOF arm's joint names.
+    loop : identify_loop.Loop
+        The loop closed on an identified arm (its figure: loop_tracking.png).
 
     Returns
     -------
@@ -132,6 +134,9 @@ def demo(name, realtime, results, gap, joints):
     for name in six:
         report += [f'### {name}', '', f'![{name}]({name}.png)', '']
     report += ['![PD+G against CTC on ur5_like](ur5_like_pdg_vs_ctc.png)', '']
+    report += ['## CTC with an identified model', '', loop.markdown(), '',
+               'These runs are in lockstep whatever the others were (identification wants '
+               'evenly spaced states).', '', '![the three models](loop_tracking.png)', '']
     return '\n'.join(report)
 
 

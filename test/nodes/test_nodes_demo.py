@@ -7,7 +7,7 @@ import re
 import pytest
 
 from arm_control import robots
-from arm_control.studies import analysis, offline, scenarios
+from arm_control.studies import analysis, identify_loop, offline, scenarios
 from arm_control.bags import bag_reader
 from arm_control.cli import command_line, commands
 from conftest import new_domain_id
@@ -16,13 +16,15 @@ from conftest import new_domain_id
 @pytest.mark.slow
 def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path, monkeypatch,
                                                                         capfd):
-    """Short versions of the six runs: a bag and a plot each, report.md, offline agreement."""
+    """Short runs: a bag and a plot each, report.md, offline agreement; the loop."""
     short = tuple(dataclasses.replace(s, duration=1.0 if 'step' in s.name else 2.5,
                                       metrics_from=0.5) for s in scenarios.SECTION_7)
     six = tuple(dataclasses.replace(s, duration=1.0, metrics_from=0.5)
                 for s in scenarios.SIX_DOF)
     monkeypatch.setattr(scenarios, 'SECTION_7', short)
     monkeypatch.setattr(scenarios, 'SIX_DOF', six)
+    monkeypatch.setattr(identify_loop, 'DEMO', dataclasses.replace(identify_loop.DEMO,
+                                                                   duration=1.0, iterations=1))
     monkeypatch.setenv('ARM_CONTROL_DEMO_DOMAIN', str(new_domain_id()))
     assert command_line.main(['demo', '--out', str(tmp_path)]) == 0
     out, err = capfd.readouterr()
@@ -44,6 +46,21 @@ def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path
     assert gap < 1e-9
     assert (run_dir / 'pdg_vs_ctc.png').exists() and 'times smaller' in report
     assert 'ctc_sine q2' in out                              # the table on stdout
+
+    # the loop: excited and tracked again over ROS, identified from the bag in between
+    for name in ('loop_fit', 'loop_identified', 'loop_true'):
+        assert (run_dir / name / 'metadata.yaml').exists()
+    assert (run_dir / 'identified.urdf').exists() and (run_dir / 'loop_tracking.png').exists()
+    rms = {m: [float(x) for x in re.search(rf'\| {identify_loop.LABELS[m]} \| (.*) \|',
+                                           report).group(1).split(' | ')]
+           for m in identify_loop.MODELS}
+    assert len(rms['nominal']) == 2
+    assert all(a > 5 * b for a, b in zip(rms['nominal'], rms['identified']))
+    assert max(rms['identified']) < 1.5 * max(rms['true'])
+    gain = float(re.search(r'Nominal over identified \(worst joint\): ([0-9.e+]+)',
+                           report).group(1))
+    assert gain == pytest.approx(max(rms['nominal']) / max(rms['identified']), rel=0.01)
+    assert 'nominal / identified (worst joint)' in out
 
     plots = tmp_path / 'plots'
     assert command_line.main(['analyze', str(run_dir / 'pdg_sine'), str(run_dir / 'ctc_sine'),
