@@ -268,8 +268,8 @@ def parser():
                         'true model of an arm carrying a load its URDF lacks (offline)')
     lp.add_argument('--config', **conf)
     lp.add_argument('--robot', **robot)
-    lp.add_argument('--payload', type=number, default=0.5, metavar='KG',
-                    help="the plant's payload at its last link, unknown to the URDF (0.5)")
+    lp.add_argument('--payload', type=number, default=0.1, metavar='KG',
+                    help="the plant's payload at its last link, unknown to the URDF (0.1)")
     lp.add_argument('--mass-scale', type=number, default=1.0, metavar='F',
                     help="the plant's link masses and inertias times F (1)")
     lp.add_argument('--duration', type=number, default=10.0,

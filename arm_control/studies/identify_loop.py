@@ -30,7 +30,6 @@ LABELS = {'nominal': 'nominal URDF', 'identified': 'identified URDF', 'true': 't
 AT_LEAST = 5.0      # target: nominal over identified error (worst joint) at least this
 AT_MOST = 1.5       # target: identified over true error (worst joint) at most this
 HARMONICS = 5
-SETTLE = 1.0        # s each run goes on after its series, for the arm to come back to rest
 
 
 @dataclass(frozen=True)
@@ -55,20 +54,24 @@ class Case:
         one series and track that one again.
     iterations : int, optional
         The excitation design's iterations at most (`excitation.design`).
+    settle : float, optional
+        How long each run goes on after its series (s), for the arm to come back to rest: a
+        run that ends far from its start has an edge in its spectrum.
 
     """
 
     robot: str
-    payload: float = 0.5
+    payload: float = 0.1
     mass_scale: float = 1.0
     duration: float = 10.0
     seed: int = 1
     held_out: bool = True
     iterations: int = 10
+    settle: float = 1.0
 
 
 # The demo's: the source's arm with 0.1 kg at its tip, excited 5 s, that series tracked again.
-DEMO = Case(robots.SOURCE, payload=0.1, duration=5.0, held_out=False, iterations=5)
+DEMO = Case(robots.SOURCE, duration=5.0, held_out=False, iterations=5)
 
 
 def parameters(case, base):
@@ -99,12 +102,13 @@ def parameters(case, base):
     schema.ConfigError
         A bad value, naming it: a negative payload (arm.payload), a mass scale out of range.
     ValueError
-        A duration not above 0.
+        A duration not above 0 or a settling time below 0.
 
     """
     plant_p, ctrl_p, ref_p = base
-    if not case.duration > 0:
-        raise ValueError(f'the series\' duration must be > 0 s, got {case.duration:g}')
+    if not (case.duration > 0 and case.settle >= 0):
+        raise ValueError(f'need a duration > 0 and a settling time >= 0, got '
+                         f'{case.duration:g} and {case.settle:g} s')
     true = {'arm.payload': case.payload, 'arm.mass_scale': case.mass_scale}
     ctrl_p = ctrl_p.replace({'type': 'ctc'})
     plant = validation.validate(declarations.PLANT, plant_p.replace(true))
@@ -373,7 +377,7 @@ def study(case, base, directory, record, progress=lambda text: None):
             harmonics=HARMONICS, iterations=case.iterations).top_frequency
         cutoff = max(cutoff, derivatives.CUTOFF_FACTOR * top)
     files.setdefault('track', files['fit'])
-    length = case.duration + SETTLE     # back at rest: no edge between the ends in the spectrum
+    length = case.duration + case.settle
     recorded = {}
     for name in names[:2]:
         progress(f'CTC with the nominal URDF on {files[name].name}, recorded ...')

@@ -23,8 +23,8 @@ def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path
                 for s in scenarios.SIX_DOF)
     monkeypatch.setattr(scenarios, 'SECTION_7', short)
     monkeypatch.setattr(scenarios, 'SIX_DOF', six)
-    monkeypatch.setattr(identify_loop, 'DEMO', dataclasses.replace(identify_loop.DEMO,
-                                                                   duration=1.0, iterations=1))
+    monkeypatch.setattr(identify_loop, 'DEMO', dataclasses.replace(
+        identify_loop.DEMO, duration=0.5, settle=0.5, iterations=1))
     monkeypatch.setenv('ARM_CONTROL_DEMO_DOMAIN', str(new_domain_id()))
     assert command_line.main(['demo', '--out', str(tmp_path)]) == 0
     out, err = capfd.readouterr()
