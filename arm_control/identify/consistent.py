@@ -60,6 +60,12 @@ def _nearest(theta):
         .toDynamicParameters()
 
 
+# Relative to a link's largest principal moment, what the conditions allow for rounding: a
+# moment the data leave at the URDF's 0 (a planar arm's link about its own axis) comes back
+# from the log-Cholesky parameters as -5e-19 kg m^2, which no body can tell from 0.
+ROUND_OFF = 1e-12
+
+
 def conditions(theta, links):
     """
     Check each link's physical conditions.
@@ -75,8 +81,8 @@ def conditions(theta, links):
     -------
     list of str
         One line per condition a link breaks (mass > 0, inertia about the centre of mass
-        positive definite, its principal moments within the triangle inequality); empty if
-        none.
+        positive definite, its principal moments within the triangle inequality, each to
+        ROUND_OFF of the largest moment); empty if none.
 
     """
     broken = []
@@ -85,7 +91,7 @@ def conditions(theta, links):
         moments = np.linalg.eigvalsh(inertia.inertia) if inertia.mass > 0 else np.zeros(3)
         if not inertia.mass > 0:
             broken.append(f'{link}: mass {inertia.mass:g} kg')
-        elif not np.all(moments > 0):
+        elif not np.all(moments > -ROUND_OFF * np.abs(moments).max()):
             broken.append(f'{link}: principal moments {moments.tolist()} (kg m^2)')
         elif 2 * moments.max() > moments.sum() * (1 + 1e-9):
             broken.append(f'{link}: principal moments {moments.tolist()} break the triangle '

@@ -40,6 +40,10 @@ def test_the_conditions_name_what_a_link_breaks():
     broken = consistent.conditions(np.r_[negative, heavy_inside], ['a', 'b'])
     assert broken[0].startswith('a: mass -1') and 'b:' in broken[1] and \
         'triangle' in broken[1]
+    rod = np.array([1.0, 0.0, 0.0, 0.0, -5e-19, 0.0, 0.02, 0.0, 0.0, 0.02])  # Ixx 0, rounded
+    assert consistent.conditions(rod, ['rod']) == []
+    rod[4] = -1e-9                                  # a moment below 0 beyond rounding
+    assert consistent.conditions(rod, ['rod'])[0].startswith('rod: principal moments')
     back = pin.LogCholeskyParameters(consistent.log_cholesky(LINK)).toDynamicParameters()
     assert np.allclose(back, LINK, rtol=1e-12, atol=1e-15)
 
