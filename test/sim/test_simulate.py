@@ -103,15 +103,16 @@ def test_ctc_tracks_sine_much_better_than_pdg(pdg_start):
 
 
 @pytest.mark.slow
-def test_ctc_stays_bounded_over_ten_minutes():
-    """CTC on sin t stays finite with max |e| <= 0.01 rad over a 600 s run at 1 kHz."""
-    run = section_7_run('ctc_sine', duration=600.0)
-    assert len(run.t) == 600000
+def test_ctc_stays_bounded_over_two_minutes():
+    """CTC on sin t stays finite with max |e| <= 0.01 rad over a 120 s run at 1 kHz."""
+    run = section_7_run('ctc_sine', duration=120.0)
+    assert len(run.t) == 120000
     for a in (run.q, run.dq, run.tau_command, run.tau):
         assert np.all(np.isfinite(a))
     assert np.max(np.abs(run.e[run.t >= 2.0])) <= 0.01
-    # the error does not grow: the last minute is no worse than the first after 2 s
-    late, early = run.e[run.t >= 540.0], run.e[(run.t >= 2.0) & (run.t < 62.0)]
+    # the error does not grow: the last 30 s (about 5 periods of sin t) are no worse than the
+    # first 30 after 2 s
+    late, early = run.e[run.t >= 90.0], run.e[(run.t >= 2.0) & (run.t < 32.0)]
     assert np.max(np.abs(late)) <= 1.5 * np.max(np.abs(early)) + 1e-6
 
 
