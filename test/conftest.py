@@ -229,8 +229,7 @@ def copy_package(dest):
     from pathlib import Path
     root = Path(__file__).resolve().parents[1]
     dest.mkdir(parents=True, exist_ok=True)
-    for item in ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'arm_control', 'config',
-                 'launch'):
+    for item in PACKAGE_FILES:
         if (root / item).is_dir():
             shutil.copytree(root / item, dest / item,
                             ignore=shutil.ignore_patterns('__pycache__'))
@@ -238,18 +237,52 @@ def copy_package(dest):
             shutil.copy(root / item, dest / item)
 
 
+PACKAGE_FILES = ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'arm_control', 'config',
+                 'launch')
+
+
+def package_digest():
+    """A digest of what a build of this package reads: the same files, the same build."""
+    import hashlib
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for item in PACKAGE_FILES:
+        paths = sorted(p for p in (root / item).rglob('*') if p.is_file()) \
+            if (root / item).is_dir() else [root / item]
+        for path in paths:
+            if '__pycache__' not in path.parts and path.exists():
+                digest.update(str(path.relative_to(root)).encode() + b'\0' + path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 @pytest.fixture(scope='session')
-def colcon_install(tmp_path_factory):
-    """`colcon build` of this package in a fresh workspace; returns install/arm_control."""
+def colcon_install():
+    """
+    `colcon build` of this package in a fresh workspace; returns install/arm_control.
+
+    One build for each content of the package's files, made by the first test process that
+    asks and shared by the others of the run (the xdist workers, then the realtime session)
+    under a lock: each had built its own, about 10 s apiece. The tests only read it.
+    """
+    import shutil
     import subprocess
     import sys
     from pathlib import Path
-    ws = tmp_path_factory.mktemp('ws')
-    copy_package(ws / 'src' / 'arm_control')
-    colcon = Path(sys.executable).with_name('colcon')
-    done = subprocess.run([str(colcon), 'build', '--base-paths', 'src'], cwd=ws,
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stdout + done.stderr
+    root = Path(tempfile.gettempdir()) / 'arm_control_colcon'
+    root.mkdir(exist_ok=True)
+    key = package_digest()
+    ws = root / key
+    with open(root / f'{key}.lock', 'w') as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not (ws / 'built').exists():
+            shutil.rmtree(ws, ignore_errors=True)       # a build that did not finish
+            copy_package(ws / 'src' / 'arm_control')
+            colcon = Path(sys.executable).with_name('colcon')
+            done = subprocess.run([str(colcon), 'build', '--base-paths', 'src'], cwd=ws,
+                                  capture_output=True, text=True, timeout=300)
+            assert done.returncode == 0, done.stdout + done.stderr
+            (ws / 'built').touch()
     return ws / 'install' / 'arm_control'
 
 
