@@ -242,7 +242,7 @@ PACKAGE_FILES = ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'arm_contro
 
 
 def package_digest():
-    """A digest of what a build of this package reads: the same files, the same build."""
+    """Digest what a build of this package reads: the same files give the same build."""
     import hashlib
     from pathlib import Path
     root = Path(__file__).resolve().parents[1]
