@@ -79,16 +79,20 @@ def _moving_modes(model, q, dq, step=1e-6):
     """
     Compute the eigenvalues of the arm linearized at (q, dq) under zero torque.
 
-    By central differences of its forward dynamics; steps relative to the state's size.
+    By central differences of its forward dynamics; steps relative to the state's size. The
+    states are checked already (`checked_forward_dynamics`): 24 calls a pose on six joints.
     """
     x, n = np.concatenate([q, dq]), q.size
-    columns = []
+    h, zero = step * np.maximum(1.0, np.abs(x)), np.zeros(n)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)                   # q' = q'
     for j in range(2 * n):
-        h = step * max(1.0, abs(x[j]))
-        e = h * np.eye(2 * n)[j]
-        plus, minus = (model.forward_dynamics(y[:n], y[n:], np.zeros(n)) for y in (x + e, x - e))
-        columns.append(np.concatenate([e[n:] / h, (plus - minus) / (2 * h)]))
-    return np.linalg.eigvals(np.stack(columns, -1))
+        plus, minus = x.copy(), x.copy()
+        plus[j] += h[j]
+        minus[j] -= h[j]
+        A[n:, j] = (model.checked_forward_dynamics(plus[:n], plus[n:], zero) -
+                    model.checked_forward_dynamics(minus[:n], minus[n:], zero)) / (2 * h[j])
+    return np.linalg.eigvals(A)
 
 
 def poses(plant):
