@@ -3,6 +3,7 @@
 import json
 import shutil
 import signal
+import time
 
 import numpy as np
 import pytest
@@ -41,6 +42,7 @@ def whole_chunks(file):
 
 
 @pytest.mark.slow
+@pytest.mark.events
 def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_path, capsys):
     """
     Rebuild with `analyze --reindex` the metadata.yaml and MCAP footer a SIGKILL leaves out.
@@ -52,6 +54,10 @@ def test_a_recorder_killed_by_sigkill_leaves_a_bag_reindex_recovers(ros, tmp_pat
     try:
         _, _, plant, states = start_loop(ros, 'pd', {'kind': 'step'}, listeners=3)
         ros.spin_until(lambda: plant.stepper.k >= 4000, timeout=240)
+        mcap = tmp_path / 'killed' / 'killed.mcap'     # the recorder may lag behind the loop
+        end = time.monotonic() + 120
+        while mcap.stat().st_size < 2.2 * 2**20 and time.monotonic() < end:
+            time.sleep(0.05)
     finally:
         proc.kill()
         proc.communicate(timeout=30)
