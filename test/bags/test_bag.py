@@ -19,28 +19,33 @@ from arm_control.reference.trajectory import Trajectory
 from arm_control.reference.sample import Sample
 from arm_control.messages.typestore import TYPESTORE
 from arm_control.nodes.recorder import RecorderNode
-from conftest import (bag_joint_state, bag_trajectory, overrides, start_loop,
+from conftest import (Ros, bag_joint_state, bag_trajectory, overrides, start_loop,
                       write_bag)
 from support import TYPES, mcap_messages, recorder_process
 
 
-@pytest.fixture
-def recorded(ros, tmp_path):
+@pytest.fixture(scope='module')
+def recorded(tmp_path_factory):
     """
-    Record a 1.5 s PD+G step in lockstep, in-process; give (bag path, states seen).
+    Record a 1.5 s PD+G step in lockstep once a process; give (bag path, states seen).
 
-    Its tests are marked `events`: the bag, not the executables' executor, is what they judge.
+    In-process, on the EventsExecutor: the bag, not the executables' executor, is what its
+    tests judge, and they read the bag and write nothing into it.
     """
-    rec = ros.add(RecorderNode(message_info=not ros.events, context=ros.context,
-                               parameter_overrides=overrides({'output_dir': str(tmp_path),
-                                                              'bag_name': 'run'})))
-    _, _, plant, states = start_loop(ros, 'pdg', {'kind': 'step'}, listeners=3,
-                                     ready=lambda: len(rec.bag.connections) == 5)
-    ros.spin_until(lambda: plant.stepper.k >= 1500, timeout=240)
-    ros.nodes.remove(rec)
-    ros.executor.remove_node(rec)
-    rec.destroy_node()                      # closes the bag
-    return tmp_path / 'run', list(states)
+    ros, out = Ros(events=True), tmp_path_factory.mktemp('recorded')
+    try:
+        rec = ros.add(RecorderNode(message_info=False, context=ros.context,
+                                   parameter_overrides=overrides({'output_dir': str(out),
+                                                                  'bag_name': 'run'})))
+        _, _, plant, states = start_loop(ros, 'pdg', {'kind': 'step'}, listeners=3,
+                                         ready=lambda: len(rec.bag.connections) == 5)
+        ros.spin_until(lambda: plant.stepper.k >= 1500, timeout=240)
+        ros.nodes.remove(rec)
+        ros.executor.remove_node(rec)
+        rec.destroy_node()                      # closes the bag
+        return out / 'run', list(states)
+    finally:
+        ros.close()
 
 
 @pytest.mark.events
@@ -129,7 +134,6 @@ def test_recorded_trajectories_are_replayed_in_recorded_order(tmp_path, capsys):
     assert command_line.main(['analyze', str(tmp_path / 'replay')]) == 0   # the command too
 
 
-@pytest.mark.events
 def test_bag_holds_every_message_in_order_with_types_and_stamps(recorded):
     """An independent reader (mcap) finds each published state, in order, with its stamp."""
     path, states = recorded
@@ -151,7 +155,6 @@ def test_bag_holds_every_message_in_order_with_types_and_stamps(recorded):
     assert len(commands) >= len(stamps) - 1                        # one answer per state
 
 
-@pytest.mark.events
 def test_metrics_from_bag_equal_the_offline_run(recorded):
     """Metrics of the recorded run equal those of the offline simulation of the same run."""
     path, _ = recorded
@@ -168,7 +171,6 @@ def test_metrics_from_bag_equal_the_offline_run(recorded):
                            equal_nan=True), key
 
 
-@pytest.mark.events
 def test_analyze_reads_sqlite3_bags_and_names_what_is_missing(recorded, tmp_path, capsys):
     """
     Analyse a sqlite3 copy (as `ros2 bag record -s sqlite3` writes) the same.

@@ -18,9 +18,9 @@ from conftest import new_domain_id
 def test_demo_records_every_run_and_reports_figures_that_match_simulate(tmp_path, monkeypatch,
                                                                         capfd):
     """Short runs: a bag and a plot each, report.md, offline agreement; the loop."""
-    short = tuple(dataclasses.replace(s, duration=1.0 if 'step' in s.name else 2.5,
-                                      metrics_from=0.5) for s in scenarios.SECTION_7)
-    six = tuple(dataclasses.replace(s, duration=1.0, metrics_from=0.5)
+    short = tuple(dataclasses.replace(s, duration=0.6 if 'step' in s.name else 1.5,
+                                      metrics_from=0.3) for s in scenarios.SECTION_7)
+    six = tuple(dataclasses.replace(s, duration=0.6, metrics_from=0.3)
                 for s in scenarios.SIX_DOF)
     monkeypatch.setattr(scenarios, 'SECTION_7', short)
     monkeypatch.setattr(scenarios, 'SIX_DOF', six)

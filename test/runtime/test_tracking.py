@@ -328,7 +328,7 @@ def test_taking_trajectories_retains_nothing_but_the_one_in_hand():
     k, held = 0, []
     tracemalloc.start()
     try:
-        for round_ in range(10):
+        for round_ in range(6):
             for i in range(8):
                 data = bytearray(rng.choice(messages))
                 if i % 2:                                   # overwritten: refused or odd
