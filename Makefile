@@ -39,9 +39,8 @@ demo: $(SETUP)
 # The tests run with a /dev/shm of their own (tools/own_shm.sh: no stale Fast DDS file of another
 # process can stall them), in JOBS processes at once, the 15 slowest named; then the ones marked
 # realtime, which bound a loop in wall time, alone, each tried up to three times. Both parts
-# run; make fails if either does. Four processes on two cores: the tests wait on processes and
-# DDS now and then, and three kept the cores 90 % busy, four 98 %.
-JOBS ?= 4
+# run; make fails if either does.
+JOBS ?= 3
 test: $(SETUP)
 	tools/own_shm.sh $(PY) -m pytest -q -n $(JOBS) -m 'not realtime' --durations=15; rc=$$?; \
 	tools/own_shm.sh $(PY) -m pytest -q -m realtime --reruns 2 && exit $$rc
