@@ -186,9 +186,14 @@ def start(colcon_install, name, domain_id, *ros_args):
 
 
 def subprocess_env(domain_id):
-    """Build the environment for a node started as a process: loopback DDS in its own domain."""
+    """
+    Build the environment for a node started as a process: loopback DDS in its own domain.
+
+    With Python's faulthandler on: a process that hangs and is ended by SIGABRT
+    (`support.outputs`) prints where each of its threads was.
+    """
     return {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
-            'ROS_DOMAIN_ID': str(domain_id), 'PYTHONUNBUFFERED': '1'}
+            'ROS_DOMAIN_ID': str(domain_id), 'PYTHONUNBUFFERED': '1', 'PYTHONFAULTHANDLER': '1'}
 
 
 def overrides(values):

@@ -2,6 +2,7 @@
 
 import collections
 import functools
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -120,6 +121,28 @@ def set_parameters(ros, client, **values):
     future = client.call_async(request)
     ros.spin_until(future.done)
     return future.result().results
+
+
+def outputs(procs, timeout, after):
+    """
+    Give each process's output once it has ended; one still running after `timeout` s is ended.
+
+    By SIGABRT, so that its faulthandler (`conftest.subprocess_env`) prints where it hung, and
+    its output then says so: '[ended: still running <timeout> s after <after>]'.
+    """
+    logs = []
+    for p in procs:
+        try:
+            logs.append(p.communicate(timeout=timeout)[0])
+        except subprocess.TimeoutExpired:
+            p.send_signal(signal.SIGABRT)
+            try:
+                out = p.communicate(timeout=10)[0]
+            except subprocess.TimeoutExpired:
+                p.kill()
+                out = p.communicate()[0]
+            logs.append(f'{out}\n[ended: still running {timeout} s after {after}]')
+    return logs
 
 
 def recorder_process(ros, tmp_path, bag_name):

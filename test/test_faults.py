@@ -18,7 +18,7 @@ from arm_control.params import declarations, schema
 from arm_control import robots
 from arm_control.nodes import convert
 from conftest import CONFIG, start, subprocess_env
-from support import mcap_messages
+from support import mcap_messages, outputs
 
 
 def overlay(tmp_path, text):
@@ -37,21 +37,14 @@ def stamp(msg):
 
 def stop(procs):
     """
-    SIGINT each process and return its output; one still running after 20 s is killed.
+    SIGINT each process and return its output; one still running after 20 s is ended.
 
     So no node outlives its test to talk into the next test's domain.
     """
     for p in procs:
         if p.poll() is None:
             p.send_signal(signal.SIGINT)
-    logs = []
-    for p in procs:
-        try:
-            logs.append(p.communicate(timeout=20)[0])
-        except subprocess.TimeoutExpired:
-            p.kill()
-            logs.append(p.communicate()[0] + '\n[killed: still running 20 s after SIGINT]')
-    return logs
+    return outputs(procs, 20, 'SIGINT')
 
 
 @pytest.mark.parametrize('count, gap', [(2, 0.0), (2, 0.05), (2, 0.2), (2, 0.5), (3, 0.1)])
@@ -76,7 +69,7 @@ def test_every_node_absorbs_the_signals_of_a_ctrl_c_on_ros2_launch(
             for p in procs:
                 p.send_signal(signal.SIGINT)
             time.sleep(gap)
-        logs = [p.communicate(timeout=30)[0] for p in procs]
+        logs = outputs(procs, 30, 'the signals')
     finally:
         for p in procs:
             if p.poll() is None:
