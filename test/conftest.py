@@ -88,19 +88,19 @@ class Ros:
     """
     A fresh rclpy context and executor; nodes added to it are destroyed by `close`.
 
-    The executor is a SingleThreadedExecutor (the executables'), or with `events` rclpy's
+    The executor is the executables' (`LoopExecutor`), or with `events` rclpy's
     EventsExecutor (the demo's), which runs a lockstep loop 3 to 5 times faster: `start_loop`
     then makes the controller as the demo does (`ControllerNode`'s events_executor).
     """
 
     def __init__(self, events=False):
         import rclpy
-        from rclpy.executors import SingleThreadedExecutor
         from rclpy.experimental import EventsExecutor
+        from arm_control.nodes.executor import LoopExecutor
         self.events, self.domain_id = events, new_domain_id()
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=self.domain_id)
-        self.executor = (EventsExecutor if events else SingleThreadedExecutor)(
+        self.executor = (EventsExecutor if events else LoopExecutor)(
             context=self.context)
         self.nodes = []
 
@@ -148,7 +148,7 @@ def ros(request):
     Give a fresh rclpy context and executor; nodes added to it are destroyed afterwards.
 
     A test marked `events` gets the EventsExecutor: a test of a loop's numbers, not of what
-    only the executables' SingleThreadedExecutor gives (the controller's parameter worker, the
+    only the executables' executor gives (the controller's parameter worker, the
     states' age).
     """
     r = Ros(events=request.node.get_closest_marker('events') is not None)

@@ -7,10 +7,10 @@ import sys
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from . import stop as stop_signals
+from .executor import LoopExecutor
 from ..params import schema
 
 POLL = 0.1   # s: the longest a signal waits for the spin to notice it
@@ -85,7 +85,7 @@ def _spin(make_node, args, stop, name):
         if stop:            # during rclpy.init: make no node (a recorder would open a bag)
             return 0
         node = make_node()
-        executor = SingleThreadedExecutor()
+        executor = LoopExecutor()
         executor.add_node(node)
         _poll(node)
         while not stop and rclpy.ok():

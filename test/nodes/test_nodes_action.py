@@ -4,7 +4,7 @@ The controller's FollowJointTrajectory action and controller_state, with an rclp
 Plant and controller in lockstep in the test's executor, on the source's arm and on the 6-DOF
 arm, one loop per arm for every test of this file (goals one after another, as a user sends
 them). The loops are spun by the EventsExecutor (the demo's), 3 to 5 times faster; one test
-serves a goal under the executables' SingleThreadedExecutor. The rules themselves:
+serves a goal under the executables' executor (`LoopExecutor`). The rules themselves:
 runtime/test_goal.
 """
 
