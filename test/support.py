@@ -12,6 +12,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
 from arm_control.cli import command_line, commands
@@ -112,6 +113,11 @@ def state(name, position, velocity, stamp):
     msg = JointState(name=name, position=position, velocity=velocity)
     msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
     return msg
+
+
+def raw_state(name, position, velocity, stamp):
+    """A `state` as the controller's raw subscription gets it: serialized."""
+    return serialize_message(state(name, position, velocity, stamp))
 
 
 def set_parameters(ros, client, **values):

@@ -27,7 +27,13 @@ from arm_control.reference.sample import MAX_POINTS, Sample
 from arm_control.nodes.controller import ControllerNode
 from arm_control.nodes.plant import PlantNode
 from arm_control.nodes.reference import ReferenceNode
-from support import state
+from support import raw_state, state
+
+
+def command(**fields):
+    """A Float64MultiArray as the plant's raw subscription gets it: serialized."""
+    return serialize_message(Float64MultiArray(**fields))
+
 
 FUZZ = settings(max_examples=150, deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -69,7 +75,7 @@ def assert_commands_safe(node):
 def test_controller_survives_any_joint_state(controller, messages):
     """Random names, lengths, values and stamps: skipped or answered, never raised."""
     for msg in messages:
-        controller.on_state(msg)
+        controller.on_state(serialize_message(msg))
     assert_commands_safe(controller)
 
 
@@ -79,9 +85,9 @@ def test_controller_survives_any_joint_state(controller, messages):
 def test_controller_survives_any_trajectory(controller, trajectory, q, stamp):
     """Random trajectories are refused or followed; the commands stay finite and limited."""
     controller.on_trajectory(serialize_message(trajectory))
-    controller.on_state(state(['joint1', 'joint2'], q, [0.0, 0.0], stamp))
-    controller.on_state(state(['joint1', 'joint2'], [0.1, 0.2], [0.0, 0.0],
-                              (stamp[0] + 1, stamp[1])))
+    controller.on_state(raw_state(['joint1', 'joint2'], q, [0.0, 0.0], stamp))
+    controller.on_state(raw_state(['joint1', 'joint2'], [0.1, 0.2], [0.0, 0.0],
+                                  (stamp[0] + 1, stamp[1])))
     assert controller.sent                   # the well-formed state was answered
     assert_commands_safe(controller)
 
@@ -101,7 +107,7 @@ def test_controller_survives_any_bytes_as_a_trajectory(controller, trajectory, c
         at %= len(data)
         data[at:at + len(junk)] = junk
     controller.on_trajectory(bytes(data[:length]))
-    controller.on_state(state(['joint1', 'joint2'], [0.1, 0.2], [0.0, 0.0], (1, 0)))
+    controller.on_state(raw_state(['joint1', 'joint2'], [0.1, 0.2], [0.0, 0.0], (1, 0)))
     assert controller.sent
     assert_commands_safe(controller)
 
@@ -122,7 +128,7 @@ def test_plant_survives_any_command_and_stays_finite(ros, commands):
     plant = ros.add(PlantNode(context=ros.context, parameter_overrides=[]))
     plant.stepper.started = True
     for data, label in commands:
-        plant.on_command(Float64MultiArray(data=data, layout=MultiArrayLayout(
+        plant.on_command(command(data=data, layout=MultiArrayLayout(
             dim=[MultiArrayDimension(label=label)])))
     assert np.isfinite(plant.plant.q).all() and np.isfinite(plant.plant.dq).all()
     assert np.all(np.abs(plant.plant.tau) <= 1.18)
@@ -269,7 +275,7 @@ def run_plant(plant):
         (list(msg.position), list(msg.velocity), list(msg.effort)))
     plant.stepper.started, limit = True, plant.plant.limit
     for k in range(100):
-        plant.on_command(Float64MultiArray(data=[limit * (-1) ** (k // 25), -limit]))
+        plant.on_command(command(data=[limit * (-1) ** (k // 25), -limit]))
     return sent
 
 
@@ -332,8 +338,8 @@ def test_controller_node_refuses_by_name_or_commands_within_its_limit(controller
         start = data.draw(stamps)
         for k in range(20):
             q = [1e3 * (-1) ** k, 0.3 * k] if k % 5 == 4 else [0.01 * k, -0.02 * k]
-            controller.on_state(state(['joint1', 'joint2'], q, [0.5, -0.5 * k],
-                                      (start[0] + k, start[1])))
+            controller.on_state(raw_state(['joint1', 'joint2'], q, [0.5, -0.5 * k],
+                                          (start[0] + k, start[1])))
         limit = builders.command_limit(controller.p)
         assert len(controller.sent) >= 10
         assert all(np.isfinite(tau).all() and np.all(np.abs(tau) <= limit)
@@ -419,9 +425,9 @@ def test_a_6dof_controller_survives_any_state_and_trajectory(controller6, messag
     """
     controller6.on_trajectory(serialize_message(trajectory))
     for msg in messages:
-        controller6.on_state(msg)
-    controller6.on_state(state(UR5_JOINTS, [1e3, -1e3, 0.3, 0.0, 2.0, -0.5], [50.0] * 6,
-                               (2**31 - 1, 0)))
+        controller6.on_state(serialize_message(msg))
+    controller6.on_state(raw_state(UR5_JOINTS, [1e3, -1e3, 0.3, 0.0, 2.0, -0.5], [50.0] * 6,
+                                   (2**31 - 1, 0)))
     assert controller6.sent
     assert_six_safe(controller6)
 
@@ -439,7 +445,7 @@ def test_a_6dof_plant_survives_any_command_and_stays_finite(ros, commands):
         Parameter('robot', value='ur5_like')])) if not ros.nodes else ros.nodes[0]
     plant.stepper.started = True
     for data in commands:
-        plant.on_command(Float64MultiArray(data=data))
+        plant.on_command(command(data=data))
     assert np.isfinite(plant.plant.q).all() and np.isfinite(plant.plant.dq).all()
     assert np.all(np.abs(plant.plant.tau) <= [150, 150, 150, 28, 28, 28])
     plant.on_reset(None, Trigger.Response())

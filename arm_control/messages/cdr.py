@@ -1,12 +1,15 @@
 """
-trajectory_msgs/JointTrajectory read from its serialized form (CDR), as DDS delivers it.
+The loop's messages read from their serialized form (CDR), as DDS delivers them.
 
-rclpy turns a JointTrajectory into one Python object per point, about 10 us each: a
-10,000-point message held the controller's callback for 0.1 s. Read here, the points become
-numpy arrays in one pass over the bytes, whatever their number: every point of a trajectory
-has the same field lengths (or it is refused), so from the second point on the points lie at a
-fixed stride and numpy reads them all at once. The same bytes are what a rosbag2 bag stores, so
-`arm-control analyze` reads recorded trajectories with the same code.
+A JointTrajectory, a JointState and a Float64MultiArray (the effort commands). rclpy turns a
+JointTrajectory into one Python object per point, about 10 us each: a 10,000-point message
+held the controller's callback for 0.1 s. Read here, the points become numpy arrays in one
+pass over the bytes, whatever their number: every point of a trajectory has the same field
+lengths (or it is refused), so from the second point on the points lie at a fixed stride and
+numpy reads them all at once. The loop's states and commands are read here too, in about half
+of rclpy's time for a state and a third for a command, without a Python message object. The
+same bytes are what a rosbag2 bag stores, so `arm-control analyze` reads recorded trajectories
+with the same code.
 
 The layout (OMG XCDR1, which rmw_fastrtps writes): a 4-byte encapsulation header (little- or
 big-endian), then each field aligned to its own size counted from the end of that header; a
@@ -14,6 +17,7 @@ string is a uint32 length (with its NUL) and its bytes, a sequence a uint32 coun
 elements, a Time or Duration an int32 and a uint32.
 """
 
+import struct
 from typing import NamedTuple
 
 import numpy as np
@@ -55,6 +59,50 @@ class JointTrajectory(NamedTuple):
     effort: np.ndarray
 
 
+class JointState(NamedTuple):
+    """
+    What a sensor_msgs/JointState holds, its fields named as the message's.
+
+    Parameters
+    ----------
+    stamp_ns : int
+        The header's stamp (ns).
+    name : list of str
+        The joints.
+    position, velocity, effort : ndarray, shape (k,)
+        Each field's values, as many as the message gave (rad or m, rad/s or m/s, N m or N).
+
+    """
+
+    stamp_ns: int
+    name: list
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+
+
+class Float64MultiArray(NamedTuple):
+    """
+    What a std_msgs/Float64MultiArray holds: its dimensions' labels and its data.
+
+    Parameters
+    ----------
+    labels : list of str
+        The label of each dimension of its layout (size, stride and data_offset not kept).
+    data : ndarray, shape (k,)
+        The values.
+
+    """
+
+    labels: list
+    data: np.ndarray
+
+
+# by byte order: a uint32, a Time (int32 sec, uint32 nanosec), float64 values
+_FORMATS = {order: (struct.Struct(order + 'I'), struct.Struct(order + 'iI'),
+                    np.dtype(order + 'f8')) for order in '<>'}
+
+
 class _Reader:
     """Bounds-checked reads at an offset that moves on; every fault is a ValueError."""
 
@@ -62,34 +110,39 @@ class _Reader:
         if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
             raise ValueError('not a CDR message (no encapsulation header)')
         self.data, self.pos = memoryview(data)[4:], 0
+        self.size = len(self.data)
         self.order = '<' if data[1] == 1 else '>'
+        self.u4, self.time, self.f8 = _FORMATS[self.order]
 
     def align(self, size):
         self.pos += -self.pos % size
 
     def take(self, size):
-        if self.pos + size > len(self.data):
-            raise ValueError(f'message ends at byte {len(self.data)}, inside a field')
-        start, self.pos = self.pos, self.pos + size
+        start = self.pos
+        if start + size > self.size:
+            raise ValueError(f'message ends at byte {self.size}, inside a field')
+        self.pos = start + size
         return start
 
     def uint32(self):
-        self.align(4)
-        return int(np.frombuffer(self.data, self.order + 'u4', 1, self.take(4))[0])
+        start = self.pos + -self.pos % 4
+        if start + 4 > self.size:
+            raise ValueError(f'message ends at byte {self.size}, inside a field')
+        self.pos = start + 4
+        return self.u4.unpack_from(self.data, start)[0]
 
     def time_ns(self):
         self.align(4)
-        sec, nanosec = np.frombuffer(self.data, self.order + 'i4,' + self.order + 'u4', 1,
-                                     self.take(8))[0]
-        return int(sec) * 1_000_000_000 + int(nanosec)
+        sec, nanosec = self.time.unpack_from(self.data, self.take(8))
+        return sec * 1_000_000_000 + nanosec
 
     def string(self):
         size = self.uint32()
-        raw = bytes(self.data[self.take(size):self.pos])
-        if size == 0 or raw[-1] != 0:
+        start = self.take(size)
+        if size == 0 or self.data[self.pos - 1] != 0:
             raise ValueError('a string is not NUL-terminated')
         try:
-            return raw[:-1].decode()
+            return str(self.data[start:self.pos - 1], 'utf-8')
         except UnicodeDecodeError:
             raise ValueError('a string is not UTF-8') from None
 
@@ -101,7 +154,7 @@ class _Reader:
 
     def doubles(self, k):
         self.align(8) if k else None
-        return np.frombuffer(self.data, self.order + 'f8', k, self.take(8 * k))
+        return np.frombuffer(self.data, self.f8, k, self.take(8 * k))
 
 
 def _point(r):
@@ -170,6 +223,63 @@ def read_joint_trajectory(data, max_points=MAX_POINTS):
     fields = [np.vstack(columns[i]) if lengths[i] else None for i in range(len(FIELDS))]
     times = np.concatenate([np.atleast_1d(x) for x in columns[-1]]) * 1e-9
     return JointTrajectory(stamp_ns, names, times, *fields)
+
+
+def read_joint_state(data):
+    """
+    Read a serialized sensor_msgs/JointState.
+
+    Parameters
+    ----------
+    data : bytes
+        The message as DDS delivers it or a bag stores it (with its 4-byte header).
+
+    Returns
+    -------
+    JointState
+        Its stamp, names and fields (the fields' lengths not checked: `JointOrder` does).
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not such a message.
+
+    """
+    r = _Reader(data)
+    stamp_ns = r.time_ns()
+    r.string()                                          # frame_id: not used
+    names = [r.string() for _ in range(r.count('joint names', len(r.data) // 5))]
+    fields = [r.doubles(r.count('values', len(r.data) // 8)) for _ in range(3)]
+    return JointState(stamp_ns, names, *fields)
+
+
+def read_float64_multi_array(data):
+    """
+    Read a serialized std_msgs/Float64MultiArray.
+
+    Parameters
+    ----------
+    data : bytes
+        The message as DDS delivers it or a bag stores it (with its 4-byte header).
+
+    Returns
+    -------
+    Float64MultiArray
+        Its dimensions' labels and its data.
+
+    Raises
+    ------
+    ValueError
+        Bytes that are not such a message.
+
+    """
+    r = _Reader(data)
+    labels = []
+    for _ in range(r.count('dimensions', len(r.data) // 13)):
+        labels.append(r.string())
+        r.uint32(), r.uint32()                          # size, stride: not used
+    r.uint32()                                          # data_offset: not used
+    return Float64MultiArray(labels, r.doubles(r.count('values', len(r.data) // 8)))
 
 
 def _at_stride(r, start, stride, count, lengths, layout):

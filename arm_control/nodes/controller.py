@@ -26,7 +26,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from . import convert, logs, param_service, reporter, ros_params, spin, trajectory_action
 from ..configure import arms, builders
-from ..messages import cdr, joint_messages, stamps
+from ..messages import cdr, joint_messages
 from ..runtime import diagnostics, tracking
 from ..params import declarations
 from ..runtime.diagnostic_windows import Durations
@@ -91,8 +91,9 @@ class ControllerNode(Node):
         # messages filled in again at each state
         self.command_msg = self.reference_msg = self.error_msg = self.state_msg = None
         self.action = trajectory_action.TrajectoryAction(self)
-        self.create_subscription(JointState, 'joint_states', (lambda msg, info: self.on_state(
-            msg, info)) if message_info else self.on_state, QoSProfile(depth=10))
+        # raw, read by `cdr` in a third of rclpy's time
+        self.create_subscription(JointState, 'joint_states', (lambda data, info: self.on_state(
+            data, info)) if message_info else self.on_state, QoSProfile(depth=10), raw=True)
         # volatile, so that every publisher matches (a transient-local subscription refuses
         # volatile ones); raw, read by `cdr` in one pass instead of an object per point
         self.create_subscription(JointTrajectory, 'joint_trajectory', self.on_trajectory,
@@ -156,7 +157,7 @@ class ControllerNode(Node):
         if taken:
             self.action.preempt()
 
-    def on_state(self, msg, info=None):
+    def on_state(self, data, info=None):
         """
         Answer a state with the law's command, check the goal, publish reference and error.
 
@@ -165,8 +166,9 @@ class ControllerNode(Node):
 
         Parameters
         ----------
-        msg : sensor_msgs.msg.JointState
-            The state; a bad one is logged and skipped.
+        data : bytes
+            The serialized sensor_msgs/JointState (a raw subscription, read by `cdr`); a bad
+            state is logged and skipped.
         info : dict, optional
             Its MessageInfo; its source_timestamp (ns, system clock) dates its age.
 
@@ -174,11 +176,12 @@ class ControllerNode(Node):
         if info is not None:        # the plant published the state then (DDS, system clock)
             self.state_age.add(time.time_ns() - info['source_timestamp'])
         try:
+            msg = cdr.read_joint_state(data)
             q, dq = self.order(msg.name, msg.position, msg.velocity)
         except ValueError as err:
             self.tracker.note('warning', 'refused state', f'joint_states skipped: {err}')
             return
-        t_ns = stamps.ns(msg.header.stamp)
+        t_ns = msg.stamp_ns
         start = time.perf_counter_ns()
         step = self.tracker.state(t_ns, q, dq)
         self.update_time.add(time.perf_counter_ns() - start)

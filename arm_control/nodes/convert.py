@@ -123,8 +123,8 @@ def answered_ns(msg):
 
     Parameters
     ----------
-    msg : std_msgs.msg.Float64MultiArray
-        The command.
+    msg : messages.cdr.Float64MultiArray
+        The command, as read from its bytes.
 
     Returns
     -------
@@ -137,7 +137,7 @@ def answered_ns(msg):
         For a label that says so but holds no stamp.
 
     """
-    label = msg.layout.dim[0].label if msg.layout.dim else ''
+    label = msg.labels[0] if msg.labels else ''
     if not label.startswith(ANSWERS):
         return None
     digits = label[len(ANSWERS):]
@@ -154,8 +154,8 @@ def command_values(msg, joints):
 
     Parameters
     ----------
-    msg : std_msgs.msg.Float64MultiArray
-        The command.
+    msg : messages.cdr.Float64MultiArray
+        The command, as read from its bytes.
     joints : sequence of str
         The joints it commands, in the order of its values.
 
@@ -170,7 +170,7 @@ def command_values(msg, joints):
         Naming the failed check.
 
     """
-    tau = np.asarray(msg.data, float)
+    tau = np.array(msg.data, float)         # its own copy: the bytes' view is read-only
     if tau.size != len(joints):
         raise ValueError(f'{tau.size} values for the {len(joints)} joints {list(joints)}')
     if all_finite(tau):

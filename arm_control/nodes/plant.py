@@ -26,7 +26,7 @@ from std_srvs.srv import Trigger
 
 from . import convert, logs, reporter, ros_params, spin
 from ..configure import arms, builders
-from ..messages import stamps
+from ..messages import cdr, stamps
 from ..runtime import diagnostics, stepping
 from ..params import declarations
 
@@ -67,8 +67,9 @@ class PlantNode(Node):
         self.configure(built)
         self.state_pub = convert.publisher(self, JointState, 'joint_states')
         self.state_msg = None           # the joint_states message, filled in again at each step
-        self.command_sub = self.create_subscription(
-            Float64MultiArray, 'effort_controller/commands', self.on_command, QoSProfile(depth=10))
+        self.command_sub = self.create_subscription(     # raw, read by `cdr`
+            Float64MultiArray, 'effort_controller/commands', self.on_command, QoSProfile(depth=10),
+            raw=True)
         self.create_service(Trigger, '~/reset', self.on_reset)
         self.refused = 0
         self.counts = collections.Counter()     # for /diagnostics, beside the stepper's
@@ -131,7 +132,7 @@ class PlantNode(Node):
         self.state_pub.publish(self.state_msg)
         self.counts['published'] += 1
 
-    def on_command(self, msg):
+    def on_command(self, data):
         """
         Take a command as ros2_control's forward controller does.
 
@@ -140,12 +141,14 @@ class PlantNode(Node):
 
         Parameters
         ----------
-        msg : std_msgs.msg.Float64MultiArray
-            The command, in `joints` order (N m, or V).
+        data : bytes
+            The serialized std_msgs/Float64MultiArray (a raw subscription, read by `cdr`):
+            the command, in `joints` order (N m, or V).
 
         """
         self.counts['commands'] += 1
         try:
+            msg = cdr.read_float64_multi_array(data)
             tau = convert.command_values(msg, self.p.joints)
             answered = convert.answered_ns(msg) if self.stepper.answers else None
         except ValueError as err:

@@ -1,5 +1,6 @@
 """
-cdr: a JointTrajectory read from its bytes equals what rclpy deserializes.
+cdr: a JointTrajectory, a JointState and a Float64MultiArray read from their bytes equal what
+rclpy deserializes.
 
 Any other bytes are refused with a ValueError.
 """
@@ -10,6 +11,8 @@ from builtin_interfaces.msg import Duration
 from hypothesis import given, settings, strategies as st
 from hypothesis.extra.numpy import arrays
 from rclpy.serialization import deserialize_message, serialize_message
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from arm_control.messages import cdr
@@ -107,3 +110,68 @@ def test_any_bytes_give_a_trajectory_or_a_value_error(msg, cuts, length):
     for field in cdr.FIELDS:
         values = getattr(got, field)
         assert values is None or (values.ndim == 2 and values.shape[0] == m)
+
+
+@st.composite
+def joint_states(draw):
+    """Any JointState: names and fields of any lengths, each its own."""
+    values = st.lists(finite, max_size=9)
+    msg = JointState(name=draw(st.lists(st.text(max_size=12), max_size=9)),
+                     position=draw(values), velocity=draw(values), effort=draw(values))
+    msg.header.frame_id = draw(st.text(max_size=9))
+    msg.header.stamp.sec = draw(st.integers(-2**31, 2**31 - 1))
+    msg.header.stamp.nanosec = draw(st.integers(0, 2**32 - 1))
+    return msg
+
+
+@st.composite
+def multi_arrays(draw):
+    """Any Float64MultiArray: labelled dimensions and data of any lengths."""
+    dims = [MultiArrayDimension(label=draw(st.text(max_size=30)), size=draw(st.integers(
+        0, 2**32 - 1)), stride=draw(st.integers(0, 2**32 - 1))) for _ in range(draw(
+            st.integers(0, 3)))]
+    return Float64MultiArray(layout=MultiArrayLayout(dim=dims, data_offset=draw(
+        st.integers(0, 2**32 - 1))), data=draw(st.lists(finite, max_size=9)))
+
+
+@settings(max_examples=300, deadline=None)
+@given(msg=joint_states())
+def test_a_joint_state_reads_as_rclpy_deserializes_it(msg):
+    """Stamp, names and the three fields, whatever their lengths."""
+    data = serialize_message(msg)
+    got, want = cdr.read_joint_state(data), deserialize_message(data, JointState)
+    assert got.stamp_ns == ns(want.header.stamp) and got.name == list(want.name)
+    for field in ('position', 'velocity', 'effort'):
+        assert np.array_equal(getattr(got, field), np.array(getattr(want, field), float))
+
+
+@settings(max_examples=300, deadline=None)
+@given(msg=multi_arrays())
+def test_a_command_reads_as_rclpy_deserializes_it(msg):
+    """The dimensions' labels and the data."""
+    data = serialize_message(msg)
+    got, want = cdr.read_float64_multi_array(data), deserialize_message(data, Float64MultiArray)
+    assert got.labels == [d.label for d in want.layout.dim]
+    assert np.array_equal(got.data, np.array(want.data, float))
+
+
+@settings(max_examples=500, deadline=None)
+@given(msg=st.one_of(joint_states(), multi_arrays()),
+       cuts=st.lists(st.tuples(st.integers(0, 10**4), st.binary(min_size=1, max_size=8)),
+                     max_size=4), length=st.integers(0, 10**4))
+def test_any_bytes_give_a_state_or_command_or_a_value_error(msg, cuts, length):
+    """Overwritten and cut-short bytes of either: a ValueError or well-formed fields."""
+    data = bytearray(serialize_message(msg))
+    for at, junk in cuts:
+        at %= len(data)
+        data[at:at + len(junk)] = junk
+    read = cdr.read_joint_state if isinstance(msg, JointState) else cdr.read_float64_multi_array
+    try:
+        got = read(bytes(data[:length]))
+    except ValueError:
+        return
+    names = got.name if isinstance(msg, JointState) else got.labels
+    assert all(isinstance(x, str) for x in names)
+    arrays_read = (got.position, got.velocity, got.effort) if isinstance(msg, JointState) else \
+        (got.data,)
+    assert all(a.dtype == np.float64 and a.ndim == 1 for a in arrays_read)

@@ -9,7 +9,7 @@ from rclpy.serialization import serialize_message
 
 from arm_control.nodes.controller import ControllerNode
 from conftest import overrides
-from support import state
+from support import raw_state, state
 
 
 def test_controller_without_states_sends_zero_torque_once(ros):
@@ -23,8 +23,8 @@ def test_controller_without_states_sends_zero_torque_once(ros):
                                  parameter_overrides=overrides({'state_timeout': 0.2})))
     sent = []
     ctl.command_pub.publish = sent.append
-    ctl.on_state(state(['joint1', 'joint2'], [0.0, 0.0], [0.0, 0.0], (1, 0)))
-    ctl.on_state(state(['joint1', 'joint2'], [0.1, 0.1], [0.0, 0.0], (1, 1_000_000)))
+    ctl.on_state(raw_state(['joint1', 'joint2'], [0.0, 0.0], [0.0, 0.0], (1, 0)))
+    ctl.on_state(raw_state(['joint1', 'joint2'], [0.1, 0.1], [0.0, 0.0], (1, 1_000_000)))
     integral = ctl.tracker.law.integral.value.copy()
     assert len(sent) == 2 and np.any(integral != 0)
     ros.spin_until(lambda: len(sent) == 3, timeout=5)
@@ -32,7 +32,7 @@ def test_controller_without_states_sends_zero_torque_once(ros):
     assert np.array_equal(ctl.tracker.law.integral.value, integral)
     ros.spin_for(0.5)
     assert len(sent) == 3
-    ctl.on_state(state(['joint1', 'joint2'], [0.1, 0.1], [0.0, 0.0], (1, 201_000_001)))
+    ctl.on_state(raw_state(['joint1', 'joint2'], [0.1, 0.1], [0.0, 0.0], (1, 201_000_001)))
     assert len(sent) == 4 and np.all(ctl.tracker.law.integral.value == 0)
 
 
@@ -41,13 +41,13 @@ def test_controller_skips_repeated_stamps_and_bad_states(ros):
     ctl = ros.add(ControllerNode('pd', context=ros.context))
     sent = []
     ctl.command_pub.publish = sent.append
-    ctl.on_state(state(['joint1', 'joint2'], [0.0, 0.0], [0.0, 0.0], (5, 0)))
+    ctl.on_state(raw_state(['joint1', 'joint2'], [0.0, 0.0], [0.0, 0.0], (5, 0)))
     for bad in (state(['joint1', 'joint2'], [0.1, 0.0], [0.0, 0.0], (5, 0)),      # repeated
                 state(['joint1', 'joint2'], [np.nan, 0.0], [0.0, 0.0], (6, 0)),   # NaN
                 state(['joint1'], [0.0], [0.0], (6, 0)),                          # missing
                 state(['joint1', 'joint2'], [0.0], [0.0, 0.0], (6, 0)),           # lengths
                 state(['joint1', 'joint1'], [0.0, 0.0], [0.0, 0.0], (6, 0))):     # duplicate
-        ctl.on_state(bad)
+        ctl.on_state(serialize_message(bad))
     assert len(sent) == 1
 
 
@@ -66,9 +66,9 @@ def test_controller_reads_its_joints_by_name_in_any_order(ros):
         ctl = ros.add(ControllerNode('pd', context=ros.context))
         sent = []
         ctl.command_pub.publish = lambda msg: sent.append(list(msg.data))
-        ctl.on_state(state(names, [0.0] * len(names), [0.0] * len(names), (1, 0)))
-        ctl.on_state(state(names, q, dq, (1, 1_000_000)))
-        ctl.on_state(state(*cases[0], (1, 2_000_000)))     # then in the plain order
+        ctl.on_state(raw_state(names, [0.0] * len(names), [0.0] * len(names), (1, 0)))
+        ctl.on_state(raw_state(names, q, dq, (1, 1_000_000)))
+        ctl.on_state(raw_state(*cases[0], (1, 2_000_000)))     # then in the plain order
         commands.append(sent[1:])
     assert all(c == commands[0] for c in commands), commands
     assert all(v != 0.0 for v in commands[0][0])

@@ -7,6 +7,7 @@ The stepping itself: test_stepping and test_stepping.
 from types import SimpleNamespace
 
 import numpy as np
+from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64MultiArray
 
 from arm_control.configure import builders
@@ -15,15 +16,20 @@ from arm_control.nodes.plant import PlantNode
 from conftest import overrides
 
 
+def command(**fields):
+    """A Float64MultiArray as the plant's raw subscription gets it: serialized."""
+    return serialize_message(Float64MultiArray(**fields))
+
+
 def test_plant_refuses_bad_commands_and_keeps_the_last_valid_one(ros):
     """Wrong size and NaN/inf are refused (last valid command kept); all-NaN means no command."""
     plant = ros.add(PlantNode(context=ros.context,
                               parameter_overrides=overrides({'mode': 'realtime'})))
-    plant.on_command(Float64MultiArray(data=[0.5, -0.5]))
+    plant.on_command(command(data=[0.5, -0.5]))
     for bad in ([1.0], [1.0, 2.0, 3.0], [float('nan'), 1.0], [float('inf'), 0.0]):
-        plant.on_command(Float64MultiArray(data=bad))
+        plant.on_command(command(data=bad))
         assert plant.stepper.command.tolist() == [0.5, -0.5], bad
-    plant.on_command(Float64MultiArray(data=[float('nan'), float('nan')]))
+    plant.on_command(command(data=[float('nan'), float('nan')]))
     assert plant.stepper.command.tolist() == [0.0, 0.0]
 
 
@@ -42,12 +48,12 @@ def test_plant_holds_instead_of_publishing_a_diverged_state(ros):
     def blow_up(tau, dt):
         plant.plant.q = np.array([np.nan, 0.0])
     plant.plant.step = blow_up
-    plant.on_command(Float64MultiArray(data=[0.0, 0.0]))
+    plant.on_command(command(data=[0.0, 0.0]))
     assert plant.stepper.diverged and plant.stepper.k == k and not published
     del plant.plant.step
     plant.on_reset(None, type('R', (), {})())       # the reset state, as the next step's
     assert not plant.stepper.diverged and plant.stepper.k == k + 1 and len(published) == 1
-    plant.on_command(Float64MultiArray(data=[0.0, 0.0]))
+    plant.on_command(command(data=[0.0, 0.0]))
     assert plant.stepper.k == k + 2 and len(published) == 2
 
 
@@ -65,7 +71,7 @@ def test_realtime_plant_takes_the_steps_of_a_late_tick(ros, monkeypatch):
         {'mode': 'realtime', 'command_timeout': 0.005})))
     published = []
     plant.state_pub.publish = lambda msg: published.append(np.array(msg.position))
-    plant.on_command(Float64MultiArray(data=[0.5, -0.5]))
+    plant.on_command(command(data=[0.5, -0.5]))
     plant.tick()
     clock.ns += 10 * plant.stepper.dt_ns
     plant.tick()
@@ -91,7 +97,7 @@ def test_plant_names_the_failed_check_of_a_refused_command(ros):
     said = []
     plant.log = lambda level, kind, text: said.append(text)
     plant.stepper.started = True
-    plant.on_command(Float64MultiArray(data=[0.1, 0.2], layout=MultiArrayLayout(
+    plant.on_command(command(data=[0.1, 0.2], layout=MultiArrayLayout(
         dim=[MultiArrayDimension(label='answers_stamp_ns=0')])))
     assert plant.stepper.k == 1 and plant.stepper.command.tolist() == [0.1, 0.2]
     for data, label, reason in (
@@ -100,7 +106,7 @@ def test_plant_names_the_failed_check_of_a_refused_command(ros):
             ([1.0, float('inf')], '', 'inf for joint2'),
             ([0.1, 0.2], 'answers_stamp_ns=abc', "'answers_stamp_ns=abc' does not end in a"),
             ([0.1, 0.2], 'answers_stamp_ns=' + '9' * 40, 'does not end in a stamp')):
-        plant.on_command(Float64MultiArray(data=data, layout=MultiArrayLayout(
+        plant.on_command(command(data=data, layout=MultiArrayLayout(
             dim=[MultiArrayDimension(label=label)])))
         assert reason in said[-1], (reason, said[-1])
     assert plant.stepper.k == 1 and plant.stepper.command.tolist() == [0.1, 0.2]
