@@ -3,8 +3,12 @@ ROS benchmarks: the nodes' loops against bare rclpy loops, measured in the same 
 
 Lockstep (case 3): `plant` and `controller` as processes, steps per second, against a bare rclpy
 ping-pong of the same message types between two processes of this file (sensor_msgs/JointState
-one way, std_msgs/Float64MultiArray back, SingleThreadedExecutor via rclpy.spin as in the
-nodes). Measured with nothing subscribed to the controller's `~/reference` and `~/error`, and
+one way, std_msgs/Float64MultiArray back, spun by rclpy.spin as a bare loop is written). In
+`--rounds` rounds of the bare loop then the nodes, the figure the median of the rounds' ratios:
+the machine's speed moves within a minute, and the two sides of a round see about the same
+machine. Each round also runs the bare loop spun by the nodes' executor
+(`nodes.executor.LoopExecutor`), to show what the executor alone gives (shown, not judged).
+Measured with nothing subscribed to the controller's `~/reference` and `~/error`, and
 with a sink process subscribed to both (as a recorder would be). Target: 0.8 of the ping-pong
 without the sink (the bare loop has no third process; the sink case is shown, not judged). With
 a FollowJointTrajectory goal active too (the probe's, a 1000 s trajectory holding q0 with path
@@ -31,7 +35,8 @@ step). Latency: the probe takes both topics raw and spins rclpy's C++ EventsExec
 little delay and CPU of its own; for the publication times, which that executor does not give,
 it spins a SingleThreadedExecutor (cases of their own, as it costs more CPU).
 
-    python benchmarks/bench_ros.py [--window 8] [--warmup 2] [--only lockstep|lockstep6|realtime]
+    python benchmarks/bench_ros.py [--window 8] [--warmup 2] [--rounds 5]
+                                   [--only lockstep|lockstep6|realtime]
                                    [--check]
 
 Every process runs with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, each case in a ROS domain of
@@ -148,12 +153,23 @@ def role_sink(mode, rate_hz, joints):
 ROLES = {'state': role_state, 'answer': role_answer, 'sink': role_sink}
 
 
-def run_role(role, mode, rate_hz, joints):
+def run_role(role, mode, rate_hz, joints, executor='rclpy'):
+    """
+    Spin a role's node: by rclpy.spin (rclpy's SingleThreadedExecutor), as a bare loop is
+    written, or with executor 'loop' as the nodes spin (`nodes.executor.LoopExecutor`).
+    """
     rclpy.init()
     node = None
     try:
         node = ROLES[role](mode, rate_hz, joints)
-        rclpy.spin(node)        # SingleThreadedExecutor, as the nodes spin (nodes.spin)
+        if executor == 'loop':
+            from arm_control.nodes.executor import LoopExecutor
+            spinner = LoopExecutor()
+            spinner.add_node(node)
+            while rclpy.ok():
+                spinner.spin_once()
+        else:
+            rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -420,7 +436,23 @@ class Bench:
         finally:
             case.close()
 
-    def lockstep(self, commands, env=None, goal=False):
+    def rounds(self, bare, nodes, count, extra=None):
+        """
+        Run `count` rounds of the bare loop, then the nodes, then `extra` (if given).
+
+        Returns the lists of their (steps/s, CPU per step) results, one per round.
+        """
+        results = ([], [], [])
+        for _ in range(count):
+            results[0].append(self.lockstep(bare))
+            results[1].append(self.lockstep(nodes))
+            if extra is not None:
+                results[2].append(extra())
+        return results
+
+    def lockstep(self, commands, env=None, goal=False, executor=None):
+        if executor:
+            commands = [(n, cmd + ['--executor', executor]) for n, cmd in commands]
         names = [n for n, _ in commands]
         print(f'  lockstep: {" + ".join(names)}{", a goal" if goal else ""} (load '
               f'{os.getloadavg()[0]:.2f}) ...', file=sys.stderr, flush=True)
@@ -451,6 +483,17 @@ class Bench:
         return r
 
 
+def ratios(results, baselines):
+    """The median and the range of each round's steps/s over its baseline's."""
+    r = [a / b for (a, _), (b, _) in zip(results, baselines)]
+    return float(np.median(r)), min(r), max(r)
+
+
+def medians(results):
+    """Each process's median CPU per step over the rounds."""
+    return {n: float(np.median([c[n] for _, c in results])) for n in results[0][1]}
+
+
 def table(rows):
     header = ('case', 'figure', 'baseline (bare rclpy)', 'ratio', 'target', 'result')
     widths = [max(len(str(r[i])) for r in rows + [header]) for i in range(len(header))]
@@ -463,6 +506,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     ap.add_argument('--window', type=float, default=8.0, help='measured seconds per case')
     ap.add_argument('--warmup', type=float, default=2.0, help='seconds before each window')
+    ap.add_argument('--rounds', type=int, default=5,
+                    help='lockstep rounds of bare loop and nodes, one after the other')
     ap.add_argument('--rates', type=float, nargs='+', default=[500.0, 1000.0],
                     help='realtime rates (Hz)')
     ap.add_argument('--only', choices=('lockstep', 'lockstep6', 'realtime'),
@@ -477,9 +522,11 @@ def main():
     ap.add_argument('--mode', default='lockstep', help=argparse.SUPPRESS)
     ap.add_argument('--rate', type=float, default=1000.0, help=argparse.SUPPRESS)
     ap.add_argument('--joints', type=int, default=2, help=argparse.SUPPRESS)
+    ap.add_argument('--executor', choices=('rclpy', 'loop'), default='rclpy',
+                    help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.role:
-        return run_role(args.role, args.mode, args.rate, args.joints)
+        return run_role(args.role, args.mode, args.rate, args.joints, args.executor)
 
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))     # so `finally` stops the children
     nproc, model, load = machine()
@@ -498,39 +545,52 @@ def main():
 
     def cases():
         if args.only in (None, 'lockstep'):
-            # Interleaved, so that a change of the machine's load hits baseline and nodes alike.
-            pp = [bench.lockstep(bench.bare())]
-            ls = bench.lockstep(bench.nodes())
+            # Rounds of bare loop and nodes one after the other, the ratio of each round: this
+            # VM's speed moves by tens of percent within a minute, and both sides of a round
+            # see about the same machine. The goal and sink cases run once, in the middle.
+            pp, ls, loop = bench.rounds(bench.bare(), bench.nodes(), args.rounds,
+                                        lambda: bench.lockstep(bench.bare(), executor='loop'))
             ls_goal = bench.lockstep(bench.nodes(), goal=True)
             ls_sink = bench.lockstep(bench.nodes(sink=True))
-            pp.append(bench.lockstep(bench.bare()))
-            base = float(np.mean([r for r, _ in pp]))
+            base = float(np.median([r for r, _ in pp]))
+            ratio, low, high = ratios(ls, pp)
             row('3 lockstep, a FollowJointTrajectory goal active', f'{ls_goal[0]:.0f} steps/s',
-                f'{ls[0]:.0f} steps/s (no goal)', f'{ls_goal[0] / ls[0]:.2f}', '-', None)
+                f'{np.median([r for r, _ in ls]):.0f} steps/s (no goal)',
+                f'{ls_goal[0] / np.median([r for r, _ in ls]):.2f}', '-', None)
             notes.append(f'lockstep with a goal: controller CPU per step '
-                         f'{ls_goal[1]["controller"]:.0f} us against {ls[1]["controller"]:.0f} '
-                         f'us without ({ls_goal[1]["controller"] - ls[1]["controller"]:+.0f} us: '
-                         f'tolerance checks, feedback, the execute task resumed at each wake).')
-            for label, (rate, _), judged in (
-                    ('3 lockstep, nothing on ~/reference, ~/error', ls, True),
-                    ('3 lockstep, a sink on ~/reference, ~/error', ls_sink, False)):
-                # the target compares like with like: the bare loop has no third process
-                row(label, f'{rate:.0f} steps/s', f'{base:.0f} steps/s', f'{rate / base:.2f}',
-                    '>= 0.80' if judged else '-', rate / base >= 0.8 if judged else None)
-            notes.append(f'lockstep: bare ping-pong {" and ".join(f"{r:.0f}" for r, _ in pp)} '
-                         f'steps/s (baseline: their mean). CPU per step: bare {cpu(pp[0][1])}; '
-                         f'nodes {cpu(ls[1])}; with the sink {cpu(ls_sink[1])}.')
+                         f'{ls_goal[1]["controller"]:.0f} us against '
+                         f'{np.median([c["controller"] for _, c in ls]):.0f} us without '
+                         f'(median): tolerance checks, feedback, the execute task resumed at '
+                         f'each wake.')
+            row(f'3 lockstep, nothing on ~/reference, ~/error (median of {args.rounds} rounds, '
+                f'their range)', f'{np.median([r for r, _ in ls]):.0f} steps/s',
+                f'{base:.0f} steps/s', f'{ratio:.2f} ({low:.2f} to {high:.2f})', '>= 0.80',
+                ratio >= 0.8)
+            # the target compares like with like: the bare loop has no third process
+            row('3 lockstep, a sink on ~/reference, ~/error', f'{ls_sink[0]:.0f} steps/s',
+                f'{base:.0f} steps/s', f'{ls_sink[0] / base:.2f}', '-', None)
+            loop_ratio = ratios(loop, pp)
+            row('3 the bare loop spun by the nodes\' executor (nodes.executor.LoopExecutor)',
+                f'{np.median([r for r, _ in loop]):.0f} steps/s', f'{base:.0f} steps/s',
+                f'{loop_ratio[0]:.2f} ({loop_ratio[1]:.2f} to {loop_ratio[2]:.2f})', '-', None)
+            notes.append('lockstep, each round bare / nodes / bare on LoopExecutor, steps/s: '
+                         + '; '.join(f'{b:.0f} / {n:.0f} / {x:.0f}' for (b, _), (n, _), (x, _)
+                                     in zip(pp, ls, loop)) + '.')
+            notes.append(f'lockstep CPU per step (median of the rounds): bare {cpu(medians(pp))};'
+                         f' nodes {cpu(medians(ls))}; bare on LoopExecutor {cpu(medians(loop))};'
+                         f' with the sink {cpu(ls_sink[1])}.')
         if args.only in (None, 'lockstep6'):
-            pp = [bench.lockstep(bench.bare(joints=6))]
-            ls = bench.lockstep(bench.nodes(robot='ur5_like'))
-            pp.append(bench.lockstep(bench.bare(joints=6)))
-            base = float(np.mean([r for r, _ in pp]))
-            row(f'5 lockstep on ur5_like ({args.controller6}), 6-joint messages',
-                f'{ls[0]:.0f} steps/s', f'{base:.0f} steps/s', f'{ls[0] / base:.2f}', '>= 0.70',
-                ls[0] / base >= 0.7)
-            notes.append(f'lockstep on ur5_like: bare ping-pong of 6-joint messages '
-                         f'{" and ".join(f"{r:.0f}" for r, _ in pp)} steps/s. CPU per step: '
-                         f'bare {cpu(pp[0][1])}; nodes {cpu(ls[1])}.')
+            pp, ls, _ = bench.rounds(bench.bare(joints=6), bench.nodes(robot='ur5_like'),
+                                     args.rounds)
+            ratio, low, high = ratios(ls, pp)
+            row(f'5 lockstep on ur5_like ({args.controller6}), 6-joint messages (median of '
+                f'{args.rounds} rounds, their range)', f'{np.median([r for r, _ in ls]):.0f} '
+                f'steps/s', f'{np.median([r for r, _ in pp]):.0f} steps/s',
+                f'{ratio:.2f} ({low:.2f} to {high:.2f})', '>= 0.70', ratio >= 0.7)
+            notes.append('lockstep on ur5_like, each round bare / nodes, steps/s: '
+                         + '; '.join(f'{b:.0f} / {n:.0f}' for (b, _), (n, _) in zip(pp, ls))
+                         + f'. CPU per step (medians): bare {cpu(medians(pp))}; nodes '
+                         f'{cpu(medians(ls))}.')
         if args.only in (None, 'realtime'):
             for rate_hz in args.rates:
                 b = bench.realtime(bench.bare(rate_hz), rate_hz)
