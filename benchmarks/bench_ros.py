@@ -155,8 +155,10 @@ ROLES = {'state': role_state, 'answer': role_answer, 'sink': role_sink}
 
 def run_role(role, mode, rate_hz, joints, executor='rclpy'):
     """
-    Spin a role's node: by rclpy.spin (rclpy's SingleThreadedExecutor), as a bare loop is
-    written, or with executor 'loop' as the nodes spin (`nodes.executor.LoopExecutor`).
+    Spin a role's node until shutdown.
+
+    By rclpy.spin (rclpy's SingleThreadedExecutor), as a bare loop is written, or with executor
+    'loop' as the nodes spin (`nodes.executor.LoopExecutor`).
     """
     rclpy.init()
     node = None
@@ -484,7 +486,7 @@ class Bench:
 
 
 def ratios(results, baselines):
-    """The median and the range of each round's steps/s over its baseline's."""
+    """Give the median and the range of each round's steps/s over its baseline's."""
     r = [a / b for (a, _), (b, _) in zip(results, baselines)]
     return float(np.median(r)), min(r), max(r)
 

@@ -116,7 +116,7 @@ def state(name, position, velocity, stamp):
 
 
 def raw_state(name, position, velocity, stamp):
-    """A `state` as the controller's raw subscription gets it: serialized."""
+    """Give a `state` as the controller's raw subscription gets it: serialized."""
     return serialize_message(state(name, position, velocity, stamp))
 
 

@@ -31,7 +31,7 @@ from support import raw_state, state
 
 
 def command(**fields):
-    """A Float64MultiArray as the plant's raw subscription gets it: serialized."""
+    """Give a Float64MultiArray as the plant's raw subscription gets it: serialized."""
     return serialize_message(Float64MultiArray(**fields))
 
 

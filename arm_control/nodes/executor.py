@@ -30,7 +30,7 @@ class LoopExecutor(SingleThreadedExecutor):
 
     def _make_handler(self, entity, node, take_from_wait_list):
         """
-        rclpy's handler of a ready entity, its guard triggered by other threads only.
+        Make rclpy's handler of a ready entity, its guard triggered by other threads only.
 
         The handler takes the executor's guard condition when it is made (here, in the spinning
         thread); it gets one that passes on the triggers of other threads only.

@@ -1,6 +1,5 @@
 """
-cdr: a JointTrajectory, a JointState and a Float64MultiArray read from their bytes equal what
-rclpy deserializes.
+cdr: a JointTrajectory, a JointState and a Float64MultiArray read from bytes as rclpy reads them.
 
 Any other bytes are refused with a ValueError.
 """

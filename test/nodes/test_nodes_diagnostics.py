@@ -8,6 +8,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -160,7 +161,7 @@ def test_realtime_plant_reports_its_late_ticks(ros, monkeypatch):
         {'mode': 'realtime', **FAST})))
     reports = []
     plant.reporter.pub.publish = reports.append
-    plant.on_command(convert.command(np.array([0.1, 0.1]), 0))
+    plant.on_command(serialize_message(convert.command(np.array([0.1, 0.1]), 0)))
     plant.tick()
     clock.ns += 10 * plant.stepper.dt_ns
     plant.tick()

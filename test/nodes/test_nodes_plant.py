@@ -17,7 +17,7 @@ from conftest import overrides
 
 
 def command(**fields):
-    """A Float64MultiArray as the plant's raw subscription gets it: serialized."""
+    """Give a Float64MultiArray as the plant's raw subscription gets it: serialized."""
     return serialize_message(Float64MultiArray(**fields))
 
 
