@@ -157,6 +157,13 @@ class _Reader:
         return np.frombuffer(self.data, self.f8, k, self.take(8 * k))
 
 
+def _header_and_names(r):
+    """Read a std_msgs/Header and the joint names after it: (stamp in ns, names)."""
+    stamp_ns = r.time_ns()
+    r.string()                                          # frame_id: not used
+    return stamp_ns, [r.string() for _ in range(r.count('joint names', len(r.data) // 5))]
+
+
 def _point(r):
     """
     Read one point, leaving r after it.
@@ -201,9 +208,7 @@ def read_joint_trajectory(data, max_points=MAX_POINTS):
 
     """
     r = _Reader(data)
-    stamp_ns = r.time_ns()
-    r.string()                                          # frame_id: not used
-    names = [r.string() for _ in range(r.count('joint names', len(r.data) // 5))]
+    stamp_ns, names = _header_and_names(r)
     m = r.count('points', max_points)
     if m == 0:
         return JointTrajectory(stamp_ns, names, np.zeros(0), *[None] * len(FIELDS))
@@ -246,9 +251,7 @@ def read_joint_state(data):
 
     """
     r = _Reader(data)
-    stamp_ns = r.time_ns()
-    r.string()                                          # frame_id: not used
-    names = [r.string() for _ in range(r.count('joint names', len(r.data) // 5))]
+    stamp_ns, names = _header_and_names(r)
     fields = [r.doubles(r.count('values', len(r.data) // 8)) for _ in range(3)]
     return JointState(stamp_ns, names, *fields)
 
