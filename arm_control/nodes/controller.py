@@ -91,7 +91,7 @@ class ControllerNode(Node):
         # messages filled in again at each state
         self.command_msg = self.reference_msg = self.error_msg = self.state_msg = None
         self.action = trajectory_action.TrajectoryAction(self)
-        # raw, read by `cdr` in a third of rclpy's time
+        # raw, read by `cdr` in about half of rclpy's time, without a Python message
         self.create_subscription(JointState, 'joint_states', (lambda data, info: self.on_state(
             data, info)) if message_info else self.on_state, QoSProfile(depth=10), raw=True)
         # volatile, so that every publisher matches (a transient-local subscription refuses
