@@ -210,10 +210,13 @@ def main(args=None):
     """
     Run the plant node as an executable (`spin.main`); exits with its status.
 
+    Spun by rclpy's EventsExecutor: the plant needs no MessageInfo and no coroutine callback,
+    and its loop then costs a fraction of the CPU.
+
     Parameters
     ----------
     args : list of str, optional
         The command line for rclpy.init (None: sys.argv).
 
     """
-    sys.exit(spin.main(PlantNode, args))
+    sys.exit(spin.main(PlantNode, args, events=True))

@@ -7,6 +7,7 @@ import sys
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.clock import Clock, ClockType
+from rclpy.experimental import EventsExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from . import stop as stop_signals
@@ -16,7 +17,7 @@ from ..params import schema
 POLL = 0.1   # s: the longest a signal waits for the spin to notice it
 
 
-def main(make_node, args=None):
+def main(make_node, args=None, events=False):
     """
     Spin the node `make_node()` until SIGINT (Ctrl-C) or SIGTERM.
 
@@ -38,6 +39,9 @@ def main(make_node, args=None):
         Builds the node, make_node(), once rclpy is initialized.
     args : list of str, optional
         The command line for rclpy.init (None: sys.argv).
+    events : bool, optional
+        Spin rclpy's EventsExecutor (C++, no wait set rebuilt in Python) instead of
+        `LoopExecutor`: for a node that needs neither MessageInfo nor coroutine callbacks.
 
     Returns
     -------
@@ -48,7 +52,7 @@ def main(make_node, args=None):
     name = os.path.basename(sys.argv[0])
     stop = stop_signals.catch()
     try:
-        return 0 if stop else _spin(make_node, args, stop, name)
+        return 0 if stop else _spin(make_node, args, stop, name, events)
     finally:
         stop.release()
 
@@ -73,7 +77,7 @@ def _poll(node):
         node.create_timer(POLL, lambda: None, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
 
-def _spin(make_node, args, stop, name):
+def _spin(make_node, args, stop, name, events):
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except RCLError as err:     # e.g. a params file that is missing or not YAML
@@ -85,11 +89,12 @@ def _spin(make_node, args, stop, name):
         if stop:            # during rclpy.init: make no node (a recorder would open a bag)
             return 0
         node = make_node()
-        executor = LoopExecutor()
+        executor = EventsExecutor() if events else LoopExecutor()
         executor.add_node(node)
         _poll(node)
         while not stop and rclpy.ok():
-            executor.spin_once()
+            # the EventsExecutor's spin_once() never returns for a steady timer alone
+            executor.spin_once(timeout_sec=POLL) if events else executor.spin_once()
     except schema.ConfigError as err:
         print(f'{name}: error: {err}', file=sys.stderr)
         status = 2
