@@ -1,4 +1,4 @@
-"""The executor every executable spins: rclpy's SingleThreadedExecutor, minus its self-wake-ups."""
+"""The executor of every executable but the plant: rclpy's SingleThreadedExecutor, lean."""
 
 import threading
 
