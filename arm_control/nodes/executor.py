@@ -14,12 +14,12 @@ class LoopExecutor(SingleThreadedExecutor):
     other threads that the entity may be waited on again; in a single thread no one else waits,
     and the trigger only makes the next wait return at once, so every message costs a second
     build of the wait set (every subscription, timer, service, waitable and QoS event handler
-    of the node, entered and checked in Python): half of a node's CPU per lockstep state here
-    (docs/benchmarks.md). This executor leaves out those two triggers and nothing else: a task
-    made (`create_task`, a future done) still wakes the wait, and a trigger from another thread
-    (the controller's parameter worker) still goes through. Anything ready is found by the
-    next wait, as before: a subscription with a message, a timer due, a service with a request
-    stay ready until taken.
+    of the node, entered and checked in Python): 18 % of a bare rclpy loop's CPU per lockstep
+    step here (docs/benchmarks.md). This executor leaves out those two triggers and nothing
+    else: a task made (`create_task`, a future done) still wakes the wait, and a trigger from
+    another thread (the controller's parameter worker) still goes through. Anything ready is
+    found by the next wait, as before: a subscription with a message, a timer due, a service
+    with a request stay ready until taken.
 
     Parameters
     ----------
@@ -27,6 +27,10 @@ class LoopExecutor(SingleThreadedExecutor):
         Passed to SingleThreadedExecutor (context).
 
     """
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._quiet = None          # the guard handed to handlers (`_OtherThreads`)
 
     def _make_handler(self, entity, node, take_from_wait_list):
         """
@@ -51,7 +55,10 @@ class LoopExecutor(SingleThreadedExecutor):
 
         """
         guard = self._guard
-        self._guard = _OtherThreads(guard)
+        quiet = self._quiet
+        if quiet is None or not quiet.made_here(guard):     # one per spinning thread and guard
+            quiet = self._quiet = _OtherThreads(guard)
+        self._guard = quiet
         try:
             return super()._make_handler(entity, node, take_from_wait_list)
         finally:
@@ -63,6 +70,10 @@ class _OtherThreads:
 
     def __init__(self, guard):
         self._guard, self._thread = guard, threading.get_ident()
+
+    def made_here(self, guard):
+        """Tell whether this passes on `guard` and was made by the calling thread."""
+        return self._guard is guard and self._thread == threading.get_ident()
 
     def trigger(self):
         if threading.get_ident() != self._thread:

@@ -211,7 +211,7 @@ def main(args=None):
     Run the plant node as an executable (`spin.main`); exits with its status.
 
     Spun by rclpy's EventsExecutor: the plant needs no MessageInfo and no coroutine callback,
-    and its loop then costs a fraction of the CPU.
+    and its loop then takes half the CPU (docs/benchmarks.md).
 
     Parameters
     ----------
