@@ -44,6 +44,15 @@ def ns(d):
     return d.sec * 1_000_000_000 + d.nanosec
 
 
+def damaged(msg, cuts, length):
+    """Serialize msg, overwrite it with each (offset, bytes) of cuts and cut it to length."""
+    data = bytearray(serialize_message(msg))
+    for at, junk in cuts:
+        at %= len(data)
+        data[at:at + len(junk)] = junk
+    return bytes(data[:length])
+
+
 @settings(max_examples=300, deadline=None)
 @given(msg=uniform_trajectories())
 def test_reads_what_rclpy_serializes(msg):
@@ -97,12 +106,8 @@ def test_big_endian_bytes_are_read():
                                                  max_size=4), length=st.integers(0, 10**5))
 def test_any_bytes_give_a_trajectory_or_a_value_error(msg, cuts, length):
     """Overwritten and cut-short bytes: a ValueError or a well-formed result, nothing else."""
-    data = bytearray(serialize_message(msg))
-    for at, junk in cuts:
-        at %= len(data)
-        data[at:at + len(junk)] = junk
     try:
-        got = cdr.read_joint_trajectory(bytes(data[:length]))
+        got = cdr.read_joint_trajectory(damaged(msg, cuts, length))
     except ValueError:
         return
     m = got.times.size
@@ -160,13 +165,9 @@ def test_a_command_reads_as_rclpy_deserializes_it(msg):
                      max_size=4), length=st.integers(0, 10**4))
 def test_any_bytes_give_a_state_or_command_or_a_value_error(msg, cuts, length):
     """Overwritten and cut-short bytes of either: a ValueError or well-formed fields."""
-    data = bytearray(serialize_message(msg))
-    for at, junk in cuts:
-        at %= len(data)
-        data[at:at + len(junk)] = junk
     read = cdr.read_joint_state if isinstance(msg, JointState) else cdr.read_float64_multi_array
     try:
-        got = read(bytes(data[:length]))
+        got = read(damaged(msg, cuts, length))
     except ValueError:
         return
     names = got.name if isinstance(msg, JointState) else got.labels
