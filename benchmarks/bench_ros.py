@@ -6,8 +6,9 @@ ping-pong of the same message types between two processes of this file (sensor_m
 one way, std_msgs/Float64MultiArray back, spun by rclpy.spin as a bare loop is written). In
 `--rounds` rounds of the bare loop then the nodes, the figure the median of the rounds' ratios:
 the machine's speed moves within a minute, and the two sides of a round see about the same
-machine. Each round also runs the bare loop spun by the nodes' executor
-(`nodes.executor.LoopExecutor`), to show what the executor alone gives (shown, not judged).
+machine. Each round also runs the bare loop spun by the controller's executor
+(`nodes.executor.LoopExecutor`; the plant spins rclpy's EventsExecutor), to show what that
+executor alone gives (shown, not judged).
 Measured with nothing subscribed to the controller's `~/reference` and `~/error`, and
 with a sink process subscribed to both (as a recorder would be). Target: 0.8 of the ping-pong
 without the sink (the bare loop has no third process; the sink case is shown, not judged). With
@@ -554,25 +555,24 @@ def main():
                                         lambda: bench.lockstep(bench.bare(), executor='loop'))
             ls_goal = bench.lockstep(bench.nodes(), goal=True)
             ls_sink = bench.lockstep(bench.nodes(sink=True))
-            base = float(np.median([r for r, _ in pp]))
+            base, rate = (float(np.median([r for r, _ in x])) for x in (pp, ls))
             ratio, low, high = ratios(ls, pp)
             row('3 lockstep, a FollowJointTrajectory goal active', f'{ls_goal[0]:.0f} steps/s',
-                f'{np.median([r for r, _ in ls]):.0f} steps/s (no goal)',
-                f'{ls_goal[0] / np.median([r for r, _ in ls]):.2f}', '-', None)
+                f'{rate:.0f} steps/s (no goal)', f'{ls_goal[0] / rate:.2f}', '-', None)
             notes.append(f'lockstep with a goal: controller CPU per step '
                          f'{ls_goal[1]["controller"]:.0f} us against '
                          f'{np.median([c["controller"] for _, c in ls]):.0f} us without '
                          f'(median): tolerance checks, feedback, the execute task resumed at '
                          f'each wake.')
             row(f'3 lockstep, nothing on ~/reference, ~/error (median of {args.rounds} rounds, '
-                f'their range)', f'{np.median([r for r, _ in ls]):.0f} steps/s',
+                f'their range)', f'{rate:.0f} steps/s',
                 f'{base:.0f} steps/s', f'{ratio:.2f} ({low:.2f} to {high:.2f})', '>= 0.80',
                 ratio >= 0.8)
             # the target compares like with like: the bare loop has no third process
             row('3 lockstep, a sink on ~/reference, ~/error', f'{ls_sink[0]:.0f} steps/s',
                 f'{base:.0f} steps/s', f'{ls_sink[0] / base:.2f}', '-', None)
             loop_ratio = ratios(loop, pp)
-            row('3 the bare loop spun by the nodes\' executor (nodes.executor.LoopExecutor)',
+            row('3 the bare loop spun by the controller\'s executor (LoopExecutor)',
                 f'{np.median([r for r, _ in loop]):.0f} steps/s', f'{base:.0f} steps/s',
                 f'{loop_ratio[0]:.2f} ({loop_ratio[1]:.2f} to {loop_ratio[2]:.2f})', '-', None)
             notes.append('lockstep, each round bare / nodes / bare on LoopExecutor, steps/s: '
