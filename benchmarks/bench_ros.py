@@ -25,10 +25,11 @@ Realtime (case 4): the plant in `realtime` at 500 Hz and 1 kHz, the controller i
 process: p50 and p99 latency from a state's stamp (the plant's system clock at publication) to
 the probe's receipt of the command that answers it (`answers_stamp_ns=` in the command's
 layout), and the share of periods missed (a state stamp more than 1.5 periods after the one
-before), against the same bare ping-pong driven by a timer. At 500 Hz the latency is also
-measured to the command's publication (its DDS source timestamp): the receipt adds a hop to a
-third process, which the loop itself does not make. Targets at 500 Hz: p99 under 1 ms (judged
-on both), under 1 % missed.
+before), and the share of states answered, against the same bare ping-pong driven by a
+timer, in `--rounds` rounds as lockstep: the figures are the median of the rounds' ratios. At
+500 Hz the latency is also measured to the command's publication (its DDS source timestamp):
+the receipt adds a hop to a third process, which the loop itself does not make. Targets at
+500 Hz: p99 at most the bare loop's and under 1 ms (judged on both), under 1 % missed.
 
 Steps per second: the probe subscribes to joint_states only long enough to take one stamp
 before and one after the window, so nothing but the loop runs in between (stamps advance 1 ms a
@@ -510,7 +511,7 @@ def main():
     ap.add_argument('--window', type=float, default=8.0, help='measured seconds per case')
     ap.add_argument('--warmup', type=float, default=2.0, help='seconds before each window')
     ap.add_argument('--rounds', type=int, default=5,
-                    help='lockstep rounds of bare loop and nodes, one after the other')
+                    help='rounds of bare loop and nodes, one after the other, of each case')
     ap.add_argument('--rates', type=float, nargs='+', default=[500.0, 1000.0],
                     help='realtime rates (Hz)')
     ap.add_argument('--only', choices=('lockstep', 'lockstep6', 'realtime'),
@@ -595,33 +596,68 @@ def main():
                          f'{cpu(medians(ls))}.')
         if args.only in (None, 'realtime'):
             for rate_hz in args.rates:
-                b = bench.realtime(bench.bare(rate_hz), rate_hz)
-                n = bench.realtime(bench.nodes(rate_hz), rate_hz)
                 at500 = rate_hz == 500.0
                 name = f'4 realtime {rate_hz:g} Hz'
-                row(f'{name}, p50 latency', f'{n["p50"]:.3f} ms', f'{b["p50"]:.3f} ms',
-                    f'{n["p50"] / b["p50"]:.2f}', '-', None)
-                row(f'{name}, p99 latency', f'{n["p99"]:.3f} ms', f'{b["p99"]:.3f} ms',
-                    f'{n["p99"] / b["p99"]:.2f}', '< 1 ms' if at500 else '-',
-                    n['p99'] < 1.0 if at500 else None)
-                if at500:       # the same, to the command's publication (single probe)
-                    bare_pub = bench.realtime(bench.bare(rate_hz), rate_hz, probe='single')
-                    nodes_pub = bench.realtime(bench.nodes(rate_hz), rate_hz, probe='single')
-                    p99, p99_bare = nodes_pub['p99_pub'], bare_pub['p99_pub']
-                    row(f'{name}, p99 latency to the command\'s publication', f'{p99:.3f} ms',
-                        f'{p99_bare:.3f} ms', f'{p99 / p99_bare:.2f}', '< 1 ms', p99 < 1.0)
+                # rounds of bare loop and nodes, as lockstep's; at 500 Hz each round also runs
+                # both with the single probe, for the latency to the command's publication
+                runs = {k: [] for k in ('bare', 'nodes', 'bare_pub', 'nodes_pub')}
+                for _ in range(args.rounds):
+                    runs['bare'].append(bench.realtime(bench.bare(rate_hz), rate_hz))
+                    runs['nodes'].append(bench.realtime(bench.nodes(rate_hz), rate_hz))
+                    if at500:
+                        runs['bare_pub'].append(bench.realtime(bench.bare(rate_hz), rate_hz,
+                                                               probe='single'))
+                        runs['nodes_pub'].append(bench.realtime(bench.nodes(rate_hz), rate_hz,
+                                                                probe='single'))
+
+                def median(kind, key):
+                    return float(np.median([r[key] for r in runs[kind]]))
+
+                def ratio(key, kind='', low_is_met=None):
+                    """Give the median of the rounds' nodes / bare, their range; met if given."""
+                    r = [n[key] / b[key] for n, b in zip(runs['nodes' + kind], runs['bare' + kind])
+                         if b[key] > 0]
+                    text = f'{np.median(r):.2f} ({min(r):.2f} to {max(r):.2f})' if r else '-'
+                    return text, (float(np.median(r)) <= low_is_met if r and low_is_met
+                                  else None)
+                rounds = f'median of {args.rounds} rounds, their range'
+                text, _ = ratio('p50')
+                row(f'{name}, p50 latency ({rounds})', f'{median("nodes", "p50"):.3f} ms',
+                    f'{median("bare", "p50"):.3f} ms', text, '-', None)
+                text, at_most_bare = ratio('p99', low_is_met=1.0)
+                row(f'{name}, p99 latency ({rounds})', f'{median("nodes", "p99"):.3f} ms',
+                    f'{median("bare", "p99"):.3f} ms', text,
+                    'at most bare' if at500 else '-', at_most_bare if at500 else None)
+                if at500:
+                    row(f'{name}, p99 latency, 1 ms', f'{median("nodes", "p99"):.3f} ms', '-',
+                        '-', '< 1 ms', median('nodes', 'p99') < 1.0)
+                    text, at_most_bare = ratio('p99_pub', '_pub', low_is_met=1.0)
+                    p99 = median('nodes_pub', 'p99_pub')
+                    row(f'{name}, p99 latency to the command\'s publication ({rounds})',
+                        f'{p99:.3f} ms', f'{median("bare_pub", "p99_pub"):.3f} ms', text,
+                        'at most bare', at_most_bare)
                     notes.append(f'realtime {rate_hz:g} Hz, to the command\'s publication (DDS '
-                                 f'source timestamp; single probe): p50/p99 '
-                                 f'{nodes_pub["p50_pub"]:.3f}/{nodes_pub["p99_pub"]:.3f} ms, bare '
-                                 f'{bare_pub["p50_pub"]:.3f}/{bare_pub["p99_pub"]:.3f} ms.')
-                row(f'{name}, periods missed', f'{100 * n["missed"]:.2f} %',
-                    f'{100 * b["missed"]:.2f} %',
-                    f'{n["missed"] / b["missed"]:.2f}' if b['missed'] else '-',
-                    '< 1 %' if at500 else '-', n['missed'] < 0.01 if at500 else None)
-                notes.append(f'realtime {rate_hz:g} Hz: states at {n["rate"]:.1f} Hz (bare '
-                             f'{b["rate"]:.1f}), answered {100 * n["answered"]:.1f} % (bare '
-                             f'{100 * b["answered"]:.1f} %); CPU {cpu(n["cpu"], 100, "%")} (bare '
-                             f'{cpu(b["cpu"], 100, "%")}), probe {100 * n["probe_cpu"]:.0f} %.')
+                                 f'source timestamp; single probe), medians: p50/p99 '
+                                 f'{median("nodes_pub", "p50_pub"):.3f}/{p99:.3f} ms, bare '
+                                 f'{median("bare_pub", "p50_pub"):.3f}/'
+                                 f'{median("bare_pub", "p99_pub"):.3f} ms.')
+                row(f'{name}, periods missed (median)', f'{100 * median("nodes", "missed"):.2f} %',
+                    f'{100 * median("bare", "missed"):.2f} %', '-',
+                    '< 1 %' if at500 else '-', median('nodes', 'missed') < 0.01 if at500 else None)
+                row(f'{name}, states answered (median)',
+                    f'{100 * median("nodes", "answered"):.1f} %',
+                    f'{100 * median("bare", "answered"):.1f} %', '-', '-', None)
+                notes.append(
+                    f'realtime {rate_hz:g} Hz, each round bare / nodes p99 (ms): ' + '; '.join(
+                        f'{b["p99"]:.1f} / {n["p99"]:.1f}'
+                        for b, n in zip(runs['bare'], runs['nodes']))
+                    + f'. Medians: states at {median("nodes", "rate"):.1f} Hz (bare '
+                    f'{median("bare", "rate"):.1f}); CPU ' + ', '.join(
+                        f'{k} {100 * np.median([r["cpu"][k] for r in runs["nodes"]]):.0f} %'
+                        for k in runs['nodes'][0]['cpu']) + ' (bare ' + ', '.join(
+                        f'{k} {100 * np.median([r["cpu"][k] for r in runs["bare"]]):.0f} %'
+                        for k in runs['bare'][0]['cpu'])
+                    + f'), probe {100 * median("nodes", "probe_cpu"):.0f} %.')
 
     try:
         cases()

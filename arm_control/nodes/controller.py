@@ -92,8 +92,9 @@ class ControllerNode(Node):
         self.command_msg = self.reference_msg = self.error_msg = self.state_msg = None
         self.action = trajectory_action.TrajectoryAction(self)
         # raw, read by `cdr` in about half of rclpy's time, without a Python message
-        self.create_subscription(JointState, 'joint_states', (lambda data, info: self.on_state(
-            data, info)) if message_info else self.on_state, QoSProfile(depth=10), raw=True)
+        self.state_sub = self.create_subscription(
+            JointState, 'joint_states', (lambda data, info: self.on_state(data, info))
+            if message_info else self.on_state, QoSProfile(depth=10), raw=True)
         # volatile, so that every publisher matches (a transient-local subscription refuses
         # volatile ones); raw, read by `cdr` in one pass instead of an object per point
         self.create_subscription(JointTrajectory, 'joint_trajectory', self.on_trajectory,
@@ -159,7 +160,14 @@ class ControllerNode(Node):
 
     def on_state(self, data, info=None):
         """
-        Answer a state with the law's command, check the goal, publish reference and error.
+        Answer the newest state with the law's command, check the goal, publish the reference.
+
+        States that queued behind this one while the controller was busy are taken with it
+        (`queued_states`), and only the newest valid one is answered, the others counted as
+        skipped: answering each in turn sent torques for states some periods old, one after
+        another (at 500 Hz on a busy machine a backlog of 10 states, 20 ms, held for a second).
+        A malformed one among them is refused and does not displace a valid one. In lockstep
+        one state is in flight: nothing queues.
 
         ~/reference, ~/error and ~/controller_state are built only when something listens,
         and not again for a state sent again (`Tracker.state`), nor is the goal checked again.
@@ -173,15 +181,16 @@ class ControllerNode(Node):
             Its MessageInfo; its source_timestamp (ns, system clock) dates its age.
 
         """
-        if info is not None:        # the plant published the state then (DDS, system clock)
-            self.state_age.add(time.time_ns() - info['source_timestamp'])
-        try:
-            msg = cdr.read_joint_state(data)
-            q, dq = self.order(msg.name, msg.position, msg.velocity)
-        except ValueError as err:
-            self.tracker.note('warning', 'refused state', f'joint_states skipped: {err}')
+        state = self.read_state(data, info)
+        for data, info in self.queued_states():
+            newer = self.read_state(data, info)
+            if newer is not None:
+                if state is not None:
+                    self.tracker.counts['skipped'] += 1
+                state = newer
+        if state is None:
             return
-        t_ns = msg.stamp_ns
+        t_ns, q, dq = state
         start = time.perf_counter_ns()
         step = self.tracker.state(t_ns, q, dq)
         self.update_time.add(time.perf_counter_ns() - start)
@@ -206,6 +215,51 @@ class ControllerNode(Node):
             self.state_pub.publish(self.state_msg)
         if self.action.running is not None:
             self.action.state(step, t_ns, q, dq)
+
+    def read_state(self, data, info):
+        """
+        Read a state, dating its age; a malformed one is logged and counted.
+
+        Parameters
+        ----------
+        data : bytes
+            The serialized sensor_msgs/JointState.
+        info : dict or None
+            Its MessageInfo; its source_timestamp dates its age.
+
+        Returns
+        -------
+        tuple or None
+            Its stamp (ns) and q, dq in the law's joint order; None if malformed.
+
+        """
+        if info is not None:        # the plant published the state then (DDS, system clock)
+            self.state_age.add(time.time_ns() - info['source_timestamp'])
+        try:
+            msg = cdr.read_joint_state(data)
+            q, dq = self.order(msg.name, msg.position, msg.velocity)
+        except ValueError as err:
+            self.tracker.note('warning', 'refused state', f'joint_states skipped: {err}')
+            return None
+        return msg.stamp_ns, q, dq
+
+    def queued_states(self):
+        """
+        Take the states waiting in the subscription, oldest first.
+
+        Yields
+        ------
+        tuple
+            The serialized state (bytes) and its MessageInfo (None under the EventsExecutor).
+
+        """
+        sub = self.state_sub
+        while True:
+            with sub.handle:
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+            if taken is None:
+                return
+            yield taken[0], taken[1] if self.message_info else None
 
     def destroy_node(self):
         """

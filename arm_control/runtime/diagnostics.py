@@ -199,9 +199,9 @@ def controller(p, seconds, grown, totals, update, age, since, integrator):
         The window's length (s).
     grown : collections.Counter
         `tracking.Tracker.counts` in the window ('states' answered, 'saturated' commands,
-        'refused state', 'duplicate', 'sent again', 'refused trajectory', 'accepted
-        trajectory', 'repeated trajectory', 'law failed', ...) and, with an integrator, its
-        'frozen' updates.
+        'refused state', 'skipped' (behind a newer one), 'duplicate', 'sent again', 'refused
+        trajectory', 'accepted trajectory', 'repeated trajectory', 'law failed', ...) and,
+        with an integrator, its 'frozen' updates.
     totals : dict of str to int
         The same counts since start.
     update : tuple
@@ -233,6 +233,7 @@ def controller(p, seconds, grown, totals, update, age, since, integrator):
               ('frozen integrators', _share(_ratio(grown['frozen'], states)) if integrator
                else '-'),
               ('refused states (malformed)', _count(grown, totals, 'refused state')),
+              ('states skipped (a newer one had come)', _count(grown, totals, 'skipped')),
               ('refused trajectories', _count(grown, totals, 'refused trajectory')),
               ('accepted trajectories', _count(grown, totals, 'accepted trajectory')),
               ('repeated trajectories (ignored)', _count(grown, totals, 'repeated trajectory')),
@@ -246,7 +247,7 @@ def controller(p, seconds, grown, totals, update, age, since, integrator):
                ('window (s)', f'{seconds:.3f}')]
     if since is None:
         return Status(WARN, 'waiting for joint_states', values)
-    received = states + grown['refused state'] + grown['duplicate']
+    received = states + grown['refused state'] + grown['duplicate'] + grown['skipped']
     checks = [('update_time', update_mean or 0.0, 'mean update time', _ms),
               ('saturation', _ratio(grown['saturated'], states), 'saturated commands', _share),
               ('refused_states', _ratio(grown['refused state'] + grown['duplicate'], received),

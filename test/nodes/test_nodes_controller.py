@@ -4,6 +4,8 @@ Test the controller node with bad input: refuse it, say so, keep going, never co
 The stream rules themselves: test_tracking.
 """
 
+import time
+
 import numpy as np
 from rclpy.serialization import serialize_message
 
@@ -209,3 +211,26 @@ def test_a_parameter_change_is_checked_off_the_executor(ros, monkeypatch):
     assert future.result().results[0].successful
     assert list(ctl.get_parameter('pd.wn').value) == [6.0, 6.0]
     assert set_parameters(ros, client, **{'pd.wn': [0.0, 6.0]})[0].successful is False
+
+
+def test_controller_answers_the_newest_state_not_a_backlog(ros):
+    """
+    States that queued while the controller was busy: only the newest valid one is answered.
+
+    A controller that answered each queued state in turn would send torques for states some
+    periods old, one after another; a malformed state behind the newest does not displace it.
+    """
+    from sensor_msgs.msg import JointState
+    ctl = ros.add(ControllerNode('pd', context=ros.context))
+    sent = []
+    ctl.command_pub.publish = sent.append
+    states = ros.node('test').create_publisher(JointState, 'joint_states', 10)
+    ros.spin_until(lambda: states.get_subscription_count() > 0)
+    for k in range(5):          # nothing spins: they wait in the controller's subscription
+        states.publish(state(['joint1', 'joint2'], [0.1 * k, 0.0], [0.0, 0.0],
+                             (1, 2_000_000 * k)))
+    states.publish(state(['joint1', 'joint2'], [np.nan, 0.0], [0.0, 0.0], (1, 10_000_000)))
+    time.sleep(1.0)
+    ros.spin_for(0.5)
+    assert [m.layout.dim[0].label for m in sent] == [f'answers_stamp_ns={1_008_000_000}']
+    assert ctl.tracker.counts['skipped'] == 4 and ctl.tracker.counts['refused state'] == 1
