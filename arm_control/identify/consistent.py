@@ -5,14 +5,17 @@ Each link's ten parameters are written in log-Cholesky form (Rucker and Wensing,
 Pinocchio's `LogCholeskyParameters`): the link's pseudo-inertia J = U U^T, U upper triangular
 with exp(alpha) exp(d_i) on its diagonal, is positive definite for any values, and a positive
 definite pseudo-inertia is a positive mass, an inertia about the centre of mass positive
-definite and its principal moments within the triangle inequality. Friction is kept >= 0 by
-bounds. scipy.optimize.least_squares then minimises, over those parameters,
+definite and its principal moments within the triangle inequality. Each friction parameter
+is the square of its own: >= 0 without bounds, along which least_squares's reflective steps
+crawled (every solve stopped at its evaluation limit, its result set by rounding).
+scipy.optimize.least_squares then minimises, over those parameters,
 
     | R (beta(theta) - beta_hat) |^2 + w^2 | (theta - theta_0) / scale |^2
 
-R^T R the data's information matrix (W_i^T W_i over the samples, so the first term is the mean
-squared torque between the two sets' predictions), scaled by the torque's mean square, and
-theta_0 the URDF's own parameters, which
+R^T R the data's information matrix (`estimate.Estimate.information`: the first term is the
+mean over the joints of the squared torque between the two sets' predictions, each relative to
+that joint's torque, so a light wrist weighs as much as the shoulder, and a prismatic joint's
+N as a revolute joint's N m), and theta_0 the URDF's own parameters, which
 fix what the data leave free (the combinations outside the base parameters). It starts from
 the linear least squares of the same terms, each link's pseudo-inertia moved into the set,
 once with w = 1e-5 and once with w = 0.1 lowered tenfold at each step down to 1e-5
@@ -124,7 +127,7 @@ def consistent(estimate, nominal, n):
     floor = np.r_[1e-3 * np.abs(links).max(axis=1).repeat(10), np.full(2 * n, 1e-3)]
     scale = np.maximum(np.abs(nominal), floor)
     R = np.linalg.cholesky(estimate.information).T
-    R = R / np.linalg.norm(R @ estimate.beta)       # the torque's RMS: a relative difference
+    R = R / np.linalg.norm(R @ estimate.beta)       # over the estimate's own (about 1): relative
     base = estimate.base
 
     B = np.zeros((base.count, nominal.size))        # beta = B theta
@@ -134,16 +137,15 @@ def consistent(estimate, nominal, n):
     def theta_of(x):
         inertial = [pin.LogCholeskyParameters(x[10 * i:10 * i + 10]).toDynamicParameters()
                     for i in range(bodies)]
-        return np.concatenate(inertial + [x[10 * bodies:]])
+        return np.concatenate(inertial + [x[10 * bodies:] ** 2])
 
     def jacobian_of(x):
         dtheta = np.eye(x.size)
         for i in range(bodies):
             dtheta[10 * i:10 * i + 10, 10 * i:10 * i + 10] = pin.LogCholeskyParameters(
                 x[10 * i:10 * i + 10]).calculateJacobian()
+        dtheta[10 * bodies:, 10 * bodies:] = np.diag(2 * x[10 * bodies:])
         return dtheta
-
-    lower = np.r_[np.full(10 * bodies, -np.inf), np.zeros(2 * n)]
 
     def terms(weight):
         return (np.vstack([R @ B, weight * np.diag(1 / scale)]),
@@ -155,11 +157,11 @@ def consistent(estimate, nominal, n):
             start = np.linalg.lstsq(M, target, rcond=None)[0]
             x = np.concatenate([log_cholesky(_nearest(link))
                                 for link in start[:10 * bodies].reshape(bodies, 10)]
-                               + [np.maximum(start[10 * bodies:], 1e-9)])
+                               + [np.sqrt(np.maximum(start[10 * bodies:], 1e-9))])
         with np.errstate(over='ignore', invalid='ignore'):     # a trial step too far: refused
             found = optimize.least_squares(
                 lambda x: M @ theta_of(x) - target, x, jac=lambda x: M @ jacobian_of(x),
-                bounds=(lower, np.inf), x_scale='jac', xtol=1e-14, ftol=1e-14, gtol=1e-14,
+                x_scale='jac', xtol=1e-14, ftol=1e-14, gtol=1e-14,
                 max_nfev=100 * x.size)
         return found.x, found.cost
 

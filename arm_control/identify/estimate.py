@@ -182,7 +182,9 @@ class Estimate:
     bandwidth : float
         The positions' bandwidth (Hz), the largest over the runs.
     information : ndarray, shape (r, r)
-        W_i^T W_i over the rows used, divided by their number.
+        The mean over the joints of W_ij^T W_ij / tau_j^T tau_j, over each joint j's rows
+        used: a difference of beta as each joint's torque error relative to its own torque,
+        so that a light wrist counts as much as the shoulder.
 
     """
 
@@ -283,5 +285,8 @@ def identify(model, runs, base):
     rms = np.array([np.sqrt(np.mean(r ** 2)) for r in residual])
     sigma2 = np.sum(weight ** 2 * rms ** 2 * [len(x) for x in tau]) / max(1, count - base.count)
     std = np.sqrt(sigma2 * np.diag(linalg.inv(normal)))
+    # each joint's products over its torque's sum of squares: relative to its own torque
+    energy = np.array([x @ x for x in tau])
+    information = np.tensordot(1.0 / np.maximum(energy, 1e-300), gram, 1) / n
     return Estimate(base, beta, std, rms, count, max(s.cutoff for s in runs),
-                    max(s.bandwidth for s in runs), gram.sum(axis=0) / count)
+                    max(s.bandwidth for s in runs), information)

@@ -250,7 +250,7 @@ def write_urdf(path, plant_p, identified):
     -------
     float
         The RMS of the torque between the consistent set's prediction and the estimate's over
-        the fit's samples, relative to the torque's.
+        the fit's samples, each joint's relative to its own torque (`Estimate.information`).
 
     Raises
     ------

@@ -14,21 +14,30 @@ from support import identification_runs
 LINK = np.array([1.0, 0.1, 0.0, 0.0, 0.02, 0.0, 0.03, 0.0, 0.0, 0.04])   # consistent
 
 
-@pytest.mark.parametrize('robot, amplitude', [('source_2dof', 1.0), ('planar_3dof', 0.8)])
-def test_from_a_wrong_urdf_the_consistent_set_predicts_the_estimates_torque(robot, amplitude):
-    """Masses and inertias of the URDF 30 % off: the set is consistent, within 1e-4."""
+@pytest.mark.parametrize('robot, amplitude, factor', [
+    ('source_2dof', 1.0, 1.3), ('planar_3dof', 0.8, 1.3), ('planar_3dof', 0.8, 0.5)])
+def test_from_a_wrong_urdf_the_consistent_set_predicts_the_estimates_torque(
+        robot, amplitude, factor):
+    """
+    Masses and inertias of the URDF 30 % high or 50 % low: the set is consistent, within 1e-7.
+
+    Each joint's torque within 1e-7 of the estimate's (the issue asks 1e-4). With friction
+    kept >= 0 by bounds instead of squares, planar_3dof from 50 % low ended at 1e-6 to 3.4e-6,
+    every solve stopped by its evaluation limit.
+    """
     model, theta, (fit, held_out) = identification_runs(robot, amplitude)
     base = bases.base_parameters(model)
     result = estimate.identify(model, [estimate.samples(model, *fit)], base)
     wrong = theta.copy()
-    wrong[:10 * model.n] *= 1.3
+    wrong[:10 * model.n] *= factor
     found = consistent.consistent(result, wrong, model.n)
     assert consistent.conditions(found, model.link_names) == []
     check = estimate.samples(model, *held_out)
     unconstrained = result.predict(check)
     difference = (base.columns(check.W) @ base.of(found)).reshape(unconstrained.shape) \
         - unconstrained
-    assert np.sqrt((difference ** 2).mean()) < 1e-4 * np.sqrt((unconstrained ** 2).mean())
+    rms = np.sqrt((unconstrained ** 2).mean(0))
+    assert np.all(np.sqrt((difference ** 2).mean(0)) < 1e-7 * rms)
 
 
 def test_the_conditions_name_what_a_link_breaks():

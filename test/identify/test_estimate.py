@@ -66,3 +66,21 @@ def test_with_sensor_noise_the_held_out_torque_is_within_1_2_of_the_true_paramet
     check = estimate.samples(model, *measured(runs[1], 2))
     floor = (base.columns(check.W) @ base.of(theta)).reshape(check.tau.shape) - check.tau
     assert np.all(check.rms(result.predict(check) - check.tau) <= 1.2 * check.rms(floor))
+
+
+def test_the_information_weighs_each_joint_relative_to_its_own_torque():
+    """
+    A joint whose torque and regressor rows are 1000 times larger weighs as much as before.
+
+    The consistent set is fitted through it (`consistent`): summed in N m, a light wrist's
+    torque counted for nothing beside the shoulder's, and a prismatic joint's N were added to
+    revolute joints' N m.
+    """
+    import dataclasses
+    model, _, (fit, _) = recorded(*ARMS[0])
+    base = bases.base_parameters(model)
+    s = estimate.samples(model, *fit)
+    scale = np.tile([1.0, 1000.0], len(s.t))[:, None]       # joint2's rows of W (N n, p)
+    heavy = dataclasses.replace(s, W=s.W * scale, tau=s.tau * [1.0, 1000.0])
+    a, b = (estimate.identify(model, [x], base).information for x in (s, heavy))
+    assert np.allclose(a, b, rtol=1e-9, atol=1e-12 * np.abs(a).max())
