@@ -176,7 +176,7 @@ class ControllerNode(Node):
         ----------
         data : bytes
             The serialized sensor_msgs/JointState (a raw subscription, read by `cdr`); a bad
-            state is logged and skipped.
+            state is logged and refused.
         info : dict, optional
             Its MessageInfo; its source_timestamp (ns, system clock) dates its age.
 
@@ -239,7 +239,7 @@ class ControllerNode(Node):
             msg = cdr.read_joint_state(data)
             q, dq = self.order(msg.name, msg.position, msg.velocity)
         except ValueError as err:
-            self.tracker.note('warning', 'refused state', f'joint_states skipped: {err}')
+            self.tracker.note('warning', 'refused state', f'joint_states refused: {err}')
             return None
         return msg.stamp_ns, q, dq
 
