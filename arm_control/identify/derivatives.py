@@ -104,11 +104,17 @@ def lowpass(t, x, cutoff):
 
 def centred(effort):
     """
-    Give the torque at each sample from joint_states' efforts.
+    Give the torque at each sample from joint_states' efforts, as `differentiate` sees it.
 
-    A state's effort is the torque applied (held) over the step before it, so the torque
-    about sample k lies half a step after it: it is interpolated there by the cubic through
-    four efforts, (-e[k-1] + 9 e[k] + 9 e[k+1] - e[k+2]) / 16 (the mean of two at each end).
+    A state's effort e[k] is the torque applied (held) over the step before it. The positions
+    of a motion under held torques, differentiated as `differentiate` does (to fourth order),
+    give at sample k the accelerations of the mean of the two steps about it scaled by
+    x^2 / (4 sin^2(x / 2)) = 1 + x^2 / 12 + ..., x = omega h. So the torque at k is
+    (-e[k-1] + 13 e[k] + 13 e[k+1] - e[k+2]) / 24, whose factor 1 + sin^2(x / 2) / 3 is the
+    same to O(x^4); the mean of two at each end. The cubic through the four
+    ((-1, 9, 9, -1) / 16: the torque half a step after the sample) left 1.2e-6 N m RMS of the
+    held-out torque, and the base parameters 2.5e-6 off, on noise-free runs; this, 1.7e-7
+    and 5.5e-7.
 
     Parameters
     ----------
@@ -123,5 +129,5 @@ def centred(effort):
     """
     out = effort.copy()
     out[:-1] = 0.5 * (effort[:-1] + effort[1:])
-    out[1:-2] = (9 * (effort[1:-2] + effort[2:-1]) - effort[:-3] - effort[3:]) / 16
+    out[1:-2] = (13 * (effort[1:-2] + effort[2:-1]) - effort[:-3] - effort[3:]) / 24
     return out

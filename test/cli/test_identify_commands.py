@@ -1,6 +1,7 @@
 """arm-control identify on bags of noise-free runs, and its refusals."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -44,7 +45,8 @@ def test_identify_reports_the_base_parameters_and_the_held_out_torque(tmp_path, 
     assert (tmp_path / 'plots' / 'torque.png').stat().st_size > 0
     assert report['consistent']['relative_rms_to_estimate'] < 1e-4
     code, out, err = run_main(['urdf', '--robot', str(urdf)], capsys)   # --robot FILE takes it
-    assert code == 0 and 'damping="0.05' in out, err
+    damping = [float(x) for x in re.findall(r'damping="([^"]+)"', out)]
+    assert code == 0 and np.allclose(damping, [0.05, 0.07], rtol=1e-6), err
     code, out, _ = run_main(['identify', fit_bag], capsys)
     assert code == 0 and 'zero-phase filter cut-off' in out and 'joint2.fc' in out
 
@@ -61,9 +63,10 @@ def test_the_workflow_identifies_a_gripper_with_a_fixed_link_and_a_mimic_finger(
     A tree (two fingers on the arm), a fixed link (the palm, merged into the arm's body), and
     with its right finger following the left: the base parameters to 1e-4 of their norm, the
     held-out torque to 1e-5 N m (and 1e-4 of each joint's), the written URDF physically
-    consistent, and the arm again. Not the arms' 1e-5 and 3e-6: a finger's Coulomb friction is
-    the size of its torque, and what it leaves in the filtered torque after the rest a run
-    starts from outlasts the window left out after a stop (measured 5e-5 and 3.5e-6).
+    consistent, and the arm again. Not the arms' 1e-6 and 1e-6 N m: a finger's Coulomb
+    friction is the size of its torque, and what it leaves in the filtered torque after the
+    rest a run starts from outlasts the window left out after a stop (measured 5.1e-5 and
+    3.5e-6).
     """
     urdf = tmp_path / 'gripper.urdf'
     urdf.write_text(GRIPPER.replace('MIMIC', mimic).replace('</robot>', PALM))

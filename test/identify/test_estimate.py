@@ -17,16 +17,22 @@ ARMS = [('source_2dof', 1.0), ('planar_3dof', 0.8)]
 
 @pytest.mark.parametrize('robot, amplitude', ARMS)
 def test_noise_free_runs_give_the_base_parameters_and_the_held_out_torque(robot, amplitude):
-    """Base parameters within 1e-5 of the truth, held-out torque within 3e-6 N m RMS."""
+    """
+    Base parameters within 1e-6 of the truth, held-out torque within 1e-6 N m RMS.
+
+    Measured: 3.5e-8 and 5.5e-7, 1.6e-7 and 1.7e-7 N m. The efforts taken as torques half a
+    step later (the cubic through four) gave 2.7e-6 and 2.5e-6, 1.2e-6 N m
+    (`derivatives.centred`).
+    """
     model, theta, (fit, held_out) = recorded(robot, amplitude)
     base = bases.base_parameters(model)
     result = estimate.identify(model, [estimate.samples(model, *fit)], base)
     truth = base.of(theta)
-    assert np.linalg.norm(result.beta - truth) <= 1e-5 * np.linalg.norm(truth)
-    assert np.all(np.abs(result.beta - truth) <= 1e-5 * np.abs(truth).max())
+    assert np.linalg.norm(result.beta - truth) <= 1e-6 * np.linalg.norm(truth)
+    assert np.all(np.abs(result.beta - truth) <= 1e-6 * np.abs(truth).max())
     check = estimate.samples(model, *held_out)
     rms = check.rms(result.predict(check) - check.tau)
-    assert np.all(rms < 3e-6), rms
+    assert np.all(rms < 1e-6), rms
     assert np.all(result.relative_std[np.abs(truth) > 1e-3] < 1e-3)
 
 
