@@ -199,18 +199,20 @@ def test_a_goal_too_fast_for_the_torque_limit_aborts_on_the_path_and_the_arm_hol
 
 def test_pd_droops_out_of_a_goal_tolerance_that_pd_with_gravity_meets(loop):
     """
-    Go 0.1 rad up: PD's gravity droop leaves it outside 5 mrad 0.2 s after: violated.
+    Go 0.1 rad up in 0.3 s, 5 mrad and 1 s allowed: PD's droop leaves it out, PD+G meets it.
 
-    PD+G meets the same goal within 0.6 s.
+    Each goal starts at rest under its law (1 s after the switch): the loop is this file's,
+    and what the tests before left moving (PD's droop after its abort) changed when PD+G got
+    within the stopped velocity (measured from rest: 0.0119 rad/s still at 0.55 s).
     """
     target = loop.q + 0.1
-    for law, want, time in (('pd', Result.GOAL_TOLERANCE_VIOLATED, 200_000_000),
-                            ('pdg', Result.SUCCESSFUL, 600_000_000)):
+    for law, want in (('pd', Result.GOAL_TOLERANCE_VIOLATED), ('pdg', Result.SUCCESSFUL)):
         result, = set_parameters(loop.ros, loop.params, type=law)
         assert result.successful, result.reason
+        loop.run(1.0)
         (status, code, text), _, _ = loop.follow(loop.goal(
             [(0.3, target)], goal_tolerance=tolerances(loop.joints, 0.005),
-            goal_time_tolerance=Duration(nanosec=time)))
+            goal_time_tolerance=Duration(sec=1)))
         assert code == want, (law, text)
         assert law == 'pdg' or 'position error' in text
 
