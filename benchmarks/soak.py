@@ -40,8 +40,9 @@ last = time.monotonic()
 while True:
     time.sleep(0.001)
     now = time.monotonic()
-    if now - last > {PAUSE}:
-        print(last, now - last, flush=True)
+    if now - last > {PAUSE}:   # one write: a SIGTERM inside print() left half a line
+        sys.stdout.write(f'{{last}} {{now - last}}\\n')
+        sys.stdout.flush()
     last = now
 """
 CONFIG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config',
