@@ -75,7 +75,7 @@ def test_every_node_absorbs_the_signals_of_a_ctrl_c_on_ros2_launch(
             if p.poll() is None:
                 p.kill()
         release_domain_id(domain)
-    assert [p.returncode for p in procs] == [0] * 4, logs
+    assert [p.returncode for p in procs] == [0] * 4, "\n".join(logs)
     written = int(logs[3].split(' with ')[-1].split()[0])   # "closed <bag> with N messages"
     assert (tmp_path / 'run' / 'metadata.yaml').exists()
     assert len(mcap_messages(tmp_path / 'run')) == written   # closed, nothing lost
@@ -149,7 +149,7 @@ def test_controller_killed_then_replaced(ros, colcon_install, tmp_path):
                        timeout=60)
     finally:
         logs = stop(procs)
-    assert not any('Traceback' in log for log in logs), logs
+    assert not any('Traceback' in log for log in logs), "\n".join(logs)
 
 
 @pytest.mark.slow
@@ -178,7 +178,7 @@ def test_controller_resumes_after_the_plant_restarts(ros, colcon_install, tmp_pa
     restarted = states[back[0]:]
     assert restarted[-1].header.stamp.sec >= 2           # the new plant was answered for 2 s
     assert np.max(np.abs(np.array(restarted[-1].position) - 1)) < 0.01   # and it tracks again
-    assert not any('Traceback' in log for log in logs), logs
+    assert not any('Traceback' in log for log in logs), "\n".join(logs)
     assert 'sent again' not in logs[-1]                 # the new plant was answered at once
 
 
@@ -209,7 +209,7 @@ def lockstep_run(ros, colcon_install, tmp_path, fault, until):
     finally:
         logs = stop(procs)
         print(*logs, sep='\n')                            # shown by pytest on a failure
-    assert not any('Traceback' in log for log in logs), logs
+    assert not any('Traceback' in log for log in logs), "\n".join(logs)
     return states, logs
 
 
@@ -316,7 +316,7 @@ def test_a_burst_of_gain_changes_keeps_the_loop_going(ros, colcon_install, tmp_p
         ros.spin_for(0.1)
     finally:
         logs = stop(procs)
-    assert not any('Traceback' in log for log in logs), logs
+    assert not any('Traceback' in log for log in logs), "\n".join(logs)
     t = np.array([started] + [x for x in got if started < x < ended] + [ended])
     assert np.max(np.diff(t)) < 0.5, (np.max(np.diff(t)), ended - started)
 
@@ -362,7 +362,7 @@ def test_loop_with_ten_percent_of_messages_dropped(ros, colcon_install, tmp_path
         ros.spin_until(lambda: len(errors) > clean + 2000, timeout=60)
     finally:
         logs = stop(procs)
-    assert not any('Traceback' in log for log in logs), logs
+    assert not any('Traceback' in log for log in logs), "\n".join(logs)
     stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in errors])
     e = np.abs(np.array([m.position for m in errors]))
     own = np.max(e[:clean][stamps[:clean] >= stamps[0] + 2.0])    # past the start-up
@@ -409,4 +409,5 @@ def test_realtime_plant_restarted_after_a_kill_is_commanded_from_its_first_step(
     # and commanded from then on, but where this loaded VM held a command back past the
     # plant's command_timeout (0.1 s), which the plant logs
     commanded = np.mean([any(m.effort) for m in new[moving:]])
-    assert commanded > 0.9 and (commanded == 1 or 'old: zero torque' in logs[2]), logs
+    assert commanded > 0.9 and (commanded == 1 or 'old: zero torque' in logs[2]), \
+        "\n".join(logs)
