@@ -16,6 +16,10 @@ SETUP := $(STAMP) $(MSGS_STAMP)
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= 57
 export MPLBACKEND := Agg
+# Python keeps its bytecode (__pycache__, ignored by git) whatever the environment says: where
+# PYTHONDONTWRITEBYTECODE is set, every test process and every node a test starts compiled the
+# package again, and pytest rewrote every test module (collecting took 13.5 s of CPU, not 7.9).
+unexport PYTHONDONTWRITEBYTECODE
 
 .PHONY: demo test docs soak setup clean bench-mujoco
 SOAK_SECONDS ?= 1800
@@ -39,11 +43,13 @@ demo: $(SETUP)
 # The tests run with a /dev/shm of their own (tools/own_shm.sh: no stale Fast DDS file of another
 # process can stall them), in JOBS processes at once, the 15 slowest named; then the ones marked
 # realtime, which bound a loop in wall time, alone, each tried up to three times. Both parts
-# run; make fails if either does.
+# run; make fails if either does. The second collects only the files that mark a test realtime
+# (2 s, where collecting all of them took 9.6 s).
 JOBS ?= 3
+REALTIME_FILES = $(shell grep -rl --include='test_*.py' 'mark.realtime' test)
 test: $(SETUP)
 	tools/own_shm.sh $(PY) -m pytest -q -n $(JOBS) -m 'not realtime' --durations=15; rc=$$?; \
-	tools/own_shm.sh $(PY) -m pytest -q -m realtime --reruns 2 && exit $$rc
+	tools/own_shm.sh $(PY) -m pytest -q -m realtime --reruns 2 $(REALTIME_FILES) && exit $$rc
 
 docs: $(STAMP)
 	$(PY) -m arm_control.params.docs
