@@ -487,10 +487,15 @@ class Bench:
         return r
 
 
-def ratios(results, baselines):
-    """Give the median and the range of each round's steps/s over its baseline's."""
-    r = [a / b for (a, _), (b, _) in zip(results, baselines)]
+def ratios(values, baselines):
+    """Give the median and the range of each round's value over its baseline's."""
+    r = [a / b for a, b in zip(values, baselines)]
     return float(np.median(r)), min(r), max(r)
+
+
+def steps(results):
+    """Give the steps/s of each round's (steps/s, CPU) result."""
+    return [rate for rate, _ in results]
 
 
 def medians(results):
@@ -557,7 +562,7 @@ def main():
             ls_goal = bench.lockstep(bench.nodes(), goal=True)
             ls_sink = bench.lockstep(bench.nodes(sink=True))
             base, rate = (float(np.median([r for r, _ in x])) for x in (pp, ls))
-            ratio, low, high = ratios(ls, pp)
+            ratio, low, high = ratios(steps(ls), steps(pp))
             row('3 lockstep, a FollowJointTrajectory goal active', f'{ls_goal[0]:.0f} steps/s',
                 f'{rate:.0f} steps/s (no goal)', f'{ls_goal[0] / rate:.2f}', '-', None)
             notes.append(f'lockstep with a goal: controller CPU per step '
@@ -572,7 +577,7 @@ def main():
             # the target compares like with like: the bare loop has no third process
             row('3 lockstep, a sink on ~/reference, ~/error', f'{ls_sink[0]:.0f} steps/s',
                 f'{base:.0f} steps/s', f'{ls_sink[0] / base:.2f}', '-', None)
-            loop_ratio = ratios(loop, pp)
+            loop_ratio = ratios(steps(loop), steps(pp))
             row('3 the bare loop spun by the controller\'s executor (LoopExecutor)',
                 f'{np.median([r for r, _ in loop]):.0f} steps/s', f'{base:.0f} steps/s',
                 f'{loop_ratio[0]:.2f} ({loop_ratio[1]:.2f} to {loop_ratio[2]:.2f})', '-', None)
@@ -585,7 +590,7 @@ def main():
         if args.only in (None, 'lockstep6'):
             pp, ls, _ = bench.rounds(bench.bare(joints=6), bench.nodes(robot='ur5_like'),
                                      args.rounds)
-            ratio, low, high = ratios(ls, pp)
+            ratio, low, high = ratios(steps(ls), steps(pp))
             row(f'5 lockstep on ur5_like ({args.controller6}), 6-joint messages (median of '
                 f'{args.rounds} rounds, their range)', f'{np.median([r for r, _ in ls]):.0f} '
                 f'steps/s', f'{np.median([r for r, _ in pp]):.0f} steps/s',
@@ -613,29 +618,27 @@ def main():
                 def median(kind, key):
                     return float(np.median([r[key] for r in runs[kind]]))
 
-                def ratio(key, kind='', low_is_met=None):
-                    """Give the median of the rounds' nodes / bare, their range; met if given."""
-                    r = [n[key] / b[key] for n, b in zip(runs['nodes' + kind], runs['bare' + kind])
-                         if b[key] > 0]
-                    text = f'{np.median(r):.2f} ({min(r):.2f} to {max(r):.2f})' if r else '-'
-                    return text, (float(np.median(r)) <= low_is_met if r and low_is_met
-                                  else None)
+                def ratio(key, kind=''):
+                    """Give the median of the rounds' nodes / bare with their range, and it."""
+                    m, low, high = ratios([n[key] for n in runs['nodes' + kind]],
+                                          [b[key] for b in runs['bare' + kind]])
+                    return f'{m:.2f} ({low:.2f} to {high:.2f})', m
                 rounds = f'median of {args.rounds} rounds, their range'
                 text, _ = ratio('p50')
                 row(f'{name}, p50 latency ({rounds})', f'{median("nodes", "p50"):.3f} ms',
                     f'{median("bare", "p50"):.3f} ms', text, '-', None)
-                text, at_most_bare = ratio('p99', low_is_met=1.0)
+                text, m = ratio('p99')
                 row(f'{name}, p99 latency ({rounds})', f'{median("nodes", "p99"):.3f} ms',
                     f'{median("bare", "p99"):.3f} ms', text,
-                    'at most bare' if at500 else '-', at_most_bare if at500 else None)
+                    'at most bare' if at500 else '-', m <= 1.0 if at500 else None)
                 if at500:
                     row(f'{name}, p99 latency, 1 ms', f'{median("nodes", "p99"):.3f} ms', '-',
                         '-', '< 1 ms', median('nodes', 'p99') < 1.0)
-                    text, at_most_bare = ratio('p99_pub', '_pub', low_is_met=1.0)
+                    text, m = ratio('p99_pub', '_pub')
                     p99 = median('nodes_pub', 'p99_pub')
                     row(f'{name}, p99 latency to the command\'s publication ({rounds})',
                         f'{p99:.3f} ms', f'{median("bare_pub", "p99_pub"):.3f} ms', text,
-                        'at most bare', at_most_bare)
+                        'at most bare', m <= 1.0)
                     notes.append(f'realtime {rate_hz:g} Hz, to the command\'s publication (DDS '
                                  f'source timestamp; single probe), medians: p50/p99 '
                                  f'{median("nodes_pub", "p50_pub"):.3f}/{p99:.3f} ms, bare '
