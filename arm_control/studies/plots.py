@@ -117,7 +117,9 @@ def figure(path, rows, columns, size, title=None):
     Give the axes of a figure, written to `path` (PNG, 100 dpi) at the end of the block.
 
     The rows x columns axes share their x axes and are gridded. matplotlib is imported here,
-    where a plot is made: it takes a second.
+    where a plot is made: it takes a second. The figure is laid out once (`tight_layout`) and
+    drawn once: left with the layout engine that `tight_layout` leaves behind, `savefig` draws
+    it twice (a dry run for the engine first), a fifth of a plot's time.
 
     Parameters
     ----------
@@ -149,6 +151,7 @@ def figure(path, rows, columns, size, title=None):
         if title:
             fig.suptitle(title)
         fig.tight_layout()
+        fig.set_layout_engine(None)
         fig.savefig(path, dpi=100)
     finally:
         plt.close(fig)

@@ -1,4 +1,4 @@
-"""plots.envelope: a curve thinned to its extremes per bin keeps every peak and both ends."""
+"""plots: a curve thinned to its extremes per bin keeps every peak and both ends; one draw."""
 
 import numpy as np
 import pytest
@@ -26,3 +26,15 @@ def test_a_curve_of_at_most_two_samples_a_bin_is_kept_whole():
     t, y = np.arange(2000.0), np.cos(np.arange(2000.0))
     kt, ky = plots.envelope(t, y, 1000)
     assert np.array_equal(kt, t) and np.array_equal(ky, y)
+
+
+def test_a_figure_is_drawn_once_when_it_is_written(tmp_path, monkeypatch):
+    """savefig draws the figure once: not a dry run for a layout engine first, then again."""
+    from matplotlib.figure import Figure
+    draws, draw = [], Figure.draw
+    monkeypatch.setattr(Figure, 'draw', lambda fig, renderer: draws.append(fig) or draw(
+        fig, renderer))
+    with plots.figure(tmp_path / 'one.png', 2, 2, (6, 4), 'title') as axes:
+        axes[1, 1].plot([0, 1], [1, 0])
+    assert len(draws) == 1
+    assert (tmp_path / 'one.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
