@@ -13,14 +13,13 @@ from arm_control.studies import cluster, robustness
 from arm_control.studies.robustness import run_chunk
 from support import run_main
 
-distributed = pytest.importorskip('distributed')
-
 MASSES = 'mass_scale: {uniform: [0.8, 1.4]}\ncoulomb: {uniform: [0.0, 0.01]}\n'
 
 
 @pytest.fixture(scope='module')
 def scheduler():
     """Two worker processes of one thread each, on loopback only, no dashboard."""
+    import distributed       # here, not at every collection of the tests: 0.5 s of imports
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
                                   host='127.0.0.1', dashboard_address=None) as local:
         yield local.scheduler_address
