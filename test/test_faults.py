@@ -182,14 +182,14 @@ def test_controller_resumes_after_the_plant_restarts(ros, colcon_install, tmp_pa
     assert 'sent again' not in logs[-1]                 # the new plant was answered at once
 
 
-def lockstep_run(ros, colcon_install, tmp_path, fault, until):
+def lockstep_run(ros, colcon_install, tmp_path, fault, done):
     """
     Run pdg_controller and a lockstep plant as processes, the reference's step from here.
 
     The step goes to the controller before the plant starts, so that it follows it from the
     first state; fault(procs, states, step) at a stamp of 1 s (step: the publisher of the
-    step, `trajectory` its message), and the run goes on to a stamp of `until` s. The states
-    the probe got, and the nodes' logs.
+    step, `trajectory` its message), and the run goes on until done(states) (60 s at most).
+    The states the probe got, and the nodes' logs.
     """
     states = []
     probe = ros.node('probe')
@@ -205,7 +205,7 @@ def lockstep_run(ros, colcon_install, tmp_path, fault, until):
         procs.append(start(colcon_install, 'plant', ros.domain_id, *overlay(tmp_path, BOTH)))
         ros.spin_until(lambda: states and stamp(states[-1]) >= 1.0, timeout=60)
         fault(procs, states, step)
-        ros.spin_until(lambda: stamp(states[-1]) >= until, timeout=60)
+        ros.spin_until(lambda: done(states), timeout=60)
     finally:
         logs = stop(procs)
         print(*logs, sep='\n')                            # shown by pytest on a failure
@@ -231,7 +231,8 @@ def test_lockstep_controller_stopped_longer_than_a_second_changes_nothing(
             assert len(states) == at            # and then none: the plant waits
         finally:
             procs[0].send_signal(signal.SIGCONT)
-    states, logs = lockstep_run(ros, colcon_install, tmp_path, pause, 2.5)
+    states, logs = lockstep_run(ros, colcon_install, tmp_path, pause,
+                                lambda states: stamp(states[-1]) >= 2.5)
     assert 'waiting' in logs[1] and 'zero torque' not in logs[1]    # it said it waited
     t = np.array([stamp(m) for m in states])
     assert np.array_equal(np.round(t * 1e3), np.arange(len(t)))    # every step, once
@@ -262,12 +263,21 @@ def test_lockstep_controller_killed_then_replaced(ros, colcon_install, tmp_path)
         procs[0] = start(colcon_install, 'pdg_controller', ros.domain_id)
         ros.spin_until(lambda: step.get_subscription_count() > matched, timeout=60)
         step.publish(step.trajectory)                # the new one's step
-    states, logs = lockstep_run(ros, colcon_install, tmp_path, replace, 2.5)
+
+    def back_on_the_step(states):
+        """
+        Past a stamp of 2.5 s, and the arm within 0.01 rad of the step again.
+
+        The new controller holds the arm where it finds it until the step reaches it, which on a
+        loaded machine took as long as 2 s of the loop's time: it steps the plant meanwhile.
+        """
+        return stamp(states[-1]) >= 2.5 and np.max(np.abs(np.array(
+            states[-1].position) - 1)) < 0.01
+    states, logs = lockstep_run(ros, colcon_install, tmp_path, replace, back_on_the_step)
     t = np.array([stamp(m) for m in states])
     assert np.all(np.diff(t) >= 0) and np.max(np.diff(t)) < 0.0015    # no step skipped
     assert 'sent again' in logs[1] and 'zero torque' not in logs[1]
     assert not any(list(m.effort) == [0.0, 0.0] for m in states[1:])   # every step commanded
-    assert np.max(np.abs(np.array(states[-1].position) - 1)) < 0.01     # and it holds again
 
 
 @pytest.mark.parametrize('robot, placed', [
