@@ -29,7 +29,7 @@ def test_a_curve_of_at_most_two_samples_a_bin_is_kept_whole():
 
 
 def test_a_figure_is_drawn_once_when_it_is_written(tmp_path, monkeypatch):
-    """savefig draws the figure once: not a dry run for a layout engine first, then again."""
+    """Draw the figure once when it is written: not a dry run for a layout engine, then again."""
     from matplotlib.figure import Figure
     draws, draw = [], Figure.draw
     monkeypatch.setattr(Figure, 'draw', lambda fig, renderer: draws.append(fig) or draw(
