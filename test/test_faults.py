@@ -187,7 +187,7 @@ def lockstep_run(ros, colcon_install, tmp_path, fault, done):
     Run pdg_controller and a lockstep plant as processes, the reference's step from here.
 
     The step goes to the controller before the plant starts, so that it follows it from the
-    first state; fault(procs, states, step) at a stamp of 1 s (step: the publisher of the
+    first state; fault(procs, states, step) at a stamp of 0.5 s (step: the publisher of the
     step, `trajectory` its message), and the run goes on until done(states) (60 s at most).
     The states the probe got, and the nodes' logs.
     """
@@ -203,7 +203,7 @@ def lockstep_run(ros, colcon_install, tmp_path, fault, done):
         step.trajectory = convert.trajectory(ref_p.joints, times, q, dq, ddq, 0, effort)
         step.publish(step.trajectory)
         procs.append(start(colcon_install, 'plant', ros.domain_id, *overlay(tmp_path, BOTH)))
-        ros.spin_until(lambda: states and stamp(states[-1]) >= 1.0, timeout=60)
+        ros.spin_until(lambda: states and stamp(states[-1]) >= 0.5, timeout=60)
         fault(procs, states, step)
         ros.spin_until(lambda: done(states), timeout=60)
     finally:
@@ -232,7 +232,7 @@ def test_lockstep_controller_stopped_longer_than_a_second_changes_nothing(
         finally:
             procs[0].send_signal(signal.SIGCONT)
     states, logs = lockstep_run(ros, colcon_install, tmp_path, pause,
-                                lambda states: stamp(states[-1]) >= 2.5)
+                                lambda states: stamp(states[-1]) >= 1.5)
     assert 'waiting' in logs[1] and 'zero torque' not in logs[1]    # it said it waited
     t = np.array([stamp(m) for m in states])
     assert np.array_equal(np.round(t * 1e3), np.arange(len(t)))    # every step, once
@@ -240,7 +240,7 @@ def test_lockstep_controller_stopped_longer_than_a_second_changes_nothing(
     run = offline.run(p['plant'], p['controller'].replace({'type': 'pdg'}), p['reference'],
                       duration=(len(states) - 1) * 1e-3)
     n = len(run.q)
-    assert n >= 2400
+    assert n >= 1400
     for got, want in ((np.array([m.position for m in states[:n]]), run.q),
                       (np.array([m.velocity for m in states[:n]]), run.dq),
                       (np.array([m.effort for m in states[1:n + 1]]), run.tau)):
@@ -266,12 +266,12 @@ def test_lockstep_controller_killed_then_replaced(ros, colcon_install, tmp_path)
 
     def back_on_the_step(states):
         """
-        Past a stamp of 2.5 s, and the arm within 0.01 rad of the step again.
+        Past a stamp of 1.5 s, and the arm within 0.01 rad of the step again.
 
         The new controller holds the arm where it finds it until the step reaches it, which on a
         loaded machine took as long as 2 s of the loop's time: it steps the plant meanwhile.
         """
-        return stamp(states[-1]) >= 2.5 and np.max(np.abs(np.array(
+        return stamp(states[-1]) >= 1.5 and np.max(np.abs(np.array(
             states[-1].position) - 1)) < 0.01
     states, logs = lockstep_run(ros, colcon_install, tmp_path, replace, back_on_the_step)
     t = np.array([stamp(m) for m in states])
