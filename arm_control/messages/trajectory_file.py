@@ -36,7 +36,7 @@ def trajectory_file(path):
     types = TYPESTORE.types
     try:
         with open(path, encoding='utf-8') as f:
-            tree = next(yaml.safe_load_all(f), None)
+            tree = next(yaml.load_all(f, Loader=yaml.CSafeLoader), None)   # libyaml
         if not isinstance(tree, dict) or not all(isinstance(p, dict) for p in
                                                  tree.get('points') or []):
             raise ValueError('expected a map with joint_names and points, each point a map '

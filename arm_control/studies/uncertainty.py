@@ -154,7 +154,7 @@ class Study:
             return cls({}, {})
         try:
             with open(path, encoding='utf-8') as f:
-                doc = yaml.safe_load(f)
+                doc = yaml.load(f, Loader=yaml.CSafeLoader)
         except OSError as err:
             raise ConfigError(f'{path}: cannot read the distribution file ({err.strerror})') \
                 from None
