@@ -41,14 +41,15 @@ demo: $(SETUP)
 	$(VENV)/bin/arm-control demo --out runs
 
 # The tests run with a /dev/shm of their own (tools/own_shm.sh: no stale Fast DDS file of another
-# process can stall them), in JOBS processes at once, the 15 slowest named; then the ones marked
+# process can stall them), in JOBS processes at once (a process with nothing left takes tests
+# queued for another: --dist worksteal), the 15 slowest named; then the ones marked
 # realtime, which bound a loop in wall time, alone, each tried up to three times. Both parts
 # run; make fails if either does. The second collects only the files that mark a test realtime
 # (2 s, where collecting all of them took 9.6 s).
 JOBS ?= 3
 REALTIME_FILES = $(shell grep -rl --include='test_*.py' 'mark.realtime' test)
 test: $(SETUP)
-	tools/own_shm.sh $(PY) -m pytest -q -n $(JOBS) -m 'not realtime' --durations=15; rc=$$?; \
+	tools/own_shm.sh $(PY) -m pytest -q -n $(JOBS) --dist worksteal -m 'not realtime' --durations=15; rc=$$?; \
 	tools/own_shm.sh $(PY) -m pytest -q -m realtime --reruns 2 $(REALTIME_FILES) && exit $$rc
 
 docs: $(STAMP)
