@@ -110,8 +110,14 @@ class Ros:
         return node
 
     def node(self, name):
+        """
+        Add a helper node (a probe, a client) without parameter services.
+
+        Its six services would be in every wait of the executor, built in Python each time.
+        """
         import rclpy
-        return self.add(rclpy.create_node(name, context=self.context))
+        return self.add(rclpy.create_node(name, context=self.context,
+                                          start_parameter_services=False))
 
     def spin_for(self, seconds):
         """Spin for `seconds` of wall time."""
