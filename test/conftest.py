@@ -111,7 +111,7 @@ class Ros:
 
     def node(self, name):
         """
-        Add a helper node (a probe, a client) without parameter services.
+        Add a helper node, a probe or a client, without parameter services.
 
         Its six services would be in every wait of the executor, built in Python each time.
         """
