@@ -189,7 +189,8 @@ def test_a_lockstep_plant_whose_controller_is_gone_waits_and_says_so(ros):
     ros.executor.remove_node(ctl)
     ros.nodes.remove(ctl)
     ctl.destroy_node()
-    ros.spin_until(lambda: got['plant'][-1].message ==
+    # the 200 steps may have taken less than diagnostics.period: no report yet
+    ros.spin_until(lambda: got['plant'] and got['plant'][-1].message ==
                    'waiting for a controller: none publishes commands', timeout=30)
     assert got['plant'][-1].level == WARN
     k = plant.stepper.k
