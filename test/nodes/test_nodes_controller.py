@@ -4,9 +4,9 @@ Test the controller node with bad input: refuse it, say so, keep going, never co
 The stream rules themselves: test_tracking.
 """
 
-import time
 
 import numpy as np
+import rclpy.duration
 from rclpy.serialization import serialize_message
 
 from arm_control.nodes.controller import ControllerNode
@@ -230,7 +230,7 @@ def test_controller_answers_the_newest_state_not_a_backlog(ros):
         states.publish(state(['joint1', 'joint2'], [0.1 * k, 0.0], [0.0, 0.0],
                              (1, 2_000_000 * k)))
     states.publish(state(['joint1', 'joint2'], [np.nan, 0.0], [0.0, 0.0], (1, 10_000_000)))
-    time.sleep(1.0)
+    assert states.wait_for_all_acked(rclpy.duration.Duration(seconds=60))   # six queued
     ros.spin_for(0.5)
     assert [m.layout.dim[0].label for m in sent] == [f'answers_stamp_ns={1_008_000_000}']
     assert ctl.tracker.counts['skipped'] == 4 and ctl.tracker.counts['refused state'] == 1
