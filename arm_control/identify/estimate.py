@@ -24,7 +24,7 @@ from .base import BaseParameters, independent_columns
 from .regressor import regressor
 
 SLOW = 0.05
-WINDOW = 2.0
+WINDOW = 2.0            # the W and torque filter's half-span (periods of the cut-off)
 PREFILTER = 0.2         # q' and q'' from q low-passed at this share of the sampling rate
 DATA_TOLERANCE = 1e-6   # a pivot of the data's base regressor below this share: not identified
 MIN_SAMPLES = 50        # samples per base parameter a run needs at least
@@ -91,8 +91,9 @@ def samples(model, t, q, effort, cutoff=None, name='run'):
     q' and q'' come from q low-passed at PREFILTER of the sampling rate (`derivatives`); W of
     every state and the centred torque are then low-passed at the cut-off, the same filter on
     both sides of W theta = tau (what lies above it, the sensor's noise and the steps of the
-    held torque, is taken out of both), and the samples near the ends are left out, and the
-    rows of a joint near a stop (`Samples.rows`).
+    held torque, is taken out of both: `derivatives.window`, spanning WINDOW periods of the
+    cut-off each way), and the samples within its span of the ends are left out, and the
+    rows of a joint within its span of a stretch near a stop (`Samples.rows`).
 
     Parameters
     ----------
@@ -141,19 +142,19 @@ def samples(model, t, q, effort, cutoff=None, name='run'):
     count, n = q.shape
     W = regressor(model, *states).reshape(count, -1)
     live = np.flatnonzero(W.any(axis=0))    # a column 0 throughout stays so: not filtered
-    W[:, live] = derivatives.lowpass(t, W[:, live], cutoff)
+    W[:, live] = derivatives.window(t, W[:, live], cutoff, WINDOW)
     W = W.reshape(count, n, -1)
-    tau = derivatives.lowpass(t, derivatives.centred(effort), cutoff)
-    edge = int(np.ceil(2.0 / (cutoff * h[0])))
+    tau = derivatives.window(t, derivatives.centred(effort), cutoff, WINDOW)
+    edge = derivatives.span(cutoff, h[0], WINDOW)
     if count <= 2 * edge + MIN_SAMPLES:
         raise IdentifyError(f'{name}: {len(t)} states, too short for a cut-off of '
                             f'{cutoff:.3g} Hz (the filter settles over {edge} at each end)')
     # a joint near a stop: its own torque is left out, the others' (its friction is in its
     # row alone, its motion right in the others' as in its own) kept
-    window = np.ones(2 * int(np.ceil(WINDOW / (cutoff * h[0]))) + 1)
+    near = np.ones(2 * edge + 1)          # the filter's span about a row
     speed = np.abs(derivatives.differentiate(t, q, cutoff)[1])
     slow = speed < SLOW * speed.max(axis=0)
-    rows = np.stack([np.convolve(slow[:, i], window, 'same') == 0 for i in range(n)], axis=1)
+    rows = np.stack([np.convolve(slow[:, i], near, 'same') == 0 for i in range(n)], axis=1)
     rows[:edge], rows[-edge:] = False, False
     keep = rows.any(axis=1)
     return Samples(t[keep], W[keep].reshape(-1, W.shape[-1]), tau[keep], rows[keep], cutoff,

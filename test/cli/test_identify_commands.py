@@ -61,12 +61,12 @@ def test_the_workflow_identifies_a_gripper_with_a_fixed_link_and_a_mimic_finger(
     No code of the gripper's own.
 
     A tree (two fingers on the arm), a fixed link (the palm, merged into the arm's body), and
-    with its right finger following the left: the base parameters to 1e-4 of their norm, the
-    held-out torque to 1e-5 N m (and 1e-4 of each joint's), the written URDF physically
-    consistent, and the arm again. Not the arms' 1e-6 and 1e-6 N m: a finger's Coulomb
-    friction is the size of its torque, and what it leaves in the filtered torque after the
-    rest a run starts from outlasts the window left out after a stop (measured 5.1e-5 and
-    3.5e-6).
+    with its right finger following the left: the base parameters to 1e-6 of their norm, the
+    held-out torque to 1e-6 N m (and 1e-5 of each joint's), as the arms, the written URDF
+    physically consistent, and the arm again. Measured 8.0e-10 and 1.2e-10 N m (1.7e-9 and
+    3.3e-11 with the mimic). A finger's Coulomb friction is the size of its torque: with
+    filtfilt's Butterworth on W and the torque, whose tails carried what the friction leaves
+    where a finger sticks past the rows left out, 5.1e-5 and 3.5e-6 N m.
     """
     urdf = tmp_path / 'gripper.urdf'
     urdf.write_text(GRIPPER.replace('MIMIC', mimic).replace('</robot>', PALM))
@@ -96,10 +96,10 @@ def test_the_workflow_identifies_a_gripper_with_a_fixed_link_and_a_mimic_finger(
     truth = base.of(regressor.standard_parameters(model))
     beta = np.array([p['estimate'] for p in report['base_parameters']])
     assert [p['combination'] for p in report['base_parameters']] == base.labels()
-    assert np.linalg.norm(beta - truth) <= 1e-4 * np.linalg.norm(truth), beta - truth
+    assert np.linalg.norm(beta - truth) <= 1e-6 * np.linalg.norm(truth), beta - truth
     held_out = report['validation']
-    assert max(held_out['rms']) < 1e-5, held_out
-    assert np.all(np.array(held_out['rms']) < 1e-4 * np.array(held_out['torque_rms']))
+    assert max(held_out['rms']) < 1e-6, held_out
+    assert np.all(np.array(held_out['rms']) < 1e-5 * np.array(held_out['torque_rms']))
     assert report['consistent']['relative_rms_to_estimate'] < 1e-4
     written = UrdfModel(identified.read_text())
     assert written.mimic == model.mimic and written.link_names == model.link_names

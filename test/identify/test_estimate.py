@@ -20,9 +20,10 @@ def test_noise_free_runs_give_the_base_parameters_and_the_held_out_torque(robot,
     """
     Base parameters within 1e-6 of the truth, held-out torque within 1e-6 N m RMS.
 
-    Measured: 3.5e-8 and 5.5e-7, 1.6e-7 and 1.7e-7 N m. The efforts taken as torques half a
-    step later (the cubic through four) gave 2.7e-6 and 2.5e-6, 1.2e-6 N m
-    (`derivatives.centred`).
+    Measured: 1.5e-10 and 9.9e-8, 8.3e-9 and 7.8e-8 N m; with filtfilt's Butterworth on W
+    and the torque (`derivatives.window`), 3.5e-8 and 5.5e-7, 1.6e-7 and 1.7e-7 N m. The
+    efforts taken as torques half a step later (the cubic through four) gave 2.7e-6 and
+    2.5e-6, 1.2e-6 N m (`derivatives.centred`).
     """
     model, theta, (fit, held_out) = recorded(robot, amplitude)
     base = bases.base_parameters(model)
