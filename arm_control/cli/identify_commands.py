@@ -50,6 +50,7 @@ def identify(args):
         A bag without effort, too short, or runs that do not excite every base parameter.
 
     """
+    from ..identify import regressor
     from ..studies import plots
     plant_p = load_all(args.config, args.robot)[0]
     found = identification.identify(plant_p, args.bags, args.validate, args.cutoff)
@@ -79,7 +80,12 @@ def identify(args):
         plots.plot_torques(shown.t, shown.tau, result.predict(shown), plant_p.joints, path,
                            title=f'measured and predicted torque, '
                                  f'{Path(args.validate or args.bags[0]).name}')
-        print(f'wrote {path}', file=sys.stderr)
+        estimates = Path(args.plot_dir) / 'parameters.png'
+        plots.plot_parameters(base.labels(), result.beta, result.std,
+                              base.of(regressor.standard_parameters(found.model)), estimates,
+                              title=f'{plant_p.robot}: base parameters from '
+                                    f'{", ".join(Path(b).name for b in args.bags)}')
+        print(f'wrote {path} and {estimates}', file=sys.stderr)
 
 
 def identify_loop(args):

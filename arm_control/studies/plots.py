@@ -112,14 +112,15 @@ def envelope(t, y, bins=ENVELOPE_BINS):
 
 
 @contextlib.contextmanager
-def figure(path, rows, columns, size, title=None):
+def figure(path, rows, columns, size, title=None, sharex=True, sharey=False):
     """
     Give the axes of a figure, written to `path` (PNG, 100 dpi) at the end of the block.
 
-    The rows x columns axes share their x axes and are gridded. matplotlib is imported here,
-    where a plot is made: it takes a second. The figure is laid out once (`tight_layout`) and
-    drawn once: left with the layout engine that `tight_layout` leaves behind, `savefig` draws
-    it twice (a dry run for the engine first), a fifth of a plot's time.
+    The rows x columns axes share their x axes (or as `sharex`, `sharey` say) and are
+    gridded. matplotlib is imported here, where a plot is made: it takes a second. The figure
+    is laid out once (`tight_layout`) and drawn once: left with the layout engine that
+    `tight_layout` leaves behind, `savefig` draws it twice (a dry run for the engine first), a
+    fifth of a plot's time.
 
     Parameters
     ----------
@@ -133,6 +134,8 @@ def figure(path, rows, columns, size, title=None):
         The figure's (width, height) (inches).
     title : str, optional
         The figure's title.
+    sharex, sharey : bool, optional
+        Whether the axes share their x axes (the default) and their y axes.
 
     Yields
     ------
@@ -143,7 +146,8 @@ def figure(path, rows, columns, size, title=None):
     import matplotlib
     matplotlib.use('Agg')
     from matplotlib import pyplot as plt
-    fig, axes = plt.subplots(rows, columns, figsize=size, sharex=True, squeeze=False)
+    fig, axes = plt.subplots(rows, columns, figsize=size, sharex=sharex, sharey=sharey,
+                             squeeze=False)
     try:
         yield axes
         for a in axes.ravel():
@@ -190,3 +194,51 @@ def plot_torques(t, measured, predicted, joints, path, title=None):
             a.set_ylabel(f'{joints[j]} (N m)')
         axes[0, 0].legend(loc='upper right', fontsize='small')
         axes[-1, 0].set_xlabel('t (s)')
+
+
+def plot_parameters(labels, estimate, std, nominal, path, title=None):
+    """
+    Write a figure of the base parameters: each estimate against the URDF's, and how well known.
+
+    Left, each estimate with +-3 standard deviations and the URDF's value, on a symmetric log
+    axis (linear within about 1e-6 of the largest magnitude: the numerical zeros of a moment the
+    URDF sets to 0 sit at 0). Right, the estimate's magnitude and its standard deviation on a
+    log axis: where the deviation reaches the magnitude, the data do not tell the parameter
+    from zero; a small relative deviation of a large one is a parameter the run identified.
+    The units are each combination's own (kg, kg m, kg m^2, N m s/rad, N m).
+
+    Parameters
+    ----------
+    labels : sequence of str
+        The base parameters' combinations (`identify.base.BaseParameters.labels`).
+    estimate, std : ndarray, shape (r,)
+        Their estimate and its standard deviation.
+    nominal : ndarray, shape (r,)
+        Their values in the URDF the arm was identified with.
+    path : str or path-like
+        The PNG file written.
+    title : str, optional
+        The figure's title.
+
+    """
+    estimate, std, nominal = (np.asarray(x, float) for x in (estimate, std, nominal))
+    y = np.arange(len(labels))[::-1]                    # the first at the top
+    scale = max(np.abs(estimate).max(), np.abs(nominal).max(), np.finfo(float).tiny)
+    with figure(path, 1, 2, (12, 0.26 * len(labels) + 1.6), title, sharex=False,
+                sharey=True) as axes:
+        values, known = axes[0]
+        values.errorbar(estimate, y, xerr=3 * std, fmt='o', ms=4, capsize=2,
+                        label='estimate +- 3 std')
+        values.plot(nominal, y, 'x', color='C3', label='URDF')
+        values.set_xscale('symlog', linthresh=10.0 ** np.floor(np.log10(1e-6 * scale)),
+                          linscale=2.0)
+        values.set_yticks(y, labels, fontsize=7)
+        values.set_xlabel('value')
+        values.legend(fontsize=7, loc='best')
+        floor = 1e-16 * scale                           # a zero on the log axis
+        known.plot(np.maximum(np.abs(estimate), floor), y, 'o', ms=4, label='|estimate|')
+        known.plot(np.maximum(std, floor), y, '|', ms=9, mew=2, color='C1',
+                   label='standard deviation')
+        known.set_xscale('log')
+        known.set_xlabel('magnitude')
+        known.legend(fontsize=7, loc='best')

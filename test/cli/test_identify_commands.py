@@ -42,7 +42,8 @@ def test_identify_reports_the_base_parameters_and_the_held_out_torque(tmp_path, 
     report = json.loads(out)
     assert len(report['base_parameters']) == 10 and report['cutoff_hz'] > 0
     assert max(report['validation']['rms']) < 3e-6
-    assert (tmp_path / 'plots' / 'torque.png').stat().st_size > 0
+    assert all((tmp_path / 'plots' / name).stat().st_size > 0
+               for name in ('torque.png', 'parameters.png'))
     assert report['consistent']['relative_rms_to_estimate'] < 1e-4
     code, out, err = run_main(['urdf', '--robot', str(urdf)], capsys)   # --robot FILE takes it
     damping = [float(x) for x in re.findall(r'damping="([^"]+)"', out)]

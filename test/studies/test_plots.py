@@ -38,3 +38,28 @@ def test_a_figure_is_drawn_once_when_it_is_written(tmp_path, monkeypatch):
         axes[1, 1].plot([0, 1], [1, 0])
     assert len(draws) == 1
     assert (tmp_path / 'one.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+def test_the_parameters_figure_shows_each_estimate_its_deviation_and_the_urdf_s_value(
+        tmp_path, monkeypatch):
+    """Each base parameter a row, the first at the top; a zero on the log axis at its floor."""
+    from matplotlib.figure import Figure
+    saved, savefig = [], Figure.savefig
+    monkeypatch.setattr(Figure, 'savefig', lambda fig, *args, **kwargs: saved.append(fig) or
+                        savefig(fig, *args, **kwargs))
+    labels = ['link1.mx + 0.3 link2.m', 'link1.mz', 'joint1.b']
+    plots.plot_parameters(labels, [0.42, -1e-14, 0.05], [1e-9, 2e-14, 0.0], [0.4, 0.0, 0.05],
+                          tmp_path / 'parameters.png', 'title')
+    fig, = saved
+    values, known = fig.axes
+    assert dict(zip(values.get_yticks(), (t.get_text() for t in values.get_yticklabels()))) \
+        == {2: labels[0], 1: labels[1], 0: labels[2]}
+    estimate, = values.containers
+    np.testing.assert_array_equal(estimate.lines[0].get_xdata(), [0.42, -1e-14, 0.05])
+    np.testing.assert_array_equal(estimate.lines[0].get_ydata(), [2, 1, 0])
+    np.testing.assert_array_equal(values.lines[-1].get_xdata(), [0.4, 0.0, 0.05])   # the URDF
+    magnitude, deviation = known.lines
+    np.testing.assert_array_equal(magnitude.get_xdata(), [0.42, 1e-14, 0.05])
+    np.testing.assert_allclose(deviation.get_xdata(), [1e-9, 2e-14, 0.42e-16])
+    assert values.get_xscale() == 'symlog' and known.get_xscale() == 'log'
+    assert (tmp_path / 'parameters.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
