@@ -317,12 +317,12 @@ class _WaitSet:
             The executor or the context shut down during the wait.
 
         """
-        for gc in self.guards:
-            if gc._executor_triggered:
-                gc.trigger()
         entered = []
         try:
             try:
+                for gc in self.guards:
+                    if gc._executor_triggered:
+                        gc.trigger()
                 for h in self.entered:
                     h.__enter__()
                     entered.append(h)
