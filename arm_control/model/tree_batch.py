@@ -387,7 +387,8 @@ class TreeBatch:
         m0 = np.array([model.inertias[j].mass for j in joints])
         c0 = np.array([model.inertias[j].lever for j in joints])
         I0 = np.array([model.inertias[j].inertia for j in joints]) + _point_inertia(m0, c0)
-        scale, payload = np.broadcast_arrays(np.atleast_1d(scale), np.atleast_1d(payload))
+        # every figure as many times as the batch has arms (or once): the kernel reads arm i's
+        scale, payload = (np.broadcast_to(x, self.batch_shape or (1,)) for x in (scale, payload))
         m = scale[:, None] * m0
         h, Io = m[..., None] * c0, scale[:, None, None, None] * I0
         bodies = [f for f in model.frames if f.type.name == 'BODY']
@@ -399,7 +400,7 @@ class TreeBatch:
         # kept as mass, centre of mass and inertia about it, each in its joint's frame
         c = h / np.where(m > 0, m, 1.0)[..., None]
         self._arm = tuple(_kernel_array(x) for x in (
-            m, c, Io - _point_inertia(m, c), np.atleast_2d(b), np.atleast_2d(fc)))
+            m, c, Io - _point_inertia(m, c), *(np.broadcast_to(x, m.shape) for x in (b, fc))))
 
     def _states(self, *x):
         """Give the arrays as (B, n) for the kernels, and whether they were one state."""

@@ -32,6 +32,22 @@ def test_each_arm_of_the_batch_is_pinocchios_variant(name):
                                        atol=1e-12 * np.max(np.abs(expected)), err_msg=what)
 
 
+@pytest.mark.parametrize('per_arm', ['mass_scale', 'b'])
+def test_a_figure_given_once_holds_for_every_arm_of_the_batch(per_arm):
+    """One figure per arm and the others once: each arm has its own and the shared ones."""
+    arm = robots.load('planar_3dof').with_friction([0.3, 0.2, 0.1], [0.05, 0.04, 0.03])
+    values = {'mass_scale': [0.8, 1.0, 1.2, 1.4],
+              'b': [[0.1, 0.2, 0.3], [0.4, 0.5, 0.6], [0.7, 0.8, 0.9], [1.0, 1.1, 1.2]]}
+    batch = TreeBatch(arm, **{per_arm: values[per_arm]})
+    q, dq, tau = (np.random.default_rng(1).normal(size=(4, 3)) for _ in range(3))
+    for i, value in enumerate(values[per_arm]):
+        single = (arm.with_mass_scale(value) if per_arm == 'mass_scale' else
+                  arm.with_friction(value, arm.fc))
+        np.testing.assert_allclose(batch.forward_dynamics(q, dq, tau)[i],
+                                   single.forward_dynamics(q[i], dq[i], tau[i]), rtol=1e-12)
+        np.testing.assert_allclose(batch.V(q, dq)[i], single.V(q[i], dq[i]), rtol=1e-12)
+
+
 def test_a_shared_model_takes_one_state_or_a_batch():
     arm = robots.load('ur5_like')
     shared, q = TreeBatch(arm), np.linspace(-1.0, 1.0, 12).reshape(2, 6)
