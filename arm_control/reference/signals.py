@@ -11,6 +11,8 @@ t0 + times[k]) and the last point is held. sine_points turns a Sine into such wa
 how a sine is published as a JointTrajectory.
 """
 
+from itertools import repeat
+
 import numpy as np
 
 from ..model import arrays
@@ -18,6 +20,10 @@ from .sample import MAX_POINTS, Sample, finite_float, rows
 from .trajectory import Trajectory
 
 __all__ = ['MAX_POINTS', 'Sample', 'Sine', 'Step', 'Trajectory', 'sample_run', 'sine_points']
+
+# the times `sample_run` samples at once: a second at 1 kHz (a Stacked batch's arrays of the
+# block are B times larger, so this bounds their memory, not the run's)
+BLOCK = 1000
 
 
 def _common_shape(**shapes):
@@ -45,6 +51,8 @@ class Step:
     (array([0., 0.]), array([ 0.5, -0.5]))
 
     """
+
+    times_at_once = True    # `sample` takes an array of times too (`sample_run`)
 
     def __init__(self, target, t0=0.0, initial=None):
         self.target = np.atleast_1d(rows('target', target))
@@ -115,6 +123,8 @@ class Sine:
 
     """
 
+    times_at_once = True    # `sample` takes an array of times too (`sample_run`)
+
     def __init__(self, amplitude, omega, phase=0.0, offset=0.0):
         raw = {'amplitude': amplitude, 'omega': omega, 'phase': phase, 'offset': offset}
         given = {name: rows(name, value) for name, value in raw.items()}
@@ -173,17 +183,22 @@ def sample_run(reference, t, shape):
 
     Notes
     -----
-    Step and Sine are sampled at all times at once (their `sample` takes an array of times and
-    does the same arithmetic on each element as on one time, so the numbers are those of
-    sampling one time at a time); any other reference one time at a time, as the run asks for
-    them. The arrays are complete once every Sample has been taken.
+    A reference whose `sample` takes an array of times (`times_at_once`: Step, Sine,
+    Trajectory, a batch's `Stacked`) is sampled `BLOCK` times at a time, as the run reaches them;
+    it does the same arithmetic on each element as on one time, so the numbers are those of
+    sampling one time at a time. Any other reference is sampled one time at a time.
 
     """
     q, dq = np.empty(t.shape + shape), np.empty(t.shape + shape)
-    if isinstance(reference, (Step, Sine)):
-        s = reference.sample(t.reshape((-1,) + (1,) * len(shape)))
-        q[...], dq[...] = s.q, s.dq
-        return map(Sample, s.q, s.dq, s.ddq), q, dq
+    if getattr(reference, 'times_at_once', False):
+        def blocks():
+            """Sample BLOCK times at once, filling q and dq."""
+            for k in range(0, t.size, BLOCK):
+                s = reference.sample(t[k:k + BLOCK].reshape((-1,) + (1,) * len(shape)))
+                q[k:k + BLOCK], dq[k:k + BLOCK] = s.q, s.dq
+                yield from map(Sample, s.q, s.dq, s.ddq,
+                               repeat(None) if s.effort is None else s.effort)
+        return blocks(), q, dq
 
     def one_by_one():
         """Sample one time after the other, filling q and dq."""

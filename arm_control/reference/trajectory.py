@@ -90,6 +90,7 @@ class Trajectory:
     """
 
     batch_shape = ()    # one trajectory; a batch of B scenarios shares it
+    times_at_once = True    # `sample` takes an array of times too (`signals.sample_run`)
 
     def __init__(self, times, positions, velocities=None, accelerations=None, t0=0.0,
                  start=None, effort=None):
@@ -130,14 +131,18 @@ class Trajectory:
         self.end_time = float(knots[-1])
         self._knots = knots.tolist()
         self._q_first = q[0]
-        c = self._coefficients(self.degree, np.diff(knots)[:, np.newaxis], q, v, a)
+        h = np.diff(knots)[:, np.newaxis]
+        c = self._coefficients(self.degree, h, q, v, a)
+        # per segment and power j of tau: the coefficients of q_d, q_d', q_d'' (and of the
+        # effort, a line), zero past a polynomial's degree (the rolls bring 0 c_0 and 0 c_1
+        # round to the top): (degree + 1, segments, 3 or 4, n)
         k = np.arange(self.degree + 1)[:, np.newaxis]
-        self._powers = k.ravel().astype(float)    # float exponents: the same powers, sooner
-        self._c = c
-        self._c1 = (k * c)[:, 1:]
-        self._c2 = (k * (k - 1) * c)[:, 2:]
-        self._effort = None if f is None else (f, self._coefficients(1, np.diff(knots)[:, None],
-                                                                     f, f, f))
+        rows = [c, np.roll(k * c, -1, axis=1), np.roll(k * (k - 1) * c, -2, axis=1)]
+        if f is not None:
+            rows.append(np.zeros_like(c))
+            rows[3][:, :2] = self._coefficients(1, h, f, f, f)
+        self._c = np.stack(rows, axis=2).swapaxes(0, 1).copy()
+        self._effort = f
 
     @staticmethod
     def _coefficients(degree, h, q, v, a):
@@ -165,8 +170,10 @@ class Trajectory:
 
         Parameters
         ----------
-        t : float
-            Time (s).
+        t : float or ndarray
+            Time (s). An array of times of shape (m, 1) (for a batch that shares the trajectory:
+            (m, 1, 1)) gives a Sample of arrays of shape (m, n) (or (m, 1, n)), each time's row
+            the numbers of sampling that time alone.
 
         Returns
         -------
@@ -175,6 +182,8 @@ class Trajectory:
             trajectory has one.
 
         """
+        if np.ndim(t):
+            return self._sample_times(np.asarray(t, float))
         if t < self._knots[0]:
             return Sample(self._q_first.copy(), np.zeros(self.n), np.zeros(self.n),
                           self._held_effort(0))
@@ -184,12 +193,45 @@ class Trajectory:
             return Sample(self._last[0].copy(), np.zeros(self.n), np.zeros(self.n),
                           self._held_effort(-1))
         i = bisect_right(self._knots, t) - 1
-        tau = t - self._knots[i]
-        p = tau ** self._powers
-        effort = None if self._effort is None else \
-            self._effort[1][i, 0] + tau * self._effort[1][i, 1]
-        return Sample(p @ self._c[i], p[:-1] @ self._c1[i], p[:-2] @ self._c2[i], effort)
+        return self._on_segments(i, np.array(t - self._knots[i]))   # 0-d: faster products
+
+    def _on_segments(self, i, tau):
+        """
+        Evaluate segment i at its local time tau, or segments i (m,) at times tau (m, 1, 1).
+
+        By Horner's rule on the coefficients of q_d, q_d', q_d'' (and the effort) at once:
+        products and sums of arrays, so one time and many get the same numbers.
+        """
+        c = self._c[:, i]
+        y = c[-1]
+        for c_j in c[-2::-1]:
+            y = y * tau + c_j
+        y = y if y.ndim == 2 else y.swapaxes(0, 1)     # (3 or 4, n) or (3 or 4, m, n)
+        return Sample(y[0], y[1], y[2], None if self._effort is None else y[3])
+
+    def _sample_times(self, t):
+        """Give `sample` at the times t (..., 1), the cases of one time as masks."""
+        flat, n = t.reshape(-1), self.n
+        knots = np.array(self._knots)
+        before, end = flat < knots[0], flat == self.end_time
+        inside = ~before & (flat < self.end_time)
+        after = ~(before | inside | end)
+        q, dq, ddq = np.zeros((flat.size, n)), np.zeros((flat.size, n)), np.zeros((flat.size, n))
+        q[before], q[end], q[after] = self._q_first, self._last[0], self._last[0]
+        dq[end], ddq[end] = self._last[1], self._last[2]
+        effort = None if self._effort is None else np.empty((flat.size, n))
+        if effort is not None:
+            effort[before], effort[end | after] = self._effort[0], self._effort[-1]
+        if inside.any():
+            i = np.searchsorted(knots, flat[inside], side='right') - 1     # bisect_right's
+            s = self._on_segments(i, (flat[inside] - knots[i])[:, np.newaxis, np.newaxis])
+            q[inside], dq[inside], ddq[inside] = s.q, s.dq, s.ddq
+            if effort is not None:
+                effort[inside] = s.effort
+        shape = t.shape[:-1] + (n,)
+        return Sample(q.reshape(shape), dq.reshape(shape), ddq.reshape(shape),
+                      None if effort is None else effort.reshape(shape))
 
     def _held_effort(self, k):
         """Give the effort of point k, held (None without effort)."""
-        return None if self._effort is None else self._effort[0][k].copy()
+        return None if self._effort is None else self._effort[k].copy()

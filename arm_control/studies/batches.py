@@ -16,6 +16,8 @@ scenario: the rest (rate, substeps, gravity, torque limits, backlash contact, co
 torque) is the same for all, and a batch that varies it is refused naming the parameter.
 """
 
+from functools import partial
+
 import numpy as np
 
 from ..configure import builders
@@ -44,12 +46,15 @@ class Stacked:
     ----------
     batch_shape : tuple
         (B,).
+    times_at_once : bool
+        Whether every reference's `sample` takes an array of times (`signals.sample_run`).
 
     """
 
     def __init__(self, references):
         self.references = list(references)
         self.batch_shape = (len(self.references),)
+        self.times_at_once = all(getattr(r, 'times_at_once', False) for r in self.references)
 
     def sample(self, t):
         """
@@ -57,19 +62,21 @@ class Stacked:
 
         Parameters
         ----------
-        t : float
-            Time (s).
+        t : float or ndarray, shape (m, 1, 1)
+            Time (s), or m times when `times_at_once`.
 
         Returns
         -------
         Sample
-            q_d, q_d', q_d'' of shape (B, n) and the effort (or None when none has one).
+            q_d, q_d', q_d'' of shape (B, n) (or (m, B, n)) and the effort (or None when none
+            has one).
 
         """
         samples = [r.sample(t) for r in self.references]
-        effort = None if all(s.effort is None for s in samples) else np.stack(
+        join = np.stack if np.ndim(t) == 0 else partial(np.concatenate, axis=-2)
+        effort = None if all(s.effort is None for s in samples) else join(
             [np.zeros_like(s.q) if s.effort is None else s.effort for s in samples])
-        return Sample(*(np.stack(x) for x in zip(*(s[:3] for s in samples))), effort)
+        return Sample(*(join(x) for x in zip(*(s[:3] for s in samples))), effort)
 
 
 def _shared(values, names):

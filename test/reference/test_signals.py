@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from arm_control.reference.sample import Sample
+from arm_control.reference import signals
 from arm_control.reference.signals import Sine, Step, sine_points
 from arm_control.reference.trajectory import Trajectory
 
@@ -68,6 +69,51 @@ def test_sampling_many_times_at_once_gives_each_time_sampled_alone(reference):
     for k, t_k in enumerate(t.tolist()):
         for got, want in zip(at_once[:3], reference.sample(t_k)[:3]):
             np.testing.assert_array_equal(got[k], want)
+
+
+def trajectories_of_every_kind():
+    """Trajectories of each degree, with a start, an effort and of one point."""
+    effort = np.random.default_rng(7).uniform(-2, 2, (len(TIMES), 2))
+    start = Sample(np.array([0.2, -0.1]), np.array([0.5, 0.0]), np.array([0.0, 1.0]))
+    return [random_trajectory(1)[0], random_trajectory(3)[0], random_trajectory(5)[0],
+            random_trajectory(5, start=start)[0], random_trajectory(3, start=start)[0],
+            Trajectory(TIMES, *random_trajectory(5)[1:], effort=effort),
+            Trajectory([0.4], [[0.1, 0.2]], [[0.3, 0.4]], [[0.0, 1.0]], effort=[[1.0, 2.0]])]
+
+
+@pytest.mark.parametrize('batch', [False, True])
+def test_a_trajectory_sampled_at_many_times_at_once_gives_each_time_sampled_alone(batch):
+    """
+    Trajectory at an array of times, bit for bit what each time gives alone, effort included.
+
+    Times before the start, on every point and the end, between them and after the end; of
+    shape (m, 1), or (m, 1, 1) for a batch that shares the trajectory.
+    """
+    for traj in trajectories_of_every_kind():
+        t = np.concatenate([np.linspace(-0.5, traj.end_time + 1.0, 333), T0 + TIMES,
+                            [traj.end_time, T0, 0.0]])
+        at_once = traj.sample(t.reshape((-1, 1, 1) if batch else (-1, 1)))
+        assert at_once.q.shape == ((t.size, 1, 2) if batch else (t.size, 2))
+        for k, t_k in enumerate(t.tolist()):
+            for got, want in zip(at_once, traj.sample(t_k)):
+                if want is None:
+                    assert got is None
+                else:
+                    np.testing.assert_array_equal(got[k].reshape(-1), want, err_msg=f't={t_k}')
+
+
+def test_a_run_is_sampled_in_blocks_as_one_time_after_the_other():
+    """sample_run over more than one block: each Sample, q and dq as the times alone give."""
+    traj = trajectories_of_every_kind()[5]
+    t = np.arange(int(2.5 * signals.BLOCK)) * (traj.end_time + 0.5) / (2.5 * signals.BLOCK)
+    samples, q, dq = signals.sample_run(traj, t, (2,))
+    for k, (got, t_k) in enumerate(zip(samples, t.tolist())):
+        want = traj.sample(t_k)
+        for x, y in zip(got, want):
+            np.testing.assert_array_equal(x, y)
+        np.testing.assert_array_equal(q[k], want.q)
+        np.testing.assert_array_equal(dq[k], want.dq)
+    assert k == t.size - 1
 
 
 def test_step_rejects_wrong_initial_shape():

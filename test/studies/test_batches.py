@@ -7,6 +7,7 @@ from arm_control import robots
 from arm_control.cli import commands
 from arm_control.configure import validation
 from arm_control.params import declarations
+from arm_control.reference.trajectory import Trajectory
 from arm_control.sim import simulate
 from arm_control.studies import batches, offline
 from support import GRIPPER
@@ -77,3 +78,18 @@ def test_a_batch_refuses_scenarios_that_differ_in_a_shared_parameter():
     plants[1] = plants[1].replace({'substeps': 2})
     with pytest.raises(ValueError, match='substeps'):
         batches.batch_plant(plants)
+
+
+def test_stacked_references_sampled_at_many_times_at_once_give_each_time_alone():
+    """Stacked at (m, 1, 1) times: (m, B, n), bit for bit each time's, the effort zero-filled."""
+    with_effort = Trajectory([0.0, 0.4, 1.0], [[0.0, 0.1], [0.5, 0.2], [0.3, -0.4]],
+                             effort=[[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
+    plain = Trajectory([0.2, 0.9], [[0.1, 0.1], [-0.2, 0.3]], [[0.0, 0.0], [1.0, -1.0]])
+    stacked = batches.Stacked([with_effort, plain, with_effort])
+    assert stacked.times_at_once and not batches.Stacked([with_effort, object()]).times_at_once
+    t = np.linspace(-0.2, 1.3, 97)
+    at_once = stacked.sample(t[:, None, None])
+    assert at_once.q.shape == (97, 3, 2)
+    for k, t_k in enumerate(t.tolist()):
+        for got, want in zip(at_once, stacked.sample(t_k)):
+            np.testing.assert_array_equal(got[k], want)
