@@ -96,176 +96,215 @@ def _point_inertia(m, c):
                                  - cc)
 
 
-@njit(**_JIT)
-def _cross(a0, a1, a2, b0, b1, b2):
-    """Give a x b of two vectors given by their components."""
-    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
-
-
-@njit(**_JIT)
-def _momentum(m, h, Io, i, v, k):
-    """Give I_i v_k, [linear; angular] (6 floats), of inertias (m, h, I_O) and motions v."""
-    l0, l1, l2 = _cross(v[k, 3], v[k, 4], v[k, 5], h[i, 0], h[i, 1], h[i, 2])
-    a0, a1, a2 = _cross(h[i, 0], h[i, 1], h[i, 2], v[k, 0], v[k, 1], v[k, 2])
-    return (m[i] * v[k, 0] + l0, m[i] * v[k, 1] + l1, m[i] * v[k, 2] + l2,
-            a0 + Io[i, 0, 0] * v[k, 3] + Io[i, 0, 1] * v[k, 4] + Io[i, 0, 2] * v[k, 5],
-            a1 + Io[i, 1, 0] * v[k, 3] + Io[i, 1, 1] * v[k, 4] + Io[i, 1, 2] * v[k, 5],
-            a2 + Io[i, 2, 0] * v[k, 3] + Io[i, 2, 1] * v[k, 4] + Io[i, 2, 2] * v[k, 5])
+@njit(**_INLINE)
+def _matrix(A, k):
+    """Give A[k] (3, 3) as 9 floats, row by row."""
+    return (A[k, 0, 0], A[k, 0, 1], A[k, 0, 2], A[k, 1, 0], A[k, 1, 1], A[k, 1, 2],
+            A[k, 2, 0], A[k, 2, 1], A[k, 2, 2])
 
 
 @njit(**_INLINE)
-def _kinematics(tree, arm, j, q, work):
-    """Fill work's placements R, p, axes S (n, 6) and world inertias of arm j at q (n,)."""
+def _triple(A, k):
+    """Give A[k] (3,) as 3 floats."""
+    return A[k, 0], A[k, 1], A[k, 2]
+
+
+@njit(**_INLINE)
+def _six(A, k):
+    """Give A[k] (6,) as 6 floats."""
+    return A[k, 0], A[k, 1], A[k, 2], A[k, 3], A[k, 4], A[k, 5]
+
+
+@njit(**_INLINE)
+def _product(A, B):
+    """Give A B of two 3 x 3 matrices given as 9 floats each."""
+    return (A[0] * B[0] + A[1] * B[3] + A[2] * B[6], A[0] * B[1] + A[1] * B[4] + A[2] * B[7],
+            A[0] * B[2] + A[1] * B[5] + A[2] * B[8], A[3] * B[0] + A[4] * B[3] + A[5] * B[6],
+            A[3] * B[1] + A[4] * B[4] + A[5] * B[7], A[3] * B[2] + A[4] * B[5] + A[5] * B[8],
+            A[6] * B[0] + A[7] * B[3] + A[8] * B[6], A[6] * B[1] + A[7] * B[4] + A[8] * B[7],
+            A[6] * B[2] + A[7] * B[5] + A[8] * B[8])
+
+
+@njit(**_INLINE)
+def _apply(A, v):
+    """Give A v, A a 3 x 3 matrix given as 9 floats, v 3 floats."""
+    return (A[0] * v[0] + A[1] * v[1] + A[2] * v[2], A[3] * v[0] + A[4] * v[1] + A[5] * v[2],
+            A[6] * v[0] + A[7] * v[1] + A[8] * v[2])
+
+
+@njit(**_INLINE)
+def _cross(a, b):
+    """Give a x b of two vectors given as 3 floats each."""
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+@njit(**_INLINE)
+def _momentum(Ib, k, v):
+    """
+    Give I_k v, [linear; angular] (6 floats), of body k's inertia and a motion v (6 floats).
+
+    Ib[k] is (m, h, I_O) in 10 floats: m, h = m c (3), then I_O's xx, yy, zz, xy, xz, yz.
+    """
+    m, h = Ib[k, 0], (Ib[k, 1], Ib[k, 2], Ib[k, 3])
+    linear, angular = _cross((v[3], v[4], v[5]), h), _cross(h, (v[0], v[1], v[2]))
+    I00, I11, I22, I01, I02, I12 = Ib[k, 4], Ib[k, 5], Ib[k, 6], Ib[k, 7], Ib[k, 8], Ib[k, 9]
+    return (m * v[0] + linear[0], m * v[1] + linear[1], m * v[2] + linear[2],
+            angular[0] + I00 * v[3] + I01 * v[4] + I02 * v[5],
+            angular[1] + I01 * v[3] + I11 * v[4] + I12 * v[5],
+            angular[2] + I02 * v[3] + I12 * v[4] + I22 * v[5])
+
+
+@njit(**_INLINE)
+def _kinematics(tree, arm, j, q, i, R, p, S, Ib):
+    """
+    Fill the placements R (n, 3, 3), p (n, 3), axes S (n, 6), inertias Ib (n, 10) at q[i].
+
+    Arm j's bodies, each a row of Ib as `_momentum` reads it. A body's values are worked out
+    as floats (tuples: registers) and stored once: stored in arrays as they were computed,
+    every store could alias what the next line reads, which the compiler then read again.
+    """
     parents, axis, prismatic, Rp, RpK, RpK2, pp, Rpa = tree[:8]
-    m0, c0, Ic0 = arm[0][j], arm[1][j], arm[2][j]
-    R, p, S, m, h, Io, _, _, _, Rl, pl, com = work
-    for k in range(q.shape[0]):
+    m0, c0, Ic0 = arm[0], arm[1], arm[2]
+    for k in range(q.shape[1]):
         # the joint's placement times its motion, Rp (1 + sin q K + (1 - cos q) K^2) (Rodrigues)
+        qk, A = q[i, k], _matrix(Rp, k)
         if prismatic[k]:
-            for a in range(3):
-                pl[a] = pp[k, a] + Rpa[k, a] * q[k]
-                for b in range(3):
-                    Rl[a, b] = Rp[k, a, b]
+            local = A
+            offset = (pp[k, 0] + Rpa[k, 0] * qk, pp[k, 1] + Rpa[k, 1] * qk,
+                      pp[k, 2] + Rpa[k, 2] * qk)
         else:
-            s, c = math.sin(q[k]), 1.0 - math.cos(q[k])
-            for a in range(3):
-                pl[a] = pp[k, a]
-                for b in range(3):
-                    Rl[a, b] = Rp[k, a, b] + s * RpK[k, a, b] + c * RpK2[k, a, b]
+            s, c = math.sin(qk), 1.0 - math.cos(qk)
+            K, K2 = _matrix(RpK, k), _matrix(RpK2, k)
+            local = (A[0] + s * K[0] + c * K2[0], A[1] + s * K[1] + c * K2[1],
+                     A[2] + s * K[2] + c * K2[2], A[3] + s * K[3] + c * K2[3],
+                     A[4] + s * K[4] + c * K2[4], A[5] + s * K[5] + c * K2[5],
+                     A[6] + s * K[6] + c * K2[6], A[7] + s * K[7] + c * K2[7],
+                     A[8] + s * K[8] + c * K2[8])
+            offset = _triple(pp, k)
         parent = parents[k]
-        for a in range(3):
-            if parent < 0:
-                p[k, a] = pl[a]
-                for b in range(3):
-                    R[k, a, b] = Rl[a, b]
-            else:
-                x = p[parent, a]
-                for b in range(3):
-                    x += R[parent, a, b] * pl[b]
-                    R[k, a, b] = (R[parent, a, 0] * Rl[0, b] + R[parent, a, 1] * Rl[1, b]
-                                  + R[parent, a, 2] * Rl[2, b])
-                p[k, a] = x
-        w0, w1, w2 = (R[k, 0, 0] * axis[k, 0] + R[k, 0, 1] * axis[k, 1] + R[k, 0, 2] * axis[k, 2],
-                      R[k, 1, 0] * axis[k, 0] + R[k, 1, 1] * axis[k, 1] + R[k, 1, 2] * axis[k, 2],
-                      R[k, 2, 0] * axis[k, 0] + R[k, 2, 1] * axis[k, 1] + R[k, 2, 2] * axis[k, 2])
-        if prismatic[k]:
-            S[k, 0], S[k, 1], S[k, 2], S[k, 3], S[k, 4], S[k, 5] = w0, w1, w2, 0.0, 0.0, 0.0
+        if parent < 0:
+            Rk, pk = local, offset
         else:
-            S[k, 0], S[k, 1], S[k, 2] = _cross(p[k, 0], p[k, 1], p[k, 2], w0, w1, w2)
-            S[k, 3], S[k, 4], S[k, 5] = w0, w1, w2
-        # the body's inertia about the world's origin: R Ic R^T + m (|com|^2 1 - com com^T)
+            P = _matrix(R, parent)
+            Rk, x = _product(P, local), _apply(P, offset)
+            pk = (p[parent, 0] + x[0], p[parent, 1] + x[1], p[parent, 2] + x[2])
         for a in range(3):
-            com[a] = p[k, a] + R[k, a, 0] * c0[k, 0] + R[k, a, 1] * c0[k, 1] + R[k, a, 2] * c0[
-                k, 2]
-            for b in range(3):      # Rl is free now: R Ic
-                Rl[a, b] = R[k, a, 0] * Ic0[k, 0, b] + R[k, a, 1] * Ic0[k, 1, b] + R[
-                    k, a, 2] * Ic0[k, 2, b]
-        m[k] = m0[k]
+            p[k, a] = pk[a]
+            for b in range(3):
+                R[k, a, b] = Rk[3 * a + b]
+        w = _apply(Rk, _triple(axis, k))
+        linear = w if prismatic[k] else _cross(pk, w)
+        angular = (0.0, 0.0, 0.0) if prismatic[k] else w
+        for a in range(3):
+            S[k, a], S[k, 3 + a] = linear[a], angular[a]
+        # the body's (m, h, I_O) about the world's origin: I_O = R Ic R^T + m (|com|^2 - com com^T)
+        x = _apply(Rk, (c0[j, k, 0], c0[j, k, 1], c0[j, k, 2]))
+        com = (pk[0] + x[0], pk[1] + x[1], pk[2] + x[2])
+        RI = _product(Rk, (Ic0[j, k, 0, 0], Ic0[j, k, 0, 1], Ic0[j, k, 0, 2], Ic0[j, k, 1, 0],
+                           Ic0[j, k, 1, 1], Ic0[j, k, 1, 2], Ic0[j, k, 2, 0], Ic0[j, k, 2, 1],
+                           Ic0[j, k, 2, 2]))
+        m = m0[j, k]
         r2 = com[0] * com[0] + com[1] * com[1] + com[2] * com[2]
-        for a in range(3):
-            h[k, a] = m0[k] * com[a]
-            for b in range(a, 3):
-                x = Rl[a, 0] * R[k, b, 0] + Rl[a, 1] * R[k, b, 1] + Rl[a, 2] * R[k, b, 2]
-                Io[k, a, b] = Io[k, b, a] = x + m0[k] * ((r2 if a == b else 0.0) - com[a] * com[b])
+        Ib[k, 0], Ib[k, 1], Ib[k, 2], Ib[k, 3] = m, m * com[0], m * com[1], m * com[2]
+        Ib[k, 4] = RI[0] * Rk[0] + RI[1] * Rk[1] + RI[2] * Rk[2] + m * (r2 - com[0] * com[0])
+        Ib[k, 5] = RI[3] * Rk[3] + RI[4] * Rk[4] + RI[5] * Rk[5] + m * (r2 - com[1] * com[1])
+        Ib[k, 6] = RI[6] * Rk[6] + RI[7] * Rk[7] + RI[8] * Rk[8] + m * (r2 - com[2] * com[2])
+        Ib[k, 7] = RI[0] * Rk[3] + RI[1] * Rk[4] + RI[2] * Rk[5] - m * com[0] * com[1]
+        Ib[k, 8] = RI[0] * Rk[6] + RI[1] * Rk[7] + RI[2] * Rk[8] - m * com[0] * com[2]
+        Ib[k, 9] = RI[3] * Rk[6] + RI[4] * Rk[7] + RI[5] * Rk[8] - m * com[1] * com[2]
 
 
 @njit(**_INLINE)
-def _rnea(tree, work, dq, ddq, gravity, tau):
-    """Fill tau (n,) with RNEA's torques at the kinematics' state, without friction."""
+def _rnea(tree, S, Ib, v, a, f, dq, ddq, i, accelerate, gravity, tau):
+    """Fill tau[i] with RNEA's torques at the kinematics' state, q'' = ddq[i] or 0."""
     parents, g = tree[0], tree[8]
-    S, m, h, Io, v, a, f = work[2:9]
-    n = dq.shape[0]
+    n = dq.shape[1]
     for k in range(n):
-        parent = parents[k]
-        for x in range(6):
-            u = S[k, x] * dq[k]
-            if parent < 0:
-                v[k, x] = u
-                a[k, x] = S[k, x] * ddq[k] + (g[x] if gravity and x < 3 else 0.0)
-            else:
-                v[k, x] = v[parent, x] + u
-                a[k, x] = a[parent, x] + S[k, x] * ddq[k]
-        # a_k += v_k x S_k q_k' (the body's velocity holds its own joint's, whose product is 0)
-        ul0, ul1, ul2 = S[k, 0] * dq[k], S[k, 1] * dq[k], S[k, 2] * dq[k]
-        ua0, ua1, ua2 = S[k, 3] * dq[k], S[k, 4] * dq[k], S[k, 5] * dq[k]
-        x0, x1, x2 = _cross(v[k, 3], v[k, 4], v[k, 5], ul0, ul1, ul2)
-        y0, y1, y2 = _cross(v[k, 0], v[k, 1], v[k, 2], ua0, ua1, ua2)
-        z0, z1, z2 = _cross(v[k, 3], v[k, 4], v[k, 5], ua0, ua1, ua2)
-        a[k, 0], a[k, 1], a[k, 2] = a[k, 0] + x0 + y0, a[k, 1] + x1 + y1, a[k, 2] + x2 + y2
-        a[k, 3], a[k, 4], a[k, 5] = a[k, 3] + z0, a[k, 4] + z1, a[k, 5] + z2
+        parent, s = parents[k], _six(S, k)
+        d, dd = dq[i, k], ddq[i, k] if accelerate else 0.0
+        u = (s[0] * d, s[1] * d, s[2] * d, s[3] * d, s[4] * d, s[5] * d)
+        if parent < 0:
+            vk = u
+            ap = (g[0], g[1], g[2], 0.0, 0.0, 0.0) if gravity else (0.0,) * 6
+        else:
+            vp, ap = _six(v, parent), _six(a, parent)
+            vk = (vp[0] + u[0], vp[1] + u[1], vp[2] + u[2], vp[3] + u[3], vp[4] + u[4],
+                  vp[5] + u[5])
+        # a_k = a_parent + S_k q_k'' + v_k x S_k q_k' (v_k's own joint term crosses to 0)
+        linear, angular = (vk[0], vk[1], vk[2]), (vk[3], vk[4], vk[5])
+        x, y = _cross(angular, (u[0], u[1], u[2])), _cross(linear, (u[3], u[4], u[5]))
+        z = _cross(angular, (u[3], u[4], u[5]))
+        ak = (ap[0] + s[0] * dd + x[0] + y[0], ap[1] + s[1] * dd + x[1] + y[1],
+              ap[2] + s[2] * dd + x[2] + y[2], ap[3] + s[3] * dd + z[0],
+              ap[4] + s[4] * dd + z[1], ap[5] + s[5] * dd + z[2])
         # f_k = I_k a_k + v_k x* I_k v_k
-        Ia, Iv = _momentum(m, h, Io, k, a, k), _momentum(m, h, Io, k, v, k)
-        x0, x1, x2 = _cross(v[k, 3], v[k, 4], v[k, 5], Iv[0], Iv[1], Iv[2])
-        y0, y1, y2 = _cross(v[k, 3], v[k, 4], v[k, 5], Iv[3], Iv[4], Iv[5])
-        z0, z1, z2 = _cross(v[k, 0], v[k, 1], v[k, 2], Iv[0], Iv[1], Iv[2])
-        f[k, 0], f[k, 1], f[k, 2] = Ia[0] + x0, Ia[1] + x1, Ia[2] + x2
-        f[k, 3], f[k, 4], f[k, 5] = Ia[3] + y0 + z0, Ia[4] + y1 + z1, Ia[5] + y2 + z2
-    for k in range(n - 1, -1, -1):
-        tau[k] = 0.0
-        for x in range(6):
-            tau[k] += S[k, x] * f[k, x]
+        Ia, Iv = _momentum(Ib, k, ak), _momentum(Ib, k, vk)
+        x, y = _cross(angular, (Iv[0], Iv[1], Iv[2])), _cross(angular, (Iv[3], Iv[4], Iv[5]))
+        z = _cross(linear, (Iv[0], Iv[1], Iv[2]))
+        fk = (Ia[0] + x[0], Ia[1] + x[1], Ia[2] + x[2], Ia[3] + y[0] + z[0],
+              Ia[4] + y[1] + z[1], Ia[5] + y[2] + z[2])
+        for c in range(6):
+            v[k, c], a[k, c], f[k, c] = vk[c], ak[c], fk[c]
+    for k in range(n - 1, -1, -1):      # tau_k = S_k . the force of k's subtree
+        fk, s = _six(f, k), _six(S, k)
+        tau[i, k] = (s[0] * fk[0] + s[1] * fk[1] + s[2] * fk[2] + s[3] * fk[3] + s[4] * fk[4]
+                     + s[5] * fk[5])
         if parents[k] >= 0:
-            for x in range(6):
-                f[parents[k], x] += f[k, x]
+            for c in range(6):
+                f[parents[k], c] += fk[c]
 
 
 @njit(**_INLINE)
-def _crba(tree, work, D):
-    """Fill D (n, n) by CRBA at the kinematics' state (spoils work's inertias: composites)."""
+def _crba(tree, S, Ib, D, d):
+    """Fill D[d] (n, n) by CRBA at the kinematics' state (spoils Ib: composites)."""
     parents = tree[0]
-    S, m, h, Io = work[2:6]
-    n = m.shape[0]
+    n = S.shape[0]
     for k in range(n - 1, -1, -1):      # the composite inertia of each subtree
-        parent = parents[k]
-        if parent >= 0:
-            m[parent] += m[k]
-            for a in range(3):
-                h[parent, a] += h[k, a]
-                for b in range(3):
-                    Io[parent, a, b] += Io[k, a, b]
-        for i in range(n):
-            D[k, i] = 0.0
+        if parents[k] >= 0:
+            for c in range(10):
+                Ib[parents[k], c] += Ib[k, c]
+        for c in range(n):
+            D[d, k, c] = 0.0
     for j in range(n):
-        F = _momentum(m, h, Io, j, S, j)
-        i = j
-        while i >= 0:
-            x = 0.0
-            for y in range(6):
-                x += S[i, y] * F[y]
-            D[i, j], D[j, i] = x, x
-            i = parents[i]
+        F, s = _momentum(Ib, j, _six(S, j)), j
+        while s >= 0:
+            x = (S[s, 0] * F[0] + S[s, 1] * F[1] + S[s, 2] * F[2] + S[s, 3] * F[3]
+                 + S[s, 4] * F[4] + S[s, 5] * F[5])
+            D[d, s, j], D[d, j, s] = x, x
+            s = parents[s]
 
 
 @njit(**_INLINE)
-def _friction(arm, j, dq, tau):
-    """Add F = b q' + fc sign(q') of arm j to tau (n,)."""
-    b, fc = arm[3][j], arm[4][j]
-    for k in range(dq.shape[0]):
-        tau[k] += b[k] * dq[k] + fc[k] * ((dq[k] > 0) - (dq[k] < 0))
+def _friction(arm, j, dq, i, tau):
+    """Add F = b q' + fc sign(q') of arm j at dq[i] to tau[i]."""
+    b, fc = arm[3], arm[4]
+    for k in range(dq.shape[1]):
+        x = dq[i, k]
+        tau[i, k] += b[j, k] * x + fc[j, k] * ((x > 0) - (x < 0))
 
 
 @njit(**_INLINE)
-def _cholesky_solve(D, y):
-    """Solve D x = y in place of y, D (n, n) symmetric positive definite (spoilt: L)."""
-    n = y.shape[0]
+def _cholesky_solve(D, y, i):
+    """Solve D[0] x = y[i] in place of y[i], D[0] (n, n) positive definite (spoilt: L)."""
+    n = y.shape[1]
     for j in range(n):
-        d = D[j, j]
+        d = D[0, j, j]
         for k in range(j):
-            d -= D[j, k] * D[j, k]
-        D[j, j] = math.sqrt(d)
-        for i in range(j + 1, n):
-            x = D[i, j]
+            d -= D[0, j, k] * D[0, j, k]
+        D[0, j, j] = math.sqrt(d)
+        for r in range(j + 1, n):
+            x = D[0, r, j]
             for k in range(j):
-                x -= D[i, k] * D[j, k]
-            D[i, j] = x / D[j, j]
-    for i in range(n):
-        for k in range(i):
-            y[i] -= D[i, k] * y[k]
-        y[i] /= D[i, i]
-    for i in range(n - 1, -1, -1):
-        for k in range(i + 1, n):
-            y[i] -= D[k, i] * y[k]
-        y[i] /= D[i, i]
+                x -= D[0, r, k] * D[0, j, k]
+            D[0, r, j] = x / D[0, j, j]
+    for r in range(n):
+        for k in range(r):
+            y[i, r] -= D[0, r, k] * y[i, k]
+        y[i, r] /= D[0, r, r]
+    for r in range(n - 1, -1, -1):
+        for k in range(r + 1, n):
+            y[i, r] -= D[0, k, r] * y[i, k]
+        y[i, r] /= D[0, r, r]
 
 
 # what `_dynamics` gives, and its D when it gives no D
@@ -280,29 +319,28 @@ def _dynamics(tree, arm, q, dq, x, gravity, friction, what, D):
 
     RNEA: the torques of accelerations x, with gravity and friction or without; CRBA: D(q)
     into D (B, n, n); ABA (its result, by Cholesky): the accelerations under torques x.
+    The passes index the arrays by arm, not take views of them (a view counts references).
     """
     B, n = q.shape
     out, shared = np.empty((B, n)), arm[0].shape[0] == 1
     if what == ABA:
         D = np.empty((1, n, n))
-    work = (np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 6)), np.empty(n),
-            np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 6)), np.empty((n, 6)),
-            np.empty((n, 6)), np.empty((3, 3)), np.empty(3), np.empty(3))
-    zero = np.zeros(n)
+    R, p, S, Ib = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 6)), np.empty((n, 10))
+    v, a, f = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
     for i in range(B):
         j = 0 if shared else i
-        _kinematics(tree, arm, j, q[i], work)
+        _kinematics(tree, arm, j, q, i, R, p, S, Ib)
         if what != CRBA:
-            _rnea(tree, work, dq[i], zero if what == ABA else x[i], gravity, out[i])
+            _rnea(tree, S, Ib, v, a, f, dq, x, i, what == RNEA, gravity, out)
             if friction:
-                _friction(arm, j, dq[i], out[i])
-        if what == CRBA:
-            _crba(tree, work, D[i])
-        elif what == ABA:
-            _crba(tree, work, D[0])
+                _friction(arm, j, dq, i, out)
+        if what != RNEA:
+            d = 0 if what == ABA else i
+            _crba(tree, S, Ib, D, d)
+        if what == ABA:
             for k in range(n):
                 out[i, k] = x[i, k] - out[i, k]
-            _cholesky_solve(D[0], out[i])
+            _cholesky_solve(D, out, i)
     return out
 
 
