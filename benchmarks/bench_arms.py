@@ -6,7 +6,8 @@ Speed of arms from a URDF, and of the source's arm against a baseline revision o
 1. CTC on ur5_like (its default design, `robots.default_design`; Pinocchio's model as plant and
    as the controller's model) for 10 s at 1 kHz offline, on a quintic JointTrajectory of
    0.5 rad on every joint out and back from home: the real-time factor, simulated seconds per
-   wall second. Target: at least 20.
+   wall second, of this checkout and of the baseline revision (as in case 2), the two
+   interleaved, and their ratio. Target: a real-time factor of at least 30 (issue 24).
 2. The source's arm as bench_simulation.py runs it, by this checkout and by the baseline
    revision's arm_control in the same process (its files from `git archive`, imported as
    `arm_control_baseline`: the package imports itself relatively), the two interleaved: one
@@ -34,12 +35,7 @@ import time
 
 import numpy as np
 
-from arm_control.sim import arm_plant, simulate
-from arm_control.configure import builders
-from arm_control.params import declarations, schema
-from arm_control import robots
-from arm_control.reference.trajectory import Trajectory
-from bench_simulation import (SINE, Timing, best_of, machine, random_scenarios, row, table,
+from bench_simulation import (SINE, Timing, machine, random_scenarios, row, table,
                               timed, verdict)
 
 RATE = 1000.0
@@ -61,17 +57,25 @@ def baseline_package(revision):
     return importlib.import_module('arm_control_baseline'), commit
 
 
-def ur5_ctc(duration):
-    """Plant, law and reference of case 1."""
-    model = robots.load('ur5_like')
-    design = robots.default_design('ur5_like', model)
+def ur5_job(package, duration):
+    """The run of case 1 by `package` (a module): a new plant, law and reference each time."""
+    def module(name):
+        return importlib.import_module(f'{package.__name__}.{name}')
+    robots_, builders_ = module('robots'), module('configure.builders')
+    declarations_, schema_ = module('params.declarations'), module('params.schema')
+    model = robots_.load('ur5_like')
+    design = robots_.default_design('ur5_like', model)
     home = np.array(design['initial_position'])
-    law = builders.build_law(
-        schema.defaults(declarations.CONTROLLER).replace({**design, 'type': 'ctc'}), model)
     half = duration / 2
-    ref = Trajectory([0.0, half, duration], [home, home + 0.5, home], np.zeros((3, 6)),
-                     np.zeros((3, 6)))
-    return arm_plant.Plant(model, home), law, ref
+
+    def run():
+        law = builders_.build_law(schema_.defaults(declarations_.CONTROLLER).replace(
+            {**design, 'type': 'ctc'}), model)
+        ref = module('reference.trajectory').Trajectory(
+            [0.0, half, duration], [home, home + 0.5, home], np.zeros((3, 6)), np.zeros((3, 6)))
+        return module('sim.simulate').simulate(module('sim.arm_plant').Plant(model, home), law,
+                                               ref, duration, RATE)
+    return run
 
 
 def source_jobs(package, duration, batch_arm, Kp, Kd, batch_duration):
@@ -135,19 +139,24 @@ def main():
     print(machine())
     rows, d = [], args.duration
 
-    # 1. CTC on the 6-DOF arm
-    plant, law, ref = ur5_ctc(d)
-    (t_ctc,), (run,) = best_of(args.repeats, lambda: simulate.simulate(plant, law, ref, d, RATE))
-    e = np.max(np.abs(run.e))
+    # 1. CTC on the 6-DOF arm, this checkout and the baseline
+    base, commit = baseline_package(args.baseline)
+    (t_ctc, t_ctc_base), (run, run_base) = best_alternating(
+        args.repeats, ur5_job(importlib.import_module('arm_control'), d), ur5_job(base, d))
     print(f'case 1: CTC on ur5_like, quintic 0.5 rad out and back, {d:g} s at {RATE:g} Hz: '
-          f'max |e| {e:.3g} rad; best of {args.repeats} after a warm-up', flush=True)
-    rtf, rtf_cpu = d / t_ctc.wall, d / t_ctc.cpu
-    rows.append(('1 CTC ur5_like, real-time factor', f'{t_ctc.wall:.3g}', f'{t_ctc.cpu:.3g}',
-                 f'{d / t_ctc.wall:.4g}', f'{rtf:.3g}', f'{rtf_cpu:.3g}', 'real time', '>= 20',
-                 f'cpu {verdict(rtf_cpu >= 20)}, wall {verdict(rtf >= 20)}'))
+          f'max |e| {np.max(np.abs(run.e)):.3g} rad ({commit}: '
+          f'{np.max(np.abs(run_base.e)):.3g}), the runs within '
+          f'{np.max(np.abs(run.q - run_base.q)):.2g} rad; best of {args.repeats} after a '
+          f'warm-up', flush=True)
+    for name, t in (('this checkout', t_ctc), (commit, t_ctc_base)):
+        rows.append((f'1 CTC ur5_like, {name}, real-time factor', f'{t.wall:.3g}',
+                     f'{t.cpu:.3g}', f'{d / t.wall:.4g}', f'{d / t.wall:.3g}',
+                     f'{d / t.cpu:.3g}', 'real time', '>= 30',
+                     f'cpu {verdict(d / t.cpu >= 30)}, wall {verdict(d / t.wall >= 30)}'))
+    rows.append(row('1 CTC ur5_like, this checkout against the baseline', t_ctc, d, t_ctc_base,
+                    commit))
 
     # 2. the source's arm against the baseline revision
-    base, commit = baseline_package(args.baseline)
     arm, Kp, Kd = random_scenarios(args.batch)
     mine = source_jobs(importlib.import_module('arm_control'), d, arm, Kp, Kd,
                        args.batch_duration)
@@ -171,8 +180,9 @@ def main():
               '-', commit, 'yes', verdict(same))]
     print()
     print(table(rows))
-    print('case 1: ratio = the real-time factor (simulated s per wall s, per CPU s); case 2: '
-          'ratio = baseline time / this checkout\'s time.')
+    print('case 1: ratio = the real-time factor (simulated s per wall s, per CPU s), and '
+          'the baseline\'s time / this checkout\'s; case 2: ratio = baseline time / this '
+          'checkout\'s time.')
     print(f'\nrclpy imported: {"yes" if "rclpy" in sys.modules else "no"}; '
           f'load average at the end {", ".join(f"{x:.2f}" for x in os.getloadavg())}; '
           f'{time.strftime("%Y-%m-%d %H:%M")}')
