@@ -58,7 +58,7 @@ def baseline_package(revision):
 
 
 def ur5_job(package, duration):
-    """The run of case 1 by `package` (a module): a new plant, law and reference each time."""
+    """Give the run of case 1 by `package` (a module): a new plant, law and reference each time."""
     def module(name):
         return importlib.import_module(f'{package.__name__}.{name}')
     robots_, builders_ = module('robots'), module('configure.builders')

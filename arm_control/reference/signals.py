@@ -11,6 +11,7 @@ t0 + times[k]) and the last point is held. sine_points turns a Sine into such wa
 how a sine is published as a JointTrajectory.
 """
 
+import math
 from itertools import repeat
 
 import numpy as np
@@ -21,9 +22,9 @@ from .trajectory import Trajectory
 
 __all__ = ['MAX_POINTS', 'Sample', 'Sine', 'Step', 'Trajectory', 'sample_run', 'sine_points']
 
-# the times `sample_run` samples at once: a second at 1 kHz (a Stacked batch's arrays of the
-# block are B times larger, so this bounds their memory, not the run's)
-BLOCK = 1000
+# the states `sample_run` samples at once: 100 s of one arm at 1 kHz, 390 steps of a batch of
+# 256 scenarios each with its own reference (4 series of BLOCK states: 19 MB for 6 joints)
+BLOCK = 100_000
 
 
 def _common_shape(**shapes):
@@ -184,18 +185,21 @@ def sample_run(reference, t, shape):
     Notes
     -----
     A reference whose `sample` takes an array of times (`times_at_once`: Step, Sine,
-    Trajectory, a batch's `Stacked`) is sampled `BLOCK` times at a time, as the run reaches them;
-    it does the same arithmetic on each element as on one time, so the numbers are those of
-    sampling one time at a time. Any other reference is sampled one time at a time.
+    Trajectory, a batch's `Stacked`) is sampled `BLOCK` states at a time (BLOCK / B times of a
+    batch of B references), as the run reaches them; it does the same arithmetic on each
+    element as on one time, so the numbers are those of sampling one time at a time. Any other
+    reference is sampled one time at a time.
 
     """
     q, dq = np.empty(t.shape + shape), np.empty(t.shape + shape)
     if getattr(reference, 'times_at_once', False):
+        step = max(1, BLOCK // math.prod(reference.batch_shape))
+
         def blocks():
-            """Sample BLOCK times at once, filling q and dq."""
-            for k in range(0, t.size, BLOCK):
-                s = reference.sample(t[k:k + BLOCK].reshape((-1,) + (1,) * len(shape)))
-                q[k:k + BLOCK], dq[k:k + BLOCK] = s.q, s.dq
+            """Sample a block of times at once, filling q and dq."""
+            for k in range(0, t.size, step):
+                s = reference.sample(t[k:k + step].reshape((-1,) + (1,) * len(shape)))
+                q[k:k + step], dq[k:k + step] = s.q, s.dq
                 yield from map(Sample, s.q, s.dq, s.ddq,
                                repeat(None) if s.effort is None else s.effort)
         return blocks(), q, dq

@@ -102,10 +102,11 @@ def test_a_trajectory_sampled_at_many_times_at_once_gives_each_time_sampled_alon
                     np.testing.assert_array_equal(got[k].reshape(-1), want, err_msg=f't={t_k}')
 
 
-def test_a_run_is_sampled_in_blocks_as_one_time_after_the_other():
+def test_a_run_is_sampled_in_blocks_as_one_time_after_the_other(monkeypatch):
     """sample_run over more than one block: each Sample, q and dq as the times alone give."""
+    monkeypatch.setattr(signals, 'BLOCK', 400)
     traj = trajectories_of_every_kind()[5]
-    t = np.arange(int(2.5 * signals.BLOCK)) * (traj.end_time + 0.5) / (2.5 * signals.BLOCK)
+    t = np.arange(1000) * (traj.end_time + 0.5) / 1000
     samples, q, dq = signals.sample_run(traj, t, (2,))
     for k, (got, t_k) in enumerate(zip(samples, t.tolist())):
         want = traj.sample(t_k)
