@@ -211,6 +211,8 @@ class Trajectory:
 
     def _sample_times(self, t):
         """Give `sample` at the times t (..., 1), the cases of one time as masks."""
+        if t.shape[-1] != 1:
+            raise ValueError(f'times of shape (m, 1) or (m, 1, 1), got shape {t.shape}')
         flat, n = t.reshape(-1), self.n
         knots = np.array(self._knots)
         before, end = flat < knots[0], flat == self.end_time

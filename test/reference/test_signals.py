@@ -102,6 +102,11 @@ def test_a_trajectory_sampled_at_many_times_at_once_gives_each_time_sampled_alon
                     np.testing.assert_array_equal(got[k].reshape(-1), want, err_msg=f't={t_k}')
 
 
+def test_times_not_in_a_column_are_refused_naming_the_shape():
+    with pytest.raises(ValueError, match=r'shape \(m, 1\).*\(4,\)'):
+        random_trajectory(5)[0].sample(np.arange(4.0))
+
+
 def test_a_run_is_sampled_in_blocks_as_one_time_after_the_other(monkeypatch):
     """sample_run over more than one block: each Sample, q and dq as the times alone give."""
     monkeypatch.setattr(signals, 'BLOCK', 400)
