@@ -23,7 +23,8 @@ from .trajectory import Trajectory
 __all__ = ['MAX_POINTS', 'Sample', 'Sine', 'Step', 'Trajectory', 'sample_run', 'sine_points']
 
 # the states `sample_run` samples at once: 100 s of one arm at 1 kHz, 390 steps of a batch of
-# 256 scenarios each with its own reference (4 series of BLOCK states: 19 MB for 6 joints)
+# 256 scenarios each with its own reference (4 series of BLOCK states: 19 MB for 6 joints,
+# twice that while a batch's `Stacked` joins its references')
 BLOCK = 100_000
 
 
@@ -193,7 +194,7 @@ def sample_run(reference, t, shape):
     """
     q, dq = np.empty(t.shape + shape), np.empty(t.shape + shape)
     if getattr(reference, 'times_at_once', False):
-        step = max(1, BLOCK // math.prod(reference.batch_shape))
+        step = max(1, BLOCK // math.prod(getattr(reference, 'batch_shape', ())))
 
         def blocks():
             """Sample a block of times at once, filling q and dq."""
