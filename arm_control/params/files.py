@@ -59,16 +59,17 @@ class ParamsFileError(ValueError):
     """A params file or value that cannot be read; the message names the file or value."""
 
 
-class _Loader(yaml.CSafeLoader):
+class Loader(yaml.CSafeLoader):
     """
     YAML as rcl reads it: by libyaml, and 1e-3 a float (YAML 1.1 would make it a string).
 
     libyaml parses config/arm.yaml in 3 ms, PyYAML's own parser in 30 ms; every node and
-    command reads it at its start.
+    command reads it at its start. The robustness study's distribution files are read by it
+    too, so a number is a number in every YAML file of the package's.
     """
 
 
-_Loader.add_implicit_resolver(
+Loader.add_implicit_resolver(
     'tag:yaml.org,2002:float',
     re.compile(r'^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$'), list('-+0123456789.'))
 
@@ -126,7 +127,7 @@ def read(path):
     """
     try:
         with open(path) as f:
-            tree = yaml.load(f, Loader=_Loader)
+            tree = yaml.load(f, Loader=Loader)
     except OSError as err:
         raise ParamsFileError(f'cannot read params file {path}: {err.strerror}') from None
     except UnicodeDecodeError:
@@ -202,7 +203,7 @@ def value_of(text):
 
     """
     try:
-        return yaml.load(text, Loader=_Loader)
+        return yaml.load(text, Loader=Loader)
     except yaml.YAMLError:
         return text
 

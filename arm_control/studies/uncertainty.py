@@ -20,6 +20,7 @@ import numpy as np
 import yaml
 
 from ..params import declarations
+from ..params.files import Loader
 from ..params.schema import ConfigError
 
 MAX_SAMPLES = 100_000       # scenarios a study may ask for
@@ -154,7 +155,7 @@ class Study:
             return cls({}, {})
         try:
             with open(path, encoding='utf-8') as f:
-                doc = yaml.load(f, Loader=yaml.CSafeLoader)
+                doc = yaml.load(f, Loader=Loader)
         except OSError as err:
             raise ConfigError(f'{path}: cannot read the distribution file ({err.strerror})') \
                 from None

@@ -57,3 +57,16 @@ def test_factors_offsets_and_clipped_normals():
     assert set(draws.columns) == {'payload', 'viscous[0]', 'viscous[1]', 'viscous[2]',
                                   'initial_position[0]', 'initial_position[1]',
                                   'initial_position[2]'}
+
+
+def test_numbers_without_a_dot_are_numbers_as_in_a_params_file(tmp_path):
+    """1e-4 and 2e0 (YAML 1.1 strings) are read as rcl reads them in a params file: floats."""
+    path = tmp_path / 'distributions.yaml'
+    path.write_text('payload: {uniform: [0, 2e0]}\nposition_noise: 1e-4\n'
+                    'constraints: {trajectory: 25e-2}\n')
+    study = Study.read(path, 3)
+    draws = study.sample(PLANT, 10, 0)
+    assert draws.of(0)['sensor.position_noise'] == 1e-4
+    assert 0.0 < draws.changes['arm.payload'].max() <= 2.0
+    assert study.controller_changes(3) == Study.parse(
+        {'constraints': {'trajectory': 0.25}}, 3).controller_changes(3)
