@@ -52,7 +52,7 @@ def number(text):
 
 def whole(text):
     """
-    Read a whole number (a count, a seed) as `number` reads a float.
+    Read a whole number >= 0 (a count, a seed) as `number` reads a float.
 
     Parameters
     ----------
@@ -67,12 +67,12 @@ def whole(text):
     Raises
     ------
     argparse.ArgumentTypeError
-        A value that is not finite or not whole.
+        A value that is not finite, not whole or negative (a seed of numpy's must be >= 0).
 
     """
     value = number(text)
-    if not value.is_integer():
-        raise argparse.ArgumentTypeError(f'not a whole number: {text!r}')
+    if not value.is_integer() or value < 0:
+        raise argparse.ArgumentTypeError(f'not a whole number >= 0: {text!r}')
     return int(value)
 
 

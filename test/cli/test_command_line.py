@@ -473,6 +473,24 @@ def test_a_number_that_is_not_finite_is_refused_naming_its_option(capsys, comman
                    f"'{value}'\n"), err
 
 
+def whole_options():
+    """Every (subcommand, option) of the parser that takes a whole number."""
+    from arm_control.cli.command_line import parser, whole
+    subparsers, = [a for a in parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    return [(name, action.option_strings[0]) for name, sub in subparsers.choices.items()
+            for action in sub._actions if action.option_strings and action.type is whole]
+
+
+@pytest.mark.parametrize('command, option', whole_options())
+def test_a_negative_count_or_seed_is_refused_naming_its_option(capsys, command, option):
+    """`robustness --seed -1` ended in numpy's "expected non-negative integer", unnamed."""
+    assert ('robustness', '--seed') in whole_options()
+    code, out, err = run_main([command, f'{option}=-1'], capsys)
+    assert code == 2 and out == ''
+    assert err == (f"arm-control {command}: error: argument {option}: not a whole number >= 0: "
+                   f"'-1'\n"), err
+
+
 def test_a_trajectory_file_is_followed_without_naming_the_reference(capsys):
     """--trajectory alone follows the file (it was ignored for the default step)."""
     path = str(Path(__file__).parents[2] / 'arm_control' / 'robots' / 'ur5_like_poses.yaml')
