@@ -304,9 +304,9 @@ def main(argv=None):
     -------
     int
         The exit code: 0, or 2 after one line on stderr naming the problem when the config or
-        an option is bad (`schema.ConfigError` or ValueError) or asks for more memory than
-        there is, 1 without a word when the reader of stdout has gone. A usage error exits
-        with 2 in the parser.
+        an option is bad (`schema.ConfigError` or ValueError), asks for more memory than
+        there is, or names a file that cannot be written (OSError, naming the path); 1 without
+        a word when the reader of stdout has gone. A usage error exits with 2 in the parser.
 
     """
     args = parser().parse_args(argv)
@@ -326,6 +326,10 @@ def main(argv=None):
     except BrokenPipeError:     # the reader of stdout has gone (`| head`): end as cat does
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
+    except OSError as err:      # an output that cannot be written: --plot, --csv, --bag, ...
+        print(f'arm-control: error: {err.filename}: {err.strerror}' if err.filename else
+              f'arm-control: error: {err}', file=sys.stderr)
+        return 2
     return 0
 
 

@@ -190,7 +190,8 @@ def simulate(args):
                                  ('trajectory.file', args.trajectory)))}))
     run = offline.run(plant, ctrl, ref, duration=args.duration)
     name = f'{ctrl.p.type} {kind}'
-    _print_metrics({name: analysis.metrics(run, args.metrics_from)}, args.json)
+    metrics = analysis.metrics(run, args.metrics_from)
+    # the files first: one that cannot be written ends the command before anything is printed
     if args.csv:
         n = run.q.shape[1]
         head = ','.join(['t'] + [f'{x}{j + 1}' for x in ('q', 'dq', 'qd', 'tau')
@@ -202,6 +203,7 @@ def simulate(args):
     if args.bag:
         from ..bags import bag_writer
         bag_writer.write_run(args.bag, run, plant.p.joints)
+    _print_metrics({name: metrics}, args.json)
 
 
 def compare(args):

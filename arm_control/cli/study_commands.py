@@ -225,6 +225,8 @@ def robustness(args):
     kind = args.reference or ('trajectory' if args.trajectory else 'step')
     if args.chunk is not None and args.chunk < 1:
         raise ValueError(f'--chunk: need at least 1 scenario per batch, got {args.chunk}')
+    if args.report:     # before the study, not after it: a directory it cannot make
+        Path(args.report).mkdir(parents=True, exist_ok=True)
     plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
     plant = validation.build(declarations.PLANT, plant_p).p
     n = len(plant.joints)

@@ -156,6 +156,12 @@ BAD_INPUTS = {
     'zero_rate': (lambda tmp: ['--rate', '0'], ['rate']),
     'duration_below_one_step': (lambda tmp: ['--duration', '0.0001'], ['duration']),
     'metrics_after_end': (lambda tmp: ['--duration', '1', '--metrics-from', '5'], ['5']),
+    'plot_below_a_file': (lambda tmp: ['--plot', str(write(tmp, '') + '/run.png')],
+                          ['bad.yaml/run.png', 'Not a directory']),
+    'csv_below_a_file': (lambda tmp: ['--csv', str(write(tmp, '') + '/run.csv')],
+                         ['bad.yaml/run.csv', 'Not a directory']),
+    'bag_below_a_file': (lambda tmp: ['--bag', str(write(tmp, '') + '/run')],
+                         ['bad.yaml', 'File exists']),
 }
 
 

@@ -88,6 +88,16 @@ def test_bad_input_is_refused_in_one_line_naming_it(files, capsys, doc, option, 
     assert err.startswith(f'arm-control: error: {named}') and err.count('\n') == 1
 
 
+def test_a_report_directory_it_cannot_make_is_refused_before_the_study_runs(files, capsys):
+    """One line naming it, and no progress line: the study did not run to be lost."""
+    (files / 'a_file').write_text('')
+    code, out, err = run_main(['robustness', '--robot', 'planar_3dof', '--controller', 'pd',
+                               '--samples', '4', '--report', str(files / 'a_file' / 'report')],
+                              capsys)
+    assert code == 2 and out == ''
+    assert err == f"arm-control: error: {files / 'a_file' / 'report'}: Not a directory\n", err
+
+
 def test_simulate_sets_a_plant_parameter_as_ros_reads_it_and_refuses_an_unknown_one(capsys):
     code, out, err = run_main(['simulate', '--duration', '0.1', '--json',
                                '--set', 'sensor.position_noise=1e-4'], capsys)
