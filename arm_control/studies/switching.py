@@ -17,6 +17,15 @@ from ..runtime import tracking
 LAWS = ('pd', 'pid', 'pdg', 'ctc')
 
 
+def _check_times(at, after, rate):
+    """Refuse a switch before 0 s or less than one step after it, naming at or after."""
+    if not at >= 0.0:
+        raise ValueError(f'--at {at}: the switch needs a time >= 0 s')
+    if not round(after * rate) >= 1:
+        raise ValueError(f'--after {after}: at least one control step ({1 / rate:g} s) must '
+                         f'run after the switch')
+
+
 def switch_run(plant_p, controller_p, reference_p, old, new, at=10.0, after=20.0,
                bumpless=False):
     """
@@ -49,8 +58,14 @@ def switch_run(plant_p, controller_p, reference_p, old, new, at=10.0, after=20.0
     e : ndarray, shape (steps after the switch, n)
         The tracking error from the switch on (rad).
 
+    Raises
+    ------
+    ValueError
+        A switch before 0 s, or less than one control step run after it, naming at or after.
+
     """
     rate, limit = plant_p.rate_hz, builders.command_limit(controller_p)
+    _check_times(at, after, rate)
     plant, model = builders.build_plant(plant_p), builders.build_model(controller_p)
     trackers = [tracking.Tracker(controller_p.joints, builders.build_law(
         controller_p.replace({'type': old}), model), limit)
@@ -103,7 +118,13 @@ def compare(plant_p, controller_p, reference_p, at=10.0, after=20.0, progress=No
         'rms_error' over the `after` seconds and 'late_max_abs_error' over their last quarter
         (rad), where a slow integrator's bias shows.
 
+    Raises
+    ------
+    ValueError
+        A switch before 0 s, or less than one control step run after it (`switch_run`).
+
     """
+    _check_times(at, after, plant_p.rate_hz)   # before the first run, not after it
     rows = []
     for old in LAWS:
         for new in LAWS:
