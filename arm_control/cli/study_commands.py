@@ -123,10 +123,11 @@ def tune(args):
     """
     from ..studies.tune import sweep_ki, sweep_wn
     plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
-    if args.what == 'ki':
-        if args.payload is None and args.coulomb is None and args.mass_scale is None and \
-                args.effect in (None, 'ideal'):
-            args.payload = 0.05     # an integrator needs a model error to act on
+    given = not (args.payload is None and args.coulomb is None and args.mass_scale is None
+                 and args.effect in (None, 'ideal'))
+    if args.what == 'ki' and not given:
+        args.payload = 0.05     # an integrator needs a model error to act on
+    if args.what == 'ki' or given:      # wn: on the plant as the config has it, unless given
         plant_p = mismatch(plant_p, args)
     plant_p, ctrl_p, ref_p = validate_all(plant_p, ctrl_p, ref_p)
     n = len(ctrl_p.joints)
@@ -230,6 +231,9 @@ def robustness(args):
     plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
     plant = validation.build(declarations.PLANT, plant_p).p
     n = len(plant.joints)
+    if not round(args.duration * plant.rate_hz) >= 1:
+        raise ValueError(f'--duration: {args.duration} s is less than one control step at '
+                         f'{plant.rate_hz:g} Hz')
     distributions = uncertainty.Study.read(args.distributions, n)
     if args.distributions is None:
         print('robustness: no --distributions: every scenario is the nominal plant (see '

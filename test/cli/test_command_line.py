@@ -513,3 +513,12 @@ def test_tune_runs_of_zero_seconds_are_refused_not_taken_for_the_default(capsys)
     """`tune ki --duration 0` ran the default 30 s runs."""
     code, _, err = run_main(['tune', 'ki', '--duration', '0'], capsys)
     assert code == 2 and 'duration=0.0' in err
+
+
+def test_tune_wn_runs_on_the_plant_with_the_model_errors_given(capsys):
+    """`tune wn --payload 0.5` was the sweep without it: the options applied to `tune ki` only."""
+    sweep = ['tune', 'wn', '--from', '11', '--to', '12', '--step', '0.5']
+    code, out, _ = run_main(sweep, capsys)
+    assert code == 0 and 'chosen pd.wn = 11.5' in out
+    code, out, err = run_main(sweep + ['--payload', '0.5'], capsys)
+    assert code == 2 and 'no wn in 11 .. 12 settles' in err, (out, err)

@@ -79,6 +79,8 @@ def test_a_diverging_plant_is_a_failed_scenario_with_its_parameters(files, capsy
     ('payload: {uniform: [0.0, 1.0]}\nbacklsh: 0.01\n', [], 'backlsh'),
     ('mass_scale: {uniform: [-1.0, 1.0]}\n', [], 'mass_scale'),
     ('', ['--samples', '100001'], '--samples'),
+    ('', ['--duration', '0'], '--duration'),        # was a ZeroDivisionError
+    ('', ['--duration', '-1'], '--duration'),
 ])
 def test_bad_input_is_refused_in_one_line_naming_it(files, capsys, doc, option, named):
     (files / 'bad.yaml').write_text(doc)
