@@ -134,6 +134,10 @@ def tune(args):
     if not (args.step > 0 and args.start <= args.stop):
         raise ValueError(f'need --from <= --to and --step > 0, got --from {args.start} '
                          f'--to {args.stop} --step {args.step}')
+    count = math.floor((args.stop - args.start) / args.step + 0.5) + 1
+    if count > uncertainty.MAX_SAMPLES:     # one scenario a value, as a robustness study's
+        raise ValueError(f'--from {args.start} --to {args.stop} --step {args.step}: {count} '
+                         f'values, more than the {uncertainty.MAX_SAMPLES} a sweep may have')
     values = np.arange(args.start, args.stop + args.step / 2, args.step)
     batched = arms.arm_of(plant_p).closed_form and arms.arm_of(ctrl_p).closed_form
     how = 'in one batch' if batched else 'one after the other'

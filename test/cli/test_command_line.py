@@ -444,6 +444,7 @@ def test_a_run_too_long_for_the_memory_is_refused_in_one_line(capsys):
     (['tune', 'wn', '--step', '0'], '--step 0.0'),
     (['tune', 'wn', '--step', '-1'], '--step -1.0'),
     (['tune', 'wn', '--from', '5', '--to', '1'], '--from 5.0 --to 1.0'),
+    (['tune', 'wn', '--to', '1e7'], '100000000 values, more than the 100000'),
     (['switch', '--at', '-5'], '--at -5.0'), (['switch', '--after', '0'], '--after 0.0')])
 def test_a_rate_or_sweep_out_of_range_is_refused_in_one_line(capsys, argv, says):
     """--rate within rate_hz's range (it ran 10^9 steps), a sweep with steps forward."""
