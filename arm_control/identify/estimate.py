@@ -132,12 +132,16 @@ def samples(model, t, q, effort, cutoff=None, name='run'):
     if not np.allclose(h, h[0], rtol=1e-3, atol=0):
         raise IdentifyError(f'{name}: the states are not evenly spaced in time (steps from '
                             f'{h.min():.3g} to {h.max():.3g} s): record the plant in lockstep')
-    band = derivatives.bandwidth(t, q)
-    cutoff = derivatives.CUTOFF_FACTOR * band if cutoff is None else float(cutoff)
+    band, given = derivatives.bandwidth(t, q), cutoff is not None
+    cutoff = float(cutoff) if given else derivatives.CUTOFF_FACTOR * band
     nyquist = 0.5 / h[0]
     if not 0 < cutoff < nyquist:
+        why = (f' (bandwidth {band:.3g} Hz)' if given else
+               f': {derivatives.CUTOFF_FACTOR:g} times the positions\' bandwidth, '
+               f'{band:.3g} Hz, as in a step or a jump; give --cutoff, or record an '
+               f'excitation (`arm-control excite`)')
         raise IdentifyError(f'{name}: cut-off {cutoff:.3g} Hz is not between 0 and the '
-                            f'Nyquist frequency {nyquist:.3g} Hz (bandwidth {band:.3g} Hz)')
+                            f'Nyquist frequency {nyquist:.3g} Hz{why}')
     states = derivatives.differentiate(t, q, PREFILTER * 2 * nyquist)
     count, n = q.shape
     W = regressor(model, *states).reshape(count, -1)

@@ -38,13 +38,19 @@ def test_noise_free_runs_give_the_base_parameters_and_the_held_out_torque(robot,
 
 
 def test_a_run_without_effort_too_short_or_with_a_joint_held_is_refused():
-    """Each refusal names what is missing: the effort, states, the parameters not excited."""
+    """Each refusal names what is missing: the effort, states, a cut-off, the parameters."""
     model, _, (fit, _) = recorded(*ARMS[0])
     t, q, effort = fit
     with pytest.raises(estimate.IdentifyError, match='no effort'):
         estimate.samples(model, t, q, np.full_like(effort, np.nan))
     with pytest.raises(estimate.IdentifyError, match='too short'):
         estimate.samples(model, t[:150], q[:150], effort[:150])
+    step = np.where(t[:, None] < t[len(t) // 2], q[0], q[-1])     # power up to Nyquist's
+    with pytest.raises(estimate.IdentifyError, match=r'times the positions\' bandwidth.*'
+                                                     r'give --cutoff.*arm-control excite'):
+        estimate.samples(model, t, step, effort)
+    with pytest.raises(estimate.IdentifyError, match=r'cut-off 1e\+06 Hz .*\(bandwidth'):
+        estimate.samples(model, t, q, effort, cutoff=1e6)
     still = q.copy()
     still[:, 1] = q[0, 1]       # joint2 never moves: its friction stays unknown
     base = bases.base_parameters(model)
