@@ -35,7 +35,7 @@ class BagWriter:
     Raises
     ------
     BagError
-        A bag at `path` exists already.
+        A bag at `path` exists already, or its directory cannot be made (naming the path).
 
     """
 
@@ -43,9 +43,13 @@ class BagWriter:
         self.path = Path(path)
         if self.path.exists():
             raise BagError(f'bag {self.path} exists already: choose another bag_name')
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
-        self.writer.open()
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+            self.writer.open()
+        except OSError as err:      # a parent that is a file, no such device, no permission
+            raise BagError(f'cannot write the bag {self.path}: {err.filename}: '
+                           f'{err.strerror}') from None
         self.connections, self.count = {}, 0
 
     def add_topic(self, topic, msgtype):

@@ -221,6 +221,16 @@ def test_recorder_refuses_to_overwrite(ros, recorded):
             {'output_dir': str(path.parent), 'bag_name': path.name}))
 
 
+@pytest.mark.events
+def test_recorder_refuses_a_directory_it_cannot_make_naming_it(ros, tmp_path):
+    """output_dir below a file: a ConfigError naming the path, not a NotADirectoryError."""
+    (tmp_path / 'a_file').write_text('')
+    with pytest.raises(schema.ConfigError, match=r'cannot write the bag .*a_file/runs/bag: '
+                                                 r'.*a_file/runs: Not a directory'):
+        RecorderNode(context=ros.context, parameter_overrides=overrides(
+            {'output_dir': str(tmp_path / 'a_file' / 'runs'), 'bag_name': 'bag'}))
+
+
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
 def test_recorder_stopped_by_a_signal_leaves_a_complete_bag(ros, tmp_path, sig):
     """SIGINT or SIGTERM mid-run: the bag is closed, readable, and holds every message received."""
