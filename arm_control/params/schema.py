@@ -92,7 +92,9 @@ class Param:
         items = value if isinstance(default, list) else [value]
         if isinstance(default, list) and not isinstance(value, (list, tuple)):
             each = ', one per joint' if self.per_joint == 1 else ''
-            return f'{self.name}: expected a list of {kind.__name__}{each}, got {value!r}'
+            got = ('no value (ROS reads an empty list, -p NAME:=[], as a parameter not set)'
+                   if value is None else repr(value))
+            return f'{self.name}: expected a list of {kind.__name__}{each}, got {got}'
         joint = self.per_joint == 1 and joints is not None and len(items) == len(joints)
         for k, v in enumerate(items):
             reason = self._check_one(v, kind)

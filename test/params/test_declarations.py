@@ -110,6 +110,13 @@ def test_values_beyond_a_real_arm_are_refused(name, value):
     assert reason.startswith(f'{name}: ') and 'maximum' in reason
 
 
+def test_a_list_parameter_without_a_value_says_how_ros_reads_an_empty_list():
+    """-p topics:=[] reaches the node as a parameter not set (None): the reason says so."""
+    reason = refusal(declarations.RECORDER, schema.defaults(declarations.RECORDER), topics=None)
+    assert reason == ('topics: expected a list of str, got no value (ROS reads an empty list, '
+                      '-p NAME:=[], as a parameter not set)'), reason
+
+
 # ---------------------------------------------------------------------------------------------
 # Commands: within the arm's limit, with gains the limit lets a law use
 
