@@ -4,6 +4,7 @@ import numpy as np
 import yaml
 
 from . import cdr
+from .ros_yaml import Loader
 from .typestore import TRAJECTORY, TYPESTORE
 
 
@@ -36,7 +37,7 @@ def trajectory_file(path):
     types = TYPESTORE.types
     try:
         with open(path, encoding='utf-8') as f:
-            tree = next(yaml.load_all(f, Loader=yaml.CSafeLoader), None)   # libyaml
+            tree = next(yaml.load_all(f, Loader=Loader), None)
         if not isinstance(tree, dict) or not all(isinstance(p, dict) for p in
                                                  tree.get('points') or []):
             raise ValueError('expected a map with joint_names and points, each point a map '

@@ -24,6 +24,8 @@ from typing import NamedTuple
 
 import yaml
 
+from ..messages.ros_yaml import Loader
+
 WILDCARD = '/**'    # the section key rcl gives a -p value
 
 
@@ -57,21 +59,6 @@ class Value(NamedTuple):
 
 class ParamsFileError(ValueError):
     """A params file or value that cannot be read; the message names the file or value."""
-
-
-class Loader(yaml.CSafeLoader):
-    """
-    YAML as rcl reads it: by libyaml, and 1e-3 a float (YAML 1.1 would make it a string).
-
-    libyaml parses config/arm.yaml in 3 ms, PyYAML's own parser in 30 ms; every node and
-    command reads it at its start. The robustness study's distribution files are read by it
-    too, so a number is a number in every YAML file of the package's.
-    """
-
-
-Loader.add_implicit_resolver(
-    'tag:yaml.org,2002:float',
-    re.compile(r'^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$'), list('-+0123456789.'))
 
 
 def flatten(tree, prefix=''):

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 import yaml
 
+from ..messages.ros_yaml import Loader
 from ..params import declarations
-from ..params.files import Loader
 from ..params.schema import ConfigError
 
 MAX_SAMPLES = 100_000       # scenarios a study may ask for
