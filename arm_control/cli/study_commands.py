@@ -230,8 +230,6 @@ def robustness(args):
     kind = args.reference or ('trajectory' if args.trajectory else 'step')
     if args.chunk is not None and args.chunk < 1:
         raise ValueError(f'--chunk: need at least 1 scenario per batch, got {args.chunk}')
-    if args.report:     # before the study, not after it: a directory it cannot make
-        Path(args.report).mkdir(parents=True, exist_ok=True)
     plant_p, ctrl_p, ref_p = read_all(args.config, args.robot)
     plant = validation.build(declarations.PLANT, plant_p).p
     n = len(plant.joints)
@@ -254,6 +252,8 @@ def robustness(args):
             options += [f'--{name}', getattr(args, name)]
     plants = [plant.replace(draws.of(i)) for i in range(draws.count)]
     chunk = args.chunk or study.default_chunk(round(args.duration * plant.rate_hz), n)
+    if args.report:     # once the input is checked, and before the study: not lost to a path
+        Path(args.report).mkdir(parents=True, exist_ok=True)
     if args.scheduler:
         scores, again = cluster.run_chunks(args.scheduler, plants, controller, reference,
                                            args.duration, chunk, study.stderr_progress())

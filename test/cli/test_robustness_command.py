@@ -96,8 +96,9 @@ def test_a_report_directory_it_cannot_make_is_refused_before_the_study_runs(file
     code, out, err = run_main(['robustness', '--robot', 'planar_3dof', '--controller', 'pd',
                                '--samples', '4', '--report', str(files / 'a_file' / 'report')],
                               capsys)
-    assert code == 2 and out == ''
-    assert err == f"arm-control: error: {files / 'a_file' / 'report'}: Not a directory\n", err
+    assert code == 2 and out == '' and '/4 scenarios' not in err, err     # no progress line
+    assert err.endswith(f"\narm-control: error: {files / 'a_file' / 'report'}: Not a "
+                        f"directory\n"), err
 
 
 def test_simulate_sets_a_plant_parameter_as_ros_reads_it_and_refuses_an_unknown_one(capsys):
