@@ -84,6 +84,14 @@ class Loop:
         self.ros.spin_until(lambda: self.plant.stepper.k >= k + round(seconds * 1000),
                             timeout=60)
 
+    def settle(self, speed=1e-3, within=5.0):
+        """Run until every joint is slower than `speed` rad/s, in at most `within` s."""
+        for _ in range(round(within / 0.1)):
+            if np.max(np.abs(self.states[-1].feedback.velocities)) < speed:
+                return
+            self.run(0.1)
+        raise AssertionError(f'the arm still moves after {within} s')
+
     @property
     def q(self):
         return np.array(self.states[-1].feedback.positions)
@@ -136,12 +144,24 @@ class Loop:
 
 
 @pytest.fixture(scope='module', params=sorted(ARMS))
-def loop(request):
+def arm_loop(request):
     """One loop per arm for the whole file: tests send their goals one after another."""
     loop = Loop(ARMS[request.param], events=True)
     yield loop
     loop.client.destroy()
     loop.ros.close()
+
+
+@pytest.fixture
+def loop(arm_loop):
+    """
+    Give the arm's loop at rest: each test starts from where it holds, whatever ran before.
+
+    Under xdist's worksteal, any test of this file may follow any other; a canceled goal
+    started while the arm still swung back from an abort measured 0.017 rad, not 0.05.
+    """
+    arm_loop.settle()
+    return arm_loop
 
 
 def test_the_action_is_served_under_the_executables_single_threaded_executor():
