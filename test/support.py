@@ -5,6 +5,7 @@ import functools
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -149,6 +150,33 @@ def outputs(procs, timeout, after):
                 out = p.communicate()[0]
             logs.append(f'{out}\n[ended: still running {timeout} s after {after}]')
     return logs
+
+
+def signal_once_held(proc, sig, due, timeout=10.0):
+    """
+    Send `sig` to `proc` at the monotonic time `due`, or later once the process holds it.
+
+    A process started as `ros2 run` starts it blocks SIGINT and SIGTERM as its first act
+    (resource/ros2_run.sh: env blocks them, then the executable catches them). In the
+    millisecond before, between exec and env's sigprocmask, a signal ends it by its default
+    action, as it ends any command: a VM that stalls for 50 ms puts a signal due 0.05 s after
+    exec there. Sent anyway after `timeout` s, so a process that never holds it fails its test.
+    """
+    time.sleep(max(0.0, due - time.monotonic()))
+    end = time.monotonic() + timeout
+    while not _holds(proc.pid, sig) and proc.poll() is None and time.monotonic() < end:
+        time.sleep(0.001)
+    proc.send_signal(sig)
+
+
+def _holds(pid, sig):
+    """Tell whether process `pid` blocks or catches signal `sig` (the masks of its status)."""
+    try:
+        lines = Path(f'/proc/{pid}/status').read_text().splitlines()
+    except OSError:
+        return False
+    masks = [int(line.split()[1], 16) for line in lines if line.startswith(('SigBlk:', 'SigCgt:'))]
+    return any(mask >> (sig - 1) & 1 for mask in masks)
 
 
 def recorder_process(ros, tmp_path, bag_name):

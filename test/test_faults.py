@@ -18,7 +18,7 @@ from arm_control.params import declarations, schema
 from arm_control import robots
 from arm_control.nodes import convert
 from conftest import CONFIG, start, subprocess_env
-from support import mcap_messages, outputs
+from support import mcap_messages, outputs, signal_once_held
 
 
 def overlay(tmp_path, text):
@@ -108,8 +108,7 @@ def test_every_node_stopped_during_its_start_up_exits_0_quietly(colcon_install, 
             procs.append((start(colcon_install, name, domain, *more), time.monotonic() + delay))
         sends = sorted((due + gap, k) for k, (_, due) in enumerate(procs) for gap in (0.0, 0.1))
         for due, k in sends:        # twice, 0.1 s apart, as Ctrl-C on ros2 launch does
-            time.sleep(max(0.0, due - time.monotonic()))
-            procs[k][0].send_signal(STOPS_DURING_START_UP[k][1])
+            signal_once_held(procs[k][0], STOPS_DURING_START_UP[k][1], due)
         logs = [p.communicate(timeout=60)[0] for p, _ in procs]
     finally:
         for p, _ in procs:

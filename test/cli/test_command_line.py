@@ -17,7 +17,7 @@ from arm_control.control import design
 from arm_control.params import declarations, schema
 from arm_control.sim import simulate
 from conftest import bag_joint_state, bag_trajectory, write_bag
-from support import run_main
+from support import run_main, signal_once_held
 
 ROOT = Path(__file__).resolve().parents[2]
 ARM_YAML = ROOT / 'config' / 'arm.yaml'
@@ -416,8 +416,7 @@ def test_ctrl_c_ends_the_command_with_130_and_one_line(colcon_install):
               time.monotonic() + delay) for exe, delay in cases]
     try:
         for p, due in procs:
-            time.sleep(max(0.0, due - time.monotonic()))
-            p.send_signal(signal.SIGINT)
+            signal_once_held(p, signal.SIGINT, due)
         outputs = [p.communicate(timeout=60) for p, _ in procs]
     finally:
         for p, _ in procs:
