@@ -2,6 +2,7 @@
 
 import collections
 import functools
+import shutil
 import signal
 import subprocess
 import sys
@@ -135,21 +136,36 @@ def outputs(procs, timeout, after):
     Give each process's output once it has ended; one still running after `timeout` s is ended.
 
     By SIGABRT, so that its faulthandler (`conftest.subprocess_env`) prints where it hung, and
-    its output then says so: '[ended: still running <timeout> s after <after>]'.
+    its output then says so: '[ended: still running <timeout> s after <after>]', followed by
+    the C stack of each of its threads where the machine has gdb (a hang in the middleware
+    shows only as the Python line that called it).
     """
     logs = []
     for p in procs:
         try:
             logs.append(p.communicate(timeout=timeout)[0])
         except subprocess.TimeoutExpired:
+            stacks = _native_stacks(p.pid)
             p.send_signal(signal.SIGABRT)
             try:
                 out = p.communicate(timeout=10)[0]
             except subprocess.TimeoutExpired:
                 p.kill()
                 out = p.communicate()[0]
-            logs.append(f'{out}\n[ended: still running {timeout} s after {after}]')
+            logs.append(f'{out}\n[ended: still running {timeout} s after {after}]\n{stacks}')
     return logs
+
+
+def _native_stacks(pid):
+    """Give the C stack of every thread of process `pid`, by gdb: '' where there is none."""
+    gdb = shutil.which('gdb')
+    if gdb is None:
+        return ''
+    try:
+        return subprocess.run([gdb, '-p', str(pid), '-batch', '-ex', 'thread apply all bt'],
+                              capture_output=True, text=True, timeout=60).stdout
+    except (OSError, subprocess.TimeoutExpired) as err:
+        return f'[gdb: {err}]'
 
 
 def signal_once_held(proc, sig, due, timeout=10.0):
