@@ -1,8 +1,10 @@
 """Start, spin and stop a node the same way for every executable."""
 
+import contextlib
 import os
 import re
 import sys
+import threading
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
@@ -15,6 +17,7 @@ from .executor import LoopExecutor
 from ..params import schema
 
 POLL = 0.1   # s: the longest a signal waits for the spin to notice it
+FINISH = 10.0   # s: the longest the node's destruction may take before the process ends anyway
 
 
 def main(make_node, args=None, events=False):
@@ -31,7 +34,8 @@ def main(make_node, args=None, events=False):
     the spin ends it there, exit 0, the node destroyed if it was made. Once the spin has ended,
     later signals are ignored: Ctrl-C on `ros2 launch` gives each node two SIGINTs (the
     terminal's to the process group, and launch's own), and one that came while the process
-    shuts down, after Python has put the default handlers back, killed it.
+    shuts down, after Python has put the default handlers back, killed it. A node still being
+    destroyed FINISH seconds after the spin ended ends the process anyway (`_deadline`).
 
     Parameters
     ----------
@@ -99,7 +103,35 @@ def _spin(make_node, args, stop, name, events):
         print(f'{name}: error: {err}', file=sys.stderr)
         status = 2
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        with _deadline(name, 1 if sys.exc_info()[1] is not None else status):
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
     return status
+
+
+@contextlib.contextmanager
+def _deadline(name, status):
+    """
+    End the process with `status` if the block takes over FINISH seconds, and say so.
+
+    rclpy's destroy_node has been seen to wait forever in the middleware (in rcl_node_fini),
+    rarely: three times in some forty test runs of four nodes stopped together under load.
+    The stop flag still holds the signals then, so without this no Ctrl-C would end the
+    process, only SIGKILL. The node's own part (the recorder's bag closed, the controller's
+    action server destroyed) takes well under a second.
+    """
+    timer = threading.Timer(FINISH, _abandon, (name, status))
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
+
+
+def _abandon(name, status):
+    print(f'{name}: the node is still being destroyed {FINISH:g} s after the stop, in rclpy or '
+          f'the middleware; exiting without waiting for it', file=sys.stderr, flush=True)
+    sys.stdout.flush()
+    os._exit(status)
