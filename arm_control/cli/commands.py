@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .progress import Progress
 from ..studies import analysis, offline, plots, scenarios
 from ..configure import arms, builders, validation
 from ..params import declarations, files
@@ -188,7 +189,8 @@ def simulate(args):
     ref = validation.build(declarations.REFERENCE, ref_p.replace(
         {'kind': kind, **_given((('step.target', args.step_target),
                                  ('trajectory.file', args.trajectory)))}))
-    run = offline.run(plant, ctrl, ref, duration=args.duration)
+    with Progress('simulate', args.duration) as progress:
+        run = offline.run(plant, ctrl, ref, duration=args.duration, progress=progress)
     name = f'{ctrl.p.type} {kind}'
     metrics = analysis.metrics(run, args.metrics_from)
     # the files first: one that cannot be written ends the command before anything is printed

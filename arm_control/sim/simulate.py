@@ -21,6 +21,7 @@ from ..reference.signals import sample_run
 
 
 SERIES = ('q', 'dq', 'q_d', 'dq_d', 'tau_command', 'tau')     # a Run's arrays besides t
+PROGRESS_STEPS = 1000     # steps between two calls of a run's progress
 
 
 @dataclass
@@ -123,7 +124,7 @@ def _check_batch(plant, law, reference):
                          f'{listed} (give q0 of shape (B, 2) for a batch of B)')
 
 
-def simulate(plant, law, reference, duration, rate=1000.0):
+def simulate(plant, law, reference, duration, rate=1000.0, progress=None):
     """
     Run the closed loop for `duration` seconds at `rate` Hz from the plant's current state.
 
@@ -145,6 +146,9 @@ def simulate(plant, law, reference, duration, rate=1000.0):
         Length of the run (s), > 0 and at least one control step.
     rate : float, optional
         Control rate (Hz), > 0.
+    progress : callable, optional
+        Called as progress(k, N) before step k, every PROGRESS_STEPS steps, and as
+        progress(N, N) at the end: how a command line shows a long run (`cli.progress`).
 
     Returns
     -------
@@ -184,9 +188,13 @@ def simulate(plant, law, reference, duration, rate=1000.0):
     law.reset()
     # Python floats for t: cheaper than numpy scalars
     for k, (t_k, ref) in enumerate(zip(t.tolist(), samples)):
+        if progress is not None and not k % PROGRESS_STEPS:
+            progress(k, n)
         q[k] = plant.q
         dq[k] = plant.dq
         q_m, dq_m = plant.measure()
         command = tau_command[k] = law.update(t_k, q_m, dq_m, ref)
         tau[k] = plant.step(command, dt)
+    if progress is not None:
+        progress(n, n)
     return Run(t=t, q_d=q_d, dq_d=dq_d, tau_max=plant.model.tau_max, **out)

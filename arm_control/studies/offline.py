@@ -84,7 +84,7 @@ def followed(msg, joints, q0, dq0):
     return tracker.reference
 
 
-def run(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None):
+def run(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None, progress=None):
     """
     Simulate with the three nodes' parameters (as `validation.load` returns them).
 
@@ -109,6 +109,8 @@ def run(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None):
         TypeError.
     ref : reference.Step, reference.Sine or reference.Trajectory, optional
         The reference followed instead of the reference node's.
+    progress : callable, optional
+        Told how far the run has got, as `simulate.simulate` tells it.
 
     Returns
     -------
@@ -131,4 +133,4 @@ def run(plant_p, controller_p, reference_p, rate=None, duration=None, ref=None):
                        controller_p.joints, plant_p.initial_position, plant_p.initial_velocity)
     return simulate.simulate(plant.plant, controller.law,
                              reference_of(reference) if ref is None else ref,
-                             duration, plant_p.rate_hz if rate is None else rate)
+                             duration, plant_p.rate_hz if rate is None else rate, progress)

@@ -1,8 +1,10 @@
 import argparse
 import csv
+import io
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -424,6 +426,29 @@ def test_ctrl_c_ends_the_command_with_130_and_one_line(colcon_install):
                 p.kill()
     for case, (p, _), (out, err) in zip(cases, procs, outputs):
         assert (p.returncode, out, err) == (130, '', 'arm-control: interrupted\n'), case
+
+
+@pytest.mark.parametrize('terminal', [True, False])
+def test_simulate_shows_its_progress_on_a_terminal_and_erases_it_at_the_end(
+        capsys, monkeypatch, terminal):
+    """On a terminal, stderr's last line says how far the run has got; elsewhere nothing."""
+    from arm_control.cli import progress
+
+    class Stderr(io.StringIO):
+        def isatty(self):
+            return terminal
+    err = Stderr()
+    monkeypatch.setattr(progress, 'AFTER', 0.0)
+    monkeypatch.setattr(progress, 'EVERY', 0.0)
+    monkeypatch.setattr(sys, 'stderr', err)
+    code, out, _ = run_main(['simulate', '--duration', '2.5', '--json'], capsys)
+    assert code == 0 and 'rms_error' in json.loads(out)
+    line = r'\rsimulate: (\d\.\d) / 2\.5 s simulated \(\d+ s\)\x1b\[K'
+    if terminal:        # every 1000 steps of 1 ms, then erased
+        assert re.fullmatch(f'({line})+\r\x1b\\[K', err.getvalue()), err.getvalue()
+        assert re.findall(line, err.getvalue()) == ['0.0', '1.0', '2.0']
+    else:
+        assert err.getvalue() == ''
 
 
 def test_a_run_too_long_for_the_memory_is_refused_in_one_line(capsys):
