@@ -54,7 +54,7 @@ def test_every_node_absorbs_the_signals_of_a_ctrl_c_on_ros2_launch(
     Absorb the two SIGINTs of Ctrl-C on `ros2 launch` (the terminal's, then launch's).
 
     Every executable exits 0 whatever the gap, and the recorder's bag is complete. (One the
-    middleware held in its destruction, as it rarely does, ends 10 s later: test_spin.)
+    middleware held in its destruction, as it rarely does, ends 5 s later: test_spin.)
     """
     from conftest import new_domain_id, release_domain_id
     domain = new_domain_id()

@@ -17,7 +17,7 @@ from .executor import LoopExecutor
 from ..params import schema
 
 POLL = 0.1   # s: the longest a signal waits for the spin to notice it
-FINISH = 10.0   # s: the longest the node's destruction may take before the process ends anyway
+FINISH = 5.0   # s: the longest the node's destruction may take before the process ends anyway
 
 
 def main(make_node, args=None, events=False):
