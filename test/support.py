@@ -162,8 +162,9 @@ def _native_stacks(pid):
     if gdb is None:
         return ''
     try:
-        return subprocess.run([gdb, '-p', str(pid), '-batch', '-ex', 'thread apply all bt'],
-                              capture_output=True, text=True, timeout=60).stdout
+        done = subprocess.run([gdb, '-p', str(pid), '-batch', '-ex', 'thread apply all bt'],
+                              capture_output=True, text=True, timeout=60)
+        return done.stdout + done.stderr        # gdb's reason where it cannot attach
     except (OSError, subprocess.TimeoutExpired) as err:
         return f'[gdb: {err}]'
 
