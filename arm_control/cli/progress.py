@@ -38,22 +38,15 @@ class Progress:
         return self if self.stream.isatty() else None
 
     def __exit__(self, *exc):
-        self._erase()
+        if self.shown:
+            self.stream.write('\r\033[K')
+            self.stream.flush()
 
     def __call__(self, k, n):
-        """Show step k of n, unless the last update was under EVERY s ago; erase at k = n."""
-        if k == n:
-            self._erase()
-            return
+        """Show step k of n, unless the last update was under EVERY s ago."""
         now = time.monotonic()
         if now >= self.due:
             self.stream.write(f'\r{self.what}: {self.seconds * k / n:.1f} / {self.seconds:g} s '
                               f'simulated ({now - self.started:.0f} s)\033[K')
             self.stream.flush()
             self.shown, self.due = True, now + EVERY
-
-    def _erase(self):
-        if self.shown:
-            self.stream.write('\r\033[K')
-            self.stream.flush()
-            self.shown = False

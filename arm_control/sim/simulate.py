@@ -147,8 +147,8 @@ def simulate(plant, law, reference, duration, rate=1000.0, progress=None):
     rate : float, optional
         Control rate (Hz), > 0.
     progress : callable, optional
-        Called as progress(k, N) before step k, every PROGRESS_STEPS steps, and as
-        progress(N, N) at the end: how a command line shows a long run (`cli.progress`).
+        Called as progress(k, N) before step k, every PROGRESS_STEPS steps: how a command
+        line shows a long run (`cli.progress`).
 
     Returns
     -------
@@ -195,6 +195,4 @@ def simulate(plant, law, reference, duration, rate=1000.0, progress=None):
         q_m, dq_m = plant.measure()
         command = tau_command[k] = law.update(t_k, q_m, dq_m, ref)
         tau[k] = plant.step(command, dt)
-    if progress is not None:
-        progress(n, n)
     return Run(t=t, q_d=q_d, dq_d=dq_d, tau_max=plant.model.tau_max, **out)
